@@ -1,0 +1,35 @@
+# rl-mapping: every command a user needs. `make install && make test` on a fresh clone.
+PY      := .venv/bin/python
+PROFILE ?= quick
+SEEDS   ?= 1
+TRAIN   ?= 1
+
+.PHONY: install test lint format bench reproduce-table clean
+
+.venv/.installed: requirements.txt pyproject.toml
+	python3 -m venv .venv
+	$(PY) -m pip install -q -r requirements.txt
+	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
+	touch $@
+
+install: .venv/.installed
+
+test: install
+	$(PY) -m pytest
+
+lint: install
+	$(PY) -m ruff check .
+	$(PY) -m ruff format --check .
+
+format: install
+	$(PY) -m ruff check --fix .
+	$(PY) -m ruff format .
+
+bench: install
+	$(PY) -m rl_mapping.bench
+
+reproduce-table: install
+	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN)
+
+clean:
+	rm -rf outputs multirun .pytest_cache

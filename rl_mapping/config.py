@@ -1,0 +1,207 @@
+"""Typed configs: one dataclass per yaml group, validated at start-up.
+
+Hydra composes `conf/*.yaml`; `validate(cfg, Schema)` merges the result into the schema, so an
+unknown key or a wrong type fails with the key's full name, and each dataclass's
+`__post_init__` checks ranges, naming the key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+
+class ConfigError(ValueError):
+    """A config value that is not allowed; the message names the key."""
+
+
+def check(ok: bool, key: str, value: Any, allowed: str) -> None:
+    if not ok:
+        raise ConfigError(f"{key}={value!r} is not allowed: {allowed}")
+
+
+def check_choice(key: str, value: str, choices: dict | list) -> None:
+    check(value in choices, key, value, f"choose one of {sorted(choices)}")
+
+
+@dataclass
+class EnvConfig:
+    """The Disaster Mapping environment (paper defaults, SPEC.md)."""
+
+    size: int = 25  # N: the map is N×N
+    map: str = "bernoulli"  # map prior, from rl_mapping.maps.PRIORS
+    prior: float = 0.1  # occupancy probability of each cell (bernoulli prior)
+    sensor: str = "local"  # from rl_mapping.sensors.SENSORS
+    sensor_radius: int = 1  # local sensor: reads the (2r+1)² window around the pose
+    sensor_accuracy: float = 0.8  # probability that a reading is right
+    episode_length: int = 300  # T: every episode is exactly T steps
+    num_actions: int = 4  # 4 moves (paper) or 6: + two "stay and read" (released code's turns)
+
+    def __post_init__(self) -> None:
+        from rl_mapping.maps import PRIORS
+        from rl_mapping.sensors import SENSORS
+
+        check(self.size >= 2, "env.size", self.size, "an integer >= 2")
+        check(0.0 <= self.prior <= 1.0, "env.prior", self.prior, "a probability in [0, 1]")
+        check(
+            0.5 < self.sensor_accuracy <= 1.0,
+            "env.sensor_accuracy",
+            self.sensor_accuracy,
+            "a probability in (0.5, 1] (1 is a perfect sensor)",
+        )
+        check(self.sensor_radius >= 0, "env.sensor_radius", self.sensor_radius, "an integer >= 0")
+        check(self.episode_length >= 1, "env.episode_length", self.episode_length, ">= 1")
+        check(self.num_actions in (4, 6), "env.num_actions", self.num_actions, "4 or 6")
+        check_choice("env.map", self.map, PRIORS)
+        check_choice("env.sensor", self.sensor, SENSORS)
+
+    @property
+    def window(self) -> int:
+        """Side of the centred observation, 2N − 1."""
+        return 2 * self.size - 1
+
+
+@dataclass
+class ArchConfig:
+    name: str = "mlp"  # from rl_mapping.nets.ARCHS
+    hidden: int = 256  # width of the shared feature vector (paper: 256)
+
+    def __post_init__(self) -> None:
+        from rl_mapping.nets import ARCHS
+
+        check_choice("arch.name", self.name, ARCHS)
+        check(self.hidden >= 1, "arch.hidden", self.hidden, "an integer >= 1")
+
+
+@dataclass
+class TrainConfig:
+    """A2C hyper-parameters; defaults are the paper's Training Details."""
+
+    episodes: int = 10_000  # counted across all envs
+    num_envs: int = 16  # lock-step envs per rollout
+    n_steps: int = 20  # rollout length between updates
+    gamma: float = 0.99
+    lr: float = 1e-4
+    lr_decay: float = 0.5  # the learning rate is multiplied by this ...
+    lr_decay_every: int = 5_000  # ... every this many episodes
+    max_grad_norm: float = 50.0
+    entropy_coef: float = 0.001
+    value_coef: float = 1.0
+    # The paper treats the 300-step limit as terminal (return 0 past it); true bootstraps
+    # from V at the limit instead, treating it as a truncation.
+    bootstrap_at_time_limit: bool = False
+    checkpoint_every: int = 1_000  # episodes between checkpoints (a final one is always kept)
+    image_every: int = 1_000  # episodes between map/belief images in TensorBoard
+    eval_episodes: int = 1_000  # held-out maps evaluated at the end (0: skip)
+    resume: Any = False  # true: continue the run in this run dir; or a path to a run dir
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        for key in ("episodes", "num_envs", "n_steps", "lr_decay_every"):
+            value = getattr(self, key)
+            check(value >= 1, f"train.{key}", value, "an integer >= 1")
+        for key in ("checkpoint_every", "image_every"):
+            value = getattr(self, key)
+            check(value >= 1, f"train.{key}", value, "an integer >= 1")
+        check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
+        check(0.0 <= self.gamma <= 1.0, "train.gamma", self.gamma, "a number in [0, 1]")
+        check(self.lr > 0, "train.lr", self.lr, "a number > 0")
+        check(0.0 < self.lr_decay <= 1.0, "train.lr_decay", self.lr_decay, "a number in (0, 1]")
+        check(self.max_grad_norm > 0, "train.max_grad_norm", self.max_grad_norm, "> 0")
+        check(self.entropy_coef >= 0, "train.entropy_coef", self.entropy_coef, ">= 0")
+        check(self.value_coef >= 0, "train.value_coef", self.value_coef, ">= 0")
+        check(
+            isinstance(self.resume, bool | str),
+            "train.resume",
+            self.resume,
+            "true, false or the path of a run directory",
+        )
+
+
+@dataclass
+class PolicyConfig:
+    name: str = "myopic"  # a baseline from rl_mapping.baselines.BASELINES, or "checkpoint"
+    path: str | None = None  # checkpoint file or run dir, for name=checkpoint
+    greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
+
+    def __post_init__(self) -> None:
+        from rl_mapping.baselines import BASELINES
+
+        check_choice("policy.name", self.name, [*BASELINES, "checkpoint"])
+        if self.name == "checkpoint":
+            check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
+
+
+@dataclass
+class EvalConfig:
+    episodes: int = 1_000  # held-out maps
+    seed: int = 0
+    batch_size: int = 1_000  # envs stepped together; results do not depend on it
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        check(self.episodes >= 1, "eval.episodes", self.episodes, "an integer >= 1")
+        check(self.batch_size >= 1, "eval.batch_size", self.batch_size, "an integer >= 1")
+        check(0 <= self.seed < 2**30, "eval.seed", self.seed, "an integer in [0, 2**30)")
+
+
+def check_device(device: str) -> None:
+    ok = device in ("auto", "cpu", "cuda") or device.startswith("cuda:")
+    check(ok, "device", device, "auto, cpu, cuda or cuda:<index>")
+
+
+@dataclass
+class TrainApp:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    arch: ArchConfig = field(default_factory=ArchConfig)
+    train: TrainConfig = field(default_factory=TrainConfig)
+    seed: int = 0
+    device: str = "auto"
+
+    def __post_init__(self) -> None:
+        check(0 <= self.seed < 2**30, "seed", self.seed, "an integer in [0, 2**30)")
+        check_device(self.device)
+
+
+@dataclass
+class EvalApp:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    device: str = "auto"
+
+    def __post_init__(self) -> None:
+        check_device(self.device)
+
+
+T = TypeVar("T")
+
+
+def validate(cfg: DictConfig | dict, schema: type[T]) -> T:
+    """Merge a composed config into its schema and build the typed, range-checked object.
+
+    Raises ConfigError with one line naming the key for unknown keys, wrong types and values
+    out of range.
+    """
+    try:
+        merged = OmegaConf.merge(OmegaConf.structured(schema), cfg)
+        return OmegaConf.to_object(merged)  # type: ignore[return-value]
+    except OmegaConfBaseException as err:
+        key = getattr(err, "full_key", None) or "config"
+        cause = err.__cause__
+        if isinstance(cause, ConfigError):
+            raise cause from None
+        msg = str(err).splitlines()[0]
+        raise ConfigError(f"{key}: {msg}") from None
+
+
+def resolve_device(device: str) -> str:
+    """`auto` picks CUDA when present."""
+    import torch
+
+    if device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    return device
