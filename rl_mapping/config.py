@@ -126,6 +126,7 @@ class PolicyConfig:
     name: str = "myopic"  # a baseline from rl_mapping.baselines.BASELINES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
+    transfer: bool = False  # agents: allow an env other than the training one (same shapes)
 
     def __post_init__(self) -> None:
         from rl_mapping.baselines import BASELINES

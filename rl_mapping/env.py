@@ -55,7 +55,8 @@ class MappingEnv:
         def flat(offsets: torch.Tensor) -> torch.Tensor:  # (row, col) offsets → flat offsets
             return (offsets[:, 0] * P + offsets[:, 1]).to(self.device)
 
-        self.move_offsets = flat(torch.tensor(MOVES[: cfg.num_actions]))
+        self.moves = torch.tensor(MOVES[: cfg.num_actions], device=self.device)  # [A, 2]
+        self.move_offsets = flat(self.moves)
         self.sensor_offsets = flat(self.sensor.offsets)
         rows = torch.arange(N, device=self.device) + self.pad
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices

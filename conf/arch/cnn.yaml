@@ -1,0 +1,3 @@
+# Actor-critic trunk from rl_mapping.nets.ARCHS (paper: Architecture Design).
+name: cnn
+hidden: 256

@@ -1,0 +1,130 @@
+"""Hand-made policies. Each maps the env's current state to actions `[B]`, batched.
+
+A policy is any callable `(env) -> actions [B] long`; `BASELINES` registers them by name for
+`evaluate.py policy=<name>`. They read the belief, never the true map.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+import torch.nn.functional as F
+
+from rl_mapping import belief
+from rl_mapping.env import MappingEnv
+
+Policy = Callable[[MappingEnv], torch.Tensor]
+
+# Scores closer than this count as tied (ties go to the lowest action index), so that sums
+# of equal entropies taken in another order do not break a tie by rounding.
+TIE_TOLERANCE = 1e-9
+
+
+def first_best(scores: torch.Tensor) -> torch.Tensor:
+    """`[B, A]` scores → `[B]` index of the highest, ties (within TIE_TOLERANCE) to the lowest."""
+    best = scores.max(1, keepdim=True).values
+    return (scores >= best - TIE_TOLERANCE).to(torch.uint8).argmax(1)
+
+
+def box_sum(grid: torch.Tensor, radius: int) -> torch.Tensor:
+    """Sum over the (2r+1)² window around each cell, cells off the map counting 0.
+    `[B, N, N]` → `[B, N, N]`."""
+    # Separable sums of shifted slices: a loop over the 2r+1 offsets, exact in any dtype (a
+    # float64 conv2d has no fast kernel on the CPU).
+    n, span = grid.shape[-1], 2 * radius + 1
+    padded = F.pad(grid, (radius, radius, radius, radius))
+    rows = sum(padded[:, i : i + n, :] for i in range(span))
+    return sum(rows[:, :, j : j + n] for j in range(span))
+
+
+def at_targets(env: MappingEnv, grid: torch.Tensor, outside: float, moves: int) -> torch.Tensor:
+    """Value of `grid` `[B, N, N]` at the cell each of the first `moves` actions aims at
+    (`outside` where it leaves the map) → `[B, moves]`."""
+    padded = F.pad(grid, (1, 1, 1, 1), value=outside)
+    side = env.size + 2
+    deltas = env.moves[:moves]  # [A, 2] (row, col)
+    target = env.pose[:, None, :] + deltas[None] + 1  # [B, A, 2] in padded coordinates
+    return padded.flatten(1).gather(1, target[..., 0] * side + target[..., 1])
+
+
+def myopic_scores(env: MappingEnv) -> torch.Tensor:
+    """The paper's myopic baseline, as the released code computes it. `[B, 4]`.
+
+    score(a) = (1 − p_occupied(target)) × Σ H/ln 2 over the 8 neighbours of the target (its
+    3×3 window without its centre; cells off the map count 0). A target off the map has
+    p_occupied = 1, so score 0. A heuristic, not the exact expected information gain.
+    """
+    logodds = env.belief_logodds.double()
+    bits = belief.entropy_from_logodds(logodds) / belief.LN2
+    neighbours = box_sum(bits, 1) - bits
+    p_free = 1.0 - belief.logodds_to_prob(logodds)
+    return at_targets(env, p_free, 0.0, 4) * at_targets(env, neighbours, 0.0, 4)
+
+
+def myopic(env: MappingEnv) -> torch.Tensor:
+    """Highest myopic score, ties to the lowest action; every score 0 gives action 0."""
+    return first_best(myopic_scores(env))
+
+
+def expected_cell_gain(logodds: torch.Tensor, step: float, accuracy: float) -> torch.Tensor:
+    """Expected entropy drop of each cell from one reading, in nats. `[...]` → `[...]`.
+
+    A reading says "occupied" with probability q = p·acc + (1 − p)(1 − acc) under the
+    belief p, and moves the log-odds by +step, else by −step; so
+    E[H after] = q·H(l + step) + (1 − q)·H(l − step). Certain cells (l = ±inf) gain 0.
+    """
+    p = belief.logodds_to_prob(logodds)
+    q = p * accuracy + (1.0 - p) * (1.0 - accuracy)
+    certain = torch.isinf(logodds)
+    up = torch.where(certain, logodds, logodds + step)
+    down = torch.where(certain, logodds, logodds - step)
+    after = q * belief.entropy_from_logodds(up) + (1.0 - q) * belief.entropy_from_logodds(down)
+    return belief.entropy_from_logodds(logodds) - after
+
+
+def infogain_scores(env: MappingEnv) -> torch.Tensor:
+    """Exact one-step expected information gain of every action (paper Section 2.2). `[B, A]`.
+
+    IG(a) = H(b_t) − E[H(b_{t+1}) | a] = Σ_{x'} P(x' | x, a) · E_z[H(b_t) − H(b_{t+1}) | x'].
+    The move to target t succeeds with probability 1 − p_t (p_t = 1 off the map), else the
+    robot stays at x. From a pose y the sensor reads each cell of its window once,
+    independently, and y itself becomes known free, so by independence of cells
+        G(y) = H(y) + Σ_{i ∈ W(y), i ≠ y} g_i,
+    with g_i the closed-form expected drop of one reading (`expected_cell_gain`); cells off
+    the map have g = 0. Then IG(a) = (1 − p_t) G(t) + p_t G(x). The sum over the 2^|W|
+    joint readings collapses to |W| two-term sums, which is what makes it cheap.
+    """
+    sensor = env.sensor
+    logodds = env.belief_logodds.double()
+    entropy = belief.entropy_from_logodds(logodds)
+    gain = expected_cell_gain(logodds, sensor.logodds_step, sensor.accuracy)
+    from_pose = box_sum(gain, sensor.radius) - gain + entropy  # G(y) `[B, N, N]`
+    p_occ = belief.logodds_to_prob(logodds)
+    moves = env.num_actions
+    g_target = at_targets(env, from_pose, 0.0, moves)
+    p_target = at_targets(env, p_occ, 1.0, moves)
+    g_here = from_pose.flatten(1).gather(1, (env.pose[:, 0] * env.size + env.pose[:, 1])[:, None])
+    return (1.0 - p_target) * g_target + p_target * g_here
+
+
+def infogain(env: MappingEnv) -> torch.Tensor:
+    """Greedy on the exact one-step expected information gain, ties to the lowest action."""
+    return first_best(infogain_scores(env))
+
+
+def random(env: MappingEnv) -> torch.Tensor:
+    """Uniform over the 4 moves, from the episode's own policy stream (env.action_noise)."""
+    return (env.action_noise() * 4).long().clamp_(max=3)
+
+
+def sample(probs: torch.Tensor, uniform: torch.Tensor) -> torch.Tensor:
+    """Draw from categorical `probs` `[B, A]` by inverting its CDF at `uniform` `[B]`.
+
+    Used for agents so that their draws, like the baselines', come from the episode's own
+    stream and not from the batch's."""
+    cdf = probs.cumsum(1)
+    return (uniform[:, None] >= cdf).sum(1).clamp_(max=probs.shape[1] - 1)
+
+
+BASELINES: dict[str, Policy] = {"myopic": myopic, "infogain": infogain, "random": random}

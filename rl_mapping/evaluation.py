@@ -1,0 +1,127 @@
+"""The evaluation harness: any policy, the same held-out maps, the same metrics.
+
+Episode i of an evaluation with seed s is held-out episode `eval_episode(i)` of seed s
+(rl_mapping.seeding): its map, pose and noise depend on (s, i) alone, so the returns do not
+depend on `batch_size`, and no training run ever draws that map.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from rl_mapping.baselines import Policy
+from rl_mapping.config import EnvConfig
+from rl_mapping.env import MappingEnv
+from rl_mapping.seeding import EVAL_EPISODES, eval_episode
+
+
+def summarize(returns: np.ndarray) -> dict[str, Any]:
+    """Mean, standard deviation (numpy's, ddof 0), standard error and normal 95% CI."""
+    n = len(returns)
+    mean, std = float(returns.mean()), float(returns.std())
+    sem = float(returns.std(ddof=1) / math.sqrt(n)) if n > 1 else float("nan")
+    return {"mean": mean, "std": std, "sem": sem, "ci95": [mean - 1.96 * sem, mean + 1.96 * sem]}
+
+
+@torch.no_grad()
+def evaluate(
+    policy: Policy,
+    env_cfg: EnvConfig,
+    episodes: int = 1000,
+    seed: int = 0,
+    batch_size: int = 1000,
+    device: str = "cpu",
+    progress: bool = False,
+    desc: str = "eval",
+) -> dict[str, Any]:
+    """Run `policy` for full episodes on held-out maps 0..episodes−1 of `seed`.
+
+    Returns a dict with per-episode `returns`, their summary (`summarize`), `entropy_curve`
+    (mean belief entropy after each step, nats, with H(b_0) first), mean `coverage` (fraction
+    of cells read at least once) and mean `map_accuracy` (cells whose most likely state is the
+    true one) at the end, and `seconds`.
+    """
+    T = env_cfg.episode_length
+    assert eval_episode(episodes - 1) in EVAL_EPISODES
+    returns, coverage, accuracy = [], [], []
+    curve = torch.zeros(T + 1, dtype=torch.float64, device=device)
+    start = time.perf_counter()
+    bar = tqdm(total=episodes * T, unit="step", unit_scale=True, desc=desc, disable=not progress)
+    for first in range(0, episodes, batch_size):
+        n = min(batch_size, episodes - first)
+        env = MappingEnv(env_cfg, n, device)
+        env.reset(seed=seed, episodes=[eval_episode(i) for i in range(first, first + n)])
+        initial = env.total_entropy().double()
+        total = torch.zeros(n, dtype=torch.float64, device=device)
+        curve[0] += initial.sum()
+        for t in range(T):
+            reward, _ = env.step(policy(env))
+            total += reward
+            curve[t + 1] += (initial - total).sum()
+            bar.update(n)
+        returns.append(total.cpu())
+        coverage.append(env.coverage().cpu())
+        accuracy.append(env.map_accuracy().cpu())
+    bar.close()
+    all_returns = torch.cat(returns).numpy()
+    return {
+        "episodes": episodes,
+        "seed": seed,
+        **summarize(all_returns),
+        "returns": all_returns.tolist(),
+        "entropy_curve": (curve / episodes).cpu().tolist(),
+        "coverage": float(torch.cat(coverage).mean()),
+        "map_accuracy": float(torch.cat(accuracy).mean()),
+        "seconds": time.perf_counter() - start,
+    }
+
+
+def format_summary(name: str, result: dict[str, Any]) -> str:
+    lo, hi = result["ci95"]
+    return (
+        f"{name}: {result['mean']:.2f} ± {result['std']:.2f} over {result['episodes']} maps "
+        f"(95% CI {lo:.2f}–{hi:.2f}; coverage {result['coverage']:.3f}, "
+        f"map accuracy {result['map_accuracy']:.3f}, {result['seconds']:.1f} s)"
+    )
+
+
+# Keys that fix the observation and action shapes: an agent only runs where they match.
+SHAPE_KEYS = ("size", "num_actions")
+
+
+def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = False):
+    """A trained net from a checkpoint file or run dir, checked against the env it will face.
+
+    The env config must equal the one it was trained on; with `transfer`, only the keys that
+    fix the shapes (SHAPE_KEYS) must. Raises CheckpointError naming both values.
+    """
+    from dataclasses import asdict
+
+    from rl_mapping import checkpoint
+    from rl_mapping.config import TrainApp, validate
+    from rl_mapping.nets import build
+
+    file = checkpoint.resolve(path)
+    state = checkpoint.load(file, device)
+    app = validate(state["config"], TrainApp)
+    wanted = asdict(env_cfg)
+    for key, trained in asdict(app.env).items():
+        if wanted[key] != trained and (key in SHAPE_KEYS or not transfer):
+            hint = "" if key in SHAPE_KEYS else " (policy.transfer=true evaluates it anyway)"
+            raise checkpoint.CheckpointError(
+                f"checkpoint {file} was trained with env.{key}={trained!r} but the evaluation "
+                f"has env.{key}={wanted[key]!r}{hint}"
+            )
+    net = build(app.arch, app.env.window, app.env.num_actions).to(device)
+    try:
+        net.load_state_dict(state["model"])
+    except RuntimeError as err:
+        raise checkpoint.CheckpointError(f"checkpoint {file}: weights do not fit: {err}") from None
+    net.eval()
+    return net, app, file

@@ -1,0 +1,108 @@
+"""The paper's actor-critics (Architecture Design). Each maps `[B, C, 2N−1, 2N−1]` to action
+logits `[B, A]` and a value `[B]`, through a shared feature vector of size 256.
+
+An architecture is a function `(cfg, channels, window) -> nn.Module` that returns the trunk
+(observation → features); `ARCHS` registers them by name for `train.py arch=<name>`.
+Sizes are computed from the window, not hard-coded to N = 25.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+from torch import nn
+
+from rl_mapping.config import ArchConfig
+
+
+def conv_out(size: int, kernel: int, stride: int, padding: int = 0) -> int:
+    return (size + 2 * padding - kernel) // stride + 1
+
+
+def mlp(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+    """Flatten → FC 256 → ReLU."""
+    return nn.Sequential(nn.Flatten(), nn.Linear(channels * window * window, cfg.hidden), nn.ReLU())
+
+
+def cnn(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+    """Conv 32×3×3 /2 → conv 32×4×4 /2 → conv 32×8×8 /1 (ReLU each) → FC 256 → ReLU.
+
+    At N = 25 the map is 49 → 24 → 11 → 4, so the FC reads 32×4×4."""
+    side = conv_out(conv_out(conv_out(window, 3, 2), 4, 2), 8, 1)
+    if side < 1:
+        raise ValueError(
+            f"arch.name='cnn' needs a window of at least 37 (env.size >= 19), got {window}"
+        )
+    return nn.Sequential(
+        nn.Conv2d(channels, 32, 3, stride=2),
+        nn.ReLU(),
+        nn.Conv2d(32, 32, 4, stride=2),
+        nn.ReLU(),
+        nn.Conv2d(32, 32, 8, stride=1),
+        nn.ReLU(),
+        nn.Flatten(),
+        nn.Linear(32 * side * side, cfg.hidden),
+        nn.ReLU(),
+    )
+
+
+class ResidualBlock(nn.Module):
+    """x ↦ ReLU(x + conv(ReLU(conv(x)))), both convs 3×3, stride 1, padding 1."""
+
+    def __init__(self, width: int):
+        super().__init__()
+        self.conv1 = nn.Conv2d(width, width, 3, padding=1)
+        self.conv2 = nn.Conv2d(width, width, 3, padding=1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return torch.relu(x + self.conv2(torch.relu(self.conv1(x))))
+
+
+def resnet(cfg: ArchConfig, channels: int, window: int, width: int = 64) -> nn.Module:
+    """Conv 64×3×3 → ReLU → 6 residual blocks → flatten (64×49×49) → FC 256 → ReLU."""
+    return nn.Sequential(
+        nn.Conv2d(channels, width, 3, padding=1),
+        nn.ReLU(),
+        *[ResidualBlock(width) for _ in range(6)],
+        nn.Flatten(),
+        nn.Linear(width * window * window, cfg.hidden),
+        nn.ReLU(),
+    )
+
+
+def resnet32(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+    """The released code's ResNet: as `resnet` with 32 filters."""
+    return resnet(cfg, channels, window, width=32)
+
+
+ARCHS: dict[str, Callable[[ArchConfig, int, int], nn.Module]] = {
+    "mlp": mlp,
+    "cnn": cnn,
+    "resnet": resnet,
+    "resnet32": resnet32,
+}
+
+
+class ActorCritic(nn.Module):
+    """A trunk from `ARCHS` and two heads: FC → logits of π (softmax taken by the caller's
+    Categorical) and FC → V."""
+
+    def __init__(self, cfg: ArchConfig, channels: int, window: int, num_actions: int):
+        super().__init__()
+        self.trunk = ARCHS[cfg.name](cfg, channels, window)
+        self.policy = nn.Linear(cfg.hidden, num_actions)
+        self.value = nn.Linear(cfg.hidden, 1)
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """obs `[B, C, W, W]` → logits `[B, A]`, value `[B]`."""
+        features = self.trunk(obs)
+        return self.policy(features), self.value(features)[:, 0]
+
+
+def build(cfg: ArchConfig, env_window: int, num_actions: int, channels: int = 2) -> ActorCritic:
+    return ActorCritic(cfg, channels, env_window, num_actions)
+
+
+def num_parameters(net: nn.Module) -> int:
+    return sum(p.numel() for p in net.parameters())

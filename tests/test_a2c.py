@@ -1,0 +1,117 @@
+import json
+import math
+from dataclasses import replace
+
+import pytest
+import torch
+
+from rl_mapping import checkpoint
+from rl_mapping.a2c import a2c_loss, learning_rate, make_net, nstep_returns, train
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+
+
+def test_nstep_returns_by_hand():
+    rewards = torch.tensor([[1.0], [2.0], [3.0]])
+    no_done = torch.zeros(3, 1, dtype=torch.bool)
+    # R2 = 3 + .5·10 = 8, R1 = 2 + .5·8 = 6, R0 = 1 + .5·6 = 4
+    got = nstep_returns(rewards, no_done, torch.tensor([10.0]), 0.5)
+    assert got[:, 0].tolist() == [4.0, 6.0, 8.0]
+
+
+def test_nstep_returns_across_an_episode_end():
+    rewards = torch.tensor([[1.0, 1.0], [2.0, 2.0], [3.0, 3.0]])
+    dones = torch.tensor([[False, False], [True, False], [False, False]])
+    got = nstep_returns(rewards, dones, torch.tensor([10.0, 10.0]), 0.5)
+    # env 0 ends after step 1: R1 = 2 (no bootstrap, no later reward), R0 = 1 + .5·2 = 2;
+    # R2 = 3 + .5·10 = 8 belongs to the next episode.
+    assert got[:, 0].tolist() == [2.0, 2.0, 8.0]
+    assert got[:, 1].tolist() == [4.0, 6.0, 8.0]
+    # a done at the last step drops the bootstrap: 300-step limit as terminal (paper)
+    last = torch.tensor([[False], [False], [True]])
+    assert nstep_returns(rewards[:, :1], last, torch.tensor([10.0]), 0.5)[:, 0].tolist() == [
+        2.75,
+        3.5,
+        3.0,
+    ]
+
+
+def test_loss_terms_by_hand():
+    logits = torch.log(torch.tensor([[0.25, 0.75]]))
+    values = torch.tensor([1.0])
+    loss, stats = a2c_loss(logits, values, torch.tensor([1]), torch.tensor([3.0]), 0.5, 0.1)
+    entropy = -(0.25 * math.log(0.25) + 0.75 * math.log(0.75))
+    assert stats["policy"].item() == pytest.approx(-math.log(0.75) * 2.0)
+    assert stats["value"].item() == pytest.approx(4.0)
+    assert stats["entropy"].item() == pytest.approx(entropy)
+    assert loss.item() == pytest.approx(-math.log(0.75) * 2 + 0.5 * 4 - 0.1 * entropy)
+
+
+def test_one_update_lowers_the_loss_on_a_fixed_batch():
+    app = TrainApp(env=EnvConfig(size=5), arch=ArchConfig(name="mlp"))
+    net = make_net(app, "cpu")
+    gen = torch.Generator().manual_seed(0)
+    obs = torch.rand(64, 2, 9, 9, generator=gen) * 2 - 1
+    actions = torch.randint(4, (64,), generator=gen)
+    returns = torch.rand(64, generator=gen) * 10
+    optimizer = torch.optim.Adam(net.parameters(), lr=1e-3)
+
+    def loss():
+        return a2c_loss(*net(obs), actions, returns, 1.0, 0.001)[0]
+
+    before = loss()
+    optimizer.zero_grad()
+    before.backward()
+    optimizer.step()
+    assert loss().item() < before.item()
+
+
+def test_learning_rate_schedule():
+    cfg = TrainConfig(lr=1e-4, lr_decay=0.5, lr_decay_every=5000)
+    assert learning_rate(cfg, 0) == 1e-4
+    assert learning_rate(cfg, 4999) == 1e-4
+    assert learning_rate(cfg, 5000) == 5e-5
+    assert learning_rate(cfg, 10000) == 2.5e-5
+
+
+def tiny_app(**train) -> TrainApp:
+    defaults = dict(
+        episodes=32,
+        num_envs=8,
+        n_steps=5,
+        checkpoint_every=8,
+        image_every=16,
+        eval_episodes=0,
+        progress=False,
+    )
+    return TrainApp(
+        env=EnvConfig(size=6, episode_length=20),
+        arch=ArchConfig(name="mlp"),
+        train=TrainConfig(**{**defaults, **train}),
+        seed=1,
+        device="cpu",
+    )
+
+
+def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
+    straight = train(tiny_app(), tmp_path / "a")
+    assert straight["episodes"] == 32 and straight["updates"] == 32 * 20 // (8 * 5)
+    final = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
+    assert final["episode"] == 32 and len(final["history"]) == 32
+    assert {"model", "optimizer", "scheduler", "rng", "config", "episode"} <= set(final)
+    assert len(json.loads((tmp_path / "a" / "train_returns.json").read_text())["returns"]) == 32
+
+    train(tiny_app(episodes=16), tmp_path / "b")
+    resumed = train(tiny_app(resume=True), tmp_path / "b")
+    assert resumed["episodes"] == 32
+    other = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
+    assert other["history"] == final["history"]
+    for key, value in final["model"].items():
+        assert torch.equal(value, other["model"][key]), key
+
+
+def test_resume_refuses_another_env(tmp_path):
+    train(tiny_app(episodes=8), tmp_path)
+    app = tiny_app(resume=True)
+    app = replace(app, env=replace(app.env, size=7))
+    with pytest.raises(checkpoint.CheckpointError, match=r"env\.size=6.*7"):
+        train(app, tmp_path)

@@ -1,0 +1,52 @@
+import pytest
+import torch
+
+from rl_mapping.config import ArchConfig
+from rl_mapping.nets import ARCHS, build, num_parameters
+
+
+def expected_parameters(name: str, n: int, actions: int = 4) -> int:
+    """Counted by hand from the paper's layer list (weights + biases)."""
+    w = 2 * n - 1
+    heads = 256 * actions + actions + 256 + 1
+    if name == "mlp":
+        return 2 * w * w * 256 + 256 + heads
+    if name == "cnn":
+        side = ((w - 3) // 2 + 1 - 4) // 2 + 1 - 8 + 1
+        convs = (2 * 32 * 9 + 32) + (32 * 32 * 16 + 32) + (32 * 32 * 64 + 32)
+        return convs + 32 * side * side * 256 + 256 + heads
+    if name == "resnet":
+        conv = 64 * 64 * 9 + 64
+        return (2 * 64 * 9 + 64) + 12 * conv + 64 * w * w * 256 + 256 + heads
+    raise KeyError(name)
+
+
+@pytest.mark.parametrize("name", ["mlp", "cnn", "resnet"])
+@pytest.mark.parametrize("n", [25, 20])
+def test_shapes_and_parameter_counts(name, n):
+    w = 2 * n - 1
+    net = build(ArchConfig(name=name), w, 4)
+    logits, value = net(torch.zeros(3, 2, w, w))
+    assert logits.shape == (3, 4) and value.shape == (3,)
+    assert num_parameters(net) == expected_parameters(name, n)
+
+
+def test_paper_sizes_at_n25():
+    assert num_parameters(build(ArchConfig(name="mlp"), 49, 4)) == 1_230_853
+    assert num_parameters(build(ArchConfig(name="cnn"), 49, 4)) == 215_205
+    assert num_parameters(build(ArchConfig(name="resnet"), 49, 4)) == 39_783_877
+
+
+def test_small_grid_and_six_actions():
+    net = build(ArchConfig(name="mlp"), 15, 6)
+    assert net(torch.zeros(2, 2, 15, 15))[0].shape == (2, 6)
+    assert build(ArchConfig(name="resnet32"), 15, 4)(torch.zeros(1, 2, 15, 15))[1].shape == (1,)
+
+
+def test_cnn_too_small_a_window_says_so():
+    with pytest.raises(ValueError, match="env.size >= 19"):
+        build(ArchConfig(name="cnn"), 15, 4)
+
+
+def test_registry():
+    assert {"mlp", "cnn", "resnet"} <= set(ARCHS)
