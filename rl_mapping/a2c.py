@@ -135,10 +135,13 @@ class StopRequested:
             signal.signal(sig, handler)
 
 
-def train(app: TrainApp, run_dir: str | Path, logger=None) -> dict[str, Any]:
+def train(
+    app: TrainApp, run_dir: str | Path, logger=None, max_updates: int | None = None
+) -> dict[str, Any]:
     """Train an actor-critic with A2C; checkpoints in `run_dir/checkpoints`. Returns a summary.
 
-    `logger` (rl_mapping.logging.Logger or None) receives scalars, text and images.
+    `logger` (rl_mapping.tb.Logger or None) receives scalars, text and images;
+    `max_updates` stops early (benchmarks).
     """
     cfg, run_dir = app.train, Path(run_dir)
     device = torch.device(resolve_device(app.device))
@@ -199,7 +202,7 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> dict[str, Any]:
     samples, clock = 0, time.perf_counter()
 
     with StopRequested() as stop:
-        while episodes_done < cfg.episodes:
+        while episodes_done < cfg.episodes and updates != max_updates:
             # -- rollout: n_steps of every env, acting by sampling from π
             lr = learning_rate(cfg, episodes_done)
             for group in optimizer.param_groups:
@@ -287,11 +290,11 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> dict[str, Any]:
                         f"stopped at episode {episodes_done}; resume with train.resume=true"
                     )
     bar.close()
+    seconds = time.perf_counter() - clock
     save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
     write_json(run_dir / "train_returns.json", {"returns": history})
-    seconds = time.perf_counter() - clock
     return {
-        "episodes": episodes_done,
+        "episodes_trained": episodes_done,
         "updates": updates,
         "train_seconds": seconds,
         "samples_per_second": samples / seconds if seconds > 0 else float("nan"),

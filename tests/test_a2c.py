@@ -94,7 +94,7 @@ def tiny_app(**train) -> TrainApp:
 
 def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
     straight = train(tiny_app(), tmp_path / "a")
-    assert straight["episodes"] == 32 and straight["updates"] == 32 * 20 // (8 * 5)
+    assert straight["episodes_trained"] == 32 and straight["updates"] == 32 * 20 // (8 * 5)
     final = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
     assert final["episode"] == 32 and len(final["history"]) == 32
     assert {"model", "optimizer", "scheduler", "rng", "config", "episode"} <= set(final)
@@ -102,7 +102,7 @@ def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
 
     train(tiny_app(episodes=16), tmp_path / "b")
     resumed = train(tiny_app(resume=True), tmp_path / "b")
-    assert resumed["episodes"] == 32
+    assert resumed["episodes_trained"] == 32
     other = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
     assert other["history"] == final["history"]
     for key, value in final["model"].items():

@@ -1,0 +1,168 @@
+"""`make bench`: one run, one table. Writes results/bench.json and results/bench.md.
+
+Measures, in the same process and run (ratios are only meaningful within one run):
+  - env steps/s, step alone and step + observe, for several batch sizes, and the slow
+    per-cell reference env of tests/reference.py on one map;
+  - training samples/s (rollout + update) of each architecture at the default num_envs;
+  - wall time of a 1000-episode myopic evaluation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import torch
+
+from rl_mapping.a2c import train
+from rl_mapping.baselines import BASELINES
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import evaluate
+from rl_mapping.runinfo import git_revision, write_json
+
+
+def sync(device: torch.device) -> None:
+    if device.type == "cuda":
+        torch.cuda.synchronize(device)
+
+
+def env_rate(batch: int, device: torch.device, observe: bool, steps: int) -> float:
+    """Env-steps per second (batch × steps / s) over `steps` steps after a warm-up."""
+    cfg = EnvConfig(episode_length=steps + 20)
+    env = MappingEnv(cfg, batch, device)
+    env.reset(seed=0)
+    gen = torch.Generator().manual_seed(0)
+    actions = torch.randint(4, (steps + 20, batch), generator=gen).to(device)
+    out = torch.empty(batch, 2, cfg.window, cfg.window, device=device) if observe else None
+    for t in range(20):
+        env.step(actions[t])
+        if observe:
+            env.observe(out)
+    sync(device)
+    start = time.perf_counter()
+    for t in range(20, steps + 20):
+        env.step(actions[t])
+        if observe:
+            env.observe(out)
+    sync(device)
+    return batch * steps / (time.perf_counter() - start)
+
+
+def reference_rate(steps: int = 300) -> float | None:
+    try:
+        from tests.reference import ReferenceEnv
+    except ImportError:  # run from outside the repository
+        return None
+    env = MappingEnv(EnvConfig(), 1)
+    env.reset(seed=0)
+    ref = ReferenceEnv(env.maps[0].tolist(), tuple(env.pose[0].tolist()))
+    noise = env.sensor_noise[0].tolist()
+    gen = torch.Generator().manual_seed(0)
+    actions = torch.randint(4, (steps,), generator=gen).tolist()
+    start = time.perf_counter()
+    for t in range(steps):
+        ref.step(actions[t], noise[t])
+    return steps / (time.perf_counter() - start)
+
+
+def train_rate(arch: str, device: torch.device, updates: int) -> float:
+    """Samples/s of A2C (rollout + forward + backward + Adam step) at the paper's settings."""
+    app = TrainApp(
+        arch=ArchConfig(name=arch),
+        train=TrainConfig(eval_episodes=0, progress=False, checkpoint_every=10**9),
+        device=str(device),
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        train(app, Path(tmp) / "warm-up", max_updates=1)
+        result = train(app, Path(tmp) / "run", max_updates=updates)
+    return result["samples_per_second"]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
+    parser.add_argument("--out", default="results")
+    parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke test)")
+    args = parser.parse_args()
+    device = torch.device(args.device)
+    gpu = device.type == "cuda"
+    batches = [1, 64, 1024, 4096] + ([16384] if gpu else [])
+    steps = 30 if args.quick else 200
+    rows = []
+    for batch in batches:
+        n = steps if batch > 1 else 5 * steps
+        rows.append(
+            {
+                "batch": batch,
+                "step": env_rate(batch, device, False, n),
+                "step_observe": env_rate(batch, device, True, n),
+            }
+        )
+        print(
+            f"env B={batch:>5}: step {rows[-1]['step']:>12,.0f}/s   "
+            f"step+observe {rows[-1]['step_observe']:>12,.0f}/s"
+        )
+    reference = reference_rate(60 if args.quick else 300)
+    print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
+
+    updates = {"mlp": 30, "cnn": 15, "resnet": 2 if not gpu else 30}
+    if args.quick:
+        updates = {k: 2 for k in updates}
+    training = {}
+    for arch, n in updates.items():
+        training[arch] = train_rate(arch, device, n)
+        print(f"train {arch:>6}: {training[arch]:,.0f} samples/s ({n} updates of 16×20)")
+
+    episodes = 100 if args.quick else 1000
+    myopic = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
+    print(f"myopic evaluation, {episodes} episodes: {myopic['seconds']:.2f} s")
+
+    result = {
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "git": git_revision(),
+        "device": torch.cuda.get_device_name(device) if gpu else platform.processor() or "cpu",
+        "cpu_threads": torch.get_num_threads(),
+        "torch": torch.__version__,
+        "quick": args.quick,
+        "env": rows,
+        "reference_steps_per_second": reference,
+        "train_samples_per_second": training,
+        "myopic_eval": {"episodes": episodes, "seconds": myopic["seconds"]},
+    }
+    out = Path(args.out)
+    write_json(out / "bench.json", result)
+    (out / "bench.md").write_text(markdown(result))
+    print(markdown(result))
+
+
+def markdown(r: dict) -> str:
+    ref = r["reference_steps_per_second"]
+    lines = [
+        f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
+        f"torch {r['torch']}, git {r['git'][:12]}).",
+        "",
+        "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference |",
+        "|---:|---:|---:|---:|",
+    ]
+    for row in r["env"]:
+        ratio = f"{row['step_observe'] / ref:,.0f}×" if ref else "n/a"
+        lines.append(
+            f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} |"
+        )
+    if ref:
+        lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× |")
+    lines += ["", "| training (16 envs × 20 steps per update) | samples/s |", "|---|---:|"]
+    for arch, rate in r["train_samples_per_second"].items():
+        lines.append(f"| {arch} | {rate:,.0f} |")
+    m = r["myopic_eval"]
+    lines += ["", f"Myopic evaluation of {m['episodes']} episodes: {m['seconds']:.2f} s."]
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    main()

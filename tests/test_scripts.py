@@ -1,0 +1,125 @@
+"""train.py and evaluate.py as a user runs them (Hydra, subprocess)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+TINY = [
+    "env.size=6",
+    "env.episode_length=20",
+    "train.episodes=32",
+    "train.num_envs=8",
+    "train.n_steps=5",
+    "train.checkpoint_every=8",
+    "train.image_every=8",
+    "train.eval_episodes=20",
+    "train.progress=false",
+    "device=cpu",
+]
+
+
+def run(script, *args, check=True):
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / script), *args], cwd=ROOT, capture_output=True, text=True
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(proc.stdout + proc.stderr)
+    return proc
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("train") / "run"
+    proc = run("train.py", *TINY, f"hydra.run.dir={run_dir}")
+    assert "last 100 training episodes" in proc.stdout
+    return run_dir
+
+
+def test_train_writes_tensorboard_checkpoints_and_eval(trained):
+    assert list(trained.glob("events.out.tfevents.*"))
+    assert (trained / "checkpoints" / "final.pt").is_file()
+    assert (trained / "checkpoints" / "episode_000000008.pt").is_file()
+    result = json.loads((trained / "eval.json").read_text())
+    assert result["episodes"] == 20 and len(result["returns"]) == 20
+    assert result["config"]["env"]["size"] == 6 and "last100_mean" in result
+
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    events = EventAccumulator(str(trained), size_guidance={"images": 0}).Reload()
+    tags = events.Tags()
+    for tag in (
+        "charts/episode_return",
+        "charts/sps",
+        "charts/lr",
+        "losses/policy",
+        "losses/value",
+        "losses/entropy",
+    ):
+        assert tag in tags["scalars"], tag
+    assert "maps/truth_and_belief" in tags["images"]
+
+
+def test_fresh_run_refuses_to_overwrite_and_resume_continues(trained):
+    proc = run("train.py", *TINY, f"hydra.run.dir={trained}", check=False)
+    assert proc.returncode == 2 and "train.resume=true" in proc.stderr
+    proc = run(
+        "train.py", *TINY, "train.episodes=40", "train.resume=true", f"hydra.run.dir={trained}"
+    )
+    assert "resumed from" in proc.stdout and "at episode 32" in proc.stdout
+    assert json.loads((trained / "eval.json").read_text())["episodes_trained"] == 40
+
+
+def test_evaluate_checkpoint_and_mismatch(trained, tmp_path):
+    proc = run(
+        "evaluate.py",
+        "policy=checkpoint",
+        f"policy.path={trained}",
+        "env.size=6",
+        "env.episode_length=20",
+        "eval.episodes=10",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert "mlp (sampled): " in proc.stdout
+    assert json.loads((tmp_path / "eval.json").read_text())["episodes"] == 10
+    proc = run(
+        "evaluate.py",
+        "policy=checkpoint",
+        f"policy.path={trained}",
+        f"hydra.run.dir={tmp_path}",
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert "env.size=6" in proc.stderr and "env.size=25" in proc.stderr
+
+
+def test_evaluate_baseline_and_bad_inputs(tmp_path):
+    proc = run("evaluate.py", "policy=random", "eval.episodes=50", f"hydra.run.dir={tmp_path}")
+    assert proc.stdout.startswith("random: ") and "over 50 maps" in proc.stdout
+    data = json.loads((tmp_path / "eval.json").read_text())
+    for key in (
+        "policy",
+        "episodes",
+        "seed",
+        "mean",
+        "std",
+        "sem",
+        "ci95",
+        "returns",
+        "entropy_curve",
+        "coverage",
+        "map_accuracy",
+        "seconds",
+        "config",
+        "git",
+    ):
+        assert key in data, key
+    proc = run("evaluate.py", "policy=checkpoint", check=False)
+    assert proc.returncode != 0 and "policy.path" in proc.stderr
+    proc = run("train.py", "train.lr=-1", check=False)
+    assert proc.returncode == 2 and "train.lr=-1.0 is not allowed" in proc.stderr
+    proc = run("train.py", "arch=transformer", check=False)
+    assert proc.returncode != 0 and "mlp" in proc.stderr and "resnet" in proc.stderr
