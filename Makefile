@@ -1,6 +1,6 @@
 # rl-mapping: every command a user needs. `make install && make test` on a fresh clone.
 PY      := .venv/bin/python
-PROFILE ?= quick
+PROFILE ?= paper
 SEEDS   ?= 1
 TRAIN   ?= 1
 

@@ -80,3 +80,23 @@ def resolve(path: str | Path) -> Path:
             raise CheckpointError(f"run dir {path} has no checkpoints in {CHECKPOINT_DIR}/")
         return found[0]
     return path
+
+
+SHIPPED_KEYS = ("config", "git", "model", "episode", "update", "history")
+
+
+def export(run_dir: str | Path, dest: str | Path) -> Path:
+    """Copy a run's final checkpoint without the optimizer state (a third of the size), to
+    ship in git: `python -m rl_mapping.checkpoint RUN_DIR models/mlp`."""
+    state = load(resolve(run_dir))
+    out = Path(dest) / CHECKPOINT_DIR / FINAL
+    save(out, {key: state[key] for key in SHIPPED_KEYS})
+    return out
+
+
+if __name__ == "__main__":
+    import sys
+
+    if len(sys.argv) != 3:
+        raise SystemExit("usage: python -m rl_mapping.checkpoint RUN_DIR DEST_DIR")
+    print(export(sys.argv[1], sys.argv[2]))

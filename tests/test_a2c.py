@@ -115,3 +115,33 @@ def test_resume_refuses_another_env(tmp_path):
     app = replace(app, env=replace(app.env, size=7))
     with pytest.raises(checkpoint.CheckpointError, match=r"env\.size=6.*7"):
         train(app, tmp_path)
+
+
+def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
+    """Passes only when learning works: 2000 episodes of an 8×8 map (about 15 s of CPU)."""
+    from rl_mapping.a2c import agent_policy
+    from rl_mapping.baselines import BASELINES
+    from rl_mapping.evaluation import evaluate
+
+    env = EnvConfig(size=8, episode_length=50)
+    app = TrainApp(
+        env=env,
+        arch=ArchConfig(name="mlp"),
+        train=TrainConfig(
+            episodes=2000,
+            num_envs=16,
+            n_steps=10,
+            lr=1e-3,
+            lr_decay_every=10**6,
+            eval_episodes=0,
+            progress=False,
+            checkpoint_every=10**6,
+        ),
+        seed=0,
+        device="cpu",
+    )
+    net = train(app, tmp_path)["net"]
+    agent = evaluate(agent_policy(net), env, 500)
+    rand = evaluate(BASELINES["random"], env, 500)
+    assert agent["ci95"][0] > rand["ci95"][1] + 3, (agent["mean"], rand["mean"])
+    assert agent["mean"] > 1.3 * rand["mean"]

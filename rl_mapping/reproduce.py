@@ -1,0 +1,412 @@
+"""`make reproduce-table`: the paper's Table 1, its figures and a rollout, from one command.
+
+Trains the three architectures (or loads the shipped checkpoints with --train 0), evaluates
+them and the baselines on the same held-out maps, and writes results/table.md, table.json,
+learning_curves.png, environment.png and rollout.gif, all generated from the runs' JSON.
+Finished runs are reused: a run dir is named by a hash of its config and skipped when its
+eval.json exists; an interrupted run resumes from its last checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import time
+from dataclasses import asdict, dataclass, replace
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from rl_mapping import checkpoint
+from rl_mapping.a2c import agent_policy
+from rl_mapping.baselines import BASELINES
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.runs import train_run
+from rl_mapping.seeding import eval_episode
+
+# The paper's Table 1 (SPEC.md).
+PAPER = {
+    "resnet": (254.87, 47.26),
+    "cnn": (201.20, 47.25),
+    "mlp": (184.61, 75.75),
+    "myopic": (251.07, 29.2),
+    "random": (92.19, 23.84),
+}
+LABELS = {
+    "resnet": "ResNet",
+    "cnn": "CNN-MLP",
+    "mlp": "MLP",
+    "myopic": "Myopic",
+    "infogain": "Info gain (exact, ours)",
+    "random": "Random",
+}
+ARCHS = ("resnet", "cnn", "mlp")
+PROFILES = ["paper", "quick", "smoke"]
+SHIPPED = Path(__file__).resolve().parent.parent / "models"
+
+
+@dataclass(frozen=True)
+class Budget:
+    episodes: int  # training episodes (0: not trained in this profile on this device)
+    eval_episodes: int  # held-out maps for the learned agent
+    note: str = ""
+
+
+def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
+    gpu = device.startswith("cuda")
+    if profile == "paper":
+        resnet = (
+            Budget(10_000, 1000)
+            if gpu
+            else Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
+        )
+        return {"mlp": Budget(10_000, 1000), "cnn": Budget(10_000, 1000), "resnet": resnet}
+    if profile == "quick":
+        resnet = Budget(500, 1000) if gpu else Budget(16, 20, "CPU: 16 episodes, 20 maps")
+        return {"mlp": Budget(2_000, 1000), "cnn": Budget(1_000, 1000), "resnet": resnet}
+    if profile == "smoke":  # for the tests: every code path in seconds
+        return {"mlp": Budget(16, 20), "cnn": Budget(16, 20), "resnet": Budget(0, 0, "smoke")}
+    raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+
+
+def config_hash(data: Any) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
+
+
+def learned_run(arch: str, seed: int, budget: Budget, device: str, root: Path) -> dict:
+    app = TrainApp(
+        env=EnvConfig(),
+        arch=ArchConfig(name=arch),
+        train=TrainConfig(episodes=budget.episodes, eval_episodes=budget.eval_episodes),
+        seed=seed,
+        device=device,
+    )
+    key = asdict(app)
+    key["train"].pop("progress")
+    run_dir = root / f"{arch}-seed{seed}-{config_hash(key)}"
+    done = run_dir / "eval.json"
+    if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
+        print(f"reusing {run_dir}")
+        result = json.loads(done.read_text())
+    else:
+        resume = bool(checkpoint.candidates(run_dir))
+        app = replace(app, train=replace(app.train, resume=resume))
+        print(f"training {arch} seed {seed} for {budget.episodes} episodes in {run_dir}")
+        result = train_run(app, run_dir)
+    result["run_dir"] = str(run_dir)
+    return result
+
+
+def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
+    """Evaluate the checkpoint shipped in models/<arch>/ (TRAIN=0)."""
+    folder = SHIPPED / arch
+    if not (folder / checkpoint.CHECKPOINT_DIR).is_dir():
+        return None
+    net, app, file = load_agent(str(folder), EnvConfig(), device)
+    state = checkpoint.load(file)
+    history = state["history"]
+    result = evaluate(
+        agent_policy(net),
+        EnvConfig(),
+        episodes,
+        device=device,
+        progress=True,
+        desc=f"{arch} (shipped)",
+    )
+    return {
+        **result,
+        "policy": arch,
+        "episodes_trained": state["episode"],
+        "last100_mean": float(np.mean(history[-100:])),
+        "last100_std": float(np.std(history[-100:])),
+        "run_dir": str(folder),
+        "config": asdict(app),
+    }
+
+
+def baseline_run(name: str, device: str, root: Path) -> dict:
+    path = root / "baselines" / f"{name}-{config_hash(asdict(EnvConfig()))}.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    result = evaluate(BASELINES[name], EnvConfig(), 1000, device=device, progress=True, desc=name)
+    result["policy"] = name
+    write_json(path, result)
+    return result
+
+
+def learned_row(arch: str, runs: list[dict], budget: Budget, trained_here: bool) -> dict:
+    returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
+    seed_means = [r["mean"] for r in runs]
+    return {
+        "approach": arch,
+        **summarize(returns),
+        "maps": runs[0]["episodes"],
+        "seeds": len(runs),
+        "seed_mean": float(np.mean(seed_means)),
+        "seed_std": float(np.std(seed_means)),
+        "last100_mean": float(np.mean([r["last100_mean"] for r in runs])),
+        "episodes_trained": runs[0]["episodes_trained"],
+        "budget": f"{runs[0]['episodes_trained']} episodes"
+        + ("" if trained_here else " (shipped checkpoint)"),
+        "run_dirs": [r["run_dir"] for r in runs],
+    }
+
+
+def fmt(x: float | None, digits: int = 2) -> str:
+    return "–" if x is None or x != x else f"{x:.{digits}f}"
+
+
+def table_markdown(table: dict) -> str:
+    rows, meta = table["rows"], table["meta"]
+    multi = any(r.get("seeds", 1) > 1 for r in rows)
+    head = [
+        f"Profile **{meta['profile']}**, device {meta['device']}, wall time "
+        f"{meta['wall_seconds'] / 60:.1f} min, git {meta['git'][:12]}, {meta['date']}. "
+        "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
+        "learned agents sample from π.",
+        "",
+        "| Approach | Ours: mean ± std | 95% CI | maps | "
+        + ("across seeds | " if multi else "")
+        + "last 100 training eps | Paper | Ours − paper | Budget |",
+        "|---|---:|---:|---:|" + ("---:|" if multi else "") + "---:|---:|---:|---|",
+    ]
+    for r in rows:
+        paper = PAPER.get(r["approach"])
+        if r.get("not_run"):
+            cells = [
+                LABELS[r["approach"]],
+                "not run",
+                "",
+                "",
+                *([""] if multi else []),
+                "",
+                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
+                "",
+                r["note"],
+            ]
+        else:
+            diff = r["mean"] - paper[0] if paper else None
+            seeds = (
+                [f"{r['seed_mean']:.2f} ± {r['seed_std']:.2f} ({r['seeds']} seeds)"]
+                if multi and "seeds" in r
+                else ([""] if multi else [])
+            )
+            cells = [
+                LABELS[r["approach"]],
+                f"{r['mean']:.2f} ± {r['std']:.2f}",
+                f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}",
+                str(r["maps"]),
+                *seeds,
+                fmt(r.get("last100_mean")),
+                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
+                f"{diff:+.2f}" if diff is not None else "–",
+                r.get("budget", ""),
+            ]
+        head.append("| " + " | ".join(cells) + " |")
+    verdict = table.get("verdict")
+    if verdict:
+        head += ["", verdict]
+    return "\n".join(head) + "\n"
+
+
+def gaussian_smooth(y: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian-kernel smoothing (as the paper's Figure 3), renormalised at the edges."""
+    if len(y) == 0:
+        return y
+    radius = int(3 * sigma)
+    x = np.arange(-radius, radius + 1)
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    window = slice(radius, radius + len(y))  # "full" convolution, centred back onto y
+    num = np.convolve(y, kernel)[window]
+    den = np.convolve(np.ones_like(y), kernel)[window]
+    return num / den
+
+
+def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for arch, arch_runs in runs.items():
+        for i, run in enumerate(arch_runs):
+            returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
+            y = np.asarray(returns["returns"], dtype=float)
+            label = LABELS[arch] if i == 0 else None
+            ax.plot(
+                np.arange(1, len(y) + 1),
+                gaussian_smooth(y, 50),
+                label=label,
+                color={"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch],
+                alpha=0.9,
+            )
+    for name, style in (("myopic", "--"), ("random", ":")):
+        ax.axhline(
+            baselines[name]["mean"],
+            color="k",
+            ls=style,
+            lw=1,
+            label=f"{LABELS[name]} (held-out mean)",
+        )
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("episode return (entropy drop, nats)")
+    ax.set_title("Training curves (Gaussian-smoothed, σ = 50 episodes)")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def episode_frames(policy, device: str, every: int = 1) -> list[np.ndarray]:
+    """Frames of held-out episode 0 under `policy` (map | belief)."""
+    from rl_mapping.render import frame
+
+    env = MappingEnv(EnvConfig(), 1, device)
+    env.reset(seed=0, episodes=[eval_episode(0)])
+    frames = [frame(env, 0, 10)]
+    with torch.no_grad():
+        while env.t < env.episode_length:
+            env.step(policy(env))
+            if env.t % every == 0:
+                frames.append(frame(env, 0, 10))
+    return frames
+
+
+def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    img = frames[step]
+    half = (img.shape[1] - 10) // 2
+    fig, axes = plt.subplots(1, 2, figsize=(8, 4.2))
+    axes[0].imshow(img[:, :half])
+    axes[0].set_title("true map (buildings gray, drone pink)")
+    axes[1].imshow(img[:, -half:])
+    axes[1].set_title(f"belief after {step} steps (black 0 → green 1)")
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def save_gif(frames: list[np.ndarray], path: Path) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--profile", default="paper", choices=PROFILES)
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--train", type=int, default=1, help="0: use the shipped checkpoints")
+    parser.add_argument("--device", default="auto")
+    parser.add_argument("--out", default=None, help="default: results (paper), results/<profile>")
+    parser.add_argument("--root", default="outputs/reproduce")
+    args = parser.parse_args()
+    if args.seeds < 1:
+        raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
+    start = time.perf_counter()
+    device = resolve_device(args.device)
+    root = Path(args.root) / args.profile
+    out = Path(args.out or ("results" if args.profile == "paper" else f"results/{args.profile}"))
+    out.mkdir(parents=True, exist_ok=True)
+    budgets = profile_budgets(args.profile, device)
+
+    baselines = {
+        name: baseline_run(name, device, root) for name in ("myopic", "infogain", "random")
+    }
+    runs: dict[str, list[dict]] = {}
+    rows = []
+    for arch in ARCHS:
+        budget = budgets[arch]
+        if args.train:
+            if budget.episodes == 0:
+                rows.append({"approach": arch, "not_run": True, "note": budget.note})
+                continue
+            runs[arch] = [learned_run(arch, s, budget, device, root) for s in range(args.seeds)]
+        else:
+            shipped = shipped_run(arch, device, 1000)
+            if shipped is None:
+                note = f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
+                rows.append({"approach": arch, "not_run": True, "note": note})
+                continue
+            runs[arch] = [shipped]
+        row = learned_row(arch, runs[arch], budget, bool(args.train))
+        if budget.note and args.train:
+            row["budget"] += f"; {budget.note}"
+        rows.append(row)
+    for name in ("myopic", "infogain", "random"):
+        rows.append(
+            {
+                "approach": name,
+                **{
+                    k: v
+                    for k, v in baselines[name].items()
+                    if k != "returns" and k != "entropy_curve"
+                },
+                "maps": baselines[name]["episodes"],
+                "budget": "no training",
+            }
+        )
+
+    learned = [r for r in rows if r["approach"] in ARCHS and not r.get("not_run")]
+    best = max(learned, key=lambda r: r["mean"]) if learned else None
+    verdict = None
+    if best:
+        myo = baselines["myopic"]
+        beats = best["ci95"][0] > myo["ci95"][1]
+        overlap = best["ci95"][1] >= myo["ci95"][0]
+        word = "beats" if beats else ("does not clearly beat" if overlap else "falls below")
+        verdict = (
+            f"Best learned agent: {LABELS[best['approach']]} {best['mean']:.2f} "
+            f"(95% CI {best['ci95'][0]:.1f}–{best['ci95'][1]:.1f}) {word} myopic "
+            f"{myo['mean']:.2f} (95% CI {myo['ci95'][0]:.1f}–{myo['ci95'][1]:.1f}) "
+            "on the same held-out maps."
+        )
+
+    meta = {
+        "profile": args.profile,
+        "seeds": args.seeds,
+        "trained": bool(args.train),
+        "device": torch.cuda.get_device_name() if device.startswith("cuda") else "CPU",
+        "git": git_revision(),
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "wall_seconds": 0.0,
+    }
+    # -- figures, from the runs' JSON
+    if runs and args.train:
+        plot_learning_curves(runs, baselines, out / "learning_curves.png")
+    if best:
+        net, _, _ = load_agent(best["run_dirs"][0], EnvConfig(), device)
+        policy, who = agent_policy(net), LABELS[best["approach"]]
+    else:
+        policy, who = BASELINES["myopic"], "Myopic"
+    frames = episode_frames(policy, device)
+    plot_environment(frames, 100, out / "environment.png")
+    save_gif(frames[::2], out / "rollout.gif")
+    meta["rollout_policy"] = who
+
+    meta["wall_seconds"] = time.perf_counter() - start
+    table = {"meta": meta, "rows": rows, "verdict": verdict}
+    write_json(out / "table.json", table)
+    (out / "table.md").write_text(table_markdown(table))
+    print(table_markdown(table))
+
+
+if __name__ == "__main__":
+    main()
