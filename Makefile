@@ -27,9 +27,11 @@ format: install
 
 bench: install
 	$(PY) -m rl_mapping.bench
+	$(PY) -m rl_mapping.readme
 
 reproduce-table: install
 	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN)
+	$(PY) -m rl_mapping.readme
 
 clean:
 	rm -rf outputs multirun .pytest_cache

@@ -131,11 +131,11 @@ def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
     }
 
 
-def baseline_run(name: str, device: str, root: Path) -> dict:
-    path = root / "baselines" / f"{name}-{config_hash(asdict(EnvConfig()))}.json"
+def baseline_run(name: str, device: str, root: Path, maps: int) -> dict:
+    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(EnvConfig()))}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    result = evaluate(BASELINES[name], EnvConfig(), 1000, device=device, progress=True, desc=name)
+    result = evaluate(BASELINES[name], EnvConfig(), maps, device=device, progress=True, desc=name)
     result["policy"] = name
     write_json(path, result)
     return result
@@ -167,8 +167,9 @@ def table_markdown(table: dict) -> str:
     rows, meta = table["rows"], table["meta"]
     multi = any(r.get("seeds", 1) > 1 for r in rows)
     head = [
-        f"Profile **{meta['profile']}**, device {meta['device']}, wall time "
-        f"{meta['wall_seconds'] / 60:.1f} min, git {meta['git'][:12]}, {meta['date']}. "
+        f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
+        f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
+        f"{meta.get('train_minutes', 0):.1f} min), git {meta['git'][:12]}, {meta['date']}. "
         "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
         "learned agents sample from π.",
         "",
@@ -327,9 +328,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     budgets = profile_budgets(args.profile, device)
 
-    baselines = {
-        name: baseline_run(name, device, root) for name in ("myopic", "infogain", "random")
-    }
+    maps = 100 if args.profile == "smoke" else 1000
+    baselines = {n: baseline_run(n, device, root, maps) for n in ("myopic", "infogain", "random")}
     runs: dict[str, list[dict]] = {}
     rows = []
     for arch in ARCHS:
@@ -388,6 +388,7 @@ def main() -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": 0.0,
     }
+    meta["train_minutes"] = sum(r["train_seconds"] for rs in runs.values() for r in rs) / 60
     # -- figures, from the runs' JSON
     if runs and args.train:
         plot_learning_curves(runs, baselines, out / "learning_curves.png")

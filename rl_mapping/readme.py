@@ -1,0 +1,35 @@
+"""Splice generated results into README.md: `python -m rl_mapping.readme` (run by
+`make reproduce-table` and `make bench`). Each block between
+`<!-- BEGIN name -->` and `<!-- END name -->` is replaced by the file it names, so no number
+in the README is typed by hand."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BLOCKS = {
+    "table": "results/table.md",
+    "quick-table": "results/quick/table.md",
+    "bench": "results/bench.md",
+}
+
+
+def splice(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
+    return pattern.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
+
+
+def main() -> None:
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    for name, source in BLOCKS.items():
+        path = ROOT / source
+        if path.is_file():
+            text = splice(text, name, path.read_text())
+    readme.write_text(text)
+
+
+if __name__ == "__main__":
+    main()

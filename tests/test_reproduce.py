@@ -1,0 +1,55 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from rl_mapping.reproduce import gaussian_smooth
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
+    out = tmp_path / "results"
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_mapping.reproduce",
+        "--profile",
+        "smoke",
+        "--seeds",
+        "2",
+        "--root",
+        str(tmp_path / "outputs"),
+        "--out",
+        str(out),
+    ]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    for name in ("table.md", "table.json", "learning_curves.png", "environment.png", "rollout.gif"):
+        assert (out / name).stat().st_size > 0, name
+    table = json.loads((out / "table.json").read_text())
+    rows = {r["approach"]: r for r in table["rows"]}
+    assert rows["resnet"]["not_run"] and rows["mlp"]["seeds"] == 2
+    # the table's figures are the runs' own: recompute the MLP row from its eval.json files
+    returns = np.concatenate(
+        [
+            json.loads((Path(d) / "eval.json").read_text())["returns"]
+            for d in rows["mlp"]["run_dirs"]
+        ]
+    )
+    assert rows["mlp"]["mean"] == float(returns.mean())
+    md = (out / "table.md").read_text()
+    assert "Profile **smoke**" in md and "across seeds" in md and "not run" in md
+    # a second run reuses every finished run instead of training again
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stdout.count("reusing") == 4
+
+
+def test_gaussian_smoothing_keeps_constants_and_length():
+    y = np.full(30, 5.0)
+    assert np.allclose(gaussian_smooth(y, 50), 5.0) and len(gaussian_smooth(y, 50)) == 30
+    step = np.r_[np.zeros(200), np.ones(200)]
+    smooth = gaussian_smooth(step, 10)
+    assert smooth[0] == 0 and smooth[-1] == 1 and 0.4 < smooth[200] < 0.6
