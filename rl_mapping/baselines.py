@@ -13,6 +13,7 @@ import torch.nn.functional as F
 
 from rl_mapping import belief
 from rl_mapping.env import MappingEnv
+from rl_mapping.sensors import LocalSensor
 
 Policy = Callable[[MappingEnv], torch.Tensor]
 
@@ -34,8 +35,13 @@ def box_sum(grid: torch.Tensor, radius: int) -> torch.Tensor:
     # float64 conv2d has no fast kernel on the CPU).
     n, span = grid.shape[-1], 2 * radius + 1
     padded = F.pad(grid, (radius, radius, radius, radius))
-    rows = sum(padded[:, i : i + n, :] for i in range(span))
-    return sum(rows[:, :, j : j + n] for j in range(span))
+    rows = padded[:, 0:n, :]
+    for i in range(1, span):
+        rows = rows + padded[:, i : i + n, :]
+    total = rows[:, :, 0:n]
+    for j in range(1, span):
+        total = total + rows[:, :, j : j + n]
+    return total
 
 
 def at_targets(env: MappingEnv, grid: torch.Tensor, outside: float, moves: int) -> torch.Tensor:
@@ -96,6 +102,8 @@ def infogain_scores(env: MappingEnv) -> torch.Tensor:
     joint readings collapses to |W| two-term sums, which is what makes it cheap.
     """
     sensor = env.sensor
+    if not isinstance(sensor, LocalSensor):
+        raise ValueError(f"policy infogain needs env.sensor=local, not {env.cfg.sensor!r}")
     logodds = env.belief_logodds.double()
     entropy = belief.entropy_from_logodds(logodds)
     gain = expected_cell_gain(logodds, sensor.logodds_step, sensor.accuracy)

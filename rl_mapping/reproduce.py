@@ -165,13 +165,16 @@ def fmt(x: float | None, digits: int = 2) -> str:
 
 def table_markdown(table: dict) -> str:
     rows, meta = table["rows"], table["meta"]
-    multi = any(r.get("seeds", 1) > 1 for r in rows)
-    head = [
+    header = meta.get("header") or (
         f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
         f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
         f"{meta.get('train_minutes', 0):.1f} min), git {meta['git'][:12]}, {meta['date']}. "
         "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
-        "learned agents sample from π.",
+        "learned agents sample from π."
+    )
+    multi = any(r.get("seeds", 1) > 1 for r in rows)
+    head = [
+        header,
         "",
         "| Approach | Ours: mean ± std | 95% CI | maps | "
         + ("across seeds | " if multi else "")
@@ -179,10 +182,11 @@ def table_markdown(table: dict) -> str:
         "|---|---:|---:|---:|" + ("---:|" if multi else "") + "---:|---:|---:|---|",
     ]
     for r in rows:
-        paper = PAPER.get(r["approach"])
+        # The paper's figure only means something beside a run of the paper's env.
+        paper = PAPER.get(r["approach"]) if r.get("paper_env", True) else None
         if r.get("not_run"):
             cells = [
-                LABELS[r["approach"]],
+                LABELS.get(r["approach"], r["approach"]),
                 "not run",
                 "",
                 "",
@@ -200,7 +204,7 @@ def table_markdown(table: dict) -> str:
                 else ([""] if multi else [])
             )
             cells = [
-                LABELS[r["approach"]],
+                LABELS.get(r["approach"], r["approach"]),
                 f"{r['mean']:.2f} ± {r['std']:.2f}",
                 f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}",
                 str(r["maps"]),
@@ -331,7 +335,7 @@ def main() -> None:
     maps = 100 if args.profile == "smoke" else 1000
     baselines = {n: baseline_run(n, device, root, maps) for n in ("myopic", "infogain", "random")}
     runs: dict[str, list[dict]] = {}
-    rows = []
+    rows: list[dict[str, Any]] = []
     for arch in ARCHS:
         budget = budgets[arch]
         if args.train:

@@ -25,9 +25,14 @@ def train_run(app: TrainApp, run_dir: Path) -> dict[str, Any]:
         )
     logger = Logger(run_dir, asdict(app))
     try:
-        result = train(app, run_dir, logger)
+        summary = _train_and_evaluate(app, run_dir, logger)
     finally:
         logger.close()
+    return summary
+
+
+def _train_and_evaluate(app: TrainApp, run_dir: Path, logger: Logger) -> dict[str, Any]:
+    result = train(app, run_dir, logger)
     net = result.pop("net")
     summary = {"policy": app.arch.name, **result, "config": asdict(app), "git": git_revision()}
     if app.train.eval_episodes:
@@ -42,6 +47,10 @@ def train_run(app: TrainApp, run_dir: Path) -> dict[str, Any]:
         )
         summary.update(held_out)
         print(format_summary(app.arch.name, held_out))
+        logger.hparams(
+            asdict(app),
+            {"hparams/heldout_return": held_out["mean"], "hparams/last100": result["last100_mean"]},
+        )
     print(
         f"{app.arch.name}: last 100 training episodes {result['last100_mean']:.2f} ± "
         f"{result['last100_std']:.2f}; {result['episodes_trained']} episodes in "
@@ -56,6 +65,7 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     device = resolve_device(app.device)
     extra: dict[str, Any] = {}
     if app.policy.name == "checkpoint":
+        assert app.policy.path is not None  # PolicyConfig checks it
         net, trained, file = load_agent(app.policy.path, app.env, device, app.policy.transfer)
         policy = agent_policy(net, app.policy.greedy)
         name = f"{trained.arch.name} ({'greedy' if app.policy.greedy else 'sampled'})"

@@ -23,6 +23,11 @@ class Logger:
         """Env 0's true map beside its belief at the end of its episode."""
         self.writer.add_image("maps/truth_and_belief", frame(env, 0, 4), step, dataformats="HWC")
 
+    def hparams(self, config: dict, metrics: dict[str, float]) -> None:
+        """One row of TensorBoard's HPARAMS view: the run's settings and final figures."""
+        flat = {k: v for k, v in flatten(config).items() if isinstance(v, int | float | str | bool)}
+        self.writer.add_hparams(flat, metrics, run_name=".")
+
     def close(self) -> None:
         self.writer.close()
 

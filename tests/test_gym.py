@@ -1,0 +1,52 @@
+import numpy as np
+import pytest
+import torch
+
+gymnasium = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+import rl_mapping.gym as rgym  # noqa: E402
+from rl_mapping.config import EnvConfig  # noqa: E402
+from rl_mapping.env import MappingEnv  # noqa: E402
+
+
+def test_registered_env_passes_the_gymnasium_checker():
+    env = gymnasium.make(rgym.ENV_ID, size=8, episode_length=30)
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=3)
+    assert obs.shape == (2, 15, 15) and obs.dtype == np.float32
+    assert env.observation_space.contains(obs)
+
+
+def test_truncated_at_the_limit_and_seeded_replay():
+    env = rgym.DisasterMappingEnv(size=6, episode_length=12)
+    first, _ = env.reset(seed=5)
+    total, flags = 0.0, []
+    for _ in range(12):
+        obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+        total += reward
+        flags.append((terminated, truncated))
+    assert flags[-1] == (False, True) and all(f == (False, False) for f in flags[:-1])
+    again, _ = env.reset(seed=5)
+    assert np.array_equal(first, again)
+
+
+def test_vector_env_is_the_batched_env_with_next_step_autoreset():
+    venv = rgym.DisasterMappingVectorEnv(16, size=6, episode_length=10)
+    obs, info = venv.reset(seed=2)
+    assert obs.shape == (16, 2, 11, 11) and list(info["episode"]) == list(range(16))
+    ref = MappingEnv(EnvConfig(size=6, episode_length=10), 16)
+    ref.reset(seed=2, episodes=range(16))
+    assert np.array_equal(obs, ref.observe().numpy())
+    rng = np.random.default_rng(0)
+    for t in range(10):
+        actions = rng.integers(4, size=16)
+        obs, reward, terminated, truncated, _ = venv.step(actions)
+        ref_reward, _ = ref.step(torch.as_tensor(actions))
+        assert np.allclose(reward, ref_reward.numpy())
+        assert not terminated.any() and truncated.all() == (t == 9)
+    obs, reward, terminated, truncated, info = venv.step(np.zeros(16, dtype=int))
+    assert (reward == 0).all() and not truncated.any()
+    assert list(info["episode"]) == list(range(16, 32))
+    assert venv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
