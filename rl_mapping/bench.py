@@ -70,6 +70,58 @@ def reference_rate(steps: int = 300) -> float | None:
     return steps / (time.perf_counter() - start)
 
 
+def copy_bandwidth(device: torch.device, mib: int = 256) -> float:
+    """Bytes moved per second (read + write) by a float32 tensor copy."""
+    src = torch.ones(mib * 2**18, device=device)
+    dst = torch.empty_like(src)
+    dst.copy_(src)
+    sync(device)
+    start = time.perf_counter()
+    for _ in range(5):
+        dst.copy_(src)
+    sync(device)
+    return 5 * 2 * src.numel() * 4 / (time.perf_counter() - start)
+
+
+def matmul_flops(device: torch.device, n: int = 2048) -> float:
+    """float32 FLOP/s of an n×n matmul."""
+    a = torch.randn(n, n, device=device)
+    b = torch.randn(n, n, device=device)
+    a @ b
+    sync(device)
+    start = time.perf_counter()
+    for _ in range(5):
+        a @ b
+    sync(device)
+    return 5 * 2 * n**3 / (time.perf_counter() - start)
+
+
+def train_flops_per_sample(arch: str) -> float:
+    """FLOPs of one training sample: 3 × the forward pass's 2·MACs (backward ≈ 2 × forward),
+    counted from the layer shapes (convs: out_h·out_w·k²·c_in·c_out; linears: in·out)."""
+    from rl_mapping.nets import build
+
+    net = build(ArchConfig(name=arch), EnvConfig().window, 4)
+    macs = 0
+    hooks = []
+
+    def count(module, inputs, output):
+        nonlocal macs
+        if isinstance(module, torch.nn.Conv2d):
+            k = module.kernel_size[0] * module.kernel_size[1]
+            macs += output[0].numel() * k * module.in_channels
+        elif isinstance(module, torch.nn.Linear):
+            macs += module.in_features * module.out_features
+
+    for module in net.modules():
+        hooks.append(module.register_forward_hook(count))
+    with torch.no_grad():
+        net(torch.zeros(1, 2, EnvConfig().window, EnvConfig().window))
+    for hook in hooks:
+        hook.remove()
+    return 3 * 2 * macs
+
+
 def train_rate(arch: str, device: torch.device, updates: int) -> float:
     """Samples/s of A2C (rollout + forward + backward + Adam step) at the paper's settings."""
     app = TrainApp(
@@ -118,6 +170,19 @@ def main() -> None:
         training[arch] = train_rate(arch, device, n)
         print(f"train {arch:>6}: {training[arch]:,.0f} samples/s ({n} updates of 16×20)")
 
+    bandwidth, flops = copy_bandwidth(device), matmul_flops(device)
+    obs_bytes = 2 * EnvConfig().window ** 2 * 4  # one float32 observation written
+    at_1024 = next(r for r in rows if r["batch"] == 1024)["step_observe"]
+    roofline = {
+        "copy_bytes_per_second": bandwidth,
+        "matmul_flops": flops,
+        "observe_write_fraction_at_1024": at_1024 * obs_bytes / bandwidth,
+        "train_flop_fraction": {
+            arch: rate * train_flops_per_sample(arch) / flops for arch, rate in training.items()
+        },
+    }
+    print(f"copy bandwidth {bandwidth / 1e9:.1f} GB/s, matmul {flops / 1e9:.1f} GFLOP/s")
+
     episodes = 100 if args.quick else 1000
     myopic = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
     print(f"myopic evaluation, {episodes} episodes: {myopic['seconds']:.2f} s")
@@ -133,6 +198,7 @@ def main() -> None:
         "reference_steps_per_second": reference,
         "train_samples_per_second": training,
         "myopic_eval": {"episodes": episodes, "seconds": myopic["seconds"]},
+        "roofline": roofline,
     }
     out = Path(args.out)
     write_json(out / "bench.json", result)
@@ -159,8 +225,19 @@ def markdown(r: dict) -> str:
     lines += ["", "| training (16 envs × 20 steps per update) | samples/s |", "|---|---:|"]
     for arch, rate in r["train_samples_per_second"].items():
         lines.append(f"| {arch} | {rate:,.0f} |")
-    m = r["myopic_eval"]
-    lines += ["", f"Myopic evaluation of {m['episodes']} episodes: {m['seconds']:.2f} s."]
+    m, roof = r["myopic_eval"], r["roofline"]
+    fractions = ", ".join(
+        f"{arch} {fraction:.0%}" for arch, fraction in roof["train_flop_fraction"].items()
+    )
+    lines += [
+        "",
+        f"Myopic evaluation of {m['episodes']} episodes: {m['seconds']:.2f} s.",
+        "",
+        f"Roofline: float32 copy {roof['copy_bytes_per_second'] / 1e9:.1f} GB/s (read + write), "
+        f"matmul {roof['matmul_flops'] / 1e9:.0f} GFLOP/s. Step + observe at B = 1024 writes "
+        f"observations at {roof['observe_write_fraction_at_1024']:.0%} of the copy bandwidth; "
+        f"training reaches this share of the matmul rate: {fractions}.",
+    ]
     return "\n".join(lines) + "\n"
 
 

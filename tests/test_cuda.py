@@ -1,0 +1,42 @@
+"""The GPU path: runs where CUDA exists (scripts/gpu_check.sh), skips here."""
+
+import pytest
+import torch
+
+from rl_mapping.a2c import act, make_net
+from rl_mapping.baselines import BASELINES
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
+from rl_mapping.env import MappingEnv
+
+pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+
+
+def test_step_observe_and_policies_make_no_host_sync():
+    env = MappingEnv(EnvConfig(), 256, "cuda")
+    env.reset(seed=0)
+    net = make_net(TrainApp(arch=ArchConfig(name="cnn")), "cuda")
+    out = torch.empty(256, 2, 49, 49, device="cuda")
+    torch.cuda.set_sync_debug_mode("error")
+    try:
+        with torch.no_grad():
+            for _ in range(10):
+                env.step(BASELINES["myopic"](env))
+                env.step(BASELINES["infogain"](env))
+                env.step(BASELINES["random"](env))
+                env.step(act(net, env.observe(out), env.action_noise()))
+    finally:
+        torch.cuda.set_sync_debug_mode(0)
+
+
+def test_cuda_matches_cpu():
+    cfg = EnvConfig(episode_length=50)
+    cpu, gpu = MappingEnv(cfg, 64), MappingEnv(cfg, 64, "cuda")
+    cpu.reset(seed=4)
+    gpu.reset(seed=4)
+    for _ in range(50):
+        a = BASELINES["myopic"](cpu)
+        assert torch.equal(a, BASELINES["myopic"](gpu).cpu())
+        r_cpu, _ = cpu.step(a)
+        r_gpu, _ = gpu.step(a.cuda())
+        assert torch.allclose(r_cpu, r_gpu.cpu(), atol=1e-4)
+    assert torch.allclose(cpu.observe(), gpu.observe().cpu(), atol=1e-6)
