@@ -5,7 +5,6 @@ defaults:
   - eval: default
   - _self_
 
-device: auto
 
 hydra:
   run:

@@ -255,7 +255,7 @@ def train(
                 grad_norm = torch.tensor(math.nan)
             if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
                 raise NonFiniteError(
-                    f"non-finite loss ({float(loss):.4g}) or gradient norm "
+                    f"non-finite loss ({float(loss.detach()):.4g}) or gradient norm "
                     f"({float(grad_norm):.4g}) at update {updates}, episode {episodes_done}: "
                     f"the update was skipped and the last good checkpoint in "
                     f"{run_dir / checkpoint.CHECKPOINT_DIR} is kept"

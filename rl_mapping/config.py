@@ -141,17 +141,19 @@ class EvalConfig:
     episodes: int = 1_000  # held-out maps
     seed: int = 0
     batch_size: int = 1_000  # envs stepped together; results do not depend on it
+    device: str = "auto"  # auto: CUDA when present
     progress: bool = True
 
     def __post_init__(self) -> None:
+        check_device(self.device, "eval.device")
         check(self.episodes >= 1, "eval.episodes", self.episodes, "an integer >= 1")
         check(self.batch_size >= 1, "eval.batch_size", self.batch_size, "an integer >= 1")
         check(0 <= self.seed < 2**30, "eval.seed", self.seed, "an integer in [0, 2**30)")
 
 
-def check_device(device: str) -> None:
+def check_device(device: str, key: str = "device") -> None:
     ok = device in ("auto", "cpu", "cuda") or device.startswith("cuda:")
-    check(ok, "device", device, "auto, cpu, cuda or cuda:<index>")
+    check(ok, key, device, "auto, cpu, cuda or cuda:<index>")
 
 
 @dataclass
@@ -172,10 +174,6 @@ class EvalApp:
     env: EnvConfig = field(default_factory=EnvConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
-    device: str = "auto"
-
-    def __post_init__(self) -> None:
-        check_device(self.device)
 
 
 T = TypeVar("T")

@@ -156,6 +156,10 @@ def learned_row(arch: str, runs: list[dict], budget: Budget, trained_here: bool)
         "budget": f"{runs[0]['episodes_trained']} episodes"
         + ("" if trained_here else " (shipped checkpoint)"),
         "run_dirs": [r["run_dir"] for r in runs],
+        "coverage": float(np.mean([r["coverage"] for r in runs])),
+        "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),
+        "seconds": float(sum(r["seconds"] for r in runs)),
+        "train_seconds": float(sum(r.get("train_seconds", 0.0) for r in runs)),
     }
 
 
@@ -218,6 +222,21 @@ def table_markdown(table: dict) -> str:
     verdict = table.get("verdict")
     if verdict:
         head += ["", verdict]
+    detail = [r for r in rows if "coverage" in r]
+    if detail:
+        head += [
+            "",
+            "| Approach | coverage (cells read) | map accuracy (most likely = true) | "
+            "evaluation s | training s |",
+            "|---|---:|---:|---:|---:|",
+        ]
+        for r in detail:
+            train_s = r.get("train_seconds")
+            head.append(
+                f"| {LABELS.get(r['approach'], r['approach'])} | {r['coverage']:.3f} | "
+                f"{r['map_accuracy']:.3f} | {r['seconds']:.1f} | "
+                f"{f'{train_s:.0f}' if train_s else '–'} |"
+            )
     return "\n".join(head) + "\n"
 
 

@@ -62,7 +62,7 @@ def _train_and_evaluate(app: TrainApp, run_dir: Path, logger: Logger) -> dict[st
 
 def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     """Evaluate a baseline or a checkpoint on held-out maps, write eval.json."""
-    device = resolve_device(app.device)
+    device = resolve_device(app.eval.device)
     extra: dict[str, Any] = {}
     if app.policy.name == "checkpoint":
         assert app.policy.path is not None  # PolicyConfig checks it

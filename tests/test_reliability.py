@@ -188,6 +188,7 @@ BAD_EVAL = [
     ("eval.episodes=0", "eval.episodes"),
     ("eval.batch_size=0", "eval.batch_size"),
     ("eval.seed=-3", "eval.seed"),
+    ("eval.device=tpu", "eval.device"),
     ("policy.name=greedy", "policy.name"),
     ("+eval.maps=3", "eval.maps"),
 ]

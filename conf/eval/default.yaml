@@ -2,4 +2,5 @@
 episodes: 1000
 seed: 0
 batch_size: 1000
+device: auto   # auto: CUDA when present
 progress: true
