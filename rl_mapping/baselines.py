@@ -126,6 +126,44 @@ def random(env: MappingEnv) -> torch.Tensor:
     return (env.action_noise() * 4).long().clamp_(max=3)
 
 
+# A cell is uncertain while |log-odds| < 1 (0.27 < p < 0.73): with the paper's sensor, a
+# cell no reading has settled, whose log-odds is still 0.
+UNCERTAIN_LOGODDS = 1.0
+
+
+def frontier_distance(logodds: torch.Tensor) -> torch.Tensor:
+    """Steps from each cell to the nearest uncertain cell over the most likely map. `[B, N, N]`.
+
+    Most likely map: a cell is passable when p ≤ 0.5 (log-odds ≤ 0). A multi-source
+    breadth-first search from every uncertain cell, written as repeated 4-neighbour min-plus
+    relaxation of the whole grid at once; cells that cannot reach one get inf. The cells at
+    distance 1 are Yamauchi's frontier: known free, next to the unknown.
+    """
+    passable = logodds <= 0
+    inf = torch.tensor(torch.inf, dtype=torch.float32, device=logodds.device)
+    dist = torch.where(logodds.abs() < UNCERTAIN_LOGODDS, 0.0, inf)
+    for _ in range(logodds.shape[-1] ** 2):  # at most N² rounds; stops when nothing moves
+        padded = F.pad(dist, (1, 1, 1, 1), value=torch.inf)
+        nearest = torch.minimum(
+            torch.minimum(padded[:, :-2, 1:-1], padded[:, 2:, 1:-1]),
+            torch.minimum(padded[:, 1:-1, :-2], padded[:, 1:-1, 2:]),
+        )
+        relaxed = torch.where(passable, torch.minimum(dist, nearest + 1), dist)
+        if torch.equal(relaxed, dist):  # a policy may sync; the env's step never does
+            break
+        dist = relaxed
+    return dist
+
+
+def frontier(env: MappingEnv) -> torch.Tensor:
+    """Frontier-based exploration (Yamauchi 1997), replanned every step: move to the
+    neighbour closest to the nearest uncertain cell on the most likely map; ties to the
+    lowest action, and action 0 when nothing uncertain is reachable."""
+    dist = frontier_distance(env.belief_logodds)
+    to_go = at_targets(env, dist, torch.inf, 4)  # off the map: never
+    return first_best(-to_go.clamp(max=1e9))  # inf would tie with inf: clamp first
+
+
 def sample(probs: torch.Tensor, uniform: torch.Tensor) -> torch.Tensor:
     """Draw from categorical `probs` `[B, A]` by inverting its CDF at `uniform` `[B]`.
 
@@ -135,4 +173,9 @@ def sample(probs: torch.Tensor, uniform: torch.Tensor) -> torch.Tensor:
     return (uniform[:, None] >= cdf).sum(1).clamp_(max=probs.shape[1] - 1)
 
 
-BASELINES: dict[str, Policy] = {"myopic": myopic, "infogain": infogain, "random": random}
+BASELINES: dict[str, Policy] = {
+    "myopic": myopic,
+    "infogain": infogain,
+    "random": random,
+    "frontier": frontier,
+}

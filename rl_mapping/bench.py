@@ -31,8 +31,20 @@ def sync(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
+def reset_seconds(batch: int, device: torch.device) -> float:
+    """Seconds to start `batch` episodes (drawn per episode, once every 300 steps)."""
+    env = MappingEnv(EnvConfig(), batch, device)
+    env.reset(seed=0)
+    sync(device)
+    start = time.perf_counter()
+    env.reset(seed=1)
+    sync(device)
+    return time.perf_counter() - start
+
+
 def env_rate(batch: int, device: torch.device, observe: bool, steps: int) -> float:
-    """Env-steps per second (batch × steps / s) over `steps` steps after a warm-up."""
+    """Env-steps per second (batch × steps / s) over `steps` steps after a warm-up; the
+    reset before them is not timed (see `reset_seconds`)."""
     cfg = EnvConfig(episode_length=steps + 20)
     env = MappingEnv(cfg, batch, device)
     env.reset(seed=0)
@@ -153,6 +165,7 @@ def main() -> None:
                 "batch": batch,
                 "step": env_rate(batch, device, False, n),
                 "step_observe": env_rate(batch, device, True, n),
+                "reset_seconds": reset_seconds(batch, device),
             }
         )
         print(
@@ -212,16 +225,18 @@ def markdown(r: dict) -> str:
         f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
         f"torch {r['torch']}, git {r['git'][:12]}).",
         "",
-        "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference |",
-        "|---:|---:|---:|---:|",
+        "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference "
+        "| reset of B episodes |",
+        "|---:|---:|---:|---:|---:|",
     ]
     for row in r["env"]:
         ratio = f"{row['step_observe'] / ref:,.0f}×" if ref else "n/a"
         lines.append(
-            f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} |"
+            f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} "
+            f"| {row['reset_seconds'] * 1e3:,.0f} ms |"
         )
     if ref:
-        lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× |")
+        lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
     lines += ["", "| training (16 envs × 20 steps per update) | samples/s |", "|---|---:|"]
     for arch, rate in r["train_samples_per_second"].items():
         lines.append(f"| {arch} | {rate:,.0f} |")

@@ -27,7 +27,7 @@ import torch
 
 from rl_mapping import belief
 from rl_mapping.config import EnvConfig
-from rl_mapping.maps import PRIORS
+from rl_mapping.maps import PRIORS, START_ON_FREE
 from rl_mapping.seeding import SEED_RANGE, episode_seed
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
@@ -49,6 +49,7 @@ class MappingEnv:
         self.episode_length = cfg.episode_length
         self.sensor = SENSORS[cfg.sensor](cfg)
         self.prior = PRIORS[cfg.map]
+        self.start_on_free = cfg.map in START_ON_FREE
         self.pad = max(1, self.sensor.reach)
         self.side = P = N + 2 * self.pad
 
@@ -103,7 +104,11 @@ class MappingEnv:
                 drawn_maps.append(self.prior(self.cfg, gen))
             if poses is None:
                 gen.manual_seed(episode_seed(seed, episode, "pose"))
-                drawn_cells.append(torch.randint(N * N, (), generator=gen))
+                if self.start_on_free and maps is None:
+                    free = (~drawn_maps[-1].reshape(-1)).nonzero()[:, 0]
+                    drawn_cells.append(free[torch.randint(len(free), (), generator=gen)])
+                else:
+                    drawn_cells.append(torch.randint(N * N, (), generator=gen))
             gen.manual_seed(episode_seed(seed, episode, "sensor"))
             torch.rand(T, K, generator=gen, out=sensor_noise[b])
             gen.manual_seed(episode_seed(seed, episode, "policy"))

@@ -23,4 +23,41 @@ def bernoulli(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
     return torch.rand(cfg.size, cfg.size, generator=generator) < cfg.prior
 
 
-PRIORS: dict[str, Prior] = {"bernoulli": bernoulli}
+def prims(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
+    """A randomized Prim's maze. `[N, N]`.
+
+    Rooms sit at even (row, col); every other cell starts as wall. From a random room, a
+    random wall of the frontier is taken each time: if the room behind it is still closed,
+    the wall and that room are carved open. The rooms then form one spanning tree, so every
+    free cell is reachable from every other. For even N the last row and column stay wall.
+    """
+    n = cfg.size
+    wall = torch.ones(n, n, dtype=torch.bool)
+    rooms = (n + 1) // 2
+
+    def draw(k: int) -> int:
+        return int(torch.randint(k, (), generator=generator))
+
+    start = (2 * draw(rooms), 2 * draw(rooms))
+    wall[start] = False
+    frontier: list[tuple[int, int, int, int]] = []  # (wall row, col, room row, col)
+
+    def open_neighbours(r: int, c: int) -> None:
+        for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            rr, cc = r + 2 * dr, c + 2 * dc
+            if 0 <= rr < n and 0 <= cc < n and wall[rr, cc]:
+                frontier.append((r + dr, c + dc, rr, cc))
+
+    open_neighbours(*start)
+    while frontier:  # once per reset: ~N²/4 rooms, a few ms at N = 25
+        wr, wc, rr, cc = frontier.pop(draw(len(frontier)))
+        if wall[rr, cc]:
+            wall[wr, wc] = wall[rr, cc] = False
+            open_neighbours(rr, cc)
+    return wall
+
+
+PRIORS: dict[str, Prior] = {"bernoulli": bernoulli, "prims": prims}
+# Priors whose start pose is drawn among the free cells; for the others the start is drawn
+# over all cells and then forced free (released code), which would open a hole in a maze.
+START_ON_FREE = {"prims"}
