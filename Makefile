@@ -3,6 +3,7 @@ PY      := .venv/bin/python
 PROFILE ?= paper
 SEEDS   ?= 1
 TRAIN   ?= 1
+MAZE    ?= 0
 
 .PHONY: install test lint format bench reproduce-table clean
 
@@ -31,7 +32,7 @@ bench: install
 	$(PY) -m rl_mapping.readme
 
 reproduce-table: install
-	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN)
+	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN) --maze $(MAZE)
 	$(PY) -m rl_mapping.readme
 
 clean:

@@ -13,6 +13,7 @@ BLOCKS = {
     "table": "results/table.md",
     "quick-table": "results/quick/table.md",
     "bench": "results/bench.md",
+    "maze-table": "results/maze_table.md",
 }
 
 

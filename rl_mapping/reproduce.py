@@ -45,9 +45,11 @@ LABELS = {
     "mlp": "MLP",
     "myopic": "Myopic",
     "infogain": "Info gain (exact, ours)",
+    "frontier": "Frontier (Yamauchi, ours)",
     "random": "Random",
 }
 ARCHS = ("resnet", "cnn", "mlp")
+BASELINE_NAMES = ("myopic", "infogain", "frontier", "random")
 PROFILES = ["paper", "quick", "smoke"]
 SHIPPED = Path(__file__).resolve().parent.parent / "models"
 
@@ -131,14 +133,67 @@ def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
     }
 
 
-def baseline_run(name: str, device: str, root: Path, maps: int) -> dict:
-    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(EnvConfig()))}.json"
+def baseline_run(
+    name: str, device: str, root: Path, maps: int, env: EnvConfig | None = None
+) -> dict:
+    env = env or EnvConfig()
+    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(env))}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    result = evaluate(BASELINES[name], EnvConfig(), maps, device=device, progress=True, desc=name)
+    result = evaluate(BASELINES[name], env, maps, device=device, progress=True, desc=name)
     result["policy"] = name
     write_json(path, result)
     return result
+
+
+def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
+    """Every approach on the Prim's-maze prior; learned agents trained on the paper's prior
+    are evaluated there as a transfer (policy.transfer)."""
+    env = EnvConfig(map="prims")
+    rows: list[dict[str, Any]] = []
+    for arch, arch_runs in runs.items():
+        run = arch_runs[0]
+        path = Path(run["run_dir"]) / f"eval_prims_{maps}.json"
+        if path.is_file():
+            result = json.loads(path.read_text())
+        else:
+            net, _, _ = load_agent(run["run_dir"], env, device, transfer=True)
+            result = evaluate(
+                agent_policy(net),
+                env,
+                min(maps, run["episodes"]),
+                device=device,
+                progress=True,
+                desc=f"{arch} on mazes",
+            )
+            write_json(path, result)
+        rows.append(
+            {
+                "approach": arch,
+                **result,
+                "maps": result["episodes"],
+                "paper_env": False,
+                "budget": f"trained {run['episodes_trained']} episodes on bernoulli",
+            }
+        )
+    for name in BASELINE_NAMES:
+        result = baseline_run(name, device, root, maps, env)
+        rows.append(
+            {
+                "approach": name,
+                **result,
+                "maps": result["episodes"],
+                "paper_env": False,
+                "budget": "no training",
+            }
+        )
+    for row in rows:
+        row.pop("returns", None), row.pop("entropy_curve", None)
+    header = (
+        f"Every approach on {maps} held-out Prim's mazes (`env.map=prims`); the learned agents "
+        "were trained on the paper's Bernoulli(0.1) prior and are evaluated here as a transfer."
+    )
+    return {"meta": {"header": header}, "rows": rows}
 
 
 def learned_row(arch: str, runs: list[dict], budget: Budget, trained_here: bool) -> dict:
@@ -341,6 +396,7 @@ def main() -> None:
     parser.add_argument("--device", default="auto")
     parser.add_argument("--out", default=None, help="default: results (paper), results/<profile>")
     parser.add_argument("--root", default="outputs/reproduce")
+    parser.add_argument("--maze", type=int, default=0, help="1: add the maze-prior table")
     args = parser.parse_args()
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
@@ -352,7 +408,7 @@ def main() -> None:
     budgets = profile_budgets(args.profile, device)
 
     maps = 100 if args.profile == "smoke" else 1000
-    baselines = {n: baseline_run(n, device, root, maps) for n in ("myopic", "infogain", "random")}
+    baselines = {n: baseline_run(n, device, root, maps) for n in BASELINE_NAMES}
     runs: dict[str, list[dict]] = {}
     rows: list[dict[str, Any]] = []
     for arch in ARCHS:
@@ -373,7 +429,7 @@ def main() -> None:
         if budget.note and args.train:
             row["budget"] += f"; {budget.note}"
         rows.append(row)
-    for name in ("myopic", "infogain", "random"):
+    for name in BASELINE_NAMES:
         rows.append(
             {
                 "approach": name,
@@ -424,6 +480,12 @@ def main() -> None:
     plot_environment(frames, 100, out / "environment.png")
     save_gif(frames[::2], out / "rollout.gif")
     meta["rollout_policy"] = who
+
+    if args.maze:
+        maze = maze_table(runs, device, root, 20 if args.profile == "smoke" else 1000)
+        write_json(out / "maze_table.json", maze)
+        (out / "maze_table.md").write_text(table_markdown(maze))
+        print(table_markdown(maze))
 
     meta["wall_seconds"] = time.perf_counter() - start
     table = {"meta": meta, "rows": rows, "verdict": verdict}

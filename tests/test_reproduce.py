@@ -24,6 +24,8 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
         str(tmp_path / "outputs"),
         "--out",
         str(out),
+        "--maze",
+        "1",
     ]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
@@ -40,6 +42,16 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
         ]
     )
     assert rows["mlp"]["mean"] == float(returns.mean())
+    maze = json.loads((out / "maze_table.json").read_text())["rows"]
+    assert {r["approach"] for r in maze} == {
+        "mlp",
+        "cnn",
+        "myopic",
+        "infogain",
+        "frontier",
+        "random",
+    }
+    assert "184.61" not in (out / "maze_table.md").read_text()
     md = (out / "table.md").read_text()
     assert "Profile **smoke**" in md and "across seeds" in md and "not run" in md
     # a second run reuses every finished run instead of training again
