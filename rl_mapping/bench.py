@@ -23,7 +23,7 @@ from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
-from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.runinfo import git_revision, short_revision, write_json
 
 
 def sync(device: torch.device) -> None:
@@ -223,7 +223,7 @@ def markdown(r: dict) -> str:
     ref = r["reference_steps_per_second"]
     lines = [
         f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
-        f"torch {r['torch']}, git {r['git'][:12]}).",
+        f"torch {r['torch']}, git {short_revision(r['git'])}).",
         "",
         "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference "
         "| reset of B episodes |",

@@ -27,7 +27,7 @@ from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, load_agent, summarize
-from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.runinfo import git_revision, short_revision, write_json
 from rl_mapping.runs import train_run
 from rl_mapping.seeding import eval_episode
 
@@ -227,7 +227,7 @@ def table_markdown(table: dict) -> str:
     header = meta.get("header") or (
         f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
         f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
-        f"{meta.get('train_minutes', 0):.1f} min), git {meta['git'][:12]}, {meta['date']}. "
+        f"{meta.get('train_minutes', 0):.1f} min), git {short_revision(meta['git'])}, {meta['date']}. "
         "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
         "learned agents sample from π."
     )

@@ -29,6 +29,11 @@ def git_revision() -> str:
     return rev + ("-dirty" if dirty else "")
 
 
+def short_revision(revision: str) -> str:
+    """12 hex digits, keeping a `-dirty` mark."""
+    return revision[:12] + ("-dirty" if revision.endswith("-dirty") else "")
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write to a temp file in the same folder, fsync, then rename over `path`: a crash
     leaves either the old file or the new one, never half of one."""
