@@ -227,7 +227,8 @@ def table_markdown(table: dict) -> str:
     header = meta.get("header") or (
         f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
         f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
-        f"{meta.get('train_minutes', 0):.1f} min), git {short_revision(meta['git'])}, {meta['date']}. "
+        f"{meta.get('train_minutes', 0):.1f} min), git {short_revision(meta['git'])}, "
+        f"{meta['date']}. "
         "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
         "learned agents sample from π."
     )
