@@ -72,7 +72,7 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
         return {"mlp": Budget(10_000, 1000), "cnn": Budget(10_000, 1000), "resnet": resnet}
     if profile == "quick":
         resnet = Budget(500, 1000) if gpu else Budget(16, 20, "CPU: 16 episodes, 20 maps")
-        return {"mlp": Budget(2_000, 1000), "cnn": Budget(1_000, 1000), "resnet": resnet}
+        return {"mlp": Budget(2_000, 1000), "cnn": Budget(2_500, 1000), "resnet": resnet}
     if profile == "smoke":  # for the tests: every code path in seconds
         return {"mlp": Budget(16, 20), "cnn": Budget(16, 20), "resnet": Budget(0, 0, "smoke")}
     raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
@@ -141,7 +141,7 @@ def baseline_run(
     if path.is_file():
         return json.loads(path.read_text())
     result = evaluate(BASELINES[name], env, maps, device=device, progress=True, desc=name)
-    result["policy"] = name
+    result.update(policy=name, env=asdict(env), git=git_revision())
     write_json(path, result)
     return result
 
