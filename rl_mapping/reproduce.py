@@ -71,7 +71,7 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
         )
         return {"mlp": Budget(10_000, 1000), "cnn": Budget(10_000, 1000), "resnet": resnet}
     if profile == "quick":
-        resnet = Budget(500, 1000) if gpu else Budget(16, 20, "CPU: 16 episodes, 20 maps")
+        resnet = Budget(500, 1000) if gpu else Budget(16, 20, "a CPU-sized smoke run")
         return {"mlp": Budget(2_000, 1000), "cnn": Budget(2_500, 1000), "resnet": resnet}
     if profile == "smoke":  # for the tests: every code path in seconds
         return {"mlp": Budget(16, 20), "cnn": Budget(16, 20), "resnet": Budget(0, 0, "smoke")}
