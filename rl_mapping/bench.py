@@ -10,7 +10,6 @@ Measures, in the same process and run (ratios are only meaningful within one run
 from __future__ import annotations
 
 import argparse
-import platform
 import tempfile
 import time
 from datetime import datetime, timezone
@@ -23,7 +22,7 @@ from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
-from rl_mapping.runinfo import git_revision, short_revision, write_json
+from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 
 
 def sync(device: torch.device) -> None:
@@ -203,7 +202,7 @@ def main() -> None:
     result = {
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "git": git_revision(),
-        "device": torch.cuda.get_device_name(device) if gpu else platform.processor() or "cpu",
+        "device": torch.cuda.get_device_name(device) if gpu else cpu_name(),
         "cpu_threads": torch.get_num_threads(),
         "torch": torch.__version__,
         "quick": args.quick,

@@ -27,7 +27,7 @@ from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, load_agent, summarize
-from rl_mapping.runinfo import git_revision, short_revision, write_json
+from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.runs import train_run
 from rl_mapping.seeding import eval_episode
 
@@ -463,7 +463,7 @@ def main() -> None:
         "profile": args.profile,
         "seeds": args.seeds,
         "trained": bool(args.train),
-        "device": torch.cuda.get_device_name() if device.startswith("cuda") else "CPU",
+        "device": torch.cuda.get_device_name() if device.startswith("cuda") else cpu_name(),
         "git": git_revision(),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": 0.0,

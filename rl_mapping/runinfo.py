@@ -29,6 +29,17 @@ def git_revision() -> str:
     return rev + ("-dirty" if dirty else "")
 
 
+def cpu_name() -> str:
+    """The processor's model name (Linux), with the core count."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return f"{line.split(':', 1)[1].strip()}, {os.cpu_count()} cores"
+    except OSError:
+        pass
+    return f"CPU, {os.cpu_count()} cores"
+
+
 def short_revision(revision: str) -> str:
     """12 hex digits, keeping a `-dirty` mark."""
     return revision[:12] + ("-dirty" if revision.endswith("-dirty") else "")
