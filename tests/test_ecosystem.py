@@ -3,22 +3,14 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
 
-ROOT = Path(__file__).resolve().parent.parent
-TINY = [
-    "env.size=6",
-    "env.episode_length=20",
-    "train.episodes=16",
-    "train.num_envs=8",
-    "train.n_steps=5",
-    "train.eval_episodes=20",
-    "train.progress=false",
-    "device=cpu",
-]
+from tests.helpers import ROOT
+from tests.helpers import TINY as BASE
+
+TINY = [*BASE, "train.episodes=16", "train.eval_episodes=20"]
 
 
 def test_basic_launcher_sweep_and_report(tmp_path):

@@ -16,19 +16,11 @@ from hydra.errors import HydraException
 from rl_mapping import a2c, checkpoint
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, validate
 from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
+from tests.helpers import ROOT
+from tests.helpers import TINY as BASE
 from tests.test_a2c import tiny_app
 
-ROOT = Path(__file__).resolve().parent.parent
-TINY = [
-    "env.size=6",
-    "env.episode_length=20",
-    "train.num_envs=8",
-    "train.n_steps=5",
-    "train.checkpoint_every=8",
-    "train.eval_episodes=0",
-    "train.progress=false",
-    "device=cpu",
-]
+TINY = [*BASE, "train.eval_episodes=0"]
 
 
 def start_train(run_dir, episodes):

@@ -3,23 +3,13 @@
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-TINY = [
-    "env.size=6",
-    "env.episode_length=20",
-    "train.episodes=32",
-    "train.num_envs=8",
-    "train.n_steps=5",
-    "train.checkpoint_every=8",
-    "train.image_every=8",
-    "train.eval_episodes=20",
-    "train.progress=false",
-    "device=cpu",
-]
+from tests.helpers import ROOT
+from tests.helpers import TINY as BASE
+
+TINY = [*BASE, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
 
 
 def run(script, *args, check=True):
