@@ -29,6 +29,7 @@ from rl_mapping import belief
 from rl_mapping.config import EnvConfig
 from rl_mapping.maps import PRIORS, START_ON_FREE
 from rl_mapping.seeding import SEED_RANGE, episode_seed
+from rl_mapping.sensors import SENSORS
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put and read again.
@@ -39,8 +40,6 @@ class MappingEnv:
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if num_envs < 1:
             raise ValueError(f"num_envs={num_envs} is not allowed: an integer >= 1")
-        from rl_mapping.sensors import SENSORS
-
         self.cfg = cfg
         self.num_envs = num_envs
         self.device = torch.device(device)
