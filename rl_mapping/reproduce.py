@@ -420,7 +420,7 @@ def main() -> None:
                 continue
             runs[arch] = [learned_run(arch, s, budget, device, root) for s in range(args.seeds)]
         else:
-            shipped = shipped_run(arch, device, 1000)
+            shipped = shipped_run(arch, device, 20 if args.profile == "smoke" else 1000)
             if shipped is None:
                 note = f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
                 rows.append({"approach": arch, "not_run": True, "note": note})
@@ -468,7 +468,9 @@ def main() -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": 0.0,
     }
-    meta["train_minutes"] = sum(r["train_seconds"] for rs in runs.values() for r in rs) / 60
+    meta["train_minutes"] = (
+        sum(r.get("train_seconds", 0.0) for rs in runs.values() for r in rs) / 60
+    )
     # -- figures, from the runs' JSON
     if runs and args.train:
         plot_learning_curves(runs, baselines, out / "learning_curves.png")

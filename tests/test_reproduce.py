@@ -65,3 +65,26 @@ def test_gaussian_smoothing_keeps_constants_and_length():
     step = np.r_[np.zeros(200), np.ones(200)]
     smooth = gaussian_smooth(step, 10)
     assert smooth[0] == 0 and smooth[-1] == 1 and 0.4 < smooth[200] < 0.6
+
+
+def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
+    out = tmp_path / "results"
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_mapping.reproduce",
+        "--profile",
+        "smoke",
+        "--train",
+        "0",
+        "--root",
+        str(tmp_path / "outputs"),
+        "--out",
+        str(out),
+    ]
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    rows = {r["approach"]: r for r in json.loads((out / "table.json").read_text())["rows"]}
+    assert rows["mlp"]["episodes_trained"] == 10_000 and rows["mlp"]["maps"] == 20
+    assert "shipped checkpoint" in rows["cnn"]["budget"]
+    assert rows["resnet"]["not_run"] and "models/resnet" in rows["resnet"]["note"]
