@@ -10,24 +10,26 @@ from rl_mapping.reproduce import gaussian_smooth
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
-    out = tmp_path / "results"
+def reproduce(tmp_path, *args):
+    """`make reproduce-table PROFILE=smoke` into tmp_path; returns the process."""
     cmd = [
         sys.executable,
         "-m",
         "rl_mapping.reproduce",
         "--profile",
         "smoke",
-        "--seeds",
-        "2",
         "--root",
         str(tmp_path / "outputs"),
         "--out",
-        str(out),
-        "--maze",
-        "1",
+        str(tmp_path / "results"),
+        *args,
     ]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+
+
+def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
+    out = tmp_path / "results"
+    proc = reproduce(tmp_path, "--seeds", "2", "--maze", "1")
     assert proc.returncode == 0, proc.stderr
     for name in ("table.md", "table.json", "learning_curves.png", "environment.png", "rollout.gif"):
         assert (out / name).stat().st_size > 0, name
@@ -55,7 +57,7 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
     md = (out / "table.md").read_text()
     assert "Profile **smoke**" in md and "across seeds" in md and "not run" in md
     # a second run reuses every finished run instead of training again
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    proc = reproduce(tmp_path, "--seeds", "2", "--maze", "1")
     assert proc.returncode == 0 and proc.stdout.count("reusing") == 4
 
 
@@ -69,20 +71,7 @@ def test_gaussian_smoothing_keeps_constants_and_length():
 
 def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     out = tmp_path / "results"
-    cmd = [
-        sys.executable,
-        "-m",
-        "rl_mapping.reproduce",
-        "--profile",
-        "smoke",
-        "--train",
-        "0",
-        "--root",
-        str(tmp_path / "outputs"),
-        "--out",
-        str(out),
-    ]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    proc = reproduce(tmp_path, "--train", "0")
     assert proc.returncode == 0, proc.stderr
     rows = {r["approach"]: r for r in json.loads((out / "table.json").read_text())["rows"]}
     assert rows["mlp"]["episodes_trained"] == 10_000 and rows["mlp"]["maps"] == 20
