@@ -3,25 +3,20 @@ conf/evaluate.yaml). Prints one summary line and writes eval.json into the run d
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.checkpoint import CheckpointError
-from rl_mapping.config import ConfigError, EvalApp, validate
-from rl_mapping.runs import eval_run
+from rl_mapping.config import EvalApp, validate
+from rl_mapping.runs import eval_run, exit_codes
 
 
 @hydra.main(config_path="conf", config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    try:
+    with exit_codes():
         eval_run(validate(cfg, EvalApp), Path(HydraConfig.get().runtime.output_dir))
-    except (ConfigError, CheckpointError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -18,8 +18,17 @@ from rl_mapping.evaluation import summarize
 from rl_mapping.reproduce import table_markdown
 from rl_mapping.runinfo import write_json
 
-# Keys that do not change what a run measures.
-IGNORED = {("seed",), ("train", "resume"), ("train", "progress"), ("device",)}
+# Keys that do not change what a run measures (seeds are what a group spreads over).
+IGNORED = {
+    ("seed",),
+    ("device",),
+    ("train", "resume"),
+    ("train", "progress"),
+    ("eval", "seed"),
+    ("eval", "batch_size"),
+    ("eval", "device"),
+    ("eval", "progress"),
+}
 
 
 def collect(dirs: list[str]) -> list[dict[str, Any]]:
@@ -39,7 +48,6 @@ def group_key(result: dict[str, Any]) -> str:
         for key in path[:-1]:
             node = node.get(key, {})
         node.pop(path[-1], None)
-    config.pop("eval", None) if "policy" in config else None
     return json.dumps([result["policy"], config], sort_keys=True)
 
 

@@ -3,12 +3,15 @@ eval.json into their run dir. Used by train.py, evaluate.py and `make reproduce-
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import agent_policy, train
+from rl_mapping.a2c import NonFiniteError, agent_policy, train
 from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
@@ -86,3 +89,20 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     write_json(run_dir / "eval.json", out)
     print(format_summary(name, result))
     return out
+
+
+@contextmanager
+def exit_codes() -> Iterator[None]:
+    """For the command lines: a bad config or checkpoint exits 2, a non-finite loss 3, an
+    interruption 130, each with one line on stderr instead of a traceback."""
+    try:
+        yield
+    except (ConfigError, checkpoint.CheckpointError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    except NonFiniteError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(3)
+    except KeyboardInterrupt as err:
+        print(f"interrupted: {err}", file=sys.stderr)
+        sys.exit(130)

@@ -60,11 +60,10 @@ def test_myopic_ties_go_to_lowest_action_and_all_zero_gives_zero():
     set_belief(env, torch.full((1, 5, 5), FREE))  # nothing left to learn
     assert (myopic_scores(env) == 0).all() and myopic(env).tolist() == [0]
     lo = torch.full((1, 5, 5), FREE)
-    lo[0, 0, 1] = lo[0, 0, 3] = 0.0  # symmetric: up and right... only up's and right's
-    lo[0, 1, 4] = 0.0
+    lo[0, 0, 1] = lo[0, 0, 3] = 0.0  # neighbours of up's target (1,2), of no other
+    lo[0, 1, 4] = 0.0  # a neighbour of right's target (2,3) only
     set_belief(env, lo)
     scores = myopic_scores(env)[0]
-    # (0,1) and (0,3) are neighbours of up (1,2); (1,4) of right (2,3); (0,3) of right? no.
     assert scores.tolist() == [0.0, 2.0, 1.0, 0.0]
     lo[0, 3, 4] = 0.0  # now right (2,3) also sees (3,4): 2 bits, a tie with up
     set_belief(env, lo)

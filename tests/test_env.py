@@ -137,7 +137,7 @@ def test_sensor_is_right_with_its_accuracy(accuracy):
     assert total > 50_000
     # 4 standard errors at 100k readings is under 0.006: a rate of 0.7 or 0.9 fails for 0.8.
     assert right / total == pytest.approx(accuracy, abs=0.006)
-    assert abs(right / total - 0.8) < 0.006 or accuracy != 0.8
+    assert all(abs(right / total - other) > 0.09 for other in {0.7, 0.8, 0.9} - {accuracy})
 
 
 def test_perfect_sensor_makes_read_cells_certain():
