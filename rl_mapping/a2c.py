@@ -7,6 +7,12 @@ schedule → logging and checkpoints at episode boundaries.
 Budget: the paper counts episodes of a single env; here an episode is one env's episode, so
 `train.episodes=10000` with `num_envs=16` runs 625 batches of 16 episodes, and one update
 sees n_steps × num_envs = 320 samples (the paper's single env saw 20).
+
+Several drones (env.num_agents = D > 1) share one policy and one critic (parameter sharing):
+each drone is a row of the batch, acting on its own centred view, and the critic estimates
+from that view the team's return, the shared entropy drop, which is every drone's reward.
+A per-drone value of the team return keeps the learner unchanged (D·num_envs rows of the same
+A2C); a single team value would need a joint input of all views.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ from tqdm import tqdm
 from rl_mapping import checkpoint
 from rl_mapping.baselines import sample
 from rl_mapping.config import TrainApp, resolve_device
-from rl_mapping.env import MappingEnv
+from rl_mapping.env import MappingEnv, observation_channels
 from rl_mapping.nets import ActorCritic, build
 from rl_mapping.runinfo import git_revision, write_json
 from rl_mapping.seeding import train_episode
@@ -105,7 +111,7 @@ def make_net(app: TrainApp, device: str | torch.device) -> ActorCritic:
     """The actor-critic, initialised from `app.seed` without touching the global RNG."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(app.seed)
-        net = build(app.arch, app.env.window, app.env.num_actions)
+        net = build(app.arch, app.env.window, app.env.num_actions, observation_channels(app.env))
     return net.to(device)
 
 
@@ -183,10 +189,11 @@ def train(
         )
 
     B, n, W = cfg.num_envs, cfg.n_steps, app.env.window
-    obs = torch.empty(n + 1, B, 2, W, W, device=device)
-    actions = torch.empty(n, B, dtype=torch.long, device=device)
-    rewards = torch.empty(n, B, device=device)
-    dones = torch.empty(n, B, dtype=torch.bool, device=device)
+    rows = env.rows  # one per drone: B·D
+    obs = torch.empty(n + 1, rows, env.channels, W, W, device=device)
+    actions = torch.empty(n, rows, dtype=torch.long, device=device)
+    rewards = torch.empty(n, rows, device=device)
+    dones = torch.empty(n, rows, dtype=torch.bool, device=device)
 
     def start_batch(out: torch.Tensor) -> None:
         """Reset every env to the next training episodes; write the first observation."""
@@ -194,7 +201,7 @@ def train(
         env.observe(out=out)
 
     start_batch(obs[0])
-    episode_return = torch.zeros(B, device=device)
+    episode_return = torch.zeros(rows, device=device)
     recent = deque(history[-100:], maxlen=100)
     next_checkpoint = (episodes_done // cfg.checkpoint_every + 1) * cfg.checkpoint_every
     next_image = (episodes_done // cfg.image_every + 1) * cfg.image_every
@@ -218,7 +225,7 @@ def train(
                     # every env ends together (lock-step): log, then start the next batch
                     if cfg.bootstrap_at_time_limit:  # treat the limit as a truncation
                         rewards[t] += cfg.gamma * net(env.observe())[1]
-                    finished = episode_return.tolist()
+                    finished = env.episode_of_row(episode_return)[:, 0].tolist()
                     history.extend(finished)
                     recent.extend(finished)
                     episodes_done += B
@@ -262,7 +269,7 @@ def train(
                 )
             optimizer.step()
             updates += 1
-            samples += n * B
+            samples += n * rows
             obs[0].copy_(obs[n])
 
             if logger and updates % 10 == 0:

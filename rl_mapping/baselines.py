@@ -1,7 +1,9 @@
-"""Hand-made policies. Each maps the env's current state to actions `[B]`, batched.
+"""Hand-made policies. Each maps the env's current state to actions `[B·D]`, batched.
 
-A policy is any callable `(env) -> actions [B] long`; `BASELINES` registers them by name for
-`evaluate.py policy=<name>`. They read the belief, never the true map.
+A policy is any callable `(env) -> actions [B·D] long` (one per drone; D = 1: one per env);
+`BASELINES` registers them by name for `evaluate.py policy=<name>`. They read the belief,
+never the true map. With several drones, myopic and infogain choose greedily drone by drone
+(`one_target_each`); random and frontier choose for each drone on its own.
 """
 
 from __future__ import annotations
@@ -45,17 +47,40 @@ def box_sum(grid: torch.Tensor, radius: int) -> torch.Tensor:
 
 
 def at_targets(env: MappingEnv, grid: torch.Tensor, outside: float, moves: int) -> torch.Tensor:
-    """Value of `grid` `[B, N, N]` at the cell each of the first `moves` actions aims at
-    (`outside` where it leaves the map) → `[B, moves]`."""
-    padded = F.pad(grid, (1, 1, 1, 1), value=outside)
+    """Value of `grid` `[B, N, N]` at the cell each of the first `moves` actions of each drone
+    aims at (`outside` where it leaves the map) → `[B·D, moves]`."""
+    padded = F.pad(env.rows_of(grid), (1, 1, 1, 1), value=outside)
     side = env.size + 2
     deltas = env.moves[:moves]  # [A, 2] (row, col)
-    target = env.pose[:, None, :] + deltas[None] + 1  # [B, A, 2] in padded coordinates
+    target = env.pose[:, None, :] + deltas[None] + 1  # [B·D, A, 2] in padded coordinates
     return padded.flatten(1).gather(1, target[..., 0] * side + target[..., 1])
 
 
+def one_target_each(env: MappingEnv, scores: torch.Tensor) -> torch.Tensor:
+    """Best action of each drone, `[B·D, A]` scores → `[B·D]`, ties to the lowest action.
+
+    Drones choose in index order; an action whose target cell an earlier drone of the same
+    episode has chosen is ruled out (two drones would read the same cells twice). If all are,
+    the drone takes action 0. A loop over the D drones, not over envs.
+    """
+    if env.num_agents == 1:
+        return first_best(scores)
+    scores = env.episode_of_row(scores)  # [B, D, A]
+    targets = env.episode_of_row(env.cell[:, None] + env.move_offsets[None, : scores.shape[-1]])
+    chosen: list[torch.Tensor] = []  # [B] target cells of the drones before
+    actions = []
+    for d in range(env.num_agents):
+        mine = scores[:, d]
+        for cell in chosen:
+            mine = mine.masked_fill(targets[:, d] == cell[:, None], -torch.inf)
+        action = first_best(mine)
+        actions.append(action)
+        chosen.append(targets[:, d].gather(1, action[:, None])[:, 0])
+    return torch.stack(actions, 1).view(-1)
+
+
 def myopic_scores(env: MappingEnv) -> torch.Tensor:
-    """The paper's myopic baseline, as the released code computes it. `[B, 4]`.
+    """The paper's myopic baseline, as the released code computes it. `[B·D, 4]`.
 
     score(a) = (1 − p_occupied(target)) × Σ H/ln 2 over the 8 neighbours of the target (its
     3×3 window without its centre; cells off the map count 0). A target off the map has
@@ -68,9 +93,49 @@ def myopic_scores(env: MappingEnv) -> torch.Tensor:
     return at_targets(env, p_free, 0.0, 4) * at_targets(env, neighbours, 0.0, 4)
 
 
+def footprint_sum(
+    env: MappingEnv, values: torch.Tensor, origin: torch.Tensor, heading: torch.Tensor
+) -> torch.Tensor:
+    """Sum of `values` `[B, P²]` (padded grid) over the cells a turning sensor would see from
+    cells `origin` at headings `heading` (both `[B·D, A]`) → `[B·D, A]`. A cell counts as seen
+    when no cell on its line of sight is believed occupied (p > 0.5)."""
+    B = env.num_envs
+    footprint = env.sensor_offsets[heading]  # [B·D, A, K]
+    blockers = env.sensor_blockers[heading]  # [B·D, A, K, L]
+    cells = (origin[..., None] + footprint).view(B, -1)
+    between = (origin[..., None, None] + blockers).view(B, -1)
+    hidden = (env.logodds > 0).gather(1, between).view(*blockers.shape).any(-1)
+    gathered = values.gather(1, cells).view(footprint.shape)
+    return torch.where(env.sensor_valid[heading] & ~hidden, gathered, 0.0).sum(-1)
+
+
+def headings_after(env: MappingEnv) -> torch.Tensor:
+    """Each drone's heading after each action `[B·D, A]`."""
+    return (env.heading[:, None] + env.turns[None]) % env.footprints.shape[0]
+
+
+def footprint_scores(env: MappingEnv) -> torch.Tensor:
+    """Myopic score for a sensor that turns: the expected entropy drop (`expected_cell_gain`)
+    of the cells its footprint would see after each action, at the heading the action leaves,
+    from the target if the move succeeds (prob 1 − p_target), else from here. `[B·D, A]`."""
+    sensor = env.sensor
+    gain = expected_cell_gain(env.logodds, sensor.logodds_step, sensor.accuracy)  # [B, P²]
+    heading = headings_after(env)
+    here = env.cell[:, None].expand(-1, env.num_actions)
+    target = here + env.move_offsets[None]
+    p_target = belief.logodds_to_prob(env.rows_of(env.logodds).gather(1, target))
+    target = torch.where(p_target == 1.0, here, target)  # outside: the footprint would be too
+    return (1.0 - p_target) * footprint_sum(env, gain, target, heading) + (
+        p_target * footprint_sum(env, gain, here, heading)
+    )
+
+
 def myopic(env: MappingEnv) -> torch.Tensor:
-    """Highest myopic score, ties to the lowest action; every score 0 gives action 0."""
-    return first_best(myopic_scores(env))
+    """Highest myopic score, ties to the lowest action; every score 0 gives action 0.
+    The paper's score (`myopic_scores`) for sensors that ignore the heading, the footprint's
+    entropy (`footprint_scores`) for those that turn."""
+    scores = footprint_scores(env) if env.turning else myopic_scores(env)
+    return one_target_each(env, scores)
 
 
 def expected_cell_gain(logodds: torch.Tensor, step: float, accuracy: float) -> torch.Tensor:
@@ -90,7 +155,8 @@ def expected_cell_gain(logodds: torch.Tensor, step: float, accuracy: float) -> t
 
 
 def infogain_scores(env: MappingEnv) -> torch.Tensor:
-    """Exact one-step expected information gain of every action (paper Section 2.2). `[B, A]`.
+    """Exact one-step expected information gain of every action (paper Section 2.2).
+    `[B·D, A]`, each drone's as if it moved alone.
 
     IG(a) = H(b_t) − E[H(b_{t+1}) | a] = Σ_{x'} P(x' | x, a) · E_z[H(b_t) − H(b_{t+1}) | x'].
     The move to target t succeeds with probability 1 − p_t (p_t = 1 off the map), else the
@@ -112,13 +178,14 @@ def infogain_scores(env: MappingEnv) -> torch.Tensor:
     moves = env.num_actions
     g_target = at_targets(env, from_pose, 0.0, moves)
     p_target = at_targets(env, p_occ, 1.0, moves)
-    g_here = from_pose.flatten(1).gather(1, (env.pose[:, 0] * env.size + env.pose[:, 1])[:, None])
+    here = (env.pose[:, 0] * env.size + env.pose[:, 1])[:, None]
+    g_here = env.rows_of(from_pose.flatten(1)).gather(1, here)
     return (1.0 - p_target) * g_target + p_target * g_here
 
 
 def infogain(env: MappingEnv) -> torch.Tensor:
     """Greedy on the exact one-step expected information gain, ties to the lowest action."""
-    return first_best(infogain_scores(env))
+    return one_target_each(env, infogain_scores(env))
 
 
 def random(env: MappingEnv) -> torch.Tensor:
@@ -158,10 +225,25 @@ def frontier_distance(logodds: torch.Tensor) -> torch.Tensor:
 def frontier(env: MappingEnv) -> torch.Tensor:
     """Frontier-based exploration (Yamauchi 1997), replanned every step: move to the
     neighbour closest to the nearest uncertain cell on the most likely map; ties to the
-    lowest action, and action 0 when nothing uncertain is reachable."""
+    lowest action, and action 0 when nothing uncertain is reachable. A sensor that turns
+    first turns towards uncertain cells it could see from here."""
     dist = frontier_distance(env.belief_logodds)
     to_go = at_targets(env, dist, torch.inf, 4)  # off the map: never
-    return first_best(-to_go.clamp(max=1e9))  # inf would tie with inf: clamp first
+    move = first_best(-to_go.clamp(max=1e9))  # inf would tie with inf: clamp first
+    if not env.turning:
+        return move
+    # A sensor that turns looks around first: if another heading would see more uncertain
+    # cells from here than the current one, turn towards it the short way (4: left, 5:
+    # right); else go to the frontier. Turning only to strictly more keeps it from dithering.
+    H = env.footprints.shape[0]
+    uncertain = (env.logodds.abs() < UNCERTAIN_LOGODDS).float()
+    turns = torch.arange(H, device=env.cell.device)  # left by 0 … H − 1 steps of 30°
+    heading = (env.heading[:, None] + turns) % H  # [B·D, H]
+    seen = footprint_sum(env, uncertain, env.cell[:, None].expand_as(heading), heading)
+    steps = torch.minimum(turns, H - turns).float()  # turning the short way round
+    best = first_best(seen - 1e-3 * steps)  # most cells; the nearest heading of those
+    look = (seen.gather(1, best[:, None])[:, 0] > seen[:, 0]) & (best > 0)
+    return torch.where(look, torch.where(best <= H // 2, 4, 5), move)
 
 
 def sample(probs: torch.Tensor, uniform: torch.Tensor) -> torch.Tensor:

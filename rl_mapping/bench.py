@@ -72,7 +72,7 @@ def reference_rate(steps: int = 300) -> float | None:
     env = MappingEnv(EnvConfig(), 1)
     env.reset(seed=0)
     ref = ReferenceEnv(env.maps[0].tolist(), tuple(env.pose[0].tolist()))
-    noise = env.sensor_noise[0].tolist()
+    noise = env.sensor_noise[0, :, 0].tolist()
     gen = torch.Generator().manual_seed(0)
     actions = torch.randint(4, (steps,), generator=gen).tolist()
     start = time.perf_counter()

@@ -37,12 +37,15 @@ class EnvConfig:
     sensor: str = "local"  # from rl_mapping.sensors.SENSORS
     sensor_radius: int = 1  # local sensor: reads the (2r+1)² window around the pose
     sensor_accuracy: float = 0.8  # probability that a reading is right
+    sensor_range: int = 5  # range sensor: rays reach this many cells ...
+    sensor_fov: float = 90.0  # ... over this field of view, in degrees, about the heading
     episode_length: int = 300  # T: every episode is exactly T steps
-    num_actions: int = 4  # 4 moves (paper) or 6: + two "stay and read" (released code's turns)
+    num_actions: int = 4  # 4 moves (paper) or 6: + turn left/right by 30° and read again
+    num_agents: int = 1  # drones sharing the map and the belief (1: the paper)
 
     def __post_init__(self) -> None:
         from rl_mapping.maps import PRIORS
-        from rl_mapping.sensors import SENSORS
+        from rl_mapping.sensors import SENSORS, TURNING
 
         check(self.size >= 2, "env.size", self.size, "an integer >= 2")
         check(0.0 <= self.prior <= 1.0, "env.prior", self.prior, "a probability in [0, 1]")
@@ -55,8 +58,19 @@ class EnvConfig:
         check(self.sensor_radius >= 0, "env.sensor_radius", self.sensor_radius, "an integer >= 0")
         check(self.episode_length >= 1, "env.episode_length", self.episode_length, ">= 1")
         check(self.num_actions in (4, 6), "env.num_actions", self.num_actions, "4 or 6")
+        check(self.sensor_range >= 1, "env.sensor_range", self.sensor_range, "an integer >= 1")
+        check(
+            0.0 < self.sensor_fov <= 360.0, "env.sensor_fov", self.sensor_fov, "degrees in (0, 360]"
+        )
+        check(self.num_agents >= 1, "env.num_agents", self.num_agents, "an integer >= 1")
         check_choice("env.map", self.map, PRIORS)
         check_choice("env.sensor", self.sensor, SENSORS)
+        check(
+            self.sensor not in TURNING or self.num_actions == 6,
+            "env.num_actions",
+            self.num_actions,
+            f"6 with env.sensor={self.sensor} (a sensor with a heading needs the turn actions)",
+        )
 
     @property
     def window(self) -> int:

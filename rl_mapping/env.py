@@ -1,5 +1,9 @@
 """MappingEnv: B Disaster Mapping episodes held as tensors on one device, stepped in lock-step.
 
+Each episode has D = `num_agents` drones (default 1: the paper) sharing one map and one belief.
+Policies see one row per drone, env-major (row b·D + d is drone d of episode b): observations
+`[B·D, C, 2N−1, 2N−1]`, actions `[B·D]`; with D = 1 a row is an episode.
+
 The map is stored padded by a border of `pad` cells (at least the sensor's reach) that stand
 for the outside: occupied, and known occupied in the belief (log-odds +inf). A move into the
 border is blocked like a move into a building, and a reading of a border cell changes nothing
@@ -10,11 +14,16 @@ side P = N + 2·pad flattened to P² cells):
     features  [B, 2, P²]         scaled probability and entropy of each cell, kept in step
                                  with `logodds`, so `observe` only has to centre them
     was_read  [B, P²] bool       cells read at least once (coverage)
-    cell      [B] long           the robot's cell (flat padded index); `pose` gives (row, col)
+    cell      [B·D] long         each drone's cell (flat padded index); `pose` gives (row, col)
+    heading   [B·D] long         each drone's heading, a multiple of 30° (turned by actions 4, 5)
     t         int                steps taken this episode, the same for every env
 
-`step` touches only the cells the sensor read: the reward is the entropy those cells lost, so
-no pass over the whole grid is needed. It has no Python loop over envs or cells and no host
+`step` touches only the cells the sensors read: the reward is the entropy those cells lost, so
+no pass over the whole grid is needed. With several drones (or a sensor whose footprint is
+padded) a cell can be read more than once in a step; the readings are then summed into its
+log-odds (independent readings multiply likelihoods), and the cell's entropy drop is counted
+once. Drones fly: two may share a cell (a move into another drone's cell is allowed), but not
+enter a building. It has no Python loop over envs or cells and no host
 sync, so it runs unchanged on a GPU.
 """
 
@@ -29,11 +38,19 @@ from rl_mapping import belief
 from rl_mapping.config import EnvConfig
 from rl_mapping.maps import PRIORS, START_ON_FREE
 from rl_mapping.seeding import SEED_RANGE, episode_seed
-from rl_mapping.sensors import SENSORS
+from rl_mapping.sensors import NUM_HEADINGS, SENSORS
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
-# actions 4 and 5 (the released code's ±30° turns) stay put and read again.
+# actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.
 MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0), (0, 0))
+TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwise
+
+
+def observation_channels(cfg: EnvConfig) -> int:
+    """C: scaled probability and entropy, + the sensor's footprint from the current heading
+    (sensors that turn), + the other drones' cells (num_agents > 1)."""
+    turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
+    return 2 + int(turning) + int(cfg.num_agents > 1)
 
 
 class MappingEnv:
@@ -42,6 +59,8 @@ class MappingEnv:
             raise ValueError(f"num_envs={num_envs} is not allowed: an integer >= 1")
         self.cfg = cfg
         self.num_envs = num_envs
+        self.num_agents = D = cfg.num_agents
+        self.rows = num_envs * D  # one row per drone
         self.device = torch.device(device)
         self.size = N = cfg.size
         self.num_actions = cfg.num_actions
@@ -57,7 +76,30 @@ class MappingEnv:
 
         self.moves = torch.tensor(MOVES[: cfg.num_actions], device=self.device)  # [A, 2]
         self.move_offsets = flat(self.moves)
-        self.sensor_offsets = flat(self.sensor.offsets)
+        self.turns = torch.tensor(TURNS[: cfg.num_actions], device=self.device)
+        sensor = self.sensor
+        self.turning = sensor.offsets.shape[0] > 1
+        self.sensor_offsets = flat(sensor.offsets.flatten(0, 1)).view(sensor.offsets.shape[:2])
+        self.sensor_valid = sensor.valid.to(self.device)  # [H, K]
+        self.sensor_blockers = flat(sensor.blockers.flatten(0, 2)).view(sensor.blockers.shape[:3])
+        self.padded_footprint = not bool(sensor.valid.all())
+        # A cell may be read twice in a step: then readings are summed and entropy counted once.
+        self.repeats = D > 1 or self.padded_footprint
+        self.channels = 2 + int(self.turning) + int(D > 1)
+        W = cfg.window
+        centre = (N - 1) * W + (N - 1)
+        # The footprint channel from each heading: +1 on the cells the sensor reads, else −1.
+        window_offsets = sensor.offsets[..., 0] * W + sensor.offsets[..., 1]  # [H, K]
+        self.footprints = torch.full((len(window_offsets), W * W), -1.0)
+        self.footprints.scatter_(1, centre + window_offsets, torch.where(sensor.valid, 1.0, -1.0))
+        self.footprints[:, centre] = 1.0
+        self.footprints = self.footprints.to(self.device)
+        # Other drones of the same episode: others[d] lists the D − 1 drones that are not d.
+        self.others = torch.tensor(
+            [[e for e in range(D) if e != d] for d in range(D)],
+            dtype=torch.long,
+            device=self.device,
+        ).view(D, D - 1)
         rows = torch.arange(N, device=self.device) + self.pad
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices
         self.seed: int | None = None
@@ -75,14 +117,14 @@ class MappingEnv:
         """Start B new episodes.
 
         seed: the run's seed (None: a fresh random one, kept in `self.seed`).
-        episodes: `[B]` episode ids (default 0..B−1); episode k's map, start pose and noise
+        episodes: `[B]` episode ids (default 0..B−1); episode k's map, start poses and noise
             depend only on (seed, k) (see rl_mapping.seeding).
         maps: optional `[B, N, N]` bool true maps (True = occupied) instead of the prior.
-        poses: optional `[B, 2]` start poses (row, col) on free cells of `maps`; default
-            uniform over all cells, the start cell then forced free (released code).
+        poses: optional `[B·D, 2]` start poses (row, col) on free cells of `maps`; default
+            uniform over all cells, each start cell then forced free (released code).
         """
-        B, N, T = self.num_envs, self.size, self.episode_length
-        K = len(self.sensor_offsets)
+        B, D, N, T = self.num_envs, self.num_agents, self.size, self.episode_length
+        K = self.sensor_offsets.shape[1]
         if seed is None:
             seed = secrets.randbelow(SEED_RANGE.stop)
         if seed not in SEED_RANGE:
@@ -93,31 +135,38 @@ class MappingEnv:
         if poses is not None:
             poses = self._check_poses(poses, maps)
 
-        drawn_maps, drawn_cells = [], []
-        sensor_noise = torch.empty(B, T, K)
-        policy_noise = torch.empty(B, T)
+        drawn_maps, drawn_cells, drawn_headings = [], [], []
+        # [B, T, D, K]: with D = 1 the same draws, in the same order, as a [B, T, K] tensor.
+        sensor_noise = torch.empty(B, T, D, K)
+        policy_noise = torch.empty(B, T, D)
         gen = torch.Generator()
         for b, episode in enumerate(episodes.tolist()):  # once per episode, not per step
             if maps is None:
                 gen.manual_seed(episode_seed(seed, episode, "map"))
                 drawn_maps.append(self.prior(self.cfg, gen))
+            gen.manual_seed(episode_seed(seed, episode, "pose"))
             if poses is None:
-                gen.manual_seed(episode_seed(seed, episode, "pose"))
                 if self.start_on_free and maps is None:
                     free = (~drawn_maps[-1].reshape(-1)).nonzero()[:, 0]
-                    drawn_cells.append(free[torch.randint(len(free), (), generator=gen)])
+                    drawn_cells.append(free[torch.randint(len(free), (D,), generator=gen)])
                 else:
-                    drawn_cells.append(torch.randint(N * N, (), generator=gen))
+                    drawn_cells.append(torch.randint(N * N, (D,), generator=gen))
+            # drawn after the poses, so a sensor that ignores the heading leaves them as before
+            drawn_headings.append(
+                torch.randint(NUM_HEADINGS, (D,), generator=gen)
+                if self.turning
+                else torch.zeros(D, dtype=torch.long)
+            )
             gen.manual_seed(episode_seed(seed, episode, "sensor"))
-            torch.rand(T, K, generator=gen, out=sensor_noise[b])
+            torch.rand(T, D, K, generator=gen, out=sensor_noise[b])
             gen.manual_seed(episode_seed(seed, episode, "policy"))
-            torch.rand(T, generator=gen, out=policy_noise[b])
+            torch.rand(T, D, generator=gen, out=policy_noise[b])
 
         maps = (torch.stack(drawn_maps) if maps is None else maps).reshape(B, N * N).clone()
         if poses is None:
-            start = torch.stack(drawn_cells)
-            maps[torch.arange(B), start] = False  # the start cell is free
-            poses = torch.stack([start // N, start % N], -1)
+            start = torch.stack(drawn_cells)  # [B, D]
+            maps.scatter_(1, start, False)  # every start cell is free
+            poses = torch.stack([start // N, start % N], -1).view(B * D, 2)
 
         self.occupied = torch.ones(B, self.side**2, dtype=torch.bool, device=self.device)
         self.occupied[:, self.interior] = maps.to(self.device)
@@ -126,15 +175,18 @@ class MappingEnv:
         self.logodds[:, self.interior] = 0.0
         self.features = belief.cell_features(self.logodds)
         self.was_read = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
+        self._read_count = torch.zeros(B, self.side**2, device=self.device)  # scratch, kept 0
         poses = poses.to(self.device, torch.long)
         self.cell = (poses[:, 0] + self.pad) * self.side + poses[:, 1] + self.pad
+        self.heading = torch.cat(drawn_headings).to(self.device)
         self.sensor_noise = sensor_noise.to(self.device)
         self.policy_noise = policy_noise.to(self.device)
         self.seed, self.episodes, self.t = seed, episodes, 0
 
     # ------------------------------------------------------------------ step
     def step(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Move, read, update the belief. actions `[B]` long → reward `[B]` (nats), done `[B]`.
+        """Move, read, update the belief. actions `[B·D]` long → reward `[B·D]` (nats, the
+        episode's shared entropy drop on each of its drones' rows), done `[B·D]`.
 
         `done` marks the end of the T-step episode (a time limit, which the paper's A2C treats
         as terminal); every env ends together, after which `reset` starts the next batch.
@@ -142,39 +194,87 @@ class MappingEnv:
         if self.episodes is None or self.t >= self.episode_length:
             raise RuntimeError("the episode is over (or never started): call reset() first")
         self._check_actions(actions)
+        B, D = self.num_envs, self.num_agents
 
-        # Move unless the target is occupied or outside (the step still counts).
+        # Move unless the target is occupied or outside (the step still counts); turn.
         target = self.cell + self.move_offsets[actions]
-        blocked = self.occupied.gather(1, target[:, None])[:, 0]
+        blocked = self.occupied.gather(1, target.view(B, D)).view(-1)
         self.cell = torch.where(blocked, self.cell, target)
+        if self.turning:
+            self.heading = (self.heading + self.turns[actions]) % NUM_HEADINGS
 
-        # Read the cells around the new pose; Bayes filter l += Δ. This sum never meets
-        # inf − inf: a certain cell is certain of its true state, which every reading of a
-        # perfect sensor confirms.
-        cells = self.cell[:, None] + self.sensor_offsets  # [B, K]
-        delta = self.sensor.read(self.occupied.gather(1, cells), self.sensor_noise[:, self.t])
-        new = self.logodds.gather(1, cells) + delta
-        # The robot's own cell (among the read cells) is known free from now on.
-        new = torch.where(cells == self.cell[:, None], -torch.inf, new)
+        # Cells each drone reads from its new pose `[B·D, K]`; those it cannot see (a building
+        # on the line of sight) and padding are redirected to its own cell, read anyway.
+        own = self.cell[:, None]
+        if self.turning:
+            h = self.heading
+            cells = own + self.sensor_offsets[h]
+        else:
+            h = torch.zeros_like(self.cell)
+            cells = own + self.sensor_offsets[0]
+        if self.sensor_blockers.shape[-1] > 0:
+            between = (own[:, :, None] + self.sensor_blockers[h]).view(B, -1)
+            hidden = self.occupied.gather(1, between).view(*cells.shape, -1).any(-1)
+            cells = torch.where(hidden, own, cells)
+        if self.padded_footprint:
+            cells = torch.where(self.sensor_valid[h], cells, own)
+        cells = cells.view(B, -1)  # [B, D·K]
+        delta = self.sensor.read(
+            self.occupied.gather(1, cells), self.sensor_noise[:, self.t].reshape(B, -1)
+        )
 
+        # Bayes filter l += Σ Δ over the readings of each cell. This sum never meets inf − inf:
+        # a certain cell is certain of its true state, which every reading of a perfect sensor
+        # confirms. Each drone's own cell is known free from now on.
         old_entropy = belief.unscale_entropy(self.features[:, 1].gather(1, cells))
-        new_features = belief.cell_features(new)  # [B, 2, K]
-        self.logodds.scatter_(1, cells, new)
+        if self.repeats:
+            self.logodds.scatter_add_(1, cells, delta)
+            self.logodds.scatter_(1, self.cell.view(B, D), -torch.inf)
+            new = self.logodds.gather(1, cells)
+        else:  # each cell read once: the same sum, without the scatter-add
+            new = self.logodds.gather(1, cells) + delta
+            new = torch.where(cells == own.view(B, -1), -torch.inf, new)
+            self.logodds.scatter_(1, cells, new)
+        new_features = belief.cell_features(new)  # [B, 2, D·K]
         self.features.scatter_(2, cells[:, None, :].expand_as(new_features), new_features)
         self.was_read.scatter_(1, cells, True)
-        reward = (old_entropy - belief.unscale_entropy(new_features[:, 1])).sum(1)
+        drop = old_entropy - belief.unscale_entropy(new_features[:, 1])
+        if self.repeats:  # count each cell's drop once: divide by how often it was read
+            self._read_count.scatter_add_(1, cells, torch.ones_like(drop))
+            drop = drop / self._read_count.gather(1, cells)
+            self._read_count.scatter_(1, cells, 0.0)
+        reward = drop.sum(1)
+        if D > 1:
+            reward = reward.repeat_interleave(D)
 
         self.t += 1
-        done = torch.full((self.num_envs,), self.t >= self.episode_length, device=self.device)
+        done = torch.full((self.rows,), self.t >= self.episode_length, device=self.device)
         return reward, done
 
     # ------------------------------------------------------------------ observe
     def observe(self, out: torch.Tensor | None = None) -> torch.Tensor:
-        """s_t = [C_t, H(C_t)] scaled to [−1, 1]: `[B, 2, 2N−1, 2N−1]` float32, centred on the
-        robot (at index (N−1, N−1)), outside the map probability 1 and entropy 0.
+        """Each drone's s_t: `[B·D, C, 2N−1, 2N−1]` float32, centred on the drone (at index
+        (N−1, N−1)). Channels: [C_t, H(C_t)] scaled to [−1, 1], outside the map probability 1
+        and entropy 0 (the paper); for a sensor that turns, its footprint from the current
+        heading (+1, else −1); with D > 1, the other drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
+        W, D = self.cfg.window, self.num_agents
+        if out is None:
+            out = torch.empty(self.rows, self.channels, W, W, device=self.device)
         grid = self._interior(self.features)  # [B, 2, N, N], a strided view
-        return belief.centre(grid, self.pose, belief.OUTSIDE_FEATURES, out)
+        if D > 1:
+            grid = grid.repeat_interleave(D, 0)
+        pose = self.pose
+        belief.centre(grid, pose, belief.OUTSIDE_FEATURES, out[:, :2])
+        if self.turning:
+            out[:, 2].view(self.rows, -1).copy_(self.footprints[self.heading])
+        if D > 1:
+            N = self.size
+            mates = pose.view(-1, D, 2)[:, self.others].view(self.rows, D - 1, 2)  # [B·D, D−1, 2]
+            rel = mates - pose[:, None, :] + (N - 1)
+            channel = out[:, -1].view(self.rows, -1)
+            channel.fill_(-1.0).scatter_(1, rel[..., 0] * W + rel[..., 1], 1.0)
+        return out
 
     def _interior(self, grid: torch.Tensor) -> torch.Tensor:
         """`[B, ..., P²]` padded grid → `[B, ..., N, N]` view of the map's cells."""
@@ -184,7 +284,7 @@ class MappingEnv:
     # ------------------------------------------------------------------ read access
     @property
     def pose(self) -> torch.Tensor:
-        """Robot poses (row, col) `[B, 2]` long."""
+        """Drone poses (row, col) `[B·D, 2]` long."""
         return torch.stack([self.cell // self.side, self.cell % self.side], -1) - self.pad
 
     @property
@@ -220,15 +320,26 @@ class MappingEnv:
         return ((self.belief_logodds > 0) == self.maps).float().mean((1, 2))
 
     def action_noise(self) -> torch.Tensor:
-        """This step's uniform draw `[B]` in [0, 1) for a stochastic policy, from the episode's
+        """This step's uniform draw `[B·D]` in [0, 1) for a stochastic policy, from the episode's
         own stream, so a sampled action does not depend on the batch the episode runs in."""
-        return self.policy_noise[:, min(self.t, self.episode_length - 1)]
+        return self.policy_noise[:, min(self.t, self.episode_length - 1)].reshape(-1)
+
+    def episode_of_row(self, per_row: torch.Tensor) -> torch.Tensor:
+        """Per-row values `[B·D, ...]` → `[B, D, ...]`: each episode's drones."""
+        return per_row.view(self.num_envs, self.num_agents, *per_row.shape[1:])
+
+    def rows_of(self, per_episode: torch.Tensor) -> torch.Tensor:
+        """Per-episode values `[B, ...]` → `[B·D, ...]`, repeated for each drone (a view when
+        D = 1, a copy otherwise)."""
+        if self.num_agents == 1:
+            return per_episode
+        return per_episode.repeat_interleave(self.num_agents, 0)
 
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions: torch.Tensor) -> None:
-        if actions.shape != (self.num_envs,):
+        if actions.shape != (self.rows,):
             raise ValueError(
-                f"actions has shape {tuple(actions.shape)}: expected ({self.num_envs},)"
+                f"actions has shape {tuple(actions.shape)}: expected ({self.rows},), one per drone"
             )
         if actions.dtype not in (torch.int64, torch.int32, torch.int16, torch.int8, torch.uint8):
             raise ValueError(f"actions has dtype {actions.dtype}: expected an integer dtype")
@@ -263,14 +374,17 @@ class MappingEnv:
         return maps
 
     def _check_poses(self, poses: torch.Tensor, maps: torch.Tensor | None) -> torch.Tensor:
-        if tuple(poses.shape) != (self.num_envs, 2):
-            raise ValueError(f"poses has shape {tuple(poses.shape)}: expected ({self.num_envs}, 2)")
+        if tuple(poses.shape) != (self.rows, 2):
+            raise ValueError(
+                f"poses has shape {tuple(poses.shape)}: expected ({self.rows}, 2), one per drone"
+            )
         poses = poses.cpu().long()
         if bool((poses < 0).any()) or bool((poses >= self.size).any()):
             raise ValueError(f"poses must lie in [0, {self.size - 1}] (row, col)")
         if maps is None:
             raise ValueError("poses given without maps: a drawn map may be occupied there")
-        on_occupied = maps.cpu()[torch.arange(self.num_envs), poses[:, 0], poses[:, 1]]
+        envs = torch.arange(self.num_envs).repeat_interleave(self.num_agents)
+        on_occupied = maps.cpu()[envs, poses[:, 0], poses[:, 1]]
         if bool(on_occupied.any()):
             b = int(on_occupied.nonzero()[0, 0])
             raise ValueError(f"poses[{b}]={poses[b].tolist()} is on an occupied cell")

@@ -62,7 +62,7 @@ def evaluate(
         curve[0] += initial.sum()
         for t in range(T):
             reward, _ = env.step(policy(env))
-            total += reward
+            total += env.episode_of_row(reward)[:, 0]  # the team's reward, on each drone's row
             curve[t + 1] += (initial - total).sum()
             bar.update(n)
         returns.append(total.cpu())
@@ -105,6 +105,7 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
 
     from rl_mapping import checkpoint
     from rl_mapping.config import TrainApp, validate
+    from rl_mapping.env import observation_channels
     from rl_mapping.nets import build
 
     file = checkpoint.resolve(path)
@@ -118,7 +119,14 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
                 f"checkpoint {file} was trained with env.{key}={trained!r} but the evaluation "
                 f"has env.{key}={wanted[key]!r}{hint}"
             )
-    net = build(app.arch, app.env.window, app.env.num_actions).to(device)
+    channels = observation_channels(app.env)
+    if channels != observation_channels(env_cfg):
+        raise checkpoint.CheckpointError(
+            f"checkpoint {file} reads {channels} observation channels but env (sensor "
+            f"{env_cfg.sensor!r}, num_agents={env_cfg.num_agents}) gives "
+            f"{observation_channels(env_cfg)}: a sensor that turns adds one, num_agents > 1 one"
+        )
+    net = build(app.arch, app.env.window, app.env.num_actions, channels).to(device)
     try:
         net.load_state_dict(state["model"])
     except RuntimeError as err:

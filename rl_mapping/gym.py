@@ -24,21 +24,27 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env import MappingEnv
+from rl_mapping.env import MappingEnv, observation_channels
 from rl_mapping.seeding import SEED_RANGE, train_episode
 
 ENV_ID = "rl_mapping/DisasterMapping-v0"
 
 
 def _spaces(cfg: EnvConfig) -> tuple[spaces.Box, spaces.Discrete]:
-    obs = spaces.Box(-1.0, 1.0, (2, cfg.window, cfg.window), dtype=np.float32)
-    return obs, spaces.Discrete(cfg.num_actions)
+    shape = (observation_channels(cfg), cfg.window, cfg.window)
+    return spaces.Box(-1.0, 1.0, shape, dtype=np.float32), spaces.Discrete(cfg.num_actions)
 
 
 def _config(cfg: EnvConfig | None, overrides: dict[str, Any]) -> EnvConfig:
     if cfg is not None and overrides:
         raise ValueError("pass either cfg or keyword overrides, not both")
-    return cfg if cfg is not None else EnvConfig(**overrides)
+    cfg = cfg if cfg is not None else EnvConfig(**overrides)
+    if cfg.num_agents != 1:  # Gymnasium's single-agent API: one action per env
+        raise ValueError(
+            f"num_agents={cfg.num_agents} is not allowed here: the Gymnasium wrappers take 1 "
+            "(use rl_mapping.env.MappingEnv for several drones)"
+        )
+    return cfg
 
 
 class _Episodes:

@@ -87,7 +87,7 @@ def brute_force_gain(env, b=0):
     now = belief.entropy_from_logodds(lo).sum().item()
 
     def expected_after(pose):
-        cells = [(pose[0] + dr, pose[1] + dc) for dr, dc in env.sensor.offsets.tolist()]
+        cells = [(pose[0] + dr, pose[1] + dc) for dr, dc in env.sensor.offsets[0].tolist()]
         cells = [(r, c) for r, c in cells if 0 <= r < N and 0 <= c < N]
         total = 0.0
         for readings in itertools.product([0, 1], repeat=len(cells)):

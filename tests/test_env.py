@@ -39,7 +39,7 @@ def test_matches_reference_env_step_by_step(cfg):
     ]
     actions = random_actions(cfg.episode_length, batch, cfg.num_actions)
     for t in range(cfg.episode_length):
-        noise = env.sensor_noise[:, t].tolist()
+        noise = env.sensor_noise[:, t, 0].tolist()  # drone 0 (the only one)
         reward, done = env.step(actions[t])
         for b, ref in enumerate(refs):
             ref_reward = ref.step(int(actions[t, b]), noise[b])
@@ -243,7 +243,7 @@ def test_step_after_the_episode_ends_asks_for_reset():
 
 def test_local_sensor_inverse_model_by_hand():
     sensor = LocalSensor(radius=1, accuracy=0.8)
-    assert sensor.offsets.shape == (9, 2) and [0, 0] in sensor.offsets.tolist()
+    assert sensor.offsets.shape == (1, 9, 2) and [0, 0] in sensor.offsets[0].tolist()
     occupied = torch.tensor([[True, True, False, False]])
     noise = torch.tensor([[0.1, 0.9, 0.1, 0.9]])  # right, wrong, right, wrong
     delta = sensor.read(occupied, noise)

@@ -1,0 +1,148 @@
+"""Several drones sharing one belief (env.num_agents = D)."""
+
+import math
+
+import pytest
+import torch
+
+from rl_mapping.a2c import train
+from rl_mapping.baselines import BASELINES, one_target_each
+from rl_mapping.config import ArchConfig, ConfigError, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import evaluate
+
+L4 = math.log(4.0)
+
+
+def test_fused_update_with_one_drone_is_the_single_agent_step():
+    """The fused path (scatter-add of readings, entropy drop divided by read counts) that
+    D > 1 takes gives, for one drone, exactly the single-agent step (itself checked against
+    tests/reference.py in test_env.py): same rewards, belief and observations, bit for bit."""
+    cfg = EnvConfig(size=10, episode_length=30, num_actions=6)
+    single, fused = MappingEnv(cfg, 4), MappingEnv(cfg, 4)
+    fused.repeats = True
+    single.reset(seed=2)
+    fused.reset(seed=2)
+    assert single.rows == 4 and single.observe().shape == (4, 2, 19, 19)
+    for _ in range(30):
+        actions = (single.action_noise() * 6).long()
+        reward_single, _ = single.step(actions)
+        reward_fused, _ = fused.step(actions)
+        assert torch.equal(reward_single, reward_fused)
+        assert torch.equal(single.logodds, fused.logodds)
+    assert torch.equal(single.observe(), fused.observe())
+
+
+def two_drones(poses, maps=None, accuracy=0.8, size=6):
+    env = MappingEnv(EnvConfig(size=size, num_agents=2, sensor_accuracy=accuracy), 1)
+    maps = torch.zeros(1, size, size, dtype=torch.bool) if maps is None else maps
+    env.reset(seed=0, maps=maps, poses=torch.tensor(poses))
+    return env
+
+
+def test_fused_readings_sum_the_drones_logodds():
+    env = two_drones([[2, 2], [2, 3]], accuracy=0.8)
+    noise = env.sensor_noise[0, 0]  # [D, K]
+    h0 = env.total_entropy()
+    reward, _ = env.step(torch.tensor([0, 0]))  # both move down: (3, 2) and (3, 3)
+    expected = torch.zeros(6, 6, dtype=torch.float64)
+    for d, (r0, c0) in enumerate([(3, 2), (3, 3)]):
+        for k, (dr, dc) in enumerate(env.sensor.offsets[0].tolist()):
+            r, c = r0 + dr, c0 + dc
+            if 0 <= r < 6 and 0 <= c < 6:
+                right = bool(noise[d, k] < 0.8)  # every cell is free
+                expected[r, c] += -L4 if right else L4
+    expected[3, 2] = expected[3, 3] = -math.inf  # both own cells
+    assert torch.allclose(env.belief_logodds[0].double(), expected, atol=1e-6)
+    # shared reward, counted once per cell, on both drones' rows
+    assert reward.shape == (2,) and reward[0] == reward[1]
+    assert reward[0].item() == pytest.approx((h0 - env.total_entropy()).item(), abs=1e-4)
+
+
+def test_drones_may_share_a_cell_but_not_a_building():
+    maps = torch.zeros(1, 6, 6, dtype=torch.bool)
+    maps[0, 1, 2] = True
+    env = two_drones([[2, 1], [2, 3]], maps=maps, accuracy=1.0)
+    env.step(torch.tensor([2, 3]))  # right and left: both aim at (2, 2)
+    assert env.pose.tolist() == [[2, 2], [2, 2]]  # documented: drones fly, they may share
+    env.step(torch.tensor([1, 0]))  # up into the building, down
+    assert env.pose.tolist() == [[2, 2], [3, 2]]
+    assert env.belief_logodds[0, 1, 2] == math.inf  # read by the perfect sensor
+
+
+def test_reward_counts_a_cell_read_twice_once():
+    env = two_drones([[2, 2], [2, 2]], accuracy=1.0)
+    h0 = env.total_entropy()
+    reward, _ = env.step(torch.tensor([0, 0]))  # same cell, same window
+    assert reward[0].item() == pytest.approx(9 * math.log(2), abs=1e-5)
+    assert reward[0].item() == pytest.approx((h0 - env.total_entropy()).item(), abs=1e-5)
+
+
+def test_others_channel_marks_the_other_drones():
+    env = MappingEnv(EnvConfig(size=6, num_agents=3), 1)
+    env.reset(seed=0, maps=torch.zeros(1, 6, 6, dtype=torch.bool),
+              poses=torch.tensor([[0, 0], [2, 3], [5, 5]]))  # fmt: skip
+    obs = env.observe()
+    assert obs.shape == (3, 3, 11, 11)
+    centre = 5
+    for d, (r, c) in enumerate([(0, 0), (2, 3), (5, 5)]):
+        marked = {tuple(x) for x in (obs[d, 2] == 1.0).nonzero().tolist()}
+        others = [(r2, c2) for e, (r2, c2) in enumerate([(0, 0), (2, 3), (5, 5)]) if e != d]
+        assert marked == {(centre + r2 - r, centre + c2 - c) for r2, c2 in others}
+    # belief channels as for one drone, centred on each
+    single = MappingEnv(EnvConfig(size=6), 1)
+    single.reset(seed=0, maps=torch.zeros(1, 6, 6, dtype=torch.bool), poses=torch.tensor([[2, 3]]))
+    assert torch.equal(obs[1, :2], single.observe()[0])
+
+
+def test_greedy_baselines_give_each_drone_its_own_target():
+    env = two_drones([[2, 2], [2, 2]])
+    scores = torch.tensor([[5.0, 1.0, 1.0, 1.0], [5.0, 4.0, 1.0, 1.0]])
+    assert one_target_each(env, scores).tolist() == [0, 1]  # drone 1's best is taken
+    env.step(torch.tensor([0, 1]))
+    for name in ("myopic", "infogain"):
+        actions = BASELINES[name](env)
+        targets = env.cell + env.move_offsets[actions]
+        assert targets[0] != targets[1], name
+
+
+def test_more_drones_map_more_in_the_same_steps():
+    returns = {}
+    for k in (1, 2, 4):
+        cfg = EnvConfig(size=10, episode_length=40, num_agents=k)
+        returns[k] = {
+            name: evaluate(BASELINES[name], cfg, episodes=30, batch_size=30)["mean"]
+            for name in ("myopic", "random")
+        }
+    for name in ("myopic", "random"):
+        assert returns[1][name] < returns[2][name] < returns[4][name], name
+
+
+def test_a2c_trains_two_drones(tmp_path):
+    app = TrainApp(
+        env=EnvConfig(size=6, episode_length=20, num_agents=2),
+        arch=ArchConfig(name="mlp"),
+        train=TrainConfig(
+            episodes=16,
+            num_envs=8,
+            n_steps=5,
+            checkpoint_every=8,
+            image_every=8,
+            eval_episodes=0,
+            progress=False,
+        ),  # fmt: skip
+        seed=0,
+        device="cpu",
+    )
+    result = train(app, tmp_path)
+    assert result["episodes_trained"] == 16 and result["updates"] == 8
+    assert result["net"].trunk[1].in_features == 3 * 11 * 11  # + the others channel
+
+
+def test_bad_num_agents_and_gym_refuses_several():
+    with pytest.raises(ConfigError, match=r"env\.num_agents=0"):
+        EnvConfig(num_agents=0)
+    from rl_mapping.gym import DisasterMappingEnv
+
+    with pytest.raises(ValueError, match="num_agents=2 is not allowed"):
+        DisasterMappingEnv(num_agents=2)
