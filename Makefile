@@ -4,8 +4,10 @@ PROFILE ?= paper
 SEEDS   ?= 1
 TRAIN   ?= 1
 MAZE    ?= 0
+SENSOR  ?= local
+EPISODES ?= 4000
 
-.PHONY: install test lint format bench reproduce-table clean
+.PHONY: install test lint format bench reproduce-table multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -33,6 +35,10 @@ bench: install
 
 reproduce-table: install
 	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN) --maze $(MAZE)
+	$(PY) -m rl_mapping.readme
+
+multiagent: install
+	$(PY) -m rl_mapping.multiagent --sensor $(SENSOR) --episodes $(EPISODES)
 	$(PY) -m rl_mapping.readme
 
 clean:

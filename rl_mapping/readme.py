@@ -14,6 +14,8 @@ BLOCKS = {
     "quick-table": "results/quick/table.md",
     "bench": "results/bench.md",
     "maze-table": "results/maze_table.md",
+    "multiagent": "results/multiagent.md",
+    "multiagent-range": "results/multiagent_range.md",
 }
 
 

@@ -1,0 +1,195 @@
+"""`make multiagent`: K = 1, 2, 4 drones sharing one belief, every approach, one table, one figure.
+
+For each K: the baselines (greedy per drone, one target each) and an MLP trained with K drones
+(parameter sharing, the same A2C and budget for every K) on the same held-out maps, each drone
+taking the same T = 300 steps. Writes results/multiagent{,_range}.md, .json and .png (mean
+belief entropy against time). Runs and evaluations are cached under outputs/multiagent by a
+hash of their config, so a second call only redraws.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import asdict, replace
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from rl_mapping import checkpoint
+from rl_mapping.baselines import BASELINES
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.evaluation import evaluate
+from rl_mapping.reproduce import LABELS, config_hash
+from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
+from rl_mapping.runs import train_run
+
+SENSOR_ENVS = {
+    "local": EnvConfig(),  # the paper's env
+    "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
+}
+
+
+def cached(path: Path, compute) -> dict[str, Any]:
+    if path.is_file():
+        return json.loads(path.read_text())
+    result = compute()
+    write_json(path, result)
+    return result
+
+
+def learned(env: EnvConfig, episodes: int, maps: int, device: str, root: Path) -> dict:
+    """Train an MLP with A2C in `env` for `episodes` (reused when done), evaluate it."""
+    app = TrainApp(
+        env=env,
+        arch=ArchConfig(name="mlp"),
+        train=TrainConfig(episodes=episodes, eval_episodes=maps),
+        seed=0,
+        device=device,
+    )
+    key = asdict(app)
+    key["train"].pop("progress")
+    run_dir = root / f"mlp-{env.sensor}-k{env.num_agents}-{config_hash(key)}"
+    done = run_dir / "eval.json"
+    if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
+        print(f"reusing {run_dir}")
+        return json.loads(done.read_text())
+    resume = bool(checkpoint.candidates(run_dir))
+    print(f"training an MLP with {env.num_agents} drone(s) for {episodes} episodes in {run_dir}")
+    return train_run(replace(app, train=replace(app.train, resume=resume)), run_dir)
+
+
+def baseline(name: str, env: EnvConfig, maps: int, device: str, root: Path) -> dict:
+    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(env))}.json"
+    desc = f"{name} K={env.num_agents}"
+
+    def run():
+        result = evaluate(BASELINES[name], env, maps, device=device, progress=True, desc=desc)
+        return {**result, "git": git_revision()}
+
+    return cached(path, run)
+
+
+def table_markdown(table: dict) -> str:
+    meta, ks = table["meta"], table["meta"]["agents"]
+    lines = [
+        f"{meta['sensor_note']} {meta['maps']} held-out maps per cell, the same for every "
+        f"approach and K; each drone takes {meta['steps']} steps; team return = entropy drop "
+        f"of the shared belief (nats). Learned: an MLP per K, trained {meta['episodes']} "
+        f"episodes with K drones (parameter sharing). {meta['device']}, git "
+        f"{short_revision(meta['git'])}, {meta['date']}; this command "
+        f"{meta['wall_seconds'] / 60:.1f} min.",
+        "",
+        "| Approach | " + " | ".join(f"K = {k}" for k in ks) + " |",
+        "|---|" + "---:|" * len(ks),
+    ]
+    for name, cells in table["rows"].items():
+        text = [f"{c['mean']:.2f} ± {c['std']:.2f}" if c else "–" for c in cells]
+        lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+    lines += ["", "| Approach | " + " | ".join(f"coverage K = {k}" for k in ks) + " |"]
+    lines.append("|---|" + "---:|" * len(ks))
+    for name, cells in table["rows"].items():
+        text = [f"{c['coverage']:.3f}" if c else "–" for c in cells]
+        lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+    train = [f"K = {k}: {s:.0f} s" for k, s in zip(ks, meta["train_seconds"], strict=True)]
+    lines += ["", "Training time of the MLPs: " + ", ".join(train) + "."]
+    return "\n".join(lines) + "\n"
+
+
+def plot(curves: dict[str, list[list[float] | None]], ks: list[int], path: Path, title: str):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for name, per_k in curves.items():
+        if name not in styles:
+            continue
+        for i, (k, curve) in enumerate(zip(ks, per_k, strict=True)):
+            if curve is None:
+                continue
+            ax.plot(curve, ls=styles[name], color=f"C{i}", lw=1.4,
+                    label=f"{LABELS.get(name, name)}, K = {k}")  # fmt: skip
+    ax.set_xlabel("step (per drone)")
+    ax.set_ylabel("mean belief entropy (nats)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--sensor", default="local", choices=sorted(SENSOR_ENVS))
+    parser.add_argument("--agents", type=int, nargs="+", default=[1, 2, 4])
+    parser.add_argument("--episodes", type=int, default=4000, help="training budget per K")
+    parser.add_argument("--maps", type=int, default=1000, help="held-out maps per evaluation")
+    parser.add_argument("--device", default="auto")
+    parser.add_argument("--out", default="results")
+    parser.add_argument("--root", default="outputs/multiagent")
+    args = parser.parse_args()
+    if min(args.agents) < 1 or args.episodes < 0 or args.maps < 1:
+        raise SystemExit("--agents must be >= 1, --episodes >= 0 and --maps >= 1")
+    start = time.perf_counter()
+    device = resolve_device(args.device)
+    root, out = Path(args.root), Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    base = SENSOR_ENVS[args.sensor]
+    names = ["mlp", "myopic", "infogain", "frontier", "random"]
+    if args.sensor != "local":
+        names.remove("infogain")  # closed form for the local sensor only
+    if args.episodes == 0:
+        names.remove("mlp")
+    rows: dict[str, list[dict | None]] = {name: [] for name in names}
+    curves: dict[str, list[list[float] | None]] = {name: [] for name in names}
+    train_seconds = []
+    for k in args.agents:
+        env = replace(base, num_agents=k)
+        for name in names:
+            if name == "mlp":
+                result = learned(env, args.episodes, args.maps, device, root)
+                train_seconds.append(result.get("train_seconds", 0.0))
+            else:
+                result = baseline(name, env, args.maps, device, root)
+            curves[name].append(result["entropy_curve"])
+            rows[name].append({key: result[key] for key in ("mean", "std", "ci95", "coverage")})
+    if "mlp" not in names:
+        train_seconds = [0.0 for _ in args.agents]
+
+    suffix = "" if args.sensor == "local" else f"_{args.sensor}"
+    sensor_note = (
+        "The paper's env (local 3×3 sensor)."
+        if args.sensor == "local"
+        else f"Range sensor ({base.sensor_range} cells, {base.sensor_fov:.0f}° field of view, "
+        "turning by 30°, occluded by buildings)."
+    )
+    meta = {
+        "sensor": args.sensor,
+        "sensor_note": sensor_note,
+        "agents": args.agents,
+        "maps": args.maps,
+        "steps": base.episode_length,
+        "episodes": args.episodes,
+        "train_seconds": train_seconds,
+        "device": torch.cuda.get_device_name() if device.startswith("cuda") else cpu_name(),
+        "git": git_revision(),
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "wall_seconds": time.perf_counter() - start,
+    }
+    table = {"meta": meta, "rows": rows}
+    write_json(out / f"multiagent{suffix}.json", {**table, "entropy_curves": curves})
+    (out / f"multiagent{suffix}.md").write_text(table_markdown(table))
+    title = f"Shared belief entropy with K drones ({args.sensor} sensor)"
+    plot(curves, args.agents, out / f"multiagent{suffix}.png", title)
+    print(table_markdown(table))
+
+
+if __name__ == "__main__":
+    main()
