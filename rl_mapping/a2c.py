@@ -84,8 +84,9 @@ def a2c_loss(
     return total, {key: value.detach() for key, value in stats.items()}
 
 
-def act(net: ActorCritic, obs: torch.Tensor, uniform: torch.Tensor, greedy: bool = False):
-    """Actions `[B]` from π(·|obs): argmax, or a draw by inverse CDF at `uniform` `[B]`."""
+def act(net, obs: torch.Tensor, uniform: torch.Tensor, greedy: bool = False):
+    """Actions `[B]` from π(·|obs): argmax, or a draw by inverse CDF at `uniform` `[B]`.
+    `net`: the ActorCritic, or any callable obs → (logits, value)."""
     logits, _ = net(obs)
     if greedy:
         return logits.argmax(1)
@@ -154,6 +155,14 @@ def train(
     env = MappingEnv(app.env, cfg.num_envs, device)
     net = make_net(app, device)
     optimizer = torch.optim.Adam(net.parameters(), lr=cfg.lr)
+    model = torch.compile(net) if cfg.compile else net  # shares net's parameters
+
+    def forward(obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The net under the chosen precision; logits and values back in float32."""
+        with torch.autocast(device.type, torch.bfloat16, enabled=cfg.autocast == "bf16"):
+            logits, values = model(obs)
+        return logits.float(), values.float()
+
     config = asdict(app)
 
     # -- resume: continue at the last good checkpoint (an episode boundary)
@@ -216,7 +225,7 @@ def train(
                 group["lr"] = lr
             with torch.no_grad():
                 for t in range(n):
-                    actions[t] = act(net, obs[t], env.action_noise())
+                    actions[t] = act(forward, obs[t], env.action_noise())
                     rewards[t], dones[t] = env.step(actions[t])
                     episode_return += rewards[t]
                     if env.t < env.episode_length:
@@ -224,7 +233,7 @@ def train(
                         continue
                     # every env ends together (lock-step): log, then start the next batch
                     if cfg.bootstrap_at_time_limit:  # treat the limit as a truncation
-                        rewards[t] += cfg.gamma * net(env.observe())[1]
+                        rewards[t] += cfg.gamma * forward(env.observe())[1]
                     finished = env.episode_of_row(episode_return)[:, 0].tolist()
                     history.extend(finished)
                     recent.extend(finished)
@@ -239,11 +248,11 @@ def train(
                             next_image += cfg.image_every
                     episode_return.zero_()
                     start_batch(obs[t + 1])
-                bootstrap = net(obs[n])[1]
+                bootstrap = forward(obs[n])[1]
 
             # -- returns, loss, clipped step
             returns = nstep_returns(rewards, dones, bootstrap, cfg.gamma)
-            logits, values = net(obs[:n].flatten(0, 1))
+            logits, values = forward(obs[:n].flatten(0, 1))
             loss, stats = a2c_loss(
                 logits,
                 values,
@@ -312,7 +321,11 @@ def train(
 
 
 def check_same_config(saved: dict, current: dict, path) -> None:
-    """Refuse to resume a run whose env, arch or seed differ (train lengths may change)."""
+    """Refuse to resume a run whose env, arch or seed differ (train lengths may change).
+    The saved config is completed with today's defaults (keys added since it was written)."""
+    from rl_mapping.config import validate
+
+    saved = asdict(validate(saved, TrainApp))
     for group in ("env", "arch"):
         for key, value in current[group].items():
             old = saved.get(group, {}).get(key)

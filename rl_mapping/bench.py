@@ -3,7 +3,9 @@
 Measures, in the same process and run (ratios are only meaningful within one run):
   - env steps/s, step alone and step + observe, for several batch sizes, and the slow
     per-cell reference env of tests/reference.py on one map;
-  - training samples/s (rollout + update) of each architecture at the default num_envs;
+  - the env's other paths (range sensor, 4 drones) at B = 1024;
+  - training samples/s (rollout + update) of each architecture at the default num_envs, and
+    of the MLP and CNN-MLP with the speed options train.compile and train.autocast=bf16;
   - wall time of a 1000-episode myopic evaluation.
 """
 
@@ -14,6 +16,7 @@ import tempfile
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -41,10 +44,10 @@ def reset_seconds(batch: int, device: torch.device) -> float:
     return time.perf_counter() - start
 
 
-def env_rate(batch: int, device: torch.device, observe: bool, steps: int) -> float:
-    """Env-steps per second (batch × steps / s) over `steps` steps after a warm-up; the
-    reset before them is not timed (see `reset_seconds`)."""
-    cfg = EnvConfig(episode_length=steps + 20)
+def env_rate(batch: int, device: torch.device, observe: bool, steps: int, **env_options) -> float:
+    """Env-steps per second (batch × steps / s; with D drones, drone-steps) over `steps` steps
+    after a warm-up; the reset before them is not timed (see `reset_seconds`)."""
+    cfg = EnvConfig(episode_length=steps + 20, **env_options)
     env = MappingEnv(cfg, batch, device)
     env.reset(seed=0)
     gen = torch.Generator().manual_seed(0)
@@ -133,15 +136,17 @@ def train_flops_per_sample(arch: str) -> float:
     return 3 * 2 * macs
 
 
-def train_rate(arch: str, device: torch.device, updates: int) -> float:
-    """Samples/s of A2C (rollout + forward + backward + Adam step) at the paper's settings."""
+def train_rate(arch: str, device: torch.device, updates: int, **options) -> float:
+    """Samples/s of A2C (rollout + forward + backward + Adam step) at the paper's settings;
+    `options`: TrainConfig speed options (compile, autocast). The warm-up run (compilation
+    included) is not timed."""
     app = TrainApp(
         arch=ArchConfig(name=arch),
-        train=TrainConfig(eval_episodes=0, progress=False, checkpoint_every=10**9),
+        train=TrainConfig(eval_episodes=0, progress=False, checkpoint_every=10**9, **options),
         device=str(device),
     )
     with tempfile.TemporaryDirectory() as tmp:
-        train(app, Path(tmp) / "warm-up", max_updates=1)
+        train(app, Path(tmp) / "warm-up", max_updates=2)
         result = train(app, Path(tmp) / "run", max_updates=updates)
     return result["samples_per_second"]
 
@@ -171,6 +176,14 @@ def main() -> None:
             f"env B={batch:>5}: step {rows[-1]['step']:>12,.0f}/s   "
             f"step+observe {rows[-1]['step_observe']:>12,.0f}/s"
         )
+    variants: dict[str, dict[str, Any]] = {
+        "range sensor": {"sensor": "range", "num_actions": 6},
+        "4 drones": {"num_agents": 4},
+    }
+    env_variants = {}
+    for name, env_options in variants.items():
+        env_variants[name] = env_rate(1024, device, True, steps, **env_options)
+        print(f"env B= 1024, {name}: step+observe {env_variants[name]:>12,.0f}/s")
     reference = reference_rate(60 if args.quick else 300)
     print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
 
@@ -181,6 +194,20 @@ def main() -> None:
     for arch, n in updates.items():
         training[arch] = train_rate(arch, device, n)
         print(f"train {arch:>6}: {training[arch]:,.0f} samples/s ({n} updates of 16×20)")
+
+    options: dict[str, dict[str, Any]] = {
+        "compile": {"compile": True},
+        "bf16": {"autocast": "bf16"},
+    }
+    option_rates: dict[str, dict[str, float]] = {}
+    for arch in ("mlp", "cnn", *(["resnet"] if gpu else [])):
+        option_rates[arch] = {}
+        for name, option in options.items():
+            option_rates[arch][name] = train_rate(arch, device, updates[arch], **option)
+            ratio = option_rates[arch][name] / training[arch]
+            print(
+                f"train {arch:>6} {name}: {option_rates[arch][name]:,.0f} samples/s ({ratio:.2f}×)"
+            )
 
     bandwidth, flops = copy_bandwidth(device), matmul_flops(device)
     obs_bytes = 2 * EnvConfig().window ** 2 * 4  # one float32 observation written
@@ -208,7 +235,9 @@ def main() -> None:
         "quick": args.quick,
         "env": rows,
         "reference_steps_per_second": reference,
+        "env_variants_step_observe_1024": env_variants,
         "train_samples_per_second": training,
+        "train_options_samples_per_second": option_rates,
         "myopic_eval": {"episodes": episodes, "seconds": myopic["seconds"]},
         "roofline": roofline,
     }
@@ -236,9 +265,21 @@ def markdown(r: dict) -> str:
         )
     if ref:
         lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
-    lines += ["", "| training (16 envs × 20 steps per update) | samples/s |", "|---|---:|"]
+    for name, rate in r.get("env_variants_step_observe_1024", {}).items():
+        lines.append(f"| 1,024, {name} | | {rate:,.0f} | {rate / ref:,.0f}× | |")
+    options = r.get("train_options_samples_per_second", {})
+    lines += [
+        "",
+        "| training (16 envs × 20 steps per update) | samples/s | train.compile=true "
+        "| train.autocast=bf16 |",
+        "|---|---:|---:|---:|",
+    ]
     for arch, rate in r["train_samples_per_second"].items():
-        lines.append(f"| {arch} | {rate:,.0f} |")
+        cells = [
+            f"{options[arch][o]:,.0f} ({options[arch][o] / rate:.2f}×)" if arch in options else "–"
+            for o in ("compile", "bf16")
+        ]
+        lines.append(f"| {arch} | {rate:,.0f} | {cells[0]} | {cells[1]} |")
     m, roof = r["myopic_eval"], r["roofline"]
     fractions = ", ".join(
         f"{arch} {fraction:.0%}" for arch, fraction in roof["train_flop_fraction"].items()

@@ -112,6 +112,11 @@ class TrainConfig:
     eval_episodes: int = 1_000  # held-out maps evaluated at the end (0: skip)
     resume: Any = False  # true: continue the run in this run dir; or a path to a run dir
     progress: bool = True
+    # Speed options, off by default: `make bench` measures them (results/bench.md) and they
+    # become defaults only where they win. compile: torch.compile the net; autocast: bf16
+    # mixed precision for the net's forward and backward ("none" or "bf16").
+    compile: bool = False
+    autocast: str = "none"
 
     def __post_init__(self) -> None:
         for key in ("episodes", "num_envs", "n_steps", "lr_decay_every"):
@@ -127,6 +132,7 @@ class TrainConfig:
         check(self.max_grad_norm > 0, "train.max_grad_norm", self.max_grad_norm, "> 0")
         check(self.entropy_coef >= 0, "train.entropy_coef", self.entropy_coef, ">= 0")
         check(self.value_coef >= 0, "train.value_coef", self.value_coef, ">= 0")
+        check_choice("train.autocast", self.autocast, ["none", "bf16"])
         check(
             isinstance(self.resume, bool | str),
             "train.resume",

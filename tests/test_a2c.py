@@ -145,3 +145,26 @@ def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     rand = evaluate(BASELINES["random"], env, 500)
     assert agent["ci95"][0] > rand["ci95"][1] + 3, (agent["mean"], rand["mean"])
     assert agent["mean"] > 1.3 * rand["mean"]
+
+
+@pytest.mark.parametrize("option", [{"autocast": "bf16"}, {"compile": True}])
+def test_speed_options_train_the_same_net(tmp_path, option):
+    """train.autocast=bf16 and train.compile run the same learner. compile only fuses: its
+    weights match the default run's to float rounding. bf16 rounds the forward pass: its
+    weights move from the start, stay finite, and its logits stay within bf16 precision."""
+    plain = train(tiny_app(episodes=8), tmp_path / "plain")["net"]
+    fast = train(tiny_app(episodes=8, **option), tmp_path / "fast")["net"]
+    start = make_net(tiny_app(), "cpu")
+    for (name, a), b, s in zip(
+        plain.state_dict().items(),
+        fast.state_dict().values(),
+        start.state_dict().values(),
+        strict=True,
+    ):
+        assert torch.isfinite(b).all() and not torch.equal(b, s), name
+        if "compile" in option:
+            assert torch.allclose(a, b, atol=1e-5), name
+    obs = torch.rand(8, 2, 11, 11) * 2 - 1
+    with torch.no_grad(), torch.autocast("cpu", torch.bfloat16):
+        low = start(obs)[0].float()
+    assert torch.allclose(low, start(obs)[0], atol=0.05)

@@ -113,3 +113,40 @@ def test_evaluate_baseline_and_bad_inputs(tmp_path):
     assert proc.returncode == 2 and "train.lr=-1.0 is not allowed" in proc.stderr
     proc = run("train.py", "arch=transformer", check=False)
     assert proc.returncode != 0 and "mlp" in proc.stderr and "resnet" in proc.stderr
+
+
+def test_two_drones_train_and_evaluate_at_other_team_sizes(tmp_path):
+    """`python train.py env.num_agents=2` trains; evaluate.py runs the agent with 2 and 4
+    drones (policy.transfer) and refuses 1 drone, whose observation lacks a channel."""
+    run_dir = tmp_path / "k2"
+    run("train.py", *TINY, "env.num_agents=2", "train.episodes=16", f"hydra.run.dir={run_dir}")
+    means = {}
+    for k in (2, 4):
+        out = tmp_path / f"eval{k}"
+        args = [f"env.num_agents={k}", "env.size=6", "env.episode_length=20", "eval.episodes=10"]
+        transfer = ["policy.transfer=true"] if k != 2 else []
+        proc = run("evaluate.py", "policy=checkpoint", f"policy.path={run_dir}", *args,
+                   *transfer, f"hydra.run.dir={out}")  # fmt: skip
+        data = json.loads((out / "eval.json").read_text())
+        assert data["config"]["env"]["num_agents"] == k and "mlp (sampled): " in proc.stdout
+        means[k] = data["mean"]
+    proc = run("evaluate.py", "policy=checkpoint", f"policy.path={run_dir}", "env.size=6",
+               "env.episode_length=20", "policy.transfer=true", check=False)  # fmt: skip
+    assert proc.returncode == 2 and "observation channels" in proc.stderr
+    proc = run("evaluate.py", "policy=myopic", "env.num_agents=4", "eval.episodes=5",
+               f"hydra.run.dir={tmp_path / 'myopic'}")  # fmt: skip
+    assert proc.stdout.startswith("myopic: ")
+
+
+def test_multiagent_table_smoke(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "rl_mapping.multiagent", "--agents", "1", "2", "--episodes", "8",
+         "--maps", "10", "--out", str(tmp_path), "--root", str(tmp_path / "runs")],
+        cwd=ROOT, capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    table = json.loads((tmp_path / "multiagent.json").read_text())
+    assert table["meta"]["agents"] == [1, 2] and (tmp_path / "multiagent.png").is_file()
+    myopic = table["rows"]["myopic"]
+    assert myopic[0]["mean"] < myopic[1]["mean"]  # two drones map more than one
+    assert "| Myopic |" in (tmp_path / "multiagent.md").read_text()

@@ -15,3 +15,5 @@ image_every: 1000        # episodes
 eval_episodes: 1000      # held-out maps evaluated at the end
 resume: false            # true: continue this run dir; or the path of a run dir
 progress: true
+compile: false  # torch.compile the net (measured in `make bench`)
+autocast: none  # none or bf16 (mixed precision for the net; measured in `make bench`)
