@@ -20,13 +20,15 @@ from typing import Any
 import torch
 
 from rl_mapping import checkpoint
+from rl_mapping.a2c import agent_policy
 from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
-from rl_mapping.evaluation import evaluate
+from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.reproduce import LABELS, config_hash
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.runs import train_run
 
+SNAPSHOT_MAPS = 200  # held-out maps for each saved checkpoint
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
     "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
@@ -56,10 +58,26 @@ def learned(env: EnvConfig, episodes: int, maps: int, device: str, root: Path) -
     done = run_dir / "eval.json"
     if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
         print(f"reusing {run_dir}")
-        return json.loads(done.read_text())
+        return {**json.loads(done.read_text()), "run_dir": str(run_dir)}
     resume = bool(checkpoint.candidates(run_dir))
     print(f"training an MLP with {env.num_agents} drone(s) for {episodes} episodes in {run_dir}")
-    return train_run(replace(app, train=replace(app.train, resume=resume)), run_dir)
+    result = train_run(replace(app, train=replace(app.train, resume=resume)), run_dir)
+    return {**result, "run_dir": str(run_dir)}
+
+
+def checkpoint_returns(run_dir: Path, env: EnvConfig, maps: int, device: str) -> dict:
+    """Held-out mean return of every checkpoint a run saved, by episode: how far the policy
+    still moves between snapshots (cached in the run dir)."""
+
+    def run():
+        out = {}
+        for file in sorted((run_dir / checkpoint.CHECKPOINT_DIR).glob("*.pt")):
+            net, _, _ = load_agent(str(file), env, device)
+            episode = checkpoint.load(file)["episode"]
+            out[str(episode)] = evaluate(agent_policy(net), env, maps, device=device)["mean"]
+        return out
+
+    return cached(run_dir / f"eval_checkpoints_{maps}.json", run)
 
 
 def baseline(name: str, env: EnvConfig, maps: int, device: str, root: Path) -> dict:
@@ -80,8 +98,7 @@ def table_markdown(table: dict) -> str:
         f"approach and K; each drone takes {meta['steps']} steps; team return = entropy drop "
         f"of the shared belief (nats). Learned: an MLP per K, trained {meta['episodes']} "
         f"episodes with K drones (parameter sharing). {meta['device']}, git "
-        f"{short_revision(meta['git'])}, {meta['date']}; this command "
-        f"{meta['wall_seconds'] / 60:.1f} min.",
+        f"{short_revision(meta['git'])}, {meta['date']}.",
         "",
         "| Approach | " + " | ".join(f"K = {k}" for k in ks) + " |",
         "|---|" + "---:|" * len(ks),
@@ -89,11 +106,26 @@ def table_markdown(table: dict) -> str:
     for name, cells in table["rows"].items():
         text = [f"{c['mean']:.2f} ± {c['std']:.2f}" if c else "–" for c in cells]
         lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+        if cells and all(c and "last100" in c for c in cells):
+            text = [f"{c['last100'][0]:.2f} ± {c['last100'][1]:.2f}" for c in cells]
+            label = f"{LABELS.get(name, name)}, last 100 training episodes"
+            lines.append(f"| {label} | " + " | ".join(text) + " |")
     lines += ["", "| Approach | " + " | ".join(f"coverage K = {k}" for k in ks) + " |"]
     lines.append("|---|" + "---:|" * len(ks))
     for name, cells in table["rows"].items():
         text = [f"{c['coverage']:.3f}" if c else "–" for c in cells]
         lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+    snapshots = table.get("snapshots") or {}
+    if snapshots:
+        lines += [
+            "",
+            f"Held-out mean return ({SNAPSHOT_MAPS} maps) of each checkpoint the MLP runs saved, "
+            "by training episode (the last is the final net):",
+            "",
+        ]
+        for k, by_episode in snapshots.items():
+            listed = ", ".join(f"{int(e)}: {r:.1f}" for e, r in by_episode.items())
+            lines.append(f"- K = {k}: {listed}")
     train = [f"K = {k}: {s:.0f} s" for k, s in zip(ks, meta["train_seconds"], strict=True)]
     lines += ["", "Training time of the MLPs: " + ", ".join(train) + "."]
     return "\n".join(lines) + "\n"
@@ -106,7 +138,7 @@ def plot(curves: dict[str, list[list[float] | None]], ks: list[int], path: Path,
     import matplotlib.pyplot as plt
 
     styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    fig, ax = plt.subplots(figsize=(9.5, 4.2))
     for name, per_k in curves.items():
         if name not in styles:
             continue
@@ -119,7 +151,7 @@ def plot(curves: dict[str, list[list[float] | None]], ks: list[int], path: Path,
     ax.set_ylabel("mean belief entropy (nats)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -150,6 +182,7 @@ def main() -> None:
     rows: dict[str, list[dict | None]] = {name: [] for name in names}
     curves: dict[str, list[list[float] | None]] = {name: [] for name in names}
     train_seconds = []
+    snapshots: dict[int, dict[str, float]] = {}
     for k in args.agents:
         env = replace(base, num_agents=k)
         for name in names:
@@ -159,7 +192,13 @@ def main() -> None:
             else:
                 result = baseline(name, env, args.maps, device, root)
             curves[name].append(result["entropy_curve"])
-            rows[name].append({key: result[key] for key in ("mean", "std", "ci95", "coverage")})
+            cell = {key: result[key] for key in ("mean", "std", "ci95", "coverage")}
+            rows[name].append(cell)
+            if name == "mlp":  # the policy while it trained, averaged over many updates
+                cell["last100"] = [result["last100_mean"], result["last100_std"]]
+                snapshots[k] = checkpoint_returns(
+                    Path(result["run_dir"]), env, SNAPSHOT_MAPS, device
+                )
     if "mlp" not in names:
         train_seconds = [0.0 for _ in args.agents]
 
@@ -183,7 +222,7 @@ def main() -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": time.perf_counter() - start,
     }
-    table = {"meta": meta, "rows": rows}
+    table = {"meta": meta, "rows": rows, "snapshots": snapshots}
     write_json(out / f"multiagent{suffix}.json", {**table, "entropy_curves": curves})
     (out / f"multiagent{suffix}.md").write_text(table_markdown(table))
     title = f"Shared belief entropy with K drones ({args.sensor} sensor)"

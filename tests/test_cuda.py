@@ -11,18 +11,23 @@ from rl_mapping.env import MappingEnv
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 
 
-def test_step_observe_and_policies_make_no_host_sync():
-    env = MappingEnv(EnvConfig(), 256, "cuda")
+@pytest.mark.parametrize(
+    "cfg",
+    [EnvConfig(), EnvConfig(sensor="range", num_actions=6), EnvConfig(num_agents=4)],
+    ids=["paper", "range-sensor", "4-drones"],
+)
+def test_step_observe_and_policies_make_no_host_sync(cfg):
+    env = MappingEnv(cfg, 256, "cuda")
     env.reset(seed=0)
-    net = make_net(TrainApp(arch=ArchConfig(name="cnn")), "cuda")
-    out = torch.empty(256, 2, 49, 49, device="cuda")
+    net = make_net(TrainApp(env=cfg, arch=ArchConfig(name="cnn")), "cuda")
+    out = torch.empty(env.rows, env.channels, 49, 49, device="cuda")
+    policies = ["myopic", "random", *(["infogain"] if cfg.sensor == "local" else [])]
     torch.cuda.set_sync_debug_mode("error")
     try:
         with torch.no_grad():
             for _ in range(10):
-                env.step(BASELINES["myopic"](env))
-                env.step(BASELINES["infogain"](env))
-                env.step(BASELINES["random"](env))
+                for name in policies:
+                    env.step(BASELINES[name](env))
                 env.step(act(net, env.observe(out), env.action_noise()))
     finally:
         torch.cuda.set_sync_debug_mode(0)
