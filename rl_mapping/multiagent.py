@@ -28,7 +28,6 @@ from rl_mapping.reproduce import LABELS, config_hash
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.runs import train_run
 
-SNAPSHOT_MAPS = 200  # held-out maps for each saved checkpoint
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
     "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
@@ -119,8 +118,8 @@ def table_markdown(table: dict) -> str:
     if snapshots:
         lines += [
             "",
-            f"Held-out mean return ({SNAPSHOT_MAPS} maps) of each checkpoint the MLP runs saved, "
-            "by training episode (the last is the final net):",
+            f"Held-out mean return ({meta['snapshot_maps']} maps) of each checkpoint the MLP "
+            "runs saved, by training episode (the last is the final net):",
             "",
         ]
         for k, by_episode in snapshots.items():
@@ -163,12 +162,15 @@ def main() -> None:
     parser.add_argument("--agents", type=int, nargs="+", default=[1, 2, 4])
     parser.add_argument("--episodes", type=int, default=4000, help="training budget per K")
     parser.add_argument("--maps", type=int, default=1000, help="held-out maps per evaluation")
+    parser.add_argument(
+        "--snapshot-maps", type=int, default=200, help="held-out maps for each checkpoint"
+    )
     parser.add_argument("--device", default="auto")
     parser.add_argument("--out", default="results")
     parser.add_argument("--root", default="outputs/multiagent")
     args = parser.parse_args()
-    if min(args.agents) < 1 or args.episodes < 0 or args.maps < 1:
-        raise SystemExit("--agents must be >= 1, --episodes >= 0 and --maps >= 1")
+    if min(args.agents) < 1 or args.episodes < 0 or min(args.maps, args.snapshot_maps) < 1:
+        raise SystemExit("--agents must be >= 1, --episodes >= 0, --maps and --snapshot-maps >= 1")
     start = time.perf_counter()
     device = resolve_device(args.device)
     root, out = Path(args.root), Path(args.out)
@@ -197,7 +199,7 @@ def main() -> None:
             if name == "mlp":  # the policy while it trained, averaged over many updates
                 cell["last100"] = [result["last100_mean"], result["last100_std"]]
                 snapshots[k] = checkpoint_returns(
-                    Path(result["run_dir"]), env, SNAPSHOT_MAPS, device
+                    Path(result["run_dir"]), env, args.snapshot_maps, device
                 )
     if "mlp" not in names:
         train_seconds = [0.0 for _ in args.agents]
@@ -214,6 +216,7 @@ def main() -> None:
         "sensor_note": sensor_note,
         "agents": args.agents,
         "maps": args.maps,
+        "snapshot_maps": args.snapshot_maps,
         "steps": base.episode_length,
         "episodes": args.episodes,
         "train_seconds": train_seconds,
