@@ -89,10 +89,13 @@ class MappingEnv:
         W = cfg.window
         centre = (N - 1) * W + (N - 1)
         # The footprint channel from each heading: +1 on the cells the sensor reads, else −1.
+        # Cells beyond the window (a reach over N − 1) lie off the map anyway: left out.
+        shown = sensor.valid & (sensor.offsets.abs() <= N - 1).all(-1)  # [H, K]
         window_offsets = sensor.offsets[..., 0] * W + sensor.offsets[..., 1]  # [H, K]
+        index = torch.where(shown, centre + window_offsets, centre)
         self.footprints = torch.full((len(window_offsets), W * W), -1.0)
-        self.footprints.scatter_(1, centre + window_offsets, torch.where(sensor.valid, 1.0, -1.0))
-        self.footprints[:, centre] = 1.0
+        self.footprints.scatter_(1, index, torch.where(shown, 1.0, -1.0))
+        self.footprints[:, centre] = 1.0  # the own cell (padding wrote there too)
         self.footprints = self.footprints.to(self.device)
         # Other drones of the same episode: others[d] lists the D − 1 drones that are not d.
         self.others = torch.tensor(
@@ -175,7 +178,8 @@ class MappingEnv:
         self.logodds[:, self.interior] = 0.0
         self.features = belief.cell_features(self.logodds)
         self.was_read = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
-        self._read_count = torch.zeros(B, self.side**2, device=self.device)  # scratch, kept 0
+        if self.repeats:  # scratch read counts, kept at 0 between steps
+            self._read_count = torch.zeros(B, self.side**2, device=self.device)
         poses = poses.to(self.device, torch.long)
         self.cell = (poses[:, 0] + self.pad) * self.side + poses[:, 1] + self.pad
         self.heading = torch.cat(drawn_headings).to(self.device)

@@ -171,6 +171,9 @@ def test_observation_shape_scaling_and_centring():
         assert torch.allclose(obs[b, 1], 2 * h / math.log(2) - 1, atol=1e-5)
         assert obs[b, 0, 4, 4] == -1.0  # own cell: probability 0
     assert obs.min() >= -1 and obs.max() <= 1
+    # the windowed view equals the fill-and-scatter definition, bit for bit
+    reference = belief.centre(env._interior(env.features), env.pose, belief.OUTSIDE_FEATURES)
+    assert torch.equal(obs, reference)
     out = torch.empty(3, 2, 9, 9)
     assert env.observe(out) is out and torch.equal(out, obs)
 
@@ -249,3 +252,27 @@ def test_local_sensor_inverse_model_by_hand():
     delta = sensor.read(occupied, noise)
     step = math.log(0.8 / 0.2)
     assert torch.allclose(delta, torch.tensor([[step, -step, -step, step]]))
+
+
+def test_observation_is_the_papers_worked_example():
+    """Paper, Architecture Design: a 3×3 map, belief 0.5 with 0 at the pose (0, 0); the env's
+    windowed view gives the printed 5×5 C_0 (scaled 2p − 1) and its entropy (scaled)."""
+    from tests.helpers import set_belief
+
+    env = MappingEnv(EnvConfig(size=3), 1)
+    env.reset(seed=0, maps=torch.zeros(1, 3, 3, dtype=torch.bool), poses=torch.tensor([[0, 0]]))
+    logodds = torch.zeros(1, 3, 3)
+    logodds[0, 0, 0] = -math.inf
+    set_belief(env, logodds)
+    c0 = torch.tensor(
+        [
+            [1, 1, 1, 1, 1],
+            [1, 1, 1, 1, 1],
+            [1, 1, 0, 0.5, 0.5],
+            [1, 1, 0.5, 0.5, 0.5],
+            [1, 1, 0.5, 0.5, 0.5],
+        ]
+    )
+    obs = env.observe()[0]
+    assert torch.equal(obs[0], 2 * c0 - 1)
+    assert torch.equal(obs[1], torch.where(c0 == 0.5, 1.0, -1.0))  # H = ln 2 → 1, H = 0 → −1

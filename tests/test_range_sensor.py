@@ -187,3 +187,13 @@ def test_baselines_with_the_range_sensor_beat_random():
     assert returns["myopic"] > returns["random"] and returns["frontier"] > returns["random"]
     with pytest.raises(ValueError, match="infogain needs env.sensor=local"):
         evaluate(BASELINES["infogain"], cfg, episodes=2, batch_size=2)
+
+
+def test_a_reach_beyond_the_map_fits():
+    cfg = EnvConfig(size=4, sensor="range", num_actions=6, sensor_range=6, episode_length=20)
+    env = MappingEnv(cfg, 2)
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step((env.action_noise() * 6).long())
+        obs = env.observe()
+    assert obs.shape == (2, 3, 7, 7) and not torch.isnan(obs).any()
