@@ -51,8 +51,8 @@ def env_rate(batch: int, device: torch.device, observe: bool, steps: int, **env_
     env = MappingEnv(cfg, batch, device)
     env.reset(seed=0)
     gen = torch.Generator().manual_seed(0)
-    actions = torch.randint(4, (steps + 20, batch), generator=gen).to(device)
-    out = torch.empty(batch, 2, cfg.window, cfg.window, device=device) if observe else None
+    actions = torch.randint(4, (steps + 20, env.rows), generator=gen).to(device)
+    out = torch.empty(env.rows, env.channels, cfg.window, cfg.window, device=device)
     for t in range(20):
         env.step(actions[t])
         if observe:
@@ -64,7 +64,7 @@ def env_rate(batch: int, device: torch.device, observe: bool, steps: int, **env_
         if observe:
             env.observe(out)
     sync(device)
-    return batch * steps / (time.perf_counter() - start)
+    return env.rows * steps / (time.perf_counter() - start)
 
 
 def reference_rate(steps: int = 300) -> float | None:
