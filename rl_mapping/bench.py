@@ -67,6 +67,23 @@ def env_rate(batch: int, device: torch.device, observe: bool, steps: int, **env_
     return env.rows * steps / (time.perf_counter() - start)
 
 
+def observe_rate(batch: int, device: torch.device, calls: int) -> float:
+    """Observations per second of `observe` alone (no step between calls) at a mid-episode
+    belief: separates the observation writes from the step's gathers in the roofline."""
+    env = MappingEnv(EnvConfig(), batch, device)
+    env.reset(seed=0)
+    for action in torch.randint(4, (20, batch), generator=torch.Generator().manual_seed(0)):
+        env.step(action.to(device))
+    out = torch.empty(env.rows, env.channels, env.cfg.window, env.cfg.window, device=device)
+    env.observe(out)
+    sync(device)
+    start = time.perf_counter()
+    for _ in range(calls):
+        env.observe(out)
+    sync(device)
+    return batch * calls / (time.perf_counter() - start)
+
+
 def reference_rate(steps: int = 300) -> float | None:
     try:
         from tests.reference import ReferenceEnv
@@ -210,12 +227,14 @@ def main() -> None:
             )
 
     bandwidth, flops = copy_bandwidth(device), matmul_flops(device)
+    observe_alone = observe_rate(1024, device, 30 if args.quick else 200)
     obs_bytes = 2 * EnvConfig().window ** 2 * 4  # one float32 observation written
     at_1024 = next(r for r in rows if r["batch"] == 1024)["step_observe"]
     roofline = {
         "copy_bytes_per_second": bandwidth,
         "matmul_flops": flops,
         "observe_write_fraction_at_1024": at_1024 * obs_bytes / bandwidth,
+        "observe_alone_write_fraction_at_1024": observe_alone * obs_bytes / bandwidth,
         "train_flop_fraction": {
             arch: rate * train_flops_per_sample(arch) / flops for arch, rate in training.items()
         },
@@ -290,7 +309,9 @@ def markdown(r: dict) -> str:
         "",
         f"Roofline: float32 copy {roof['copy_bytes_per_second'] / 1e9:.1f} GB/s (read + write), "
         f"matmul {roof['matmul_flops'] / 1e9:.0f} GFLOP/s. Step + observe at B = 1024 writes "
-        f"observations at {roof['observe_write_fraction_at_1024']:.0%} of the copy bandwidth; "
+        f"observations at {roof['observe_write_fraction_at_1024']:.0%} of the copy bandwidth "
+        f"(`observe` alone: {roof.get('observe_alone_write_fraction_at_1024', float('nan')):.0%}, "
+        "the rest is the step's gathers and scatters); "
         f"training reaches this share of the matmul rate: {fractions}.",
     ]
     return "\n".join(lines) + "\n"
