@@ -15,7 +15,7 @@ import torch.nn.functional as F
 
 from rl_mapping import belief
 from rl_mapping.env import MappingEnv
-from rl_mapping.sensors import LocalSensor
+from rl_mapping.sensors import NUM_HEADINGS, LocalSensor
 
 Policy = Callable[[MappingEnv], torch.Tensor]
 
@@ -111,7 +111,7 @@ def footprint_sum(
 
 def headings_after(env: MappingEnv) -> torch.Tensor:
     """Each drone's heading after each action `[B·D, A]`."""
-    return (env.heading[:, None] + env.turns[None]) % env.footprints.shape[0]
+    return (env.heading[:, None] + env.turns[None]) % NUM_HEADINGS
 
 
 def footprint_scores(env: MappingEnv) -> torch.Tensor:
@@ -235,7 +235,7 @@ def frontier(env: MappingEnv) -> torch.Tensor:
     # A sensor that turns looks around first: if another heading would see more uncertain
     # cells from here than the current one, turn towards it the short way (4: left, 5:
     # right); else go to the frontier. Turning only to strictly more keeps it from dithering.
-    H = env.footprints.shape[0]
+    H = NUM_HEADINGS
     uncertain = (env.logodds.abs() < UNCERTAIN_LOGODDS).float()
     turns = torch.arange(H, device=env.cell.device)  # left by 0 … H − 1 steps of 30°
     heading = (env.heading[:, None] + turns) % H  # [B·D, H]

@@ -85,7 +85,7 @@ class MappingEnv:
         self.padded_footprint = not bool(sensor.valid.all())
         # A cell may be read twice in a step: then readings are summed and entropy counted once.
         self.repeats = D > 1 or self.padded_footprint
-        self.channels = 2 + int(self.turning) + int(D > 1)
+        self.channels = observation_channels(cfg)
         W = cfg.window
         centre = (N - 1) * W + (N - 1)
         # The footprint channel from each heading: +1 on the cells the sensor reads, else −1.
@@ -209,19 +209,17 @@ class MappingEnv:
 
         # Cells each drone reads from its new pose `[B·D, K]`; those it cannot see (a building
         # on the line of sight) and padding are redirected to its own cell, read anyway.
+        # The sensor's tables at each drone's heading; a heading-free sensor's one row broadcasts.
+        tables = (self.sensor_offsets, self.sensor_blockers, self.sensor_valid)
+        offsets, blockers, valid = (x[self.heading] if self.turning else x[0] for x in tables)
         own = self.cell[:, None]
-        if self.turning:
-            h = self.heading
-            cells = own + self.sensor_offsets[h]
-        else:
-            h = torch.zeros_like(self.cell)
-            cells = own + self.sensor_offsets[0]
-        if self.sensor_blockers.shape[-1] > 0:
-            between = (own[:, :, None] + self.sensor_blockers[h]).view(B, -1)
+        cells = own + offsets
+        if blockers.shape[-1] > 0:
+            between = (own[:, :, None] + blockers).expand(*cells.shape, -1).reshape(B, -1)
             hidden = self.occupied.gather(1, between).view(*cells.shape, -1).any(-1)
             cells = torch.where(hidden, own, cells)
         if self.padded_footprint:
-            cells = torch.where(self.sensor_valid[h], cells, own)
+            cells = torch.where(valid, cells, own)
         cells = cells.view(B, -1)  # [B, D·K]
         delta = self.sensor.read(
             self.occupied.gather(1, cells), self.sensor_noise[:, self.t].reshape(B, -1)

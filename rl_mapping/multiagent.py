@@ -12,21 +12,18 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import asdict, replace
+from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
 
 import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.a2c import agent_policy
-from rl_mapping.baselines import BASELINES
-from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.config import EnvConfig, resolve_device
 from rl_mapping.evaluation import evaluate, load_agent
-from rl_mapping.reproduce import LABELS, config_hash
+from rl_mapping.reproduce import LABELS, Budget, baseline_run, learned_run
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
-from rl_mapping.runs import train_run
 
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
@@ -34,60 +31,20 @@ SENSOR_ENVS = {
 }
 
 
-def cached(path: Path, compute) -> dict[str, Any]:
-    if path.is_file():
-        return json.loads(path.read_text())
-    result = compute()
-    write_json(path, result)
-    return result
-
-
-def learned(env: EnvConfig, episodes: int, maps: int, device: str, root: Path) -> dict:
-    """Train an MLP with A2C in `env` for `episodes` (reused when done), evaluate it."""
-    app = TrainApp(
-        env=env,
-        arch=ArchConfig(name="mlp"),
-        train=TrainConfig(episodes=episodes, eval_episodes=maps),
-        seed=0,
-        device=device,
-    )
-    key = asdict(app)
-    key["train"].pop("progress")
-    run_dir = root / f"mlp-{env.sensor}-k{env.num_agents}-{config_hash(key)}"
-    done = run_dir / "eval.json"
-    if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
-        print(f"reusing {run_dir}")
-        return {**json.loads(done.read_text()), "run_dir": str(run_dir)}
-    resume = bool(checkpoint.candidates(run_dir))
-    print(f"training an MLP with {env.num_agents} drone(s) for {episodes} episodes in {run_dir}")
-    result = train_run(replace(app, train=replace(app.train, resume=resume)), run_dir)
-    return {**result, "run_dir": str(run_dir)}
-
-
 def checkpoint_returns(run_dir: Path, env: EnvConfig, maps: int, device: str) -> dict:
     """Held-out mean return of every checkpoint a run saved, by episode: how far the policy
     still moves between snapshots (cached in the run dir)."""
 
-    def run():
-        out = {}
-        for file in sorted((run_dir / checkpoint.CHECKPOINT_DIR).glob("*.pt")):
-            net, _, _ = load_agent(str(file), env, device)
-            episode = checkpoint.load(file)["episode"]
-            out[str(episode)] = evaluate(agent_policy(net), env, maps, device=device)["mean"]
-        return out
-
-    return cached(run_dir / f"eval_checkpoints_{maps}.json", run)
-
-
-def baseline(name: str, env: EnvConfig, maps: int, device: str, root: Path) -> dict:
-    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(env))}.json"
-    desc = f"{name} K={env.num_agents}"
-
-    def run():
-        result = evaluate(BASELINES[name], env, maps, device=device, progress=True, desc=desc)
-        return {**result, "git": git_revision()}
-
-    return cached(path, run)
+    path = run_dir / f"eval_checkpoints_{maps}.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    out = {}
+    for file in sorted((run_dir / checkpoint.CHECKPOINT_DIR).glob("*.pt")):
+        net, _, _ = load_agent(str(file), env, device)
+        episode = checkpoint.load(file)["episode"]
+        out[str(episode)] = evaluate(agent_policy(net), env, maps, device=device)["mean"]
+    write_json(path, out)
+    return out
 
 
 def table_markdown(table: dict) -> str:
@@ -189,10 +146,11 @@ def main() -> None:
         env = replace(base, num_agents=k)
         for name in names:
             if name == "mlp":
-                result = learned(env, args.episodes, args.maps, device, root)
+                budget = Budget(args.episodes, args.maps)
+                result = learned_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{k}")
                 train_seconds.append(result.get("train_seconds", 0.0))
             else:
-                result = baseline(name, env, args.maps, device, root)
+                result = baseline_run(name, device, root, args.maps, env)
             curves[name].append(result["entropy_curve"])
             cell = {key: result[key] for key in ("mean", "std", "ci95", "coverage")}
             rows[name].append(cell)

@@ -82,9 +82,19 @@ def config_hash(data: Any) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
 
 
-def learned_run(arch: str, seed: int, budget: Budget, device: str, root: Path) -> dict:
+def learned_run(
+    arch: str,
+    seed: int,
+    budget: Budget,
+    device: str,
+    root: Path,
+    env: EnvConfig | None = None,
+    name: str | None = None,
+) -> dict:
+    """Train `arch` in `env` (default: the paper's) for the budget, evaluate it, or reuse the
+    finished run of the same config: run dirs are `<name>-<config hash>` under `root`."""
     app = TrainApp(
-        env=EnvConfig(),
+        env=env or EnvConfig(),
         arch=ArchConfig(name=arch),
         train=TrainConfig(episodes=budget.episodes, eval_episodes=budget.eval_episodes),
         seed=seed,
@@ -92,7 +102,7 @@ def learned_run(arch: str, seed: int, budget: Budget, device: str, root: Path) -
     )
     key = asdict(app)
     key["train"].pop("progress")
-    run_dir = root / f"{arch}-seed{seed}-{config_hash(key)}"
+    run_dir = root / f"{name or f'{arch}-seed{seed}'}-{config_hash(key)}"
     done = run_dir / "eval.json"
     if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
         print(f"reusing {run_dir}")

@@ -3,6 +3,7 @@ from pathlib import Path
 import torch
 
 from rl_mapping import belief
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 
 
@@ -23,3 +24,37 @@ TINY = [
     "train.progress=false",
     "device=cpu",
 ]
+
+
+def tiny_app(env: EnvConfig | None = None, **train) -> TrainApp:
+    """A tiny TrainApp (6×6 map, 20-step episodes, 8 envs, an MLP) for learner tests."""
+    defaults = dict(
+        episodes=32,
+        num_envs=8,
+        n_steps=5,
+        checkpoint_every=8,
+        image_every=16,
+        eval_episodes=0,
+        progress=False,
+    )
+    return TrainApp(
+        env=env or EnvConfig(size=6, episode_length=20),
+        arch=ArchConfig(name="mlp"),
+        train=TrainConfig(**{**defaults, **train}),
+        seed=1,
+        device="cpu",
+    )
+
+
+# The paper's worked example (Architecture Design): the 5×5 centred belief C_0 of a 3×3 map
+# of belief 0.5 with 0 at the robot's cell (0, 0), outside filled with 1.
+PAPER_C0 = torch.tensor(
+    [
+        [1, 1, 1, 1, 1],
+        [1, 1, 1, 1, 1],
+        [1, 1, 0, 0.5, 0.5],
+        [1, 1, 0.5, 0.5, 0.5],
+        [1, 1, 0.5, 0.5, 0.5],
+    ],
+    dtype=torch.float64,
+)

@@ -8,6 +8,7 @@ import torch
 from rl_mapping import checkpoint
 from rl_mapping.a2c import a2c_loss, learning_rate, make_net, nstep_returns, train
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from tests.helpers import tiny_app
 
 
 def test_nstep_returns_by_hand():
@@ -71,25 +72,6 @@ def test_learning_rate_schedule():
     assert learning_rate(cfg, 4999) == 1e-4
     assert learning_rate(cfg, 5000) == 5e-5
     assert learning_rate(cfg, 10000) == 2.5e-5
-
-
-def tiny_app(**train) -> TrainApp:
-    defaults = dict(
-        episodes=32,
-        num_envs=8,
-        n_steps=5,
-        checkpoint_every=8,
-        image_every=16,
-        eval_episodes=0,
-        progress=False,
-    )
-    return TrainApp(
-        env=EnvConfig(size=6, episode_length=20),
-        arch=ArchConfig(name="mlp"),
-        train=TrainConfig(**{**defaults, **train}),
-        seed=1,
-        device="cpu",
-    )
 
 
 def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):

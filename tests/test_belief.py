@@ -3,6 +3,7 @@ import math
 import torch
 
 from rl_mapping import belief
+from tests.helpers import PAPER_C0
 
 
 def test_paper_worked_example_centred_belief():
@@ -10,16 +11,7 @@ def test_paper_worked_example_centred_belief():
     b0 = torch.full((1, 1, 3, 3), 0.5, dtype=torch.float64)
     b0[0, 0, 0, 0] = 0.0
     c0 = belief.centre(b0, torch.tensor([[0, 0]]), fill=(1.0,))[0, 0]
-    expected = torch.tensor(
-        [
-            [1, 1, 1, 1, 1],
-            [1, 1, 1, 1, 1],
-            [1, 1, 0, 0.5, 0.5],
-            [1, 1, 0.5, 0.5, 0.5],
-            [1, 1, 0.5, 0.5, 0.5],
-        ],
-        dtype=torch.float64,
-    )
+    expected = PAPER_C0
     assert torch.equal(c0, expected)
     h = belief.binary_entropy(c0)
     ln2 = math.log(2)

@@ -257,22 +257,14 @@ def test_local_sensor_inverse_model_by_hand():
 def test_observation_is_the_papers_worked_example():
     """Paper, Architecture Design: a 3×3 map, belief 0.5 with 0 at the pose (0, 0); the env's
     windowed view gives the printed 5×5 C_0 (scaled 2p − 1) and its entropy (scaled)."""
-    from tests.helpers import set_belief
+    from tests.helpers import PAPER_C0, set_belief
 
     env = MappingEnv(EnvConfig(size=3), 1)
     env.reset(seed=0, maps=torch.zeros(1, 3, 3, dtype=torch.bool), poses=torch.tensor([[0, 0]]))
     logodds = torch.zeros(1, 3, 3)
     logodds[0, 0, 0] = -math.inf
     set_belief(env, logodds)
-    c0 = torch.tensor(
-        [
-            [1, 1, 1, 1, 1],
-            [1, 1, 1, 1, 1],
-            [1, 1, 0, 0.5, 0.5],
-            [1, 1, 0.5, 0.5, 0.5],
-            [1, 1, 0.5, 0.5, 0.5],
-        ]
-    )
+    c0 = PAPER_C0.float()
     obs = env.observe()[0]
     assert torch.equal(obs[0], 2 * c0 - 1)
     assert torch.equal(obs[1], torch.where(c0 == 0.5, 1.0, -1.0))  # H = ln 2 → 1, H = 0 → −1

@@ -7,9 +7,10 @@ import torch
 
 from rl_mapping.a2c import train
 from rl_mapping.baselines import BASELINES, one_target_each
-from rl_mapping.config import ArchConfig, ConfigError, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from tests.helpers import tiny_app
 
 L4 = math.log(4.0)
 
@@ -119,21 +120,7 @@ def test_more_drones_map_more_in_the_same_steps():
 
 
 def test_a2c_trains_two_drones(tmp_path):
-    app = TrainApp(
-        env=EnvConfig(size=6, episode_length=20, num_agents=2),
-        arch=ArchConfig(name="mlp"),
-        train=TrainConfig(
-            episodes=16,
-            num_envs=8,
-            n_steps=5,
-            checkpoint_every=8,
-            image_every=8,
-            eval_episodes=0,
-            progress=False,
-        ),  # fmt: skip
-        seed=0,
-        device="cpu",
-    )
+    app = tiny_app(EnvConfig(size=6, episode_length=20, num_agents=2), episodes=16)
     result = train(app, tmp_path)
     assert result["episodes_trained"] == 16 and result["updates"] == 8
     assert result["net"].trunk[1].in_features == 3 * 11 * 11  # + the others channel
