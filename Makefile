@@ -1,13 +1,16 @@
 # rl-mapping: every command a user needs. `make install && make test` on a fresh clone.
 PY      := .venv/bin/python
 PROFILE ?= paper
-SEEDS   ?= 1
+SEEDS   ?=
 TRAIN   ?= 1
 MAZE    ?= 0
 SENSOR  ?= local
 EPISODES ?= 4000
+# TORCH=cuda: PyPI's torch wheel (on Linux it bundles CUDA; several GB) instead of the CPU
+# build that this project's machines keep on disk (back to CPU: rm -rf .venv; make install).
+TORCH   ?= cpu
 
-.PHONY: install test lint format bench reproduce-table multiagent clean
+.PHONY: install test test-all lint format bench reproduce-table multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -15,9 +18,20 @@ EPISODES ?= 4000
 	$(PY) -m pip install -q --no-build-isolation -e ".[gym,sweep]"
 	touch $@
 
-install: .venv/.installed
+.venv/.torch-$(TORCH): .venv/.installed
+ifeq ($(TORCH),cuda)
+	PIP_FIND_LINKS= $(PY) -m pip install -q --force-reinstall --no-deps "torch==2.13.0"
+	$(PY) -c "import torch; print('torch', torch.__version__, 'CUDA', torch.version.cuda)"
+endif
+	rm -f .venv/.torch-*
+	touch $@
 
-test: install
+install: .venv/.torch-$(TORCH)
+
+test: install      # the edit-test loop: everything but the tests marked slow (~1 min)
+	$(PY) -m pytest -m "not slow"
+
+test-all: install  # the full suite, as CI runs it
 	$(PY) -m pytest
 
 lint: install
@@ -34,7 +48,7 @@ bench: install
 	$(PY) -m rl_mapping.readme
 
 reproduce-table: install
-	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) --seeds $(SEEDS) --train $(TRAIN) --maze $(MAZE)
+	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE)
 	$(PY) -m rl_mapping.readme
 
 multiagent: install

@@ -20,8 +20,8 @@ from __future__ import annotations
 import math
 import signal
 import time
-from collections import deque
-from dataclasses import asdict
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,11 +31,11 @@ from torch.distributions import Categorical
 from tqdm import tqdm
 
 from rl_mapping import checkpoint
-from rl_mapping.baselines import sample
+from rl_mapping.acting import act, agent_policy
 from rl_mapping.config import TrainApp, resolve_device
 from rl_mapping.env import MappingEnv, observation_channels
 from rl_mapping.nets import ActorCritic, build
-from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.runinfo import git_revision, say, write_json
 from rl_mapping.seeding import train_episode
 
 
@@ -74,7 +74,7 @@ def a2c_loss(
     policy: −log π(a|s)·(R − V(s)) (advantage not differentiated), value: (R − V(s))²,
     total = policy + value_coef·value − entropy_coef·H(π(·|s)).
     """
-    dist = Categorical(logits=logits)
+    dist = Categorical(logits=logits, validate_args=False)  # NaN logits: a NaN loss, caught
     advantage = returns - values.detach()
     policy = -(dist.log_prob(actions) * advantage).mean()
     value = (returns - values).pow(2).mean()
@@ -82,24 +82,6 @@ def a2c_loss(
     total = policy + value_coef * value - entropy_coef * entropy
     stats = {"policy": policy, "value": value, "entropy": entropy, "total": total}
     return total, {key: value.detach() for key, value in stats.items()}
-
-
-def act(net, obs: torch.Tensor, uniform: torch.Tensor, greedy: bool = False):
-    """Actions `[B]` from π(·|obs): argmax, or a draw by inverse CDF at `uniform` `[B]`.
-    `net`: the ActorCritic, or any callable obs → (logits, value)."""
-    logits, _ = net(obs)
-    if greedy:
-        return logits.argmax(1)
-    return sample(torch.softmax(logits, dim=1), uniform)
-
-
-def agent_policy(net: ActorCritic, greedy: bool = False):
-    """A trained net as a policy for the evaluation harness: `(env) -> actions [B]`."""
-
-    def policy(env: MappingEnv) -> torch.Tensor:
-        return act(net, env.observe(), env.action_noise(), greedy)
-
-    return policy
 
 
 def learning_rate(cfg, episodes_done: int) -> float:
@@ -135,203 +117,459 @@ class StopRequested:
         if self.requested:  # a second signal: stop now
             raise KeyboardInterrupt
         self.requested = True
-        print(f"\n{signal.Signals(signum).name}: saving a checkpoint at the episode's end ...")
+        say(f"\n{signal.Signals(signum).name}: saving a checkpoint at the episode's end ...")
 
     def __exit__(self, *exc):
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
 
 
-def train(
-    app: TrainApp, run_dir: str | Path, logger=None, max_updates: int | None = None
-) -> dict[str, Any]:
-    """Train an actor-critic with A2C; checkpoints in `run_dir/checkpoints`. Returns a summary.
+@dataclass
+class Learner:
+    """One learner of a batch: its run, net and optimizer, its rows of the shared env, and
+    the record of what it did (training returns, held-out evaluations)."""
 
-    `logger` (rl_mapping.tb.Logger or None) receives scalars, text and images;
-    `max_updates` stops early (benchmarks).
-    """
-    cfg, run_dir = app.train, Path(run_dir)
-    device = torch.device(resolve_device(app.device))
-    env = MappingEnv(app.env, cfg.num_envs, device)
+    app: TrainApp
+    run_dir: Path
+    net: ActorCritic
+    optimizer: torch.optim.Optimizer
+    forward: Callable[[torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
+    rows: slice
+    logger: Any = None
+    history: list[float] = field(default_factory=list)
+    evals: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass
+class Progress:
+    """Counters shared by the learners of a batch (they run in lock-step)."""
+
+    episodes: int = 0  # per learner
+    updates: int = 0
+    samples: int = 0  # per learner
+    eval_seconds: float = 0.0
+
+
+@dataclass
+class Rollout:
+    """Preallocated storage of one rollout of every row: obs `[n+1, R, C, W, W]`, actions,
+    rewards, dones `[n, R]`."""
+
+    obs: torch.Tensor
+    actions: torch.Tensor
+    rewards: torch.Tensor
+    dones: torch.Tensor
+
+    @classmethod
+    def empty(cls, n: int, env: MappingEnv) -> Rollout:
+        W, R, device = env.cfg.window, env.rows, env.device
+        return cls(
+            torch.empty(n + 1, R, env.channels, W, W, device=device),
+            torch.empty(n, R, dtype=torch.long, device=device),
+            torch.empty(n, R, device=device),
+            torch.empty(n, R, dtype=torch.bool, device=device),
+        )
+
+
+def make_learner(app: TrainApp, run_dir: Path, rows: slice, device, logger=None) -> Learner:
     net = make_net(app, device)
-    optimizer = torch.optim.Adam(net.parameters(), lr=cfg.lr)
-    model = torch.compile(net) if cfg.compile else net  # shares net's parameters
+    model = torch.compile(net) if app.train.compile else net  # shares net's parameters
+    bf16 = app.train.autocast == "bf16"
 
     def forward(obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The net under the chosen precision; logits and values back in float32."""
-        with torch.autocast(device.type, torch.bfloat16, enabled=cfg.autocast == "bf16"):
+        with torch.autocast(device.type, torch.bfloat16, enabled=bf16):
             logits, values = model(obs)
         return logits.float(), values.float()
 
-    config = asdict(app)
+    optimizer = torch.optim.Adam(net.parameters(), lr=app.train.lr)
+    return Learner(app, run_dir, net, optimizer, forward, rows, logger)
 
-    # -- resume: continue at the last good checkpoint (an episode boundary)
-    episodes_done, updates, history = 0, 0, []
-    if cfg.resume:
-        source = run_dir if cfg.resume is True else Path(cfg.resume)
+
+def resume(learners: list[Learner], device) -> Progress:
+    """Continue every learner at its last good checkpoint (an episode boundary); they must all
+    stand at the same episode. A learner without one starts afresh (all must agree)."""
+    found: list[tuple[int, int, Path] | None] = []
+    for learner in learners:
+        cfg = learner.app.train
+        source = learner.run_dir if cfg.resume is True else Path(cfg.resume)
+        if cfg.resume is not True and not source.is_dir():
+            raise checkpoint.CheckpointError(
+                f"train.resume={cfg.resume!r}: no such run directory (or not a directory)"
+            )
         path, state = checkpoint.load_latest(source, device)
-        if state is not None:
-            check_same_config(state["config"], config, path)
-            net.load_state_dict(state["model"])
-            optimizer.load_state_dict(state["optimizer"])
-            torch.set_rng_state(state["rng"]["torch"])
-            episodes_done, updates = state["episode"], state["update"]
-            history = list(state["history"])
-            print(f"resumed from {path} at episode {episodes_done}")
-        else:
-            print(f"train.resume: no checkpoint in {source}; starting afresh")
+        if state is None:
+            if cfg.resume is not True:
+                raise checkpoint.CheckpointError(
+                    f"train.resume={cfg.resume!r}: {source} has no checkpoint to resume"
+                )
+            say(f"train.resume: no checkpoint in {source}; starting afresh")
+            found.append(None)
+            continue
+        if "optimizer" not in state:
+            raise checkpoint.CheckpointError(
+                f"checkpoint {path} holds weights only (a shipped model?): it can be "
+                "evaluated (policy=checkpoint) but not resumed; train a new run"
+            )
+        check_same_config(state["config"], asdict(learner.app), path)
+        learner.net.load_state_dict(state["model"])
+        learner.optimizer.load_state_dict(state["optimizer"])
+        learner.history = list(state["history"])
+        learner.evals = list(state.get("evals", []))
+        found.append((state["episode"], state["update"], path))
+        say(
+            f"resumed from {path} at episode {state['episode']}; training to "
+            f"train.episodes={cfg.episodes}"
+        )
+    points = {f[:2] if f else None for f in found}
+    if len(points) > 1:
+        raise checkpoint.CheckpointError(
+            "the learners of this batch stand at different points (episode, update): "
+            + ", ".join(f"{f[2]}: {f[:2]}" if f else "none" for f in found)
+        )
+    start = found[0]
+    return Progress(episodes=start[0], updates=start[1]) if start else Progress()
 
-    def save(path: Path) -> None:
-        checkpoint.save(
-            path,
-            {
-                "config": config,
-                "git": git_revision(),
-                "model": net.state_dict(),
-                "optimizer": optimizer.state_dict(),
-                "scheduler": {"lr": learning_rate(cfg, episodes_done)},  # derived, for reading
-                "rng": {"torch": torch.get_rng_state()},
-                "episode": episodes_done,
-                "update": updates,
-                "history": history,
-            },
+
+def start_batch(env: MappingEnv, learners: list[Learner], progress: Progress, out) -> None:
+    """Reset every learner's envs to its next training episodes; write the first observation."""
+    envs = env.num_envs // len(learners)
+    seeds = [learner.app.seed for learner in learners for _ in range(envs)]
+    episodes = [train_episode(progress.episodes + i) for _ in learners for i in range(envs)]
+    env.reset(seeds, episodes)
+    env.observe(out=out)
+
+
+def save(learner: Learner, progress: Progress, path: Path) -> None:
+    """Write the learner's checkpoint; weights that are not finite are never saved."""
+    cfg = learner.app.train
+    for name, value in learner.net.state_dict().items():
+        if value.is_floating_point() and not bool(value.isfinite().all()):
+            raise NonFiniteError(
+                f"non-finite weights in {name} at update {progress.updates}, episode "
+                f"{progress.episodes}: not saved; the last good checkpoint in "
+                f"{learner.run_dir / checkpoint.CHECKPOINT_DIR} is kept"
+            )
+    checkpoint.save(
+        path,
+        {
+            "config": asdict(learner.app),
+            "git": git_revision(),
+            "model": learner.net.state_dict(),
+            "optimizer": learner.optimizer.state_dict(),
+            "scheduler": {"lr": learning_rate(cfg, progress.episodes)},  # derived, for reading
+            "rng": {"torch": torch.get_rng_state()},
+            "episode": progress.episodes,
+            "update": progress.updates,
+            "history": learner.history,
+            "evals": learner.evals,
+        },
+    )
+
+
+def collect_rollout(
+    env: MappingEnv,
+    learners: list[Learner],
+    rollout: Rollout,
+    episode_return: torch.Tensor,
+    progress: Progress,
+    images: Every | None = None,
+) -> bool:
+    """n_steps of every env, each learner acting on its rows by sampling from π. At the
+    end of an episode (every env ends together: lock-step) the returns are recorded and the
+    next batch starts. Returns whether an episode ended in this rollout."""
+    cfg = learners[0].app.train
+    obs, ended = rollout.obs, False
+    with torch.no_grad():
+        for t in range(cfg.n_steps):
+            noise = env.action_noise()
+            for learner in learners:
+                rows = learner.rows
+                rollout.actions[t, rows] = act(learner.forward, obs[t, rows], noise[rows])
+            rollout.rewards[t], rollout.dones[t] = env.step(rollout.actions[t])
+            episode_return += rollout.rewards[t]
+            if env.t < env.episode_length:
+                env.observe(out=obs[t + 1])
+                continue
+            if cfg.bootstrap_at_time_limit:  # treat the limit as a truncation
+                last = env.observe()
+                for learner in learners:
+                    value = learner.forward(last[learner.rows])[1]
+                    rollout.rewards[t, learner.rows] += cfg.gamma * value
+            for learner in learners:
+                per_episode = episode_return[learner.rows].view(-1, env.num_agents)[:, 0]
+                finished = per_episode.tolist()
+                learner.history.extend(finished)
+                if learner.logger:  # TensorBoard's step: env steps of this learner (SB3's)
+                    step = (progress.episodes + len(finished)) * env.episode_length
+                    learner.logger.scalar("charts/episode_return", float(np.mean(finished)), step)
+            progress.episodes += env.num_envs // len(learners)
+            ended = True
+            if images is not None and images.due(progress.episodes) and learners[0].logger:
+                step = progress.episodes * env.episode_length
+                learners[0].logger.map_image(env, step)  # before the next batch starts
+            episode_return.zero_()
+            start_batch(env, learners, progress, obs[t + 1])
+    return ended
+
+
+def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress) -> dict:
+    """Returns, loss and one clipped Adam step for one learner from its rows of the rollout."""
+    cfg, rows = learner.app.train, learner.rows
+    n = cfg.n_steps
+    with torch.no_grad():
+        bootstrap = learner.forward(rollout.obs[n, rows])[1]
+    returns = nstep_returns(rollout.rewards[:, rows], rollout.dones[:, rows], bootstrap, cfg.gamma)
+    logits, values = learner.forward(rollout.obs[:n, rows].flatten(0, 1))
+    loss, stats = a2c_loss(
+        logits,
+        values,
+        rollout.actions[:, rows].flatten(),
+        returns.flatten(),
+        cfg.value_coef,
+        cfg.entropy_coef,
+    )
+    learner.optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    try:
+        grad_norm = torch.nn.utils.clip_grad_norm_(
+            learner.net.parameters(), cfg.max_grad_norm, error_if_nonfinite=True
+        )
+    except RuntimeError:
+        grad_norm = torch.tensor(math.nan)
+    if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
+        raise NonFiniteError(
+            f"non-finite loss ({float(loss.detach()):.4g}) or gradient norm "
+            f"({float(grad_norm):.4g}) at update {progress.updates}, episode "
+            f"{progress.episodes}: the update was skipped and the last good checkpoint in "
+            f"{run_dir / checkpoint.CHECKPOINT_DIR} is kept"
+        )
+    learner.optimizer.step()
+    return {**stats, "grad_norm": grad_norm}
+
+
+def held_out(learner: Learner, progress: Progress) -> None:
+    """`train.eval_maps` held-out maps, sampling from π, for the eval/return curve."""
+    from rl_mapping.evaluation import evaluate
+
+    cfg = learner.app.train
+    learner.net.eval()
+    device = resolve_device(learner.app.device)
+    result = evaluate(agent_policy(learner.net), learner.app.env, cfg.eval_maps, device=device)
+    learner.net.train()
+    learner.evals.append({"episode": progress.episodes, "return": result["mean"]})
+    if learner.logger:
+        step = progress.episodes * learner.app.env.episode_length
+        learner.logger.scalar("eval/return", result["mean"], step)
+
+
+def train_many(
+    apps: list[TrainApp],
+    run_dirs: Sequence[str | Path],
+    loggers: list | None = None,
+    max_updates: int | None = None,
+) -> list[dict[str, Any]]:
+    """Train S independent A2C learners in one batch: one MappingEnv with S·num_envs rows
+    (learner s owns rows s·num_envs … (s+1)·num_envs − 1, with its own seed and episodes),
+    each learner its own net, optimizer and checkpoints in its run dir. The apps must differ
+    in their seed only. Each learner computes exactly what it would alone (its ops see the
+    same inputs, and the env's rows do not depend on the batch), so S learners together give
+    bit for bit S lone runs, in one env step per step instead of S. Returns one summary each.
+    """
+    check_batchable(apps)
+    cfg, S = apps[0].train, len(apps)
+    device = torch.device(resolve_device(apps[0].device))
+    env = MappingEnv(apps[0].env, S * cfg.num_envs, device)
+    per = cfg.num_envs * env.num_agents
+    loggers = loggers or [None] * S
+    learners = [
+        make_learner(app, Path(d), slice(s * per, (s + 1) * per), device, log)
+        for s, (app, d, log) in enumerate(zip(apps, run_dirs, loggers, strict=True))
+    ]
+    progress = resume(learners, device) if cfg.resume else Progress()
+    batches = -(-(cfg.episodes - progress.episodes) // cfg.num_envs)
+    if (cfg.episodes - progress.episodes) % cfg.num_envs:
+        say(
+            f"note: train.episodes={cfg.episodes} is not a multiple of train.num_envs="
+            f"{cfg.num_envs}: training {progress.episodes + batches * cfg.num_envs} episodes"
         )
 
-    B, n, W = cfg.num_envs, cfg.n_steps, app.env.window
-    rows = env.rows  # one per drone: B·D
-    obs = torch.empty(n + 1, rows, env.channels, W, W, device=device)
-    actions = torch.empty(n, rows, dtype=torch.long, device=device)
-    rewards = torch.empty(n, rows, device=device)
-    dones = torch.empty(n, rows, dtype=torch.bool, device=device)
-
-    def start_batch(out: torch.Tensor) -> None:
-        """Reset every env to the next training episodes; write the first observation."""
-        env.reset(app.seed, [train_episode(episodes_done + i) for i in range(B)])
-        env.observe(out=out)
-
-    start_batch(obs[0])
-    episode_return = torch.zeros(rows, device=device)
-    recent = deque(history[-100:], maxlen=100)
-    next_checkpoint = (episodes_done // cfg.checkpoint_every + 1) * cfg.checkpoint_every
-    next_image = (episodes_done // cfg.image_every + 1) * cfg.image_every
-    bar = tqdm(total=cfg.episodes, initial=episodes_done, unit="ep", disable=not cfg.progress)
-    samples, clock = 0, time.perf_counter()
+    rollout = Rollout.empty(cfg.n_steps, env)
+    start_batch(env, learners, progress, rollout.obs[0])
+    episode_return = torch.zeros(env.rows, device=device)
+    checkpoints = Every(cfg.checkpoint_every, progress.episodes)
+    images = Every(cfg.image_every, progress.episodes)
+    evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
+    bar = tqdm(total=cfg.episodes, initial=progress.episodes, unit="ep", disable=not cfg.progress)
+    clock = time.perf_counter()
 
     with StopRequested() as stop:
-        while episodes_done < cfg.episodes and updates != max_updates:
-            # -- rollout: n_steps of every env, acting by sampling from π
-            lr = learning_rate(cfg, episodes_done)
-            for group in optimizer.param_groups:
-                group["lr"] = lr
-            with torch.no_grad():
-                for t in range(n):
-                    actions[t] = act(forward, obs[t], env.action_noise())
-                    rewards[t], dones[t] = env.step(actions[t])
-                    episode_return += rewards[t]
-                    if env.t < env.episode_length:
-                        env.observe(out=obs[t + 1])
-                        continue
-                    # every env ends together (lock-step): log, then start the next batch
-                    if cfg.bootstrap_at_time_limit:  # treat the limit as a truncation
-                        rewards[t] += cfg.gamma * forward(env.observe())[1]
-                    finished = env.episode_of_row(episode_return)[:, 0].tolist()
-                    history.extend(finished)
-                    recent.extend(finished)
-                    episodes_done += B
-                    bar.update(B)
-                    if logger:
-                        logger.scalar(
-                            "charts/episode_return", float(np.mean(finished)), episodes_done
-                        )
-                        if episodes_done >= next_image:
-                            logger.map_image(env, episodes_done)
-                            next_image += cfg.image_every
-                    episode_return.zero_()
-                    start_batch(obs[t + 1])
-                bootstrap = forward(obs[n])[1]
+        while progress.episodes < cfg.episodes and progress.updates != max_updates:
+            lr = learning_rate(cfg, progress.episodes)
+            for learner in learners:
+                for group in learner.optimizer.param_groups:
+                    group["lr"] = lr
+            before = progress.episodes
+            collect_rollout(env, learners, rollout, episode_return, progress, images)
+            bar.update(progress.episodes - before)
+            stats = [update(lr_, rollout, lr_.run_dir, progress) for lr_ in learners]
+            progress.updates += 1
+            progress.samples += cfg.n_steps * per
+            rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
+            log_update(learners, stats, progress, lr, clock, bar)
 
-            # -- returns, loss, clipped step
-            returns = nstep_returns(rewards, dones, bootstrap, cfg.gamma)
-            logits, values = forward(obs[:n].flatten(0, 1))
-            loss, stats = a2c_loss(
-                logits,
-                values,
-                actions.flatten(),
-                returns.flatten(),
-                cfg.value_coef,
-                cfg.entropy_coef,
-            )
-            optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            try:
-                grad_norm = torch.nn.utils.clip_grad_norm_(
-                    net.parameters(), cfg.max_grad_norm, error_if_nonfinite=True
-                )
-            except RuntimeError:
-                grad_norm = torch.tensor(math.nan)
-            if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
-                raise NonFiniteError(
-                    f"non-finite loss ({float(loss.detach()):.4g}) or gradient norm "
-                    f"({float(grad_norm):.4g}) at update {updates}, episode {episodes_done}: "
-                    f"the update was skipped and the last good checkpoint in "
-                    f"{run_dir / checkpoint.CHECKPOINT_DIR} is kept"
-                )
-            optimizer.step()
-            updates += 1
-            samples += n * rows
-            obs[0].copy_(obs[n])
-
-            if logger and updates % 10 == 0:
-                elapsed = time.perf_counter() - clock
-                logger.scalar("charts/sps", samples / elapsed, episodes_done)
-                logger.scalar("charts/lr", lr, episodes_done)
-                logger.scalar("charts/grad_norm", float(grad_norm), episodes_done)
-                for key, value in stats.items():
-                    logger.scalar(f"losses/{key}", float(value), episodes_done)
-            if recent and updates % 10 == 0:
-                elapsed = time.perf_counter() - clock
-                bar.set_postfix(ret=f"{np.mean(recent):.1f}", sps=f"{samples / elapsed:.0f}")
-
-            # -- checkpoints, only at episode boundaries (the env state is then a function of
-            #    the episode count, so resuming there is exact)
+            # -- checkpoints and evaluations, only at episode boundaries (the env state is
+            #    then a function of the episode count, so resuming there is exact)
             if env.t == 0:
-                if episodes_done >= next_checkpoint and episodes_done < cfg.episodes:
-                    save(checkpoint.episode_path(run_dir, episodes_done))
-                    write_json(run_dir / "train_returns.json", {"returns": history})
-                    next_checkpoint += cfg.checkpoint_every
+                if evaluations and evaluations.due(progress.episodes):
+                    start = time.perf_counter()
+                    for learner in learners:
+                        held_out(learner, progress)
+                    progress.eval_seconds += time.perf_counter() - start
+                if checkpoints.due(progress.episodes) and progress.episodes < cfg.episodes:
+                    for learner in learners:
+                        save(
+                            learner,
+                            progress,
+                            checkpoint.episode_path(learner.run_dir, progress.episodes),
+                        )
+                        write_json(
+                            learner.run_dir / "train_returns.json",
+                            {"returns": learner.history, "evals": learner.evals},
+                        )
+                        checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
                 if stop.requested:
-                    save(checkpoint.episode_path(run_dir, episodes_done))
+                    for learner in learners:
+                        save(
+                            learner,
+                            progress,
+                            checkpoint.episode_path(learner.run_dir, progress.episodes),
+                        )
                     bar.close()
                     raise KeyboardInterrupt(
-                        f"stopped at episode {episodes_done}; resume with train.resume=true"
+                        f"stopped at episode {progress.episodes}; resume with train.resume=true "
+                        f"hydra.run.dir={learners[0].run_dir} (or train.resume=<run dir>)"
                     )
     bar.close()
-    seconds = time.perf_counter() - clock
-    save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
-    write_json(run_dir / "train_returns.json", {"returns": history})
-    return {
-        "episodes_trained": episodes_done,
-        "updates": updates,
-        "train_seconds": seconds,
-        "samples_per_second": samples / seconds if seconds > 0 else float("nan"),
-        "last100_mean": float(np.mean(history[-100:])) if history else float("nan"),
-        "last100_std": float(np.std(history[-100:])) if history else float("nan"),
-        "net": net,
-    }
+    seconds = time.perf_counter() - clock - progress.eval_seconds
+    summaries = []
+    for learner in learners:
+        save(learner, progress, learner.run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
+        write_json(
+            learner.run_dir / "train_returns.json",
+            {"returns": learner.history, "evals": learner.evals},
+        )
+        history = learner.history
+        summaries.append(
+            {
+                "episodes_trained": progress.episodes,
+                "updates": progress.updates,
+                "num_envs": cfg.num_envs,
+                "n_steps": cfg.n_steps,
+                "learners_in_batch": S,
+                "train_seconds": seconds,  # wall time of the whole batch
+                "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
+                "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
+                "last100_std": float(np.std(history[-100:])) if history else math.nan,
+                "evals": learner.evals,
+                "net": learner.net,
+            }
+        )
+    return summaries
+
+
+def train(
+    app: TrainApp, run_dir: str | Path, logger=None, max_updates: int | None = None
+) -> dict[str, Any]:
+    """Train one actor-critic with A2C; checkpoints in `run_dir/checkpoints`. Returns a
+    summary with the net. `logger` (rl_mapping.tb.Logger or None) receives scalars, text and
+    images; `max_updates` stops early (benchmarks). A batch of one (`train_many`)."""
+    return train_many([app], [run_dir], [logger], max_updates)[0]
+
+
+class Every:
+    """Due once each time a counter passes a multiple of `every` (drqv2's `Every`)."""
+
+    def __init__(self, every: int, start: int = 0):
+        self.every, self.next = every, (start // every + 1) * every
+
+    def due(self, count: int) -> bool:
+        if count < self.next:
+            return False
+        self.next = (count // self.every + 1) * self.every
+        return True
+
+
+def log_update(learners, stats, progress: Progress, lr: float, clock: float, bar) -> None:
+    """TensorBoard scalars and the progress bar, every 10 updates."""
+    if progress.updates % 10:
+        return
+    elapsed = time.perf_counter() - clock - progress.eval_seconds
+    sps = progress.samples / elapsed if elapsed > 0 else 0.0
+    step = progress.samples  # env steps of each learner (samples, one per drone row)
+    for learner, stat in zip(learners, stats, strict=True):
+        if learner.logger:
+            log = learner.logger
+            log.scalar("charts/sps", sps, step)
+            log.scalar("charts/lr", lr, step)
+            log.scalar("charts/episodes", progress.episodes, step)
+            for key, value in stat.items():
+                tag = "charts/grad_norm" if key == "grad_norm" else f"losses/{key}"
+                log.scalar(tag, float(value), step)
+    recent = learners[0].history[-100:]
+    if recent:
+        bar.set_postfix(ret=f"{np.mean(recent):.1f}", sps=f"{sps:.0f}")
+
+
+def check_batchable(apps: list[TrainApp]) -> None:
+    """Learners trained in one batch must differ in their seed only."""
+    first = asdict(apps[0])
+    first.pop("seed")
+    for app in apps[1:]:
+        other = asdict(app)
+        other.pop("seed")
+        if other != first:
+            keys = [k for k in first if first[k] != other.get(k)]
+            raise ValueError(f"learners of one batch must differ in their seed only: {keys}")
+    seeds = [app.seed for app in apps]
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"learners of one batch need distinct seeds, got {seeds}")
+
+
+# Train keys a resumed run may change: how long it runs and what it records, never what
+# an update computes (a resumed run with another lr or γ would misreport its own history).
+RESUMABLE_CHANGES = {
+    "episodes",
+    "resume",
+    "progress",
+    "checkpoint_every",
+    "keep_checkpoints",
+    "image_every",
+    "eval_episodes",
+    "eval_every",
+    "eval_maps",
+}
 
 
 def check_same_config(saved: dict, current: dict, path) -> None:
-    """Refuse to resume a run whose env, arch or seed differ (train lengths may change).
-    The saved config is completed with today's defaults (keys added since it was written)."""
-    from rl_mapping.config import validate
+    """Refuse to resume a run whose env, arch, learner, seed or update settings differ (only
+    RESUMABLE_CHANGES may). The saved config is completed with today's defaults (keys added
+    since it was written)."""
+    from rl_mapping.config import ConfigError, validate
 
-    saved = asdict(validate(saved, TrainApp))
-    for group in ("env", "arch"):
+    try:
+        saved = asdict(validate(saved, TrainApp))
+    except ConfigError as err:
+        raise checkpoint.CheckpointError(f"checkpoint {path} holds a bad config: {err}") from None
+    for group in ("env", "arch", "algo", "train"):
         for key, value in current[group].items():
+            if group == "train" and key in RESUMABLE_CHANGES:
+                continue
             old = saved.get(group, {}).get(key)
             if old != value:
                 raise checkpoint.CheckpointError(
-                    f"checkpoint {path} has {group}.{key}={old!r} but this run has {value!r}"
+                    f"checkpoint {path} has {group}.{key}={old!r} but this run has {value!r}: "
+                    "a resumed run must compute its updates as before (start a new run)"
                 )
     if saved.get("seed") != current["seed"]:
         raise checkpoint.CheckpointError(

@@ -226,15 +226,20 @@ def frontier(env: MappingEnv) -> torch.Tensor:
     """Frontier-based exploration (Yamauchi 1997), replanned every step: move to the
     neighbour closest to the nearest uncertain cell on the most likely map; ties to the
     lowest action, and action 0 when nothing uncertain is reachable. A sensor that turns
-    first turns towards uncertain cells it could see from here."""
+    first turns towards uncertain cells it could see from here (`look_around`).
+
+    The rule of the first table (policy=frontier_classic): `planners.Frontier` is the
+    stronger one (passability with the prior, failed moves remembered)."""
     dist = frontier_distance(env.belief_logodds)
     to_go = at_targets(env, dist, torch.inf, 4)  # off the map: never
     move = first_best(-to_go.clamp(max=1e9))  # inf would tie with inf: clamp first
-    if not env.turning:
-        return move
-    # A sensor that turns looks around first: if another heading would see more uncertain
-    # cells from here than the current one, turn towards it the short way (4: left, 5:
-    # right); else go to the frontier. Turning only to strictly more keeps it from dithering.
+    return look_around(env, move) if env.turning else move
+
+
+def look_around(env: MappingEnv, move: torch.Tensor) -> torch.Tensor:
+    """For a sensor that turns: if another heading would see more uncertain cells from here
+    than the current one, turn towards it the short way (4: left, 5: right), else `move`
+    `[B·D]`. Turning only to strictly more keeps it from dithering."""
     H = NUM_HEADINGS
     uncertain = (env.logodds.abs() < UNCERTAIN_LOGODDS).float()
     turns = torch.arange(H, device=env.cell.device)  # left by 0 … H − 1 steps of 30°
@@ -259,5 +264,5 @@ BASELINES: dict[str, Policy] = {
     "myopic": myopic,
     "infogain": infogain,
     "random": random,
-    "frontier": frontier,
+    "frontier_classic": frontier,
 }

@@ -20,11 +20,12 @@ from typing import Any
 
 import torch
 
-from rl_mapping.a2c import train
+from rl_mapping.a2c import train, train_many
 from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 
 
@@ -159,13 +160,36 @@ def train_rate(arch: str, device: torch.device, updates: int, **options) -> floa
     included) is not timed."""
     app = TrainApp(
         arch=ArchConfig(name=arch),
-        train=TrainConfig(eval_episodes=0, progress=False, checkpoint_every=10**9, **options),
+        train=TrainConfig(
+            num_envs=16, eval_episodes=0, progress=False, checkpoint_every=10**9, **options
+        ),
         device=str(device),
     )
     with tempfile.TemporaryDirectory() as tmp:
         train(app, Path(tmp) / "warm-up", max_updates=2)
         result = train(app, Path(tmp) / "run", max_updates=updates)
     return result["samples_per_second"]
+
+
+def paper_update_seconds(arch: str, learners: int, device: torch.device, updates: int) -> float:
+    """Seconds per update of the paper's setting (one env per learner, 20-step rollouts) with
+    `learners` seeds trained in one batch (`a2c.train_many`): every learner makes one update."""
+    apps = [
+        TrainApp(
+            arch=ArchConfig(name=arch),
+            train=TrainConfig(eval_episodes=0, progress=False, checkpoint_every=10**9),
+            seed=s,
+            device=str(device),
+        )
+        for s in range(learners)
+    ]
+    with tempfile.TemporaryDirectory() as tmp:
+        dirs = [Path(tmp) / f"l{s}" for s in range(learners)]
+        train_many(apps, dirs, max_updates=2)
+        dirs = [Path(tmp) / f"m{s}" for s in range(learners)]
+        start = time.perf_counter()
+        train_many(apps, dirs, max_updates=updates)
+    return (time.perf_counter() - start) / updates
 
 
 def main() -> None:
@@ -244,6 +268,25 @@ def main() -> None:
     episodes = 100 if args.quick else 1000
     myopic = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
     print(f"myopic evaluation, {episodes} episodes: {myopic['seconds']:.2f} s")
+    planners = {}
+    for name in ("frontier", "sweep", "horizon"):
+        planners[name] = evaluate(make_policy(name), EnvConfig(), episodes, device=str(device))[
+            "seconds"
+        ]
+        print(f"{name} evaluation, {episodes} episodes: {planners[name]:.2f} s")
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    one_thread = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
+    torch.set_num_threads(threads)
+    print(f"myopic evaluation with 1 thread: {one_thread['seconds']:.2f} s")
+
+    # The paper's setting: one env per learner. Seconds per update, S seeds in one batch.
+    paper: dict[str, dict[str, float]] = {}
+    for arch in ("mlp", "cnn"):
+        for learners in (1, 3):
+            seconds = paper_update_seconds(arch, learners, device, 10 if args.quick else 60)
+            paper.setdefault(arch, {})[str(learners)] = seconds
+            print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
 
     result = {
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
@@ -257,7 +300,13 @@ def main() -> None:
         "env_variants_step_observe_1024": env_variants,
         "train_samples_per_second": training,
         "train_options_samples_per_second": option_rates,
-        "myopic_eval": {"episodes": episodes, "seconds": myopic["seconds"]},
+        "myopic_eval": {
+            "episodes": episodes,
+            "seconds": myopic["seconds"],
+            "seconds_one_thread": one_thread["seconds"],
+        },
+        "planner_eval_seconds": planners,
+        "paper_update_seconds": paper,
         "roofline": roofline,
     }
     out = Path(args.out)
@@ -303,9 +352,13 @@ def markdown(r: dict) -> str:
     fractions = ", ".join(
         f"{arch} {fraction:.0%}" for arch, fraction in roof["train_flop_fraction"].items()
     )
+    planners = r.get("planner_eval_seconds", {})
     lines += [
         "",
-        f"Myopic evaluation of {m['episodes']} episodes: {m['seconds']:.2f} s.",
+        f"Evaluation of {m['episodes']} episodes: myopic {m['seconds']:.2f} s "
+        f"({m.get('seconds_one_thread', float('nan')):.2f} s with 1 thread)"
+        + "".join(f", {name} {sec:.1f} s" for name, sec in planners.items())
+        + ".",
         "",
         f"Roofline: float32 copy {roof['copy_bytes_per_second'] / 1e9:.1f} GB/s (read + write), "
         f"matmul {roof['matmul_flops'] / 1e9:.0f} GFLOP/s. Step + observe at B = 1024 writes "
@@ -314,6 +367,20 @@ def markdown(r: dict) -> str:
         "the rest is the step's gathers and scatters); "
         f"training reaches this share of the matmul rate: {fractions}.",
     ]
+    paper = r.get("paper_update_seconds")
+    if paper:
+        lines += [
+            "",
+            "| the paper's setting (1 env per learner, 150,000 updates each) | ms per update "
+            "| hours for 150k updates |",
+            "|---|---:|---:|",
+        ]
+        for arch, by_count in paper.items():
+            for learners, seconds in by_count.items():
+                lines.append(
+                    f"| {arch}, {learners} seed(s) in one batch | {seconds * 1e3:.1f} "
+                    f"| {seconds * 150_000 / 3600:.1f} |"
+                )
     return "\n".join(lines) + "\n"
 
 

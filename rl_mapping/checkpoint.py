@@ -38,11 +38,29 @@ def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str
     try:
         state = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as err:  # truncated, corrupt, or a pickle that is not plain data
-        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-        raise CheckpointError(f"checkpoint {path} cannot be read: {first[:300]}") from None
+        raise CheckpointError(f"checkpoint {path} cannot be read: {load_failure(err)}") from None
     if not isinstance(state, dict) or state.get("format") != FORMAT:
         raise CheckpointError(f"checkpoint {path} is not an rl-mapping checkpoint ({FORMAT})")
+    missing = [key for key in ("config", "model", "episode") if key not in state]
+    if missing:
+        raise CheckpointError(f"checkpoint {path} lacks {', '.join(missing)}")
+    bad = [k for k, v in state["model"].items() if v.is_floating_point() and not v.isfinite().all()]
+    if bad:
+        raise CheckpointError(f"checkpoint {path} has non-finite weights in {bad[0]}")
     return state
+
+
+def load_failure(err: Exception) -> str:
+    """The cause of a failed load in one line: for a refused pickle, the global it wanted
+    (e.g. `posix.system`), without torch's advice to turn the safety check off."""
+    text = str(err)
+    found = re.search(r"Unsupported global: GLOBAL ([\w.]+)", text) or re.search(
+        r"unsupported GLOBAL ([\w.]+)", text, re.I
+    )
+    if found:
+        return f"it is a pickle that would load {found.group(1)}: refused, never run"
+    first = text.strip().splitlines()[0] if text.strip() else type(err).__name__
+    return first[:300]
 
 
 def episode_path(run_dir: str | Path, episode: int) -> Path:
@@ -50,29 +68,60 @@ def episode_path(run_dir: str | Path, episode: int) -> Path:
 
 
 def candidates(run_dir: str | Path) -> list[Path]:
-    """Checkpoints of a run, newest first: the final one, then by episode."""
+    """Checkpoints of a run, newest first by the episode they were taken at, whatever their
+    name: `final.pt` of a finished run that was then resumed to a larger budget is older than
+    the `episode_*.pt` files written after it. (At the same episode, final first.)"""
+    folder = Path(run_dir) / CHECKPOINT_DIR
+    numbered = [
+        (int(p.stem.split("_")[1]), 0, p)
+        for p in folder.glob("episode_*.pt")
+        if re.fullmatch(r"episode_\d+\.pt", p.name)
+    ]
+    final = folder / FINAL
+    if final.is_file():
+        numbered.append((_episode_of(final), 1, final))
+    return [p for _, _, p in sorted(numbered, key=lambda x: (x[0], x[1]), reverse=True)]
+
+
+def _episode_of(path: Path) -> int:
+    """The episode a checkpoint was taken at (-1 if it cannot be read: it sorts last)."""
+    try:
+        return int(torch.load(path, map_location="cpu", weights_only=True, mmap=True)["episode"])
+    except Exception:
+        return -1
+
+
+def prune(run_dir: str | Path, keep: int) -> None:
+    """Delete all but the newest `keep` episode checkpoints (0: keep all; final.pt stays)."""
+    if keep <= 0:
+        return
     folder = Path(run_dir) / CHECKPOINT_DIR
     numbered = sorted(
-        (p for p in folder.glob("episode_*.pt") if re.fullmatch(r"episode_\d+\.pt", p.name)),
-        reverse=True,
+        p for p in folder.glob("episode_*.pt") if re.fullmatch(r"episode_\d+\.pt", p.name)
     )
-    final = folder / FINAL
-    return ([final] if final.is_file() else []) + numbered
+    for old in numbered[:-keep]:
+        old.unlink(missing_ok=True)
 
 
 def load_latest(run_dir: str | Path, map_location: str | torch.device = "cpu"):
     """The newest checkpoint of `run_dir` that loads, skipping (and reporting) broken ones.
     Returns (path, state) or (None, None) when the run has none."""
-    for path in candidates(run_dir):
+    found = candidates(run_dir)
+    for i, path in enumerate(found):
         try:
             return path, load(path, map_location)
         except CheckpointError as err:
-            print(f"warning: {err}; falling back to the previous checkpoint")
+            rest = (
+                "falling back to the previous checkpoint"
+                if i + 1 < len(found)
+                else ("no other checkpoint to fall back to")
+            )
+            print(f"warning: {err}; {rest}")
     return None, None
 
 
 def resolve(path: str | Path) -> Path:
-    """A checkpoint file, or a run dir → its final (else newest) checkpoint."""
+    """A checkpoint file, or a run dir → its newest checkpoint (`candidates`)."""
     path = Path(path)
     if path.is_dir():
         found = candidates(path)

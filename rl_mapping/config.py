@@ -7,6 +7,8 @@ unknown key or a wrong type fails with the key's full name, and each dataclass's
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -95,7 +97,7 @@ class TrainConfig:
     """A2C hyper-parameters; defaults are the paper's Training Details."""
 
     episodes: int = 10_000  # counted across all envs
-    num_envs: int = 16  # lock-step envs per rollout
+    num_envs: int = 1  # lock-step envs per rollout (paper: one; conf/train/lockstep.yaml: 16)
     n_steps: int = 20  # rollout length between updates
     gamma: float = 0.99
     lr: float = 1e-4
@@ -108,8 +110,11 @@ class TrainConfig:
     # from V at the limit instead, treating it as a truncation.
     bootstrap_at_time_limit: bool = False
     checkpoint_every: int = 1_000  # episodes between checkpoints (a final one is always kept)
+    keep_checkpoints: int = 3  # newest episode_*.pt kept beside final.pt (0: keep all)
     image_every: int = 1_000  # episodes between map/belief images in TensorBoard
     eval_episodes: int = 1_000  # held-out maps evaluated at the end (0: skip)
+    eval_every: int = 0  # episodes between held-out evaluations during training (0: none)
+    eval_maps: int = 200  # held-out maps of each of those (eval/return in TensorBoard)
     resume: Any = False  # true: continue the run in this run dir; or a path to a run dir
     progress: bool = True
     # Speed options, off by default: `make bench` measures them (results/bench.md) and they
@@ -126,8 +131,14 @@ class TrainConfig:
             value = getattr(self, key)
             check(value >= 1, f"train.{key}", value, "an integer >= 1")
         check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
+        check(self.keep_checkpoints >= 0, "train.keep_checkpoints", self.keep_checkpoints, ">= 0")
+        check(self.eval_every >= 0, "train.eval_every", self.eval_every, "an integer >= 0")
+        check(self.eval_maps >= 1, "train.eval_maps", self.eval_maps, "an integer >= 1")
         check(0.0 <= self.gamma <= 1.0, "train.gamma", self.gamma, "a number in [0, 1]")
-        check(self.lr > 0, "train.lr", self.lr, "a number > 0")
+        check(0 < self.lr < math.inf, "train.lr", self.lr, "a finite number > 0")
+        for key in ("gamma", "lr_decay", "max_grad_norm", "entropy_coef", "value_coef"):
+            value = getattr(self, key)
+            check(math.isfinite(value), f"train.{key}", value, "a finite number")
         check(0.0 < self.lr_decay <= 1.0, "train.lr_decay", self.lr_decay, "a number in (0, 1]")
         check(self.max_grad_norm > 0, "train.max_grad_norm", self.max_grad_norm, "> 0")
         check(self.entropy_coef >= 0, "train.entropy_coef", self.entropy_coef, ">= 0")
@@ -142,16 +153,47 @@ class TrainConfig:
 
 
 @dataclass
+class AlgoConfig:
+    """The learner. a2c: the paper's (rl_mapping.a2c, with `train.*`); dagger: imitate a
+    planner, then act alone (rl_mapping.imitation; ours). The keys below are dagger's."""
+
+    name: str = "a2c"
+    teacher: str = "sweep"  # the planner imitated (a policy name of rl_mapping.policies)
+    lr: float = 1e-3  # Adam, constant
+    batch_size: int = 256  # samples per gradient step, drawn from the replay buffer
+    buffer: int = 200_000  # most recent (observation, teacher action) pairs kept
+    replay: int = 1  # gradient steps per lock-step env step
+    beta_episodes: int = 1_000  # P(the teacher acts) falls linearly from 1 to 0 over these
+
+    def __post_init__(self) -> None:
+        from rl_mapping.policies import POLICIES
+
+        check_choice("algo.name", self.name, ["a2c", "dagger"])
+        check_choice("algo.teacher", self.teacher, POLICIES)
+        check(self.lr > 0 and self.lr < float("inf"), "algo.lr", self.lr, "a finite number > 0")
+        for key in ("batch_size", "buffer", "replay"):
+            value = getattr(self, key)
+            check(value >= 1, f"algo.{key}", value, "an integer >= 1")
+        check(self.beta_episodes >= 0, "algo.beta_episodes", self.beta_episodes, ">= 0")
+
+
+@dataclass
 class PolicyConfig:
     name: str = "myopic"  # a baseline from rl_mapping.baselines.BASELINES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)
+    utility: str = "nearest"  # frontier: "nearest" unvisited cell, or best "gain" − distance
+    horizon: int = 3  # horizon: length of the move sequences scored
+    distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
 
     def __post_init__(self) -> None:
-        from rl_mapping.baselines import BASELINES
+        from rl_mapping.policies import POLICIES
 
-        check_choice("policy.name", self.name, [*BASELINES, "checkpoint"])
+        check_choice("policy.name", self.name, [*POLICIES, "checkpoint"])
+        check_choice("policy.utility", self.utility, ["nearest", "gain"])
+        check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
+        check(self.distance_cost >= 0, "policy.distance_cost", self.distance_cost, ">= 0")
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
 
@@ -166,13 +208,15 @@ class EvalConfig:
 
     def __post_init__(self) -> None:
         check_device(self.device, "eval.device")
-        check(self.episodes >= 1, "eval.episodes", self.episodes, "an integer >= 1")
+        check(
+            1 <= self.episodes <= 2**31, "eval.episodes", self.episodes, "an integer in [1, 2**31]"
+        )
         check(self.batch_size >= 1, "eval.batch_size", self.batch_size, "an integer >= 1")
         check(0 <= self.seed < 2**30, "eval.seed", self.seed, "an integer in [0, 2**30)")
 
 
 def check_device(device: str, key: str = "device") -> None:
-    ok = device in ("auto", "cpu", "cuda") or device.startswith("cuda:")
+    ok = device in ("auto", "cpu", "cuda") or re.fullmatch(r"cuda:\d+", device) is not None
     check(ok, key, device, "auto, cpu, cuda or cuda:<index>")
 
 
@@ -181,12 +225,28 @@ class TrainApp:
     env: EnvConfig = field(default_factory=EnvConfig)
     arch: ArchConfig = field(default_factory=ArchConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
+    algo: AlgoConfig = field(default_factory=AlgoConfig)
     seed: int = 0
     device: str = "auto"
+    threads: int = 0  # torch CPU threads (0: torch's default, one per core)
 
     def __post_init__(self) -> None:
         check(0 <= self.seed < 2**30, "seed", self.seed, "an integer in [0, 2**30)")
+        check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
         check_device(self.device)
+
+
+@dataclass
+class RenderConfig:
+    """evaluate.py render.gif=<path>: an annotated GIF of held-out map `render.episode`."""
+
+    gif: str | None = None
+    episode: int = 0  # index of the held-out map (as in eval.json's returns)
+
+    def __post_init__(self) -> None:
+        check(0 <= self.episode < 2**31, "render.episode", self.episode, "an integer in [0, 2**31)")
+        if self.gif is not None:
+            check(self.gif.endswith(".gif"), "render.gif", self.gif, "a path ending in .gif")
 
 
 @dataclass
@@ -194,6 +254,11 @@ class EvalApp:
     env: EnvConfig = field(default_factory=EnvConfig)
     policy: PolicyConfig = field(default_factory=PolicyConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    render: RenderConfig = field(default_factory=RenderConfig)
+    threads: int = 0  # torch CPU threads (0: torch's default, one per core)
+
+    def __post_init__(self) -> None:
+        check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
 
 
 T = TypeVar("T")
@@ -223,4 +288,15 @@ def resolve_device(device: str) -> str:
 
     if device == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
+    if device.startswith("cuda"):
+        if not torch.cuda.is_available():
+            raise ConfigError(
+                f"device={device!r}: this torch ({torch.__version__}) sees no CUDA GPU; use "
+                "device=cpu, or install a CUDA build (`make install TORCH=cuda`, README)"
+            )
+        index = int(device.split(":")[1]) if ":" in device else 0
+        if index >= torch.cuda.device_count():
+            raise ConfigError(
+                f"device={device!r}: only {torch.cuda.device_count()} CUDA device(s) here"
+            )
     return device

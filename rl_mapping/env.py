@@ -105,21 +105,22 @@ class MappingEnv:
         ).view(D, D - 1)
         rows = torch.arange(N, device=self.device) + self.pad
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices
-        self.seed: int | None = None
+        self.seed: int | Sequence[int] | None = None
         self.episodes: torch.Tensor | None = None  # [B] episode ids of the current batch
         self.t = 0
 
     # ------------------------------------------------------------------ reset
     def reset(
         self,
-        seed: int | None = None,
+        seed: int | Sequence[int] | None = None,
         episodes: Sequence[int] | torch.Tensor | None = None,
         maps: torch.Tensor | None = None,
         poses: torch.Tensor | None = None,
     ) -> None:
         """Start B new episodes.
 
-        seed: the run's seed (None: a fresh random one, kept in `self.seed`).
+        seed: the run's seed (None: a fresh random one, kept in `self.seed`), or one seed per
+            env `[B]` (several learners in one batch, each with its own run seed).
         episodes: `[B]` episode ids (default 0..B−1); episode k's map, start poses and noise
             depend only on (seed, k) (see rl_mapping.seeding).
         maps: optional `[B, N, N]` bool true maps (True = occupied) instead of the prior.
@@ -130,8 +131,12 @@ class MappingEnv:
         K = self.sensor_offsets.shape[1]
         if seed is None:
             seed = secrets.randbelow(SEED_RANGE.stop)
-        if seed not in SEED_RANGE:
-            raise ValueError(f"seed={seed} is not allowed: an integer in [0, 2**30)")
+        seeds = [seed] * B if isinstance(seed, int) else [int(s) for s in seed]
+        if len(seeds) != B:
+            raise ValueError(f"seed has {len(seeds)} entries: expected one, or {B} (one per env)")
+        for s in seeds:
+            if isinstance(s, bool) or s not in SEED_RANGE:
+                raise ValueError(f"seed={s!r} is not allowed: an integer in [0, 2**30)")
         episodes = self._check_episodes(episodes)
         if maps is not None:
             maps = self._check_maps(maps)
@@ -144,10 +149,11 @@ class MappingEnv:
         policy_noise = torch.empty(B, T, D)
         gen = torch.Generator()
         for b, episode in enumerate(episodes.tolist()):  # once per episode, not per step
+            row_seed = seeds[b]
             if maps is None:
-                gen.manual_seed(episode_seed(seed, episode, "map"))
+                gen.manual_seed(episode_seed(row_seed, episode, "map"))
                 drawn_maps.append(self.prior(self.cfg, gen))
-            gen.manual_seed(episode_seed(seed, episode, "pose"))
+            gen.manual_seed(episode_seed(row_seed, episode, "pose"))
             if poses is None:
                 if self.start_on_free and maps is None:
                     free = (~drawn_maps[-1].reshape(-1)).nonzero()[:, 0]
@@ -160,9 +166,9 @@ class MappingEnv:
                 if self.turning
                 else torch.zeros(D, dtype=torch.long)
             )
-            gen.manual_seed(episode_seed(seed, episode, "sensor"))
+            gen.manual_seed(episode_seed(row_seed, episode, "sensor"))
             torch.rand(T, D, K, generator=gen, out=sensor_noise[b])
-            gen.manual_seed(episode_seed(seed, episode, "policy"))
+            gen.manual_seed(episode_seed(row_seed, episode, "policy"))
             torch.rand(T, D, generator=gen, out=policy_noise[b])
 
         maps = (torch.stack(drawn_maps) if maps is None else maps).reshape(B, N * N).clone()
@@ -288,6 +294,11 @@ class MappingEnv:
     def pose(self) -> torch.Tensor:
         """Drone poses (row, col) `[B·D, 2]` long."""
         return torch.stack([self.cell // self.side, self.cell % self.side], -1) - self.pad
+
+    def cell_index(self) -> torch.Tensor:
+        """Each drone's cell as a flat index of the N×N map, row·N + col `[B·D]` long."""
+        pose = self.pose
+        return pose[:, 0] * self.size + pose[:, 1]
 
     @property
     def maps(self) -> torch.Tensor:

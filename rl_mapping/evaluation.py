@@ -57,6 +57,9 @@ def evaluate(
         n = min(batch_size, episodes - first)
         env = MappingEnv(env_cfg, n, device)
         env.reset(seed=seed, episodes=[eval_episode(i) for i in range(first, first + n)])
+        reset = getattr(policy, "reset", None)
+        if reset is not None:  # a policy with memory starts afresh with the episodes
+            reset(env)
         initial = env.total_entropy().double()
         total = torch.zeros(n, dtype=torch.float64, device=device)
         curve[0] += initial.sum()

@@ -58,6 +58,17 @@ def prims(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
 
 
 PRIORS: dict[str, Prior] = {"bernoulli": bernoulli, "prims": prims}
+
+
+def occupancy_prior(cfg: EnvConfig) -> float:
+    """Mean fraction of occupied cells under the prior `cfg.map` (planners judge passability
+    with it). Prim's maze: ⌈N/2⌉² rooms joined by ⌈N/2⌉² − 1 open walls are free."""
+    if cfg.map == "prims":
+        rooms = ((cfg.size + 1) // 2) ** 2
+        return 1.0 - (2 * rooms - 1) / cfg.size**2
+    return cfg.prior
+
+
 # Priors whose start pose is drawn among the free cells; for the others the start is drawn
 # over all cells and then forced free (released code), which would open a hole in a maze.
 START_ON_FREE = {"prims"}

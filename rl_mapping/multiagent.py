@@ -19,7 +19,7 @@ from pathlib import Path
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import agent_policy
+from rl_mapping.acting import agent_policy
 from rl_mapping.config import EnvConfig, resolve_device
 from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.reproduce import LABELS, Budget, baseline_run, learned_run

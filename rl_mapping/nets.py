@@ -76,7 +76,36 @@ def resnet32(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
     return resnet(cfg, channels, window, width=32)
 
 
+class Egocentric(nn.Module):
+    """Multi-scale egocentric trunk (ours): the full-resolution `crop`×`crop` around the drone
+    beside the whole window average-pooled to 7×7 (one cell per 7×7 block at N = 25), both
+    flattened → FC hidden → ReLU → FC hidden → ReLU. Near cells decide the next move, the
+    coarse view says where unexplored space lies; ~10× fewer inputs than the MLP's."""
+
+    def __init__(self, cfg: ArchConfig, channels: int, window: int, crop: int = 15):
+        super().__init__()
+        self.crop = min(crop, window)
+        self.start = (window - self.crop) // 2
+        self.pool = nn.AdaptiveAvgPool2d(7)
+        inputs = channels * (self.crop**2 + 49)
+        self.mlp = nn.Sequential(
+            nn.Linear(inputs, cfg.hidden), nn.ReLU(), nn.Linear(cfg.hidden, cfg.hidden), nn.ReLU()
+        )
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """obs `[B, C, W, W]` (drone at the centre) → features `[B, hidden]`."""
+        a, c = self.start, self.crop
+        near = obs[:, :, a : a + c, a : a + c].flatten(1)
+        far = self.pool(obs).flatten(1)
+        return self.mlp(torch.cat([near, far], 1))
+
+
+def egocentric(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+    return Egocentric(cfg, channels, window)
+
+
 ARCHS: dict[str, Callable[[ArchConfig, int, int], nn.Module]] = {
+    "egocentric": egocentric,
     "mlp": mlp,
     "cnn": cnn,
     "resnet": resnet,

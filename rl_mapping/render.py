@@ -27,3 +27,56 @@ def frame(env: MappingEnv, index: int = 0, scale: int = 8, gap: int = 1) -> np.n
     spacer = np.full((prob.shape[0], gap, 3), 40, dtype=np.uint8)
     both = np.concatenate([truth, spacer, green], axis=1)
     return both.repeat(scale, 0).repeat(scale, 1)
+
+
+def annotated(env: MappingEnv, title: str, returned: float, index: int = 0) -> np.ndarray:
+    """`frame` with a header (title, step, return so far) and a legend underneath, for GIFs.
+    `[H, W, 3]` uint8."""
+    from PIL import Image, ImageDraw
+
+    body = frame(env, index, scale=10)
+    width = max(body.shape[1], 420)
+    header, footer = 34, 30
+    canvas = Image.new("RGB", (width, header + body.shape[0] + footer), (255, 255, 255))
+    canvas.paste(Image.fromarray(body), (0, header))
+    draw = ImageDraw.Draw(canvas)
+    draw.text((4, 2), title, fill=(0, 0, 0))
+    draw.text(
+        (4, 17), f"step {env.t}/{env.episode_length}   return {returned:.1f} nats", fill=(0, 0, 0)
+    )
+    y = header + body.shape[0] + 4
+    swatches = [
+        ((128, 128, 128), "building"),
+        (tuple(PINK.tolist()), "drone"),
+        ((0, 0, 0), "p=0 (free)"),
+        ((0, 128, 0), "p=0.5"),
+        ((0, 255, 0), "p=1 (occupied)"),
+    ]
+    x = 4
+    for colour, label in swatches:
+        draw.rectangle([x, y + 2, x + 10, y + 12], fill=colour, outline=(0, 0, 0))
+        draw.text((x + 14, y + 1), label, fill=(0, 0, 0))
+        x += 16 + 7 * len(label)
+    draw.text((4, y + 14), "left: true map   right: belief (occupancy probability)", fill=(0, 0, 0))
+    return np.asarray(canvas)
+
+
+def episode_gif(policy, env: MappingEnv, title: str, path, every: int = 2) -> float:
+    """Play one episode of `env` (already reset) under `policy`, write an annotated GIF to
+    `path`; returns the episode's return."""
+    import torch
+    from PIL import Image
+
+    if hasattr(policy, "reset"):
+        policy.reset(env)
+    total = 0.0
+    frames = [annotated(env, title, total)]
+    with torch.no_grad():
+        while env.t < env.episode_length:
+            reward, _ = env.step(policy(env))
+            total += float(reward[0])
+            if env.t % every == 0 or env.t == env.episode_length:
+                frames.append(annotated(env, title, total))
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)
+    return total

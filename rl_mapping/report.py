@@ -41,14 +41,50 @@ def collect(dirs: list[str]) -> list[dict[str, Any]]:
     return results
 
 
-def group_key(result: dict[str, Any]) -> str:
-    config = json.loads(json.dumps(result.get("config", {})))
+def strip(config: dict) -> dict:
+    config = json.loads(json.dumps(config))
     for path in IGNORED:
         node = config
         for key in path[:-1]:
             node = node.get(key, {})
         node.pop(path[-1], None)
+    return config
+
+
+def group_key(result: dict[str, Any]) -> str:
+    """Runs that differ only in their training seed (and how they were evaluated) group
+    together. A checkpoint evaluation groups by the config it was trained with."""
+    config = result.get("config", {})
+    if "trained_config" in result:
+        trained = strip(result["trained_config"])
+        return json.dumps([result["policy"], trained, config.get("env")], sort_keys=True)
+    config = strip(config)
+    config.get("policy", {}).pop("path", None)
     return json.dumps([result["policy"], config], sort_keys=True)
+
+
+def training_seed(result: dict[str, Any]) -> int | None:
+    """The seed the agent was trained with (None for a policy that is not trained)."""
+    if "trained_config" in result:
+        return result["trained_config"].get("seed")
+    if "episodes_trained" in result:
+        return result.get("config", {}).get("seed")
+    return None
+
+
+def label(result: dict[str, Any]) -> str:
+    """The policy, with the env keys in which its evaluation differs from the paper's."""
+    env = result.get("config", {}).get("env", {})
+    paper = asdict(EnvConfig())
+    changed = [f"{k}={v}" for k, v in env.items() if k in paper and paper[k] != v]
+    return result["policy"] + (f" ({', '.join(changed)})" if changed else "")
+
+
+def budget(result: dict[str, Any]) -> str:
+    trained = result.get("episodes_trained")
+    if trained is None and "trained_config" in result:
+        trained = result["trained_config"].get("train", {}).get("episodes")
+    return f"{trained} episodes" if trained else "no training"
 
 
 def rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -58,19 +94,25 @@ def rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for members in groups.values():
         returns = np.concatenate([np.asarray(m["returns"]) for m in members])
-        means = [m["mean"] for m in members]
-        trained = members[0].get("episodes_trained")
+        # one mean per training seed: re-evaluations of one trained agent are not new seeds
+        by_seed: dict[Any, list[float]] = defaultdict(list)
+        for i, m in enumerate(members):
+            seed = training_seed(m)
+            by_seed[seed if seed is not None else f"run{i}"].append(m["mean"])
+        means = [float(np.mean(v)) for v in by_seed.values()]
         last100 = [m["last100_mean"] for m in members if "last100_mean" in m]
+        trained = training_seed(members[0]) is not None
         out.append(
             {
-                "approach": members[0]["policy"],
+                "approach": label(members[0]),
                 **summarize(returns),
                 "maps": members[0]["episodes"],
-                "seeds": len(members),
+                "seeds": len(by_seed) if trained else 1,
+                "evaluations": len(members),
                 "seed_mean": float(np.mean(means)),
                 "seed_std": float(np.std(means)),
                 "last100_mean": float(np.mean(last100)) if last100 else None,
-                "budget": f"{trained} episodes" if trained else "no training",
+                "budget": budget(members[0]),
                 "run_dirs": [m["run_dir"] for m in members],
                 "paper_env": members[0].get("config", {}).get("env") == asdict(EnvConfig()),
             }

@@ -22,13 +22,21 @@ import numpy as np
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import agent_policy
-from rl_mapping.baselines import BASELINES
-from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.acting import agent_policy
+from rl_mapping.bound import upper_bound
+from rl_mapping.config import (
+    ArchConfig,
+    EnvConfig,
+    PolicyConfig,
+    TrainApp,
+    TrainConfig,
+    resolve_device,
+)
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.policies import ORACLES, make_policy
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
-from rl_mapping.runs import train_run
+from rl_mapping.runs import train_run, train_runs
 from rl_mapping.seeding import eval_episode
 
 # The paper's Table 1 (SPEC.md).
@@ -45,12 +53,28 @@ LABELS = {
     "mlp": "MLP",
     "myopic": "Myopic",
     "infogain": "Info gain (exact, ours)",
-    "frontier": "Frontier (Yamauchi, ours)",
+    "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
+    "frontier": "Frontier (prior-aware, collision memory; ours)",
+    "sweep": "Sweep (lanes 3 apart; ours)",
+    "horizon": "Receding horizon H=3 (ours)",
+    "oracle_sweep": "Oracle sweep (knows the true map)",
     "random": "Random",
 }
 ARCHS = ("resnet", "cnn", "mlp")
-BASELINE_NAMES = ("myopic", "infogain", "frontier", "random")
-PROFILES = ["paper", "quick", "smoke"]
+BASELINE_NAMES = (
+    "oracle_sweep",
+    "sweep",
+    "horizon",
+    "frontier",
+    "frontier_classic",
+    "myopic",
+    "infogain",
+    "random",
+)
+# Planners for one drone with the local sensor only (rl_mapping.planners).
+SINGLE_DRONE = {"sweep", "horizon", "oracle_sweep"}
+PROFILES = ["paper", "quick", "smoke", "beyond"]
+DEFAULT_SEEDS = {"paper": 3, "beyond": 3}
 SHIPPED = Path(__file__).resolve().parent.parent / "models"
 
 
@@ -59,6 +83,7 @@ class Budget:
     episodes: int  # training episodes (0: not trained in this profile on this device)
     eval_episodes: int  # held-out maps for the learned agent
     note: str = ""
+    num_envs: int = 1  # 1: the paper's single env; 16: our lock-step batch (`quick`)
 
 
 def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
@@ -70,16 +95,33 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
             else Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
         )
         return {"mlp": Budget(10_000, 1000), "cnn": Budget(10_000, 1000), "resnet": resnet}
-    if profile == "quick":
-        resnet = Budget(500, 1000) if gpu else Budget(16, 20, "a CPU-sized smoke run")
-        return {"mlp": Budget(2_000, 1000), "cnn": Budget(2_500, 1000), "resnet": resnet}
+    if profile == "quick":  # ours: 16 lock-step envs, 16× fewer updates than the paper's
+        resnet = Budget(500, 1000, "", 16) if gpu else Budget(16, 20, "a CPU-sized smoke run", 16)
+        return {
+            "mlp": Budget(2_000, 1000, "", 16),
+            "cnn": Budget(2_500, 1000, "", 16),
+            "resnet": resnet,
+        }
     if profile == "smoke":  # for the tests: every code path in seconds
-        return {"mlp": Budget(16, 20), "cnn": Budget(16, 20), "resnet": Budget(0, 0, "smoke")}
+        return {
+            "mlp": Budget(16, 20, "", 8),
+            "cnn": Budget(16, 20, "", 8),
+            "resnet": Budget(0, 0, "smoke"),
+        }
     raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
 
 
 def config_hash(data: Any) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
+
+
+def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig | None = None):
+    train = TrainConfig(
+        episodes=budget.episodes, eval_episodes=budget.eval_episodes, num_envs=budget.num_envs
+    )
+    return TrainApp(
+        env=env or EnvConfig(), arch=ArchConfig(name=arch), train=train, seed=seed, device=device
+    )
 
 
 def learned_run(
@@ -93,16 +135,59 @@ def learned_run(
 ) -> dict:
     """Train `arch` in `env` (default: the paper's) for the budget, evaluate it, or reuse the
     finished run of the same config: run dirs are `<name>-<config hash>` under `root`."""
-    app = TrainApp(
-        env=env or EnvConfig(),
-        arch=ArchConfig(name=arch),
-        train=TrainConfig(episodes=budget.episodes, eval_episodes=budget.eval_episodes),
-        seed=seed,
-        device=device,
-    )
-    key = asdict(app)
-    key["train"].pop("progress")
-    run_dir = root / f"{name or f'{arch}-seed{seed}'}-{config_hash(key)}"
+    app = budget_app(arch, seed, budget, device, env)
+    return app_run(app, root, name or f"{arch}-seed{seed}")
+
+
+def seed_runs(arch: str, seeds: int, budget: Budget, device: str, root: Path) -> list[dict]:
+    """Seeds 0..seeds−1 of `arch`: finished runs reused, the others trained in one batch
+    (`a2c.train_many`, each learner bit for bit its lone run)."""
+    apps = [budget_app(arch, s, budget, device) for s in range(seeds)]
+    dirs = [root / f"{arch}-seed{s}-{config_hash(run_key(a))}" for s, a in enumerate(apps)]
+    results: list[dict | None] = []
+    for run_dir in dirs:
+        done = run_dir / "eval.json"
+        final = run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL
+        if done.is_file() and final.is_file():
+            print(f"reusing {run_dir}")
+            results.append(json.loads(done.read_text()))
+        else:
+            results.append(None)
+    todo = [i for i, r in enumerate(results) if r is None]
+    if todo:
+        resume = any(checkpoint.candidates(dirs[i]) for i in todo)
+        batch = [replace(apps[i], train=replace(apps[i].train, resume=resume)) for i in todo]
+        print(f"training {arch} seeds {todo} together for {budget.episodes} episodes")
+        for i, result in zip(todo, train_runs(batch, [dirs[i] for i in todo]), strict=True):
+            results[i] = result
+    for run_dir, finished in zip(dirs, results, strict=True):
+        assert finished is not None
+        finished["run_dir"] = str(run_dir)
+    return results  # type: ignore[return-value]
+
+
+def run_key(app: TrainApp) -> dict:
+    """What names a cached run: the config keys that differ from their defaults (so that a
+    key added later, at its default, does not rename every cached run), without those that do
+    not change its result."""
+    key, default = asdict(app), asdict(TrainApp())
+    for group in ("train",):
+        for name in ("progress", "resume", "keep_checkpoints"):
+            key[group].pop(name, None)
+    key.pop("threads", None)
+    return {
+        group: {k: v for k, v in value.items() if default[group].get(k) != v}
+        if isinstance(value, dict)
+        else value
+        for group, value in key.items()
+        if value != default.get(group)
+    }
+
+
+def app_run(app: TrainApp, root: Path, name: str) -> dict:
+    """Train and evaluate `app` in `root/<name>-<config hash>`, or reuse that finished run;
+    an interrupted A2C run resumes from its last checkpoint."""
+    run_dir = root / f"{name}-{config_hash(run_key(app))}"
     done = run_dir / "eval.json"
     if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
         print(f"reusing {run_dir}")
@@ -110,7 +195,7 @@ def learned_run(
     else:
         resume = bool(checkpoint.candidates(run_dir))
         app = replace(app, train=replace(app.train, resume=resume))
-        print(f"training {arch} seed {seed} for {budget.episodes} episodes in {run_dir}")
+        print(f"training {name} for {app.train.episodes} episodes in {run_dir}")
         result = train_run(app, run_dir)
     result["run_dir"] = str(run_dir)
     return result
@@ -147,10 +232,11 @@ def baseline_run(
     name: str, device: str, root: Path, maps: int, env: EnvConfig | None = None
 ) -> dict:
     env = env or EnvConfig()
-    path = root / "baselines" / f"{name}-{maps}-{config_hash(asdict(env))}.json"
+    key = {"env": asdict(env), "policy": asdict(PolicyConfig(name=name))}
+    path = root / "baselines" / f"{name}-{maps}-{config_hash(key)}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    result = evaluate(BASELINES[name], env, maps, device=device, progress=True, desc=name)
+    result = evaluate(make_policy(name), env, maps, device=device, progress=True, desc=name)
     result.update(policy=name, env=asdict(env), git=git_revision())
     write_json(path, result)
     return result
@@ -289,20 +375,32 @@ def table_markdown(table: dict) -> str:
     if verdict:
         head += ["", verdict]
     detail = [r for r in rows if "coverage" in r]
+    bound = meta.get("bound")
+    oracle = next((r["mean"] for r in rows if r["approach"] in ORACLES), None)
     if detail:
         head += [
             "",
             "| Approach | coverage (cells read) | map accuracy (most likely = true) | "
-            "evaluation s | training s |",
-            "|---|---:|---:|---:|---:|",
+            "below the oracle | below the bound | evaluation s | training s |",
+            "|---|---:|---:|---:|---:|---:|---:|",
         ]
         for r in detail:
             train_s = r.get("train_seconds")
             head.append(
                 f"| {LABELS.get(r['approach'], r['approach'])} | {r['coverage']:.3f} | "
-                f"{r['map_accuracy']:.3f} | {r['seconds']:.1f} | "
-                f"{f'{train_s:.0f}' if train_s else '–'} |"
+                f"{r['map_accuracy']:.3f} | "
+                f"{fmt(oracle - r['mean'] if oracle is not None else None)} | "
+                f"{fmt(bound - r['mean'] if bound is not None else None)} | "
+                f"{r['seconds']:.1f} | {f'{train_s:.0f}' if train_s else '–'} |"
             )
+    if bound is not None:
+        head += [
+            "",
+            f"Ceiling: no policy can expect more than **{bound:.2f}** nats "
+            "(`python -m rl_mapping.bound`: at most T cells landed on, ln 2 each, and 8 "
+            "readings a step spread with diminishing returns); the oracle sweep knows the "
+            "true map (sensing stays noisy).",
+        ]
     return "\n".join(head) + "\n"
 
 
@@ -362,6 +460,8 @@ def episode_frames(policy, device: str, every: int = 1) -> list[np.ndarray]:
 
     env = MappingEnv(EnvConfig(), 1, device)
     env.reset(seed=0, episodes=[eval_episode(0)])
+    if hasattr(policy, "reset"):
+        policy.reset(env)
     frames = [frame(env, 0, 10)]
     with torch.no_grad():
         while env.t < env.episode_length:
@@ -402,24 +502,34 @@ def save_gif(frames: list[np.ndarray], path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--profile", default="paper", choices=PROFILES)
-    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument(
+        "--seeds", type=int, default=None, help="training seeds (default: 3 paper/beyond, else 1)"
+    )
     parser.add_argument("--train", type=int, default=1, help="0: use the shipped checkpoints")
     parser.add_argument("--device", default="auto")
     parser.add_argument("--out", default=None, help="default: results (paper), results/<profile>")
     parser.add_argument("--root", default="outputs/reproduce")
     parser.add_argument("--maze", type=int, default=0, help="1: add the maze-prior table")
     args = parser.parse_args()
+    if args.seeds is None:
+        args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
     start = time.perf_counter()
     device = resolve_device(args.device)
+    if args.profile == "beyond":
+        from rl_mapping import beyond
+
+        beyond.main(args, device, baseline_run, app_run, LABELS)
+        return
     root = Path(args.root) / args.profile
     out = Path(args.out or ("results" if args.profile == "paper" else f"results/{args.profile}"))
     out.mkdir(parents=True, exist_ok=True)
     budgets = profile_budgets(args.profile, device)
 
-    maps = 100 if args.profile == "smoke" else 1000
-    baselines = {n: baseline_run(n, device, root, maps) for n in BASELINE_NAMES}
+    maps = 30 if args.profile == "smoke" else 1000
+    # baselines depend on the env and the maps only: one cache for every profile
+    baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
     runs: dict[str, list[dict]] = {}
     rows: list[dict[str, Any]] = []
     for arch in ARCHS:
@@ -428,7 +538,7 @@ def main() -> None:
             if budget.episodes == 0:
                 rows.append({"approach": arch, "not_run": True, "note": budget.note})
                 continue
-            runs[arch] = [learned_run(arch, s, budget, device, root) for s in range(args.seeds)]
+            runs[arch] = seed_runs(arch, args.seeds, budget, device, root)
         else:
             shipped = shipped_run(arch, device, 20 if args.profile == "smoke" else 1000)
             if shipped is None:
@@ -478,6 +588,7 @@ def main() -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": 0.0,
     }
+    meta["bound"] = upper_bound(EnvConfig())
     meta["train_minutes"] = (
         sum(r.get("train_seconds", 0.0) for rs in runs.values() for r in rs) / 60
     )
@@ -488,7 +599,7 @@ def main() -> None:
         net, _, _ = load_agent(best["run_dirs"][0], EnvConfig(), device)
         policy, who = agent_policy(net), LABELS[best["approach"]]
     else:
-        policy, who = BASELINES["myopic"], "Myopic"
+        policy, who = make_policy("myopic"), "Myopic"
     frames = episode_frames(policy, device)
     plot_environment(frames, 100, out / "environment.png")
     save_gif(frames[::2], out / "rollout.gif")

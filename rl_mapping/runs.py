@@ -5,38 +5,69 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping import checkpoint
-from rl_mapping.a2c import NonFiniteError, agent_policy, train
-from rl_mapping.baselines import BASELINES
+from rl_mapping import checkpoint, imitation
+from rl_mapping.a2c import NonFiniteError, train_many
+from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
+from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
-from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.policies import ORACLES, make_policy
+from rl_mapping.render import episode_gif
+from rl_mapping.runinfo import git_revision, run_lock, say, write_json
+from rl_mapping.seeding import eval_episode
 from rl_mapping.tb import Logger
 
 
 def train_run(app: TrainApp, run_dir: Path) -> dict[str, Any]:
     """Train (or resume) in `run_dir`, evaluate on held-out maps, write eval.json."""
-    if not app.train.resume and checkpoint.candidates(run_dir):
-        raise ConfigError(
-            f"run dir {run_dir} already has checkpoints: pass train.resume=true to continue "
-            "it, or hydra.run.dir=<another dir> for a new run"
-        )
-    logger = Logger(run_dir, asdict(app))
+    return train_runs([app], [run_dir])[0]
+
+
+def train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
+    """Train learners that differ in their seed only in one batch (`a2c.train_many`; DAgger
+    runs one after another), then evaluate each and write its eval.json. Each run dir is
+    locked while it is written."""
+    resolve_device(apps[0].device)  # a device that is not there fails before any file is made
+    with ExitStack() as locks:
+        for run_dir in run_dirs:
+            locks.enter_context(run_lock(run_dir))
+        return _train_runs(apps, run_dirs)
+
+
+def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
+    for app, run_dir in zip(apps, run_dirs, strict=True):
+        if not app.train.resume and checkpoint.candidates(run_dir):
+            raise ConfigError(
+                f"run dir {run_dir} already has checkpoints: pass train.resume=true to "
+                "continue it, or hydra.run.dir=<another dir> for a new run"
+            )
+    loggers = [Logger(run_dir, asdict(app)) for app, run_dir in zip(apps, run_dirs, strict=True)]
     try:
-        summary = _train_and_evaluate(app, run_dir, logger)
+        if apps[0].algo.name == "dagger":
+            trained = [
+                imitation.train(a, d, log)
+                for a, d, log in zip(apps, run_dirs, loggers, strict=True)
+            ]
+        else:
+            results = train_many(apps, list(run_dirs), loggers)
+            trained = [(result.pop("net"), result) for result in results]
+        return [
+            _evaluate(app, run_dir, logger, net, result)
+            for app, run_dir, logger, (net, result) in zip(
+                apps, run_dirs, loggers, trained, strict=True
+            )
+        ]
     finally:
-        logger.close()
-    return summary
+        for logger in loggers:
+            logger.close()
 
 
-def _train_and_evaluate(app: TrainApp, run_dir: Path, logger: Logger) -> dict[str, Any]:
-    result = train(app, run_dir, logger)
-    net = result.pop("net")
+def _evaluate(app: TrainApp, run_dir: Path, logger: Logger, net, result: dict) -> dict[str, Any]:
     summary = {"policy": app.arch.name, **result, "config": asdict(app), "git": git_revision()}
     if app.train.eval_episodes:
         net.eval()
@@ -49,13 +80,14 @@ def _train_and_evaluate(app: TrainApp, run_dir: Path, logger: Logger) -> dict[st
             desc="held-out eval",
         )
         summary.update(held_out)
-        print(format_summary(app.arch.name, held_out))
+        say(format_summary(app.arch.name, held_out))
         logger.hparams(
             asdict(app),
             {"hparams/heldout_return": held_out["mean"], "hparams/last100": result["last100_mean"]},
         )
-    print(
-        f"{app.arch.name}: last 100 training episodes {result['last100_mean']:.2f} ± "
+    shown = min(100, result["episodes_trained"])
+    say(
+        f"{app.arch.name}: last {shown} training episodes {result['last100_mean']:.2f} ± "
         f"{result['last100_std']:.2f}; {result['episodes_trained']} episodes in "
         f"{result['train_seconds']:.0f} s ({result['samples_per_second']:.0f} samples/s)"
     )
@@ -74,7 +106,9 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
         name = f"{trained.arch.name} ({'greedy' if app.policy.greedy else 'sampled'})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
     else:
-        policy, name = BASELINES[app.policy.name], app.policy.name
+        policy, name = make_policy(app.policy.name, app.policy), app.policy.name
+        if name in ORACLES:
+            name += " (oracle: plans on the true map)"
     result = evaluate(
         policy,
         app.env,
@@ -87,8 +121,24 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     )
     out = {"policy": name, **result, **extra, "config": asdict(app), "git": git_revision()}
     write_json(run_dir / "eval.json", out)
-    print(format_summary(name, result))
+    say(format_summary(name, result))
+    if app.render.gif:
+        env = MappingEnv(app.env, 1, device)
+        env.reset(seed=app.eval.seed, episodes=[eval_episode(app.render.episode)])
+        if app.policy.name != "checkpoint":
+            policy = make_policy(app.policy.name, app.policy)  # fresh memory
+        title = f"{name} on held-out map {app.render.episode} (seed {app.eval.seed})"
+        total = episode_gif(policy, env, title, app.render.gif)
+        say(f"wrote {app.render.gif} (return {total:.2f})")
     return out
+
+
+def set_threads(threads: int) -> None:
+    """torch's CPU threads for this process (0: leave torch's default)."""
+    if threads:
+        import torch
+
+        torch.set_num_threads(threads)
 
 
 @contextmanager
@@ -98,11 +148,11 @@ def exit_codes() -> Iterator[None]:
     try:
         yield
     except (ConfigError, checkpoint.CheckpointError) as err:
-        print(f"error: {err}", file=sys.stderr)
+        say(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     except NonFiniteError as err:
-        print(f"error: {err}", file=sys.stderr)
+        say(f"error: {err}", file=sys.stderr)
         sys.exit(3)
     except KeyboardInterrupt as err:
-        print(f"interrupted: {err}", file=sys.stderr)
+        say(f"interrupted: {err}", file=sys.stderr)
         sys.exit(130)

@@ -101,7 +101,7 @@ def test_resume_refuses_another_env(tmp_path):
 
 def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     """Passes only when learning works: 2000 episodes of an 8×8 map (about 15 s of CPU)."""
-    from rl_mapping.a2c import agent_policy
+    from rl_mapping.acting import agent_policy
     from rl_mapping.baselines import BASELINES
     from rl_mapping.evaluation import evaluate
 
@@ -150,3 +150,57 @@ def test_speed_options_train_the_same_net(tmp_path, option):
     with torch.no_grad(), torch.autocast("cpu", torch.bfloat16):
         low = start(obs)[0].float()
     assert torch.allclose(low, start(obs)[0], atol=0.05)
+
+
+@pytest.mark.parametrize("arch", ["mlp", "cnn"])
+def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch):
+    """S learners in one batch (one env of S·num_envs rows) are bit for bit S lone runs."""
+    from rl_mapping.a2c import train_many
+
+    env = EnvConfig(size=19, episode_length=12) if arch == "cnn" else None
+    base = tiny_app(env, episodes=4, num_envs=1, n_steps=5, checkpoint_every=2)
+    base = replace(base, arch=ArchConfig(name=arch, hidden=32))
+    apps = [replace(base, seed=s) for s in (3, 5, 8)]
+    together = train_many(apps, [tmp_path / f"together{s}" for s in range(3)])
+    for s, app in enumerate(apps):
+        alone = train(app, tmp_path / f"alone{s}")
+        assert alone["updates"] == together[s]["updates"] > 5
+        weights = alone["net"].state_dict().items(), together[s]["net"].state_dict().values()
+        for (name, a), b in zip(*weights, strict=True):
+            assert torch.equal(a, b), (s, name)
+        returns = [
+            json.loads((tmp_path / f"{kind}{s}" / "train_returns.json").read_text())["returns"]
+            for kind in ("alone", "together")
+        ]
+        assert returns[0] == returns[1]
+    assert len({tuple(r["net"].policy.bias.tolist()) for r in together}) == 3  # own seeds
+    with pytest.raises(ValueError, match="seed only"):
+        train_many([apps[0], replace(apps[1], train=replace(base.train, lr=1e-3))], [tmp_path] * 2)
+
+
+def test_the_paper_profile_trains_what_the_paper_trained():
+    """conf/train/paper.yaml resolved equals the paper's Training Details (docs/SPEC.md)."""
+    from hydra import compose, initialize_config_dir
+
+    from rl_mapping.config import validate
+    from rl_mapping.reproduce import profile_budgets
+    from tests.helpers import ROOT
+
+    with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
+        app = validate(compose("config"), TrainApp)
+    t = app.train
+    assert (t.num_envs, t.n_steps, t.gamma, t.lr, t.lr_decay, t.lr_decay_every) == (
+        1,
+        20,
+        0.99,
+        1e-4,
+        0.5,
+        5000,
+    )
+    assert (t.max_grad_norm, t.entropy_coef, t.value_coef, t.episodes) == (50.0, 0.001, 1.0, 10_000)
+    assert not t.bootstrap_at_time_limit and app.algo.name == "a2c"
+    # one env, 300-step episodes, 20-step rollouts: 150,000 updates of 20 samples
+    assert t.episodes * app.env.episode_length // (t.n_steps * t.num_envs) == 150_000
+    for arch in ("mlp", "cnn"):
+        assert profile_budgets("paper", "cpu")[arch].num_envs == 1
+    assert profile_budgets("quick", "cpu")["mlp"].num_envs == 16  # ours, labelled so

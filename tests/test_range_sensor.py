@@ -10,6 +10,7 @@ from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
 from rl_mapping.sensors import NUM_HEADINGS, RangeSensor, fan, line_of_sight
 
 L4 = math.log(4.0)
@@ -181,7 +182,7 @@ def test_range_sensor_needs_the_turn_actions():
 def test_baselines_with_the_range_sensor_beat_random():
     cfg = EnvConfig(size=12, sensor="range", num_actions=6, episode_length=100)
     returns = {
-        name: evaluate(BASELINES[name], cfg, episodes=40, batch_size=40)["mean"]
+        name: evaluate(make_policy(name), cfg, episodes=40, batch_size=40)["mean"]
         for name in ("myopic", "frontier", "random")
     }
     assert returns["myopic"] > returns["random"] and returns["frontier"] > returns["random"]

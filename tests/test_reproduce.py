@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rl_mapping.reproduce import gaussian_smooth
+from rl_mapping.reproduce import BASELINE_NAMES, gaussian_smooth
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -45,14 +45,7 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
     )
     assert rows["mlp"]["mean"] == float(returns.mean())
     maze = json.loads((out / "maze_table.json").read_text())["rows"]
-    assert {r["approach"] for r in maze} == {
-        "mlp",
-        "cnn",
-        "myopic",
-        "infogain",
-        "frontier",
-        "random",
-    }
+    assert {r["approach"] for r in maze} == {"mlp", "cnn", *BASELINE_NAMES}
     assert "184.61" not in (out / "maze_table.md").read_text()
     md = (out / "table.md").read_text()
     assert "Profile **smoke**" in md and "across seeds" in md and "not run" in md

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from rl_mapping.a2c import agent_policy
+from rl_mapping.acting import agent_policy
 from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import evaluate, load_agent
 

@@ -1,5 +1,5 @@
-# Frontier-based exploration (Yamauchi 1997), from rl_mapping.baselines.
+# Frontier exploration done right (rl_mapping.planners.Frontier): passability from the
+# posterior with the prior, failed moves remembered. utility: nearest | gain.
 name: frontier
-path: null
-greedy: false
-transfer: false
+utility: nearest
+distance_cost: 0.1

@@ -1,5 +1,2 @@
-# Baseline from rl_mapping.baselines.BASELINES.
+# Baseline from rl_mapping.baselines (defaults of the other keys: rl_mapping.config.PolicyConfig).
 name: random
-path: null
-greedy: false
-transfer: false

@@ -1,0 +1,2 @@
+# The first frontier rule (rl_mapping.baselines.frontier): the old table's row.
+name: frontier_classic

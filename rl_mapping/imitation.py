@@ -1,0 +1,186 @@
+"""DAgger (Ross et al. 2011): learn to act like a planner, then act alone. Ours, beyond the
+paper: how a learned agent gets past the hand-made policies on this CPU.
+
+Reads top to bottom: `imitation_loss` → `beta` → `train`, whose loop is
+act (the teacher with probability β, else the learner's own draw from π) → label every
+visited state with the teacher's action → store it in a replay buffer → `replay` gradient
+steps of cross-entropy on samples of the buffer → held-out evaluations every
+`train.eval_every` episodes. β falls linearly from 1 to 0 over `algo.beta_episodes`, so the
+learner soon visits the states its own mistakes lead to, and the teacher says what to do
+there (plain behaviour cloning only ever sees the teacher's states).
+
+The teacher keeps its memory (collision memory, a sweep's progress) across the steps of an
+episode and is told the action actually taken, so its labels stay those of the planner
+driving from wherever the learner went. The checkpoint is an ordinary actor-critic one
+(`evaluate.py policy=checkpoint policy.path=<run dir>`); its value head is not trained.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from tqdm import tqdm
+
+from rl_mapping import checkpoint
+from rl_mapping.a2c import NonFiniteError, make_net
+from rl_mapping.acting import act, agent_policy
+from rl_mapping.config import TrainApp, resolve_device
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
+from rl_mapping.runinfo import git_revision, write_json
+from rl_mapping.seeding import train_episode
+
+
+def imitation_loss(logits: torch.Tensor, teacher: torch.Tensor) -> torch.Tensor:
+    """Cross-entropy of the teacher's actions under π: −mean log π(a_teacher | s).
+    logits `[S, A]`, teacher `[S]` long → scalar."""
+    return F.cross_entropy(logits, teacher)
+
+
+def beta(episodes_done: int, beta_episodes: int) -> float:
+    """P(the teacher acts): 1 at the start, falling linearly to 0 at `beta_episodes`."""
+    if beta_episodes == 0:
+        return 0.0
+    return max(0.0, 1.0 - episodes_done / beta_episodes)
+
+
+class Replay:
+    """The most recent `capacity` (observation, teacher action) pairs; observations kept in
+    bfloat16 (their values are in [−1, 1]) to halve the memory. Sampled uniformly."""
+
+    def __init__(self, capacity: int, obs_shape: tuple[int, ...], device: torch.device):
+        self.obs = torch.empty(capacity, *obs_shape, dtype=torch.bfloat16, device=device)
+        self.actions = torch.empty(capacity, dtype=torch.long, device=device)
+        self.size, self.next, self.capacity = 0, 0, capacity
+
+    def add(self, obs: torch.Tensor, actions: torch.Tensor) -> None:
+        index = (self.next + torch.arange(len(obs), device=obs.device)) % self.capacity
+        self.obs[index] = obs.to(torch.bfloat16)
+        self.actions[index] = actions
+        self.next = (self.next + len(obs)) % self.capacity
+        self.size = min(self.size + len(obs), self.capacity)
+
+    def sample(self, n: int, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        index = torch.randint(self.size, (n,), generator=gen).to(self.obs.device)
+        return self.obs[index].float(), self.actions[index]
+
+
+def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Module, dict]:
+    """Imitate `app.algo.teacher` for `app.train.episodes` episodes of `num_envs` lock-step
+    envs. Returns the net and a summary (training returns, held-out evaluations)."""
+    cfg, algo, run_dir = app.train, app.algo, Path(run_dir)
+    if cfg.resume:
+        raise checkpoint.CheckpointError(
+            "algo=dagger runs are not resumable (the replay buffer is not saved): start a "
+            "new run (they take minutes)"
+        )
+    device = torch.device(resolve_device(app.device))
+    env = MappingEnv(app.env, cfg.num_envs, device)
+    teacher = make_policy(algo.teacher)
+    net = make_net(app, device)
+    optimizer = torch.optim.Adam(net.parameters(), lr=algo.lr)
+    gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
+    replay = Replay(algo.buffer, (env.channels, app.env.window, app.env.window), device)
+
+    B, T = cfg.num_envs, app.env.episode_length
+    history: list[float] = []
+    evals: list[dict[str, Any]] = []
+    episodes_done, updates, agree, seen = 0, 0, 0.0, 0
+    train_clock, eval_seconds = time.perf_counter(), 0.0
+    bar = tqdm(total=cfg.episodes, unit="ep", disable=not cfg.progress, desc="dagger")
+
+    def held_out() -> None:
+        """`train.eval_maps` held-out maps, sampling from π; timed apart from training."""
+        nonlocal eval_seconds
+        start = time.perf_counter()
+        net.eval()
+        result = evaluate(agent_policy(net), app.env, cfg.eval_maps, device=str(device))
+        net.train()
+        eval_seconds += time.perf_counter() - start
+        train_seconds = time.perf_counter() - train_clock - eval_seconds
+        evals.append(
+            {"episode": episodes_done, "train_seconds": train_seconds, "return": result["mean"]}
+        )
+        if logger:
+            logger.scalar("eval/return", result["mean"], episodes_done * T)
+        bar.set_postfix(eval=f"{result['mean']:.1f}")
+
+    while episodes_done < cfg.episodes:
+        env.reset(app.seed, [train_episode(episodes_done + i) for i in range(B)])
+        if hasattr(teacher, "reset"):
+            teacher.reset(env)
+        p_teacher = beta(episodes_done, algo.beta_episodes)
+        episode_return = torch.zeros(B, device=device)
+        for _ in range(T):
+            obs = env.observe()
+            label = teacher(env)
+            with torch.no_grad():
+                own = act(net, obs, env.action_noise())
+            teacher_acts = torch.rand(B, generator=gen).to(device) < p_teacher
+            actions = torch.where(teacher_acts, label, own)
+            memory = getattr(teacher, "bumps", None)
+            if memory is not None:  # the teacher remembers the move actually made
+                memory.record(env, actions)
+            replay.add(obs, label)
+            agree += float((own == label).float().sum())
+            seen += B
+            reward, _ = env.step(actions)
+            episode_return += env.episode_of_row(reward)[:, 0]
+            for _ in range(algo.replay):
+                obs_batch, label_batch = replay.sample(algo.batch_size, gen)
+                loss = imitation_loss(net(obs_batch)[0], label_batch)
+                optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                grad_norm = torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.max_grad_norm)
+                if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
+                    raise NonFiniteError(
+                        f"non-finite imitation loss ({float(loss.detach()):.4g}) at update "
+                        f"{updates}: stopping; nothing of this update was saved"
+                    )
+                optimizer.step()
+                updates += 1
+        finished = episode_return.tolist()
+        history.extend(finished)
+        episodes_done += B
+        bar.update(B)
+        if logger:  # TensorBoard's step: env steps (SB3's convention)
+            step = episodes_done * T
+            logger.scalar("charts/episode_return", float(np.mean(finished)), step)
+            logger.scalar("charts/episodes", episodes_done, step)
+            logger.scalar("charts/beta", p_teacher, step)
+            logger.scalar("charts/agreement", agree / max(seen, 1), step)
+            logger.scalar("losses/imitation", float(loss.detach()), step)
+        agree, seen = 0.0, 0
+        if cfg.eval_every and (episodes_done // B) % max(1, cfg.eval_every // B) == 0:
+            held_out()
+    bar.close()
+    train_seconds = time.perf_counter() - train_clock - eval_seconds
+    state = {
+        "config": asdict(app),
+        "git": git_revision(),
+        "model": net.state_dict(),
+        "optimizer": optimizer.state_dict(),
+        "episode": episodes_done,
+        "update": updates,
+        "history": history,
+    }
+    checkpoint.save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL, state)
+    write_json(run_dir / "train_returns.json", {"returns": history, "evals": evals})
+    summary = {
+        "episodes_trained": episodes_done,
+        "updates": updates,
+        "train_seconds": train_seconds,
+        "eval_seconds_during_training": eval_seconds,
+        "samples_per_second": episodes_done * T / train_seconds if train_seconds else 0.0,
+        "last100_mean": float(np.mean(history[-100:])),
+        "last100_std": float(np.std(history[-100:])),
+        "evals": evals,
+    }
+    return net, summary

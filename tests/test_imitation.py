@@ -1,0 +1,64 @@
+"""DAgger: the imitation loss, the β schedule and the replay buffer by hand, and a short
+learning test: imitating the sweep beats random in a small env."""
+
+import math
+
+import pytest
+import torch
+
+from rl_mapping.acting import agent_policy
+from rl_mapping.config import AlgoConfig, ConfigError, EnvConfig
+from rl_mapping.evaluation import evaluate, load_agent
+from rl_mapping.imitation import Replay, beta, imitation_loss, train
+from rl_mapping.policies import make_policy
+from tests.helpers import tiny_app
+
+
+def test_imitation_loss_is_the_teacher_actions_cross_entropy():
+    logits = torch.tensor([[0.0, math.log(3.0)], [0.0, math.log(3.0)]])
+    # π = (1/4, 3/4): −(log 3/4 + log 1/4) / 2
+    loss = imitation_loss(logits, torch.tensor([1, 0]))
+    assert loss.item() == pytest.approx(-(math.log(0.75) + math.log(0.25)) / 2)
+
+
+def test_beta_falls_linearly_from_one_to_zero():
+    assert [beta(e, 100) for e in (0, 25, 50, 100, 400)] == [1.0, 0.75, 0.5, 0.0, 0.0]
+    assert beta(0, 0) == 0.0  # pure DAgger from the start: the learner always acts
+
+
+def test_replay_keeps_the_most_recent_pairs():
+    replay = Replay(5, (1,), torch.device("cpu"))
+    replay.add(torch.tensor([[0.0], [1.0], [2.0]]), torch.tensor([0, 1, 2]))
+    replay.add(torch.tensor([[3.0], [4.0], [5.0], [6.0]]), torch.tensor([3, 0, 1, 2]))
+    assert replay.size == 5
+    assert sorted(replay.obs[:, 0].float().tolist()) == [2.0, 3.0, 4.0, 5.0, 6.0]
+    obs, actions = replay.sample(50, torch.Generator().manual_seed(0))
+    assert set(obs[:, 0].tolist()) <= {2.0, 3.0, 4.0, 5.0, 6.0}
+    assert torch.equal(actions, torch.tensor([2, 3, 0, 1, 2])[(obs[:, 0] - 2).long()])
+
+
+def test_dagger_imitating_the_sweep_beats_random_in_a_small_env(tmp_path):
+    env = EnvConfig(size=8, episode_length=30)
+    app = tiny_app(env, episodes=96, num_envs=16, eval_every=48, eval_maps=20)
+    app.arch.name = "egocentric"
+    app.algo = AlgoConfig(name="dagger", beta_episodes=48, lr=3e-3)
+    net, summary = train(app, tmp_path)
+    assert [e["episode"] for e in summary["evals"]] == [48, 96]
+    net.eval()
+    learned = evaluate(agent_policy(net), env, 100)
+    rand = evaluate(make_policy("random"), env, 100)
+    assert learned["ci95"][0] > rand["ci95"][1], (learned["mean"], rand["mean"])
+    loaded, _, _ = load_agent(str(tmp_path), env, "cpu")  # an ordinary checkpoint
+    assert (
+        evaluate(agent_policy(loaded), env, 20)["returns"]
+        == evaluate(agent_policy(net), env, 20)["returns"]
+    )
+
+
+def test_dagger_config_errors_name_the_key():
+    with pytest.raises(ConfigError, match="algo.teacher"):
+        AlgoConfig(name="dagger", teacher="oracle")
+    with pytest.raises(ConfigError, match="algo.name"):
+        AlgoConfig(name="ppo2")
+    with pytest.raises(ConfigError, match="algo.lr"):
+        AlgoConfig(lr=float("inf"))

@@ -1,0 +1,203 @@
+"""Strong planners: worked cases for each rule, and the harness's promises for stateful ones."""
+
+import itertools
+import math
+
+import pytest
+import torch
+
+from rl_mapping import belief
+from rl_mapping.baselines import expected_cell_gain
+from rl_mapping.bound import read_drops, spread, upper_bound
+from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import evaluate
+from rl_mapping.planners import (
+    Bumps,
+    Horizon,
+    expected_drop,
+    first_pattern,
+    lanes,
+    move_sequences,
+    passable,
+    prior_logit,
+    sweep_patterns,
+)
+from rl_mapping.policies import make_policy
+from tests.helpers import set_belief
+
+L = math.log(4.0)  # one reading of the paper's sensor
+
+
+def free_env(size: int, poses: list[list[int]], walls=()) -> MappingEnv:
+    env = MappingEnv(EnvConfig(size=size, episode_length=20), len(poses))
+    maps = torch.zeros(len(poses), size, size, dtype=torch.bool)
+    for b, r, c in walls:
+        maps[b, r, c] = True
+    env.reset(seed=0, maps=maps, poses=torch.tensor(poses))
+    return env
+
+
+def test_passability_is_judged_from_the_posterior_with_the_prior():
+    logit = prior_logit(EnvConfig())  # log(0.1 / 0.9)
+    assert logit == pytest.approx(math.log(1 / 9))
+    lo = torch.tensor([0.0, L, 2 * L, math.inf, -math.inf])
+    ok = passable(lo, logit, torch.zeros(5, dtype=torch.bool))
+    # one "occupied" reading leaves a ~31% chance of a building: still passable; two: not
+    assert ok.tolist() == [True, True, False, False, True]
+    assert belief.logodds_to_prob(torch.tensor(L + logit)).item() == pytest.approx(4 / 13)
+    assert not passable(lo, logit, torch.ones(5, dtype=torch.bool)).any()  # remembered wall
+
+
+def test_a_blocked_move_is_remembered_for_the_rest_of_the_episode():
+    env = free_env(5, [[2, 2], [2, 2]], walls=[(0, 2, 3)])  # a building right of drone 0
+    bumps = Bumps()
+    bumps.reset(env)
+    actions = torch.tensor([2, 2])  # both move right
+    bumps.record(env, actions)
+    env.step(actions)
+    bumps.update(env)
+    assert env.pose.tolist() == [[2, 2], [2, 3]]
+    assert bumps.blocked[0].nonzero().tolist() == [[2, 3]] and not bumps.blocked[1].any()
+    # a move off the map needs no memory (the edge is known); a turn-free stay is no bump
+    env2 = free_env(3, [[0, 0]])
+    bumps.reset(env2)
+    bumps.record(env2, torch.tensor([1]))
+    env2.step(torch.tensor([1]))
+    bumps.update(env2)
+    assert not bumps.blocked.any()
+
+
+def test_frontier_avoids_a_remembered_building():
+    # Drone at (0, 0) of a 1-row corridor world: a building at (0, 1) believed free.
+    env = free_env(4, [[0, 0]], walls=[(0, 0, 1)])
+    frontier = make_policy("frontier")
+    frontier.reset(env)
+    lo = torch.full((1, 4, 4), -math.inf)
+    lo[0, 0, 1] = -L  # believed free (a wrong reading) ...
+    lo[0, 0, 2] = 0.0  # ... on the way to the only uncertain cell
+    set_belief(env, lo)
+    first = frontier(env)
+    assert first.tolist() == [2]  # straight right, through the cell believed free
+    env.step(first)
+    set_belief(env, lo)  # the step's readings aside, the belief is as before
+    assert frontier(env).tolist() == [0]  # the bump is remembered: around, down first
+
+
+def test_sweep_lanes_are_three_apart_and_the_start_picks_the_order():
+    assert lanes(25, 1) == [1, 4, 7, 10, 13, 16, 19, 22, 24]
+    assert lanes(7, 1) == [1, 4, 6] and lanes(6, 1) == [1, 4]
+    patterns = sweep_patterns(7, 1)
+    assert patterns.shape == (8, 3 * 7)
+    rc = [(int(c) // 7, int(c) % 7) for c in patterns[0]]
+    assert rc[:8] == [(1, c) for c in range(7)] + [(4, 6)]  # boustrophedon
+    assert [(int(c) // 7, int(c) % 7) for c in patterns[1][:2]] == [(1, 6), (1, 5)]  # flip
+    assert [(int(c) // 7, int(c) % 7) for c in patterns[2][:1]] == [(5, 0)]  # from below
+    assert [(int(c) // 7, int(c) % 7) for c in patterns[4][:2]] == [(0, 1), (1, 1)]  # columns
+    poses = torch.tensor([[0, 0], [0, 6], [6, 0], [6, 6], [3, 1]])
+    # nearest first lane cell: (1,0) p0; (1,6) p1; (5,0) p2; (5,6) p3; (3,1) → (1,0)? |2|+|1|
+    # = 3 vs column pattern (0,1): 3 — the tie goes to the lowest pattern
+    assert first_pattern(patterns, poses, 7).tolist() == [0, 1, 2, 3, 0]
+
+
+def test_expected_drop_matches_one_reading_and_brute_force():
+    lo = torch.tensor([0.0, L, -2 * L, 0.7, math.inf, -math.inf], dtype=torch.float64)
+    p = belief.logodds_to_prob(lo)
+    one = expected_drop(lo, 1, L, 0.8, p)
+    assert torch.allclose(one, expected_cell_gain(lo, L, 0.8))
+    for k in (2, 3):
+        for p_true in (0.1, 0.5):
+            want = []
+            for l0 in lo.tolist():
+                if math.isinf(l0):
+                    want.append(0.0)
+                    continue
+                after = 0.0
+                for occupied, prob_state in ((True, p_true), (False, 1 - p_true)):
+                    for readings in itertools.product((0, 1), repeat=k):  # 1: says occupied
+                        right = [r == occupied for r in readings]
+                        prob = prob_state * math.prod(0.8 if x else 0.2 for x in right)
+                        lk = l0 + sum(L if r else -L for r in readings)
+                        after += prob * belief.entropy_from_logodds(torch.tensor(lk)).item()
+                want.append(belief.entropy_from_logodds(torch.tensor(l0)).item() - after)
+            got = expected_drop(lo, k, L, 0.8, torch.full_like(lo, p_true))
+            assert torch.allclose(got, torch.tensor(want, dtype=torch.float64)), (k, p_true)
+
+
+def test_horizon_score_of_a_two_step_case_by_hand():
+    # 5×5, all free and unknown but the drone's cell; the drone at the centre.
+    env = free_env(5, [[2, 2]])
+    lo = torch.zeros(1, 5, 5)
+    lo[0, 2, 2] = -math.inf
+    set_belief(env, lo)
+    planner = Horizon(horizon=2, distance_cost=0.1)
+    planner.reset(env)
+    scores = planner.scores(env)[0]
+    sequences = move_sequences(2).tolist()
+    assert len(sequences) == 4 * 3 and [1, 0] not in sequences  # no move straight back
+    # (down, down): lands on (3,2), (4,2): 2 ln 2. Reads: (2,1), (2,3) once; (3,1), (3,3),
+    # (4,1), (4,3) twice; row 5 is off the map. The prior makes a reading "occupied" w.p.
+    # 0.1·0.8 + 0.9·0.2. The end (4,2) is itself unexplored: terminal 0.
+    h1 = 0.8 * math.log(1 / 0.8) + 0.2 * math.log(1 / 0.2)  # H after one reading
+    d1 = math.log(2) - h1
+    p16 = 16 / 17
+    h2 = p16 * math.log(1 / p16) + (1 - p16) * math.log(1 / (1 - p16))
+    both_ways = 0.1 * 2 * 0.8 * 0.2 + 0.9 * 2 * 0.2 * 0.8  # one reading each way: back to 0
+    d2 = math.log(2) - (both_ways * math.log(2) + (1 - both_ways) * h2)
+    want = 2 * math.log(2) + 2 * d1 + 4 * d2
+    assert scores[sequences.index([0, 0])].item() == pytest.approx(want, rel=1e-6)
+    assert read_drops(EnvConfig(), 2)[1:] == pytest.approx([d1, d2])
+    # (up, left) from (2,2): (1,2) then (1,1): 2 ln 2 + reads: row 0 cols 0..3, row 1 cols
+    # 0 and 3, row 2 cols 0, 1, 3: (0,1), (0,2), (1,0)... counted by the planner
+    assert planner(env).tolist() in ([0], [1], [2], [3])
+
+
+def test_the_bound_spreads_readings_evenly_and_is_above_every_planner():
+    drops = read_drops(EnvConfig(), 10)
+    # brute force: 5 readings over 3 cells
+    best = max(
+        sum(drops[k] for k in split)
+        for split in itertools.product(range(6), repeat=3)
+        if sum(split) == 5
+    )
+    assert spread(drops, 5, 3) == pytest.approx(best)
+    cfg = EnvConfig(size=2, episode_length=1)
+    # one step: land on 1 cell (ln 2) + 8 readings over the other 3 (3, 3, 2), or none landed
+    d = read_drops(cfg, 8)
+    assert upper_bound(cfg) == pytest.approx(max(math.log(2) + 2 * d[3] + d[2], 4 * d[2]))
+    small = EnvConfig(size=8, episode_length=30)
+    oracle = evaluate(make_policy("oracle_sweep"), small, episodes=20, batch_size=20)
+    assert oracle["mean"] < upper_bound(small)
+    with pytest.raises(ValueError, match="local"):
+        upper_bound(EnvConfig(sensor="range", num_actions=6))
+
+
+@pytest.mark.parametrize("name", ["frontier", "sweep", "horizon", "oracle_sweep"])
+def test_stateful_planners_give_the_same_returns_whatever_the_batch(name):
+    cfg = EnvConfig(size=10, episode_length=60)
+    one = evaluate(make_policy(name), cfg, episodes=12, batch_size=12)
+    chunks = evaluate(make_policy(name), cfg, episodes=12, batch_size=5)
+    assert one["returns"] == chunks["returns"]
+
+
+def test_planners_beat_the_first_frontier_and_the_oracle_beats_them():
+    cfg = EnvConfig(size=12, episode_length=80)
+    means = {
+        name: evaluate(make_policy(name), cfg, episodes=30, batch_size=30)["mean"]
+        for name in ("frontier_classic", "frontier", "sweep", "horizon", "oracle_sweep")
+    }
+    for name in ("frontier", "sweep", "horizon"):
+        assert means[name] > means["frontier_classic"], means
+    assert means["oracle_sweep"] > means["sweep"], means
+
+
+def test_single_drone_planners_refuse_what_they_do_not_plan_for():
+    for name in ("sweep", "horizon"):
+        env = MappingEnv(EnvConfig(size=6, num_agents=2), 2)
+        env.reset(seed=0)
+        with pytest.raises(ValueError, match="num_agents=2"):
+            make_policy(name).reset(env)  # type: ignore[attr-defined]
+    with pytest.raises(ConfigError, match="policy.horizon"):
+        PolicyConfig(name="horizon", horizon=9)
+    with pytest.raises(ConfigError, match="policy.utility"):
+        PolicyConfig(name="frontier", utility="far")

@@ -1,0 +1,169 @@
+"""Reliability, round two: the newest checkpoint wins, one run per dir, a resume computes as
+before or refuses, non-finite weights are never saved or evaluated, one-line errors."""
+
+import json
+import math
+import os
+import stat
+import subprocess
+import sys
+from dataclasses import replace
+
+import pytest
+import torch
+
+from rl_mapping import a2c, checkpoint
+from rl_mapping.config import ConfigError, EnvConfig, TrainConfig, resolve_device
+from rl_mapping.evaluation import load_agent
+from rl_mapping.runinfo import atomic_write_bytes, run_lock
+from tests.helpers import ROOT, TINY, tiny_app
+
+
+def run(*args, check=True):
+    proc = subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert not check or proc.returncode == 0, proc.stderr
+    return proc
+
+
+def test_the_newest_checkpoint_wins_whatever_its_name(tmp_path):
+    app = tiny_app(episodes=16, checkpoint_every=8, keep_checkpoints=0)
+    a2c.train(app, tmp_path)  # final.pt at episode 16, episode_000000008.pt
+    resumed = replace(app, train=replace(app.train, episodes=40, resume=True))
+    state = checkpoint.load(tmp_path / "checkpoints" / "final.pt")
+    # the resumed run writes episode_24/32 and a new final at 40; fake an interrupted one
+    # at 32 by removing the new final: episode_32 must win over an older final
+    a2c.train(resumed, tmp_path)
+    (tmp_path / "checkpoints" / "final.pt").unlink()
+    checkpoint.save(tmp_path / "checkpoints" / "final.pt", state)  # the old final (16)
+    order = [p.name for p in checkpoint.candidates(tmp_path)]
+    assert order[0] == "episode_000000032.pt" and order.index("final.pt") > 0
+    assert checkpoint.resolve(tmp_path).name == "episode_000000032.pt"
+
+
+def test_only_the_newest_episode_checkpoints_are_kept(tmp_path):
+    a2c.train(tiny_app(episodes=48, checkpoint_every=8, keep_checkpoints=2), tmp_path)
+    names = sorted(p.name for p in (tmp_path / "checkpoints").iterdir())
+    assert names == ["episode_000000032.pt", "episode_000000040.pt", "final.pt"]
+
+
+def test_a_run_dir_takes_one_run_at_a_time(tmp_path):
+    with run_lock(tmp_path):
+        with pytest.raises(ConfigError, match=f"in use by another run \\(pid {os.getpid()}\\)"):
+            with run_lock(tmp_path):
+                pass
+    with run_lock(tmp_path):  # released
+        pass
+
+
+def test_resume_refuses_settings_that_change_the_updates(tmp_path):
+    app = tiny_app(episodes=16)
+    a2c.train(app, tmp_path)
+    for key, value in (("lr", 1e-3), ("gamma", 0.9), ("n_steps", 4), ("num_envs", 4)):
+        changed = replace(app, train=replace(app.train, episodes=32, resume=True, **{key: value}))
+        with pytest.raises(checkpoint.CheckpointError, match=f"train.{key}="):
+            a2c.train(changed, tmp_path)
+    longer = replace(app, train=replace(app.train, episodes=24, resume=True, eval_maps=5))
+    assert a2c.train(longer, tmp_path)["episodes_trained"] == 24  # lengths may change
+
+
+def test_resume_that_finds_nothing_is_an_error(tmp_path):
+    missing = tiny_app(resume=str(tmp_path / "nowhere"))
+    with pytest.raises(checkpoint.CheckpointError, match="no such run directory"):
+        a2c.train(missing, tmp_path / "run")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(checkpoint.CheckpointError, match="no checkpoint to resume"):
+        a2c.train(tiny_app(resume=str(tmp_path / "empty")), tmp_path / "run")
+    with pytest.raises(checkpoint.CheckpointError, match="weights only"):
+        a2c.train(replace(tiny_app(resume=str(ROOT / "models" / "mlp"))), tmp_path / "run2")
+
+
+def test_nonfinite_values_are_refused_at_start_and_never_saved(tmp_path):
+    with pytest.raises(ConfigError, match="train.lr"):
+        TrainConfig(lr=math.inf)
+    with pytest.raises(ConfigError, match="train.gamma"):
+        TrainConfig(gamma=math.nan)
+    app = tiny_app(episodes=16)
+    learner = a2c.make_learner(app, tmp_path, slice(0, 8), torch.device("cpu"))
+    with torch.no_grad():
+        learner.net.policy.weight.fill_(math.nan)
+    with pytest.raises(a2c.NonFiniteError, match="not saved"):
+        a2c.save(learner, a2c.Progress(), tmp_path / "x.pt")
+    assert not (tmp_path / "x.pt").exists()
+    # a file with NaN weights written by other means is refused when loaded
+    state = {"config": {}, "model": {"w": torch.tensor([math.nan])}, "episode": 0}
+    checkpoint.save(tmp_path / "nan.pt", state)
+    with pytest.raises(checkpoint.CheckpointError, match="non-finite weights in w"):
+        load_agent(str(tmp_path / "nan.pt"), EnvConfig(), "cpu")
+
+
+def test_checkpoints_without_their_parts_and_cuda_on_a_cpu_build_are_one_line(tmp_path):
+    checkpoint.save(tmp_path / "bare.pt", {"model": {}})
+    with pytest.raises(checkpoint.CheckpointError, match="lacks config, episode"):
+        checkpoint.load(tmp_path / "bare.pt")
+    if not torch.cuda.is_available():
+        with pytest.raises(ConfigError, match="sees no CUDA GPU"):
+            resolve_device("cuda:0")
+        proc = run("evaluate.py", "policy=random", "eval.device=cuda", check=False)
+        assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1
+    with pytest.raises(ConfigError, match="device"):
+        from rl_mapping.config import check_device
+
+        check_device("cuda:abc")
+
+
+def test_atomic_writes_clean_up_after_a_killed_writer_and_keep_the_usual_mode(tmp_path):
+    target = tmp_path / "file.json"
+    stale = tmp_path / ".file.json.abc123.tmp"
+    stale.write_bytes(b"half")
+    atomic_write_bytes(target, b"{}")
+    assert not stale.exists() and target.read_bytes() == b"{}"
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(target.stat().st_mode) == 0o644 & ~mask
+
+
+@pytest.mark.slow
+def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
+    base = [*TINY, "train.episodes=16", "train.eval_episodes=0", "threads=1"]
+    root = f"hydra.run.dir={tmp_path}/mlp/seed0/" + "${now:%H-%M-%S-%f}"
+    run("train.py", *base, root)
+    run("train.py", *base, root)  # a second run of the same command gets its own dir
+    dirs = sorted((tmp_path / "mlp" / "seed0").iterdir())
+    assert len(dirs) == 2 and all((d / "checkpoints" / "final.pt").is_file() for d in dirs)
+    proc = run("train.py", *base[:-2], "train.episodes=24", "train.resume=latest", root)
+    assert (
+        f"resumed from {dirs[-1]}" in proc.stdout and "training to train.episodes=24" in proc.stdout
+    )
+    assert json.loads((dirs[-1] / "train_returns.json").read_text())["returns"].__len__() == 24
+    proc = run("train.py", *TINY, "train.resume=/no/such/run", check=False)
+    assert proc.returncode == 2 and "no such run directory" in proc.stderr
+    proc = run(
+        "-c",
+        "from rl_mapping.runs import set_threads; import torch; set_threads(1); "
+        "print(torch.get_num_threads())",
+    )
+    assert proc.stdout.strip() == "1"
+
+
+@pytest.mark.slow
+def test_evaluate_writes_an_annotated_gif_of_the_chosen_map(tmp_path):
+    gif = tmp_path / "sweep.gif"
+    proc = run(
+        "evaluate.py",
+        "policy=sweep",
+        "env.size=8",
+        "env.episode_length=20",
+        "eval.episodes=4",
+        "eval.progress=false",
+        f"render.gif={gif}",
+        "render.episode=2",
+        f"hydra.run.dir={tmp_path}",
+    )
+    from PIL import Image
+
+    image = Image.open(gif)
+    assert image.n_frames == 11  # the start, then every second step
+    returns = json.loads((tmp_path / "eval.json").read_text())["returns"]
+    assert f"(return {returns[2]:.2f})" in proc.stdout  # the GIF's episode is eval.json's
