@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import TrainApp, resolve_device
+from rl_mapping.config import TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv, observation_channels
 from rl_mapping.nets import ActorCritic, build
 from rl_mapping.runinfo import git_revision, say, write_json
@@ -98,11 +98,23 @@ def make_net(app: TrainApp, device: str | torch.device) -> ActorCritic:
     return net.to(device)
 
 
+class Stopped(KeyboardInterrupt):
+    """Training stopped by a signal after saving; `signum` gives the exit status 128 + signum
+    (130 for SIGINT, 143 for SIGTERM)."""
+
+    def __init__(self, message: str, signum: int):
+        super().__init__(message)
+        self.signum = signum
+
+
 class StopRequested:
-    """SIGINT/SIGTERM set a flag; the loop saves a checkpoint at the next episode boundary."""
+    """SIGINT/SIGTERM set a flag; the loop saves a checkpoint after the current update (the
+    env state included, so it resumes exactly even mid-episode) and stops: within one update,
+    well inside a cluster's grace period."""
 
     def __init__(self):
         self.requested = False
+        self.signum = signal.SIGINT
         self._previous = {}
 
     def __enter__(self):
@@ -116,8 +128,8 @@ class StopRequested:
     def _handle(self, signum, frame):
         if self.requested:  # a second signal: stop now
             raise KeyboardInterrupt
-        self.requested = True
-        say(f"\n{signal.Signals(signum).name}: saving a checkpoint at the episode's end ...")
+        self.requested, self.signum = True, signum
+        say(f"\n{signal.Signals(signum).name}: saving a checkpoint after this update ...")
 
     def __exit__(self, *exc):
         for sig, handler in self._previous.items():
@@ -138,6 +150,7 @@ class Learner:
     logger: Any = None
     history: list[float] = field(default_factory=list)
     evals: list[dict[str, float]] = field(default_factory=list)
+    mid_episode: dict | None = None  # env rows and returns of a checkpoint taken mid-episode
 
 
 @dataclass
@@ -217,6 +230,7 @@ def resume(learners: list[Learner], device) -> Progress:
         learner.history = list(state["history"])
         learner.evals = list(state.get("evals", []))
         found.append((state["episode"], state["update"], path))
+        learner.mid_episode = state.get("mid_episode")
         say(
             f"resumed from {path} at episode {state['episode']}; training to "
             f"train.episodes={cfg.episodes}"
@@ -240,8 +254,10 @@ def start_batch(env: MappingEnv, learners: list[Learner], progress: Progress, ou
     env.observe(out=out)
 
 
-def save(learner: Learner, progress: Progress, path: Path) -> None:
-    """Write the learner's checkpoint; weights that are not finite are never saved."""
+def save(learner: Learner, progress: Progress, path: Path, mid_episode: dict | None = None) -> None:
+    """Write the learner's checkpoint; weights that are not finite are never saved.
+    `mid_episode`: the learner's env rows and episode returns, for a stop between episode
+    boundaries."""
     cfg = learner.app.train
     for name, value in learner.net.state_dict().items():
         if value.is_floating_point() and not bool(value.isfinite().all()):
@@ -263,6 +279,7 @@ def save(learner: Learner, progress: Progress, path: Path) -> None:
             "update": progress.updates,
             "history": learner.history,
             "evals": learner.evals,
+            **({"mid_episode": mid_episode} if mid_episode else {}),
         },
     )
 
@@ -378,6 +395,18 @@ def train_many(
     """
     check_batchable(apps)
     cfg, S = apps[0].train, len(apps)
+    W, rows = apps[0].env.window, S * cfg.num_envs * apps[0].env.num_agents
+    check_memory(
+        4.0 * (cfg.n_steps + 1) * rows * observation_channels(apps[0].env) * W * W,
+        "train.num_envs / train.n_steps / env.size",
+        f"the rollout storage ({cfg.n_steps + 1} × {rows} observations of {W}×{W})",
+    )
+    inputs = observation_channels(apps[0].env) * W * W
+    check_memory(
+        16.0 * S * inputs * apps[0].arch.hidden,
+        "arch.hidden",
+        f"{S} net(s) with Adam state (≥ {inputs} × {apps[0].arch.hidden} weights each)",
+    )
     device = torch.device(resolve_device(apps[0].device))
     env = MappingEnv(apps[0].env, S * cfg.num_envs, device)
     per = cfg.num_envs * env.num_agents
@@ -397,6 +426,13 @@ def train_many(
     rollout = Rollout.empty(cfg.n_steps, env)
     start_batch(env, learners, progress, rollout.obs[0])
     episode_return = torch.zeros(env.rows, device=device)
+    parts = [learner.mid_episode for learner in learners]
+    if any(parts):  # resumed from a stop between episode boundaries: continue there
+        if not all(parts):
+            raise checkpoint.CheckpointError("the learners' checkpoints stop at different steps")
+        env.load_state_dicts([part["env"] for part in parts])  # type: ignore[index]
+        env.observe(out=rollout.obs[0])
+        episode_return = torch.cat([part["episode_return"] for part in parts]).to(device)  # type: ignore[index]
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
@@ -438,18 +474,9 @@ def train_many(
                             {"returns": learner.history, "evals": learner.evals},
                         )
                         checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
-                if stop.requested:
-                    for learner in learners:
-                        save(
-                            learner,
-                            progress,
-                            checkpoint.episode_path(learner.run_dir, progress.episodes),
-                        )
-                    bar.close()
-                    raise KeyboardInterrupt(
-                        f"stopped at episode {progress.episodes}; resume with train.resume=true "
-                        f"hydra.run.dir={learners[0].run_dir} (or train.resume=<run dir>)"
-                    )
+            if stop.requested:
+                stop_after_update(env, learners, progress, episode_return, stop.signum)
+                bar.close()
     bar.close()
     seconds = time.perf_counter() - clock - progress.eval_seconds
     summaries = []
@@ -476,6 +503,25 @@ def train_many(
             }
         )
     return summaries
+
+
+def stop_after_update(env, learners, progress, episode_return, signum) -> None:
+    """Save every learner (mid-episode: with its env rows and returns) and raise Stopped."""
+    envs = env.num_envs // len(learners)
+    for s, learner in enumerate(learners):
+        mid = None
+        if env.t != 0:
+            mid = {
+                "env": env.state_dict(slice(s * envs, (s + 1) * envs)),
+                "episode_return": episode_return[learner.rows].cpu(),
+            }
+        path = checkpoint.update_path(learner.run_dir, progress.episodes, progress.updates)
+        save(learner, progress, path, mid)
+    raise Stopped(
+        f"stopped at episode {progress.episodes}, update {progress.updates}; resume with "
+        f"train.resume={learners[0].run_dir} (or train.resume=true with the same hydra.run.dir)",
+        signum,
+    )
 
 
 def train(

@@ -67,39 +67,48 @@ def episode_path(run_dir: str | Path, episode: int) -> Path:
     return Path(run_dir) / CHECKPOINT_DIR / f"episode_{episode:09d}.pt"
 
 
+def update_path(run_dir: str | Path, episode: int, update: int) -> Path:
+    """A checkpoint taken after an update (a stop by signal), possibly mid-episode."""
+    return Path(run_dir) / CHECKPOINT_DIR / f"episode_{episode:09d}_update_{update:09d}.pt"
+
+
+NUMBERED = re.compile(r"episode_(\d+)(?:_update_(\d+))?\.pt")
+
+
 def candidates(run_dir: str | Path) -> list[Path]:
-    """Checkpoints of a run, newest first by the episode they were taken at, whatever their
-    name: `final.pt` of a finished run that was then resumed to a larger budget is older than
-    the `episode_*.pt` files written after it. (At the same episode, final first.)"""
+    """Checkpoints of a run, newest first by the (episode, update) they were taken at,
+    whatever their name: `final.pt` of a finished run that was then resumed to a larger
+    budget is older than the checkpoints written after it. An episode checkpoint's update is
+    not in its name: it sorts before a stop's checkpoint of the same episode; at equal
+    points, final first."""
     folder = Path(run_dir) / CHECKPOINT_DIR
-    numbered = [
-        (int(p.stem.split("_")[1]), 0, p)
-        for p in folder.glob("episode_*.pt")
-        if re.fullmatch(r"episode_\d+\.pt", p.name)
-    ]
+    found = []
+    for p in folder.glob("episode_*.pt"):
+        match = NUMBERED.fullmatch(p.name)
+        if match:
+            update = int(match.group(2)) if match.group(2) else -1
+            found.append((int(match.group(1)), update, 0, p))
     final = folder / FINAL
     if final.is_file():
-        numbered.append((_episode_of(final), 1, final))
-    return [p for _, _, p in sorted(numbered, key=lambda x: (x[0], x[1]), reverse=True)]
+        found.append((*_point_of(final), 1, final))
+    return [p for *_, p in sorted(found, key=lambda x: x[:3], reverse=True)]
 
 
-def _episode_of(path: Path) -> int:
-    """The episode a checkpoint was taken at (-1 if it cannot be read: it sorts last)."""
+def _point_of(path: Path) -> tuple[int, int]:
+    """(episode, update) a checkpoint was taken at ((-1, -1) if unreadable: it sorts last)."""
     try:
-        return int(torch.load(path, map_location="cpu", weights_only=True, mmap=True)["episode"])
+        state = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
+        return int(state["episode"]), int(state.get("update", -1))
     except Exception:
-        return -1
+        return -1, -1
 
 
 def prune(run_dir: str | Path, keep: int) -> None:
     """Delete all but the newest `keep` episode checkpoints (0: keep all; final.pt stays)."""
     if keep <= 0:
         return
-    folder = Path(run_dir) / CHECKPOINT_DIR
-    numbered = sorted(
-        p for p in folder.glob("episode_*.pt") if re.fullmatch(r"episode_\d+\.pt", p.name)
-    )
-    for old in numbered[:-keep]:
+    numbered = [p for p in candidates(run_dir) if p.name != FINAL]
+    for old in numbered[keep:]:
         old.unlink(missing_ok=True)
 
 

@@ -15,6 +15,8 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+MAX_SIZE = 512  # env.size: the observation alone is (2N − 1)² cells per drone
+
 
 class ConfigError(ValueError):
     """A config value that is not allowed; the message names the key."""
@@ -27,6 +29,19 @@ def check(ok: bool, key: str, value: Any, allowed: str) -> None:
 
 def check_choice(key: str, value: str, choices: dict | list) -> None:
     check(value in choices, key, value, f"choose one of {sorted(choices)}")
+
+
+def check_memory(nbytes: float, key: str, what: str) -> None:
+    """Refuse, before allocating, a run whose largest buffers would not fit in this machine's
+    memory (on the CPU; a GPU's own limit is met with torch's error)."""
+    import os
+
+    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    if nbytes > 0.8 * total:
+        raise ConfigError(
+            f"{key}: {what} would need {nbytes / 2**30:.1f} GiB, more than this machine's "
+            f"{total / 2**30:.1f} GiB allows; lower it"
+        )
 
 
 @dataclass
@@ -49,7 +64,7 @@ class EnvConfig:
         from rl_mapping.maps import PRIORS
         from rl_mapping.sensors import SENSORS, TURNING
 
-        check(self.size >= 2, "env.size", self.size, "an integer >= 2")
+        check(2 <= self.size <= MAX_SIZE, "env.size", self.size, f"an integer in [2, {MAX_SIZE}]")
         check(0.0 <= self.prior <= 1.0, "env.prior", self.prior, "a probability in [0, 1]")
         check(
             0.5 < self.sensor_accuracy <= 1.0,
@@ -57,14 +72,30 @@ class EnvConfig:
             self.sensor_accuracy,
             "a probability in (0.5, 1] (1 is a perfect sensor)",
         )
-        check(self.sensor_radius >= 0, "env.sensor_radius", self.sensor_radius, "an integer >= 0")
+        check(
+            0 <= self.sensor_radius < self.size,
+            "env.sensor_radius",
+            self.sensor_radius,
+            f"an integer in [0, env.size - 1 = {self.size - 1}] (a wider window reads no more)",
+        )
         check(self.episode_length >= 1, "env.episode_length", self.episode_length, ">= 1")
         check(self.num_actions in (4, 6), "env.num_actions", self.num_actions, "4 or 6")
         check(self.sensor_range >= 1, "env.sensor_range", self.sensor_range, "an integer >= 1")
         check(
+            self.sensor != "range" or self.sensor_range <= 2 * self.size,
+            "env.sensor_range",
+            self.sensor_range,
+            f"an integer in [1, 2 * env.size = {2 * self.size}] (a ray leaves the map sooner)",
+        )
+        check(
             0.0 < self.sensor_fov <= 360.0, "env.sensor_fov", self.sensor_fov, "degrees in (0, 360]"
         )
-        check(self.num_agents >= 1, "env.num_agents", self.num_agents, "an integer >= 1")
+        check(
+            1 <= self.num_agents <= self.size**2,
+            "env.num_agents",
+            self.num_agents,
+            f"an integer in [1, env.size² = {self.size**2}]",
+        )
         check_choice("env.map", self.map, PRIORS)
         check_choice("env.sensor", self.sensor, SENSORS)
         check(
@@ -183,7 +214,7 @@ class PolicyConfig:
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)
-    utility: str = "nearest"  # frontier: "nearest" unvisited cell, or best "gain" − distance
+    utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
     horizon: int = 3  # horizon: length of the move sequences scored
     distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
 

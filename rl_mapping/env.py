@@ -55,8 +55,8 @@ def observation_channels(cfg: EnvConfig) -> int:
 
 class MappingEnv:
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
-        if num_envs < 1:
-            raise ValueError(f"num_envs={num_envs} is not allowed: an integer >= 1")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
         self.cfg = cfg
         self.num_envs = num_envs
         self.num_agents = D = cfg.num_agents
@@ -192,6 +192,46 @@ class MappingEnv:
         self.sensor_noise = sensor_noise.to(self.device)
         self.policy_noise = policy_noise.to(self.device)
         self.seed, self.episodes, self.t = seed, episodes, 0
+        self.seeds = torch.tensor(seeds)
+
+    # ------------------------------------------------------------------ state
+    PER_ENV = ("occupied", "logodds", "features", "was_read", "sensor_noise", "policy_noise")
+
+    def state_dict(self, envs: slice = slice(None)) -> dict:
+        """The state of episodes `envs` mid-way (tensors on the CPU): saved with a checkpoint
+        taken between episode boundaries, so that a resumed run continues exactly."""
+        D = self.num_agents
+        rows = slice(
+            None if envs.start is None else envs.start * D,
+            None if envs.stop is None else envs.stop * D,
+        )
+        state = {key: getattr(self, key)[envs].cpu() for key in self.PER_ENV}
+        assert self.episodes is not None
+        state.update(
+            episodes=self.episodes[envs].clone(),
+            seeds=self.seeds[envs].clone(),
+            cell=self.cell[rows].cpu(),
+            heading=self.heading[rows].cpu(),
+            t=self.t,
+        )
+        return state
+
+    def load_state_dicts(self, parts: list[dict]) -> None:
+        """Continue the episodes of `parts` (`state_dict` of consecutive env ranges, which
+        together cover the batch) exactly where they were saved."""
+        if len({part["t"] for part in parts}) != 1:
+            raise ValueError("env states saved at different steps cannot be joined")
+        joined = {key: torch.cat([part[key] for part in parts]) for key in parts[0] if key != "t"}
+        if len(joined["episodes"]) != self.num_envs:
+            raise ValueError(
+                f"saved env state has {len(joined['episodes'])} envs: expected {self.num_envs}"
+            )
+        for key in (*self.PER_ENV, "cell", "heading"):
+            setattr(self, key, joined[key].to(self.device))
+        self.episodes, self.seeds, self.t = joined["episodes"], joined["seeds"], parts[0]["t"]
+        self.seed = self.seeds.tolist()
+        if self.repeats:
+            self._read_count = torch.zeros(self.num_envs, self.side**2, device=self.device)
 
     # ------------------------------------------------------------------ step
     def step(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -267,6 +307,8 @@ class MappingEnv:
         heading (+1, else −1); with D > 1, the other drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
         W, D = self.cfg.window, self.num_agents
+        if self.episodes is None:
+            raise RuntimeError("observe() before reset(): call reset() first")
         if out is None:
             out = torch.empty(self.rows, self.channels, W, W, device=self.device)
         grid = self._interior(self.features)  # [B, 2, N, N], a strided view
@@ -350,6 +392,11 @@ class MappingEnv:
 
     # ------------------------------------------------------------------ input checks
     def _check_actions(self, actions: torch.Tensor) -> None:
+        if not isinstance(actions, torch.Tensor):
+            raise ValueError(
+                f"actions is a {type(actions).__name__}: expected a torch.Tensor of "
+                f"{self.rows} integers (torch.as_tensor(actions))"
+            )
         if actions.shape != (self.rows,):
             raise ValueError(
                 f"actions has shape {tuple(actions.shape)}: expected ({self.rows},), one per drone"
@@ -369,7 +416,10 @@ class MappingEnv:
     def _check_episodes(self, episodes: Sequence[int] | torch.Tensor | None) -> torch.Tensor:
         if episodes is None:
             return torch.arange(self.num_envs)
-        episodes = torch.as_tensor(episodes, dtype=torch.long).cpu()
+        episodes = torch.as_tensor(episodes).cpu()
+        if episodes.is_floating_point() or episodes.dtype == torch.bool:
+            raise ValueError(f"episodes has dtype {episodes.dtype}: expected integers")
+        episodes = episodes.long()
         if episodes.shape != (self.num_envs,):
             raise ValueError(
                 f"episodes has shape {tuple(episodes.shape)}: expected ({self.num_envs},)"
@@ -391,6 +441,8 @@ class MappingEnv:
             raise ValueError(
                 f"poses has shape {tuple(poses.shape)}: expected ({self.rows}, 2), one per drone"
             )
+        if poses.is_floating_point() or poses.dtype == torch.bool:
+            raise ValueError(f"poses has dtype {poses.dtype}: expected integers (row, col)")
         poses = poses.cpu().long()
         if bool((poses < 0).any()) or bool((poses >= self.size).any()):
             raise ValueError(f"poses must lie in [0, {self.size - 1}] (row, col)")

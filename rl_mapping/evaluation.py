@@ -47,8 +47,17 @@ def evaluate(
     of cells read at least once) and mean `map_accuracy` (cells whose most likely state is the
     true one) at the end, and `seconds`.
     """
+    from rl_mapping.config import check_memory
+
     T = env_cfg.episode_length
-    assert eval_episode(episodes - 1) in EVAL_EPISODES
+    W, B = env_cfg.window, min(batch_size, episodes)
+    check_memory(
+        4.0 * B * env_cfg.num_agents * 4 * W * W + 4.0 * B * T * 9 * env_cfg.num_agents,
+        "eval.batch_size",
+        f"{B} envs at once (observations and noise)",
+    )
+    if not 1 <= episodes <= len(EVAL_EPISODES):
+        raise ValueError(f"episodes={episodes}: the held-out range has {len(EVAL_EPISODES)} maps")
     returns, coverage, accuracy = [], [], []
     curve = torch.zeros(T + 1, dtype=torch.float64, device=device)
     start = time.perf_counter()

@@ -47,6 +47,34 @@ def _config(cfg: EnvConfig | None, overrides: dict[str, Any]) -> EnvConfig:
     return cfg
 
 
+def integer_actions(actions, num_actions: int, shape: tuple[int, ...]) -> np.ndarray:
+    """Actions as int64 `shape`, refusing what is not an integer in [0, num_actions): floats
+    that are not whole, strings, bools, NaN (instead of truncating them silently)."""
+    array = np.asarray(actions)
+    if array.dtype == bool or array.dtype.kind not in "iuf":
+        raise ValueError(f"action {actions!r} is not allowed: an integer in [0, {num_actions})")
+    if array.dtype.kind == "f" and not (
+        np.isfinite(array).all() and (array == np.round(array)).all()
+    ):
+        raise ValueError(f"action {actions!r} is not allowed: an integer in [0, {num_actions})")
+    if array.shape != shape:
+        raise ValueError(f"actions have shape {array.shape}: expected {shape}")
+    if ((array < 0) | (array >= num_actions)).any():
+        raise ValueError(f"action {actions!r} is not allowed: an integer in [0, {num_actions})")
+    return array.astype(np.int64)
+
+
+def check_seed(seed) -> int:
+    """A Gymnasium seed as the env's: an integer in [0, 2**30) (no silent wrap-around)."""
+    if (
+        isinstance(seed, bool)
+        or not isinstance(seed, int | np.integer)
+        or not (0 <= int(seed) < SEED_RANGE.stop)
+    ):
+        raise ValueError(f"seed={seed!r} is not allowed: an integer in [0, 2**30)")
+    return int(seed)
+
+
 class _Episodes:
     """Seed and next episode index of a (vector) env, advanced at each reset."""
 
@@ -56,7 +84,7 @@ class _Episodes:
 
     def take(self, seed: int | None, count: int, rng: np.random.Generator) -> list[int]:
         if seed is not None:
-            self.seed, self.next = int(seed) % SEED_RANGE.stop, 0
+            self.seed, self.next = check_seed(seed), 0
         elif self.seed is None:
             self.seed = int(rng.integers(SEED_RANGE.stop))
         episodes = [train_episode(self.next + i) for i in range(count)]
@@ -79,12 +107,17 @@ class DisasterMappingEnv(gymnasium.Env):
         self._episodes = _Episodes()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            check_seed(seed)
         super().reset(seed=seed)
         episode = self._episodes.take(seed, 1, self.np_random)
         self.env.reset(self._episodes.seed, episode)
         return self.env.observe()[0].numpy(), {"episode": episode[0]}
 
     def step(self, action):
+        if self.env.episodes is None:
+            raise RuntimeError("call reset() before step()")
+        action = integer_actions(action, self.cfg.num_actions, ())
         reward, done = self.env.step(torch.tensor([int(action)]))
         obs = self.env.observe()[0].numpy()
         return obs, float(reward[0]), False, bool(done[0]), {}
@@ -92,6 +125,8 @@ class DisasterMappingEnv(gymnasium.Env):
     def render(self):
         from rl_mapping.render import frame
 
+        if self.env.episodes is None:
+            raise RuntimeError("call reset() before render()")
         return frame(self.env, 0)
 
 
@@ -127,6 +162,8 @@ class DisasterMappingVectorEnv(VectorEnv):
         return x if self.as_torch else x.cpu().numpy()
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            check_seed(seed)
         super().reset(seed=seed)
         episodes = self._episodes.take(seed, self.num_envs, self.np_random)
         self.env.reset(self._episodes.seed, episodes)
@@ -139,7 +176,8 @@ class DisasterMappingVectorEnv(VectorEnv):
             obs, info = self.reset()
             zeros = np.zeros(B, dtype=bool)
             return obs, np.zeros(B, dtype=np.float32), zeros, zeros.copy(), info
-        actions = torch.as_tensor(np.asarray(actions), dtype=torch.long, device=self.env.device)
+        array = integer_actions(actions, self.cfg.num_actions, (B,))
+        actions = torch.as_tensor(array, device=self.env.device)
         reward, done = self.env.step(actions)
         self._needs_reset = self.env.t >= self.env.episode_length
         truncated = done.cpu().numpy()

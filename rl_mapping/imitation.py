@@ -30,7 +30,7 @@ from tqdm import tqdm
 from rl_mapping import checkpoint
 from rl_mapping.a2c import NonFiniteError, make_net
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import TrainApp, resolve_device
+from rl_mapping.config import TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
 from rl_mapping.policies import make_policy
@@ -82,6 +82,8 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Mod
             "new run (they take minutes)"
         )
     device = torch.device(resolve_device(app.device))
+    W = app.env.window
+    check_memory(2.0 * algo.buffer * 2 * W * W, "algo.buffer", f"the replay of {algo.buffer:,}")
     env = MappingEnv(app.env, cfg.num_envs, device)
     teacher = make_policy(algo.teacher)
     net = make_net(app, device)

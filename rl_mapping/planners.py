@@ -225,14 +225,15 @@ class Frontier:
     """Frontier exploration (Yamauchi 1997) done right: passability from the posterior with
     the prior, failed moves remembered, replanned every step.
 
-    utility "nearest": go to the nearest cell no reading has settled yet. "gain": go to the
-    cell with the best expected drop of standing there (`pose_value`) minus `distance_cost`
-    nats per step of the shortest path to it. A sensor that turns first looks around
-    (`baselines.look_around`). `classic=True` is the old rule (passable: log-odds ≤ 0, no
-    memory, nearest uncertain cell), i.e. `baselines.frontier`.
+    utility "gain" (the default): go to the cell with the best expected drop of standing
+    there (`pose_value`) minus `distance_cost` nats per step of the shortest path to it (one
+    drone, local sensor; otherwise "nearest"). "nearest": go to the nearest cell no reading
+    has settled yet. A sensor that turns first looks around (`baselines.look_around`). The
+    old rule (passable: log-odds ≤ 0, no memory) is `baselines.frontier`
+    (policy=frontier_classic).
     """
 
-    def __init__(self, utility: str = "nearest", distance_cost: float = 0.1):
+    def __init__(self, utility: str = "gain", distance_cost: float = 0.1):
         self.utility = utility
         self.distance_cost = distance_cost
         self.bumps = Bumps()

@@ -1,7 +1,7 @@
-"""Splice generated results into README.md: `python -m rl_mapping.readme` (run by
-`make reproduce-table` and `make bench`). Each block between
+"""Splice generated results into README.md and results/README.md: `python -m rl_mapping.readme`
+(run by `make reproduce-table`, `make multiagent` and `make bench`). Each block between
 `<!-- BEGIN name -->` and `<!-- END name -->` is replaced by the file it names, so no number
-in the README is typed by hand."""
+in either page is typed by hand."""
 
 from __future__ import annotations
 
@@ -9,13 +9,19 @@ import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+# page → {block name → generated file}
 BLOCKS = {
-    "table": "results/table.md",
-    "quick-table": "results/quick/table.md",
-    "bench": "results/bench.md",
-    "maze-table": "results/maze_table.md",
-    "multiagent": "results/multiagent.md",
-    "multiagent-range": "results/multiagent_range.md",
+    "README.md": {
+        "table": "results/table.md",
+        "beyond-table": "results/beyond/table.md",
+        "bench": "results/bench.md",
+    },
+    "results/README.md": {
+        "quick-table": "results/quick/table.md",
+        "maze-table": "results/maze_table.md",
+        "multiagent": "results/multiagent.md",
+        "multiagent-range": "results/multiagent_range.md",
+    },
 }
 
 
@@ -25,13 +31,14 @@ def splice(text: str, name: str, body: str) -> str:
 
 
 def main() -> None:
-    readme = ROOT / "README.md"
-    text = readme.read_text()
-    for name, source in BLOCKS.items():
-        path = ROOT / source
-        if path.is_file():
-            text = splice(text, name, path.read_text())
-    readme.write_text(text)
+    for page, blocks in BLOCKS.items():
+        readme = ROOT / page
+        text = readme.read_text()
+        for name, source in blocks.items():
+            path = ROOT / source
+            if path.is_file():
+                text = splice(text, name, path.read_text())
+        readme.write_text(text)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ import numpy as np
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import summarize
-from rl_mapping.reproduce import table_markdown
+from rl_mapping.reproduce import LABELS, table_markdown
 from rl_mapping.runinfo import write_json
 
 # Keys that do not change what a run measures (seeds are what a group spreads over).
@@ -77,7 +77,8 @@ def label(result: dict[str, Any]) -> str:
     env = result.get("config", {}).get("env", {})
     paper = asdict(EnvConfig())
     changed = [f"{k}={v}" for k, v in env.items() if k in paper and paper[k] != v]
-    return result["policy"] + (f" ({', '.join(changed)})" if changed else "")
+    name = LABELS.get(result["policy"], result["policy"])
+    return name + (f" ({', '.join(changed)})" if changed else "")
 
 
 def budget(result: dict[str, Any]) -> str:

@@ -221,6 +221,7 @@ def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
         **result,
         "policy": arch,
         "episodes_trained": state["episode"],
+        "updates": state["update"],
         "last100_mean": float(np.mean(history[-100:])),
         "last100_std": float(np.std(history[-100:])),
         "run_dir": str(folder),
@@ -295,6 +296,13 @@ def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) 
 def learned_row(arch: str, runs: list[dict], budget: Budget, trained_here: bool) -> dict:
     returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
     seed_means = [r["mean"] for r in runs]
+    train = runs[0].get("config", {}).get("train", {})
+    setting = {
+        "num_envs": train.get("num_envs", 16),
+        "n_steps": train.get("n_steps", 20),
+        "updates": runs[0].get("updates", 0),
+        "seed_means": seed_means,
+    }
     return {
         "approach": arch,
         **summarize(returns),
@@ -304,8 +312,11 @@ def learned_row(arch: str, runs: list[dict], budget: Budget, trained_here: bool)
         "seed_std": float(np.std(seed_means)),
         "last100_mean": float(np.mean([r["last100_mean"] for r in runs])),
         "episodes_trained": runs[0]["episodes_trained"],
-        "budget": f"{runs[0]['episodes_trained']} episodes"
-        + ("" if trained_here else " (shipped checkpoint)"),
+        **setting,
+        "budget": f"{runs[0]['episodes_trained']} episodes, {setting['num_envs']} env(s), "
+        f"{setting['updates']:,} updates"
+        + (" (ours: lock-step)" if setting["num_envs"] > 1 else " (the paper's)")
+        + ("" if trained_here else ", shipped checkpoint"),
         "run_dirs": [r["run_dir"] for r in runs],
         "coverage": float(np.mean([r["coverage"] for r in runs])),
         "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),

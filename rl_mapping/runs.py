@@ -143,8 +143,9 @@ def set_threads(threads: int) -> None:
 
 @contextmanager
 def exit_codes() -> Iterator[None]:
-    """For the command lines: a bad config or checkpoint exits 2, a non-finite loss 3, an
-    interruption 130, each with one line on stderr instead of a traceback."""
+    """For the command lines: a bad config or checkpoint exits 2, a non-finite loss 3, a
+    stop by signal 128 + signal (SIGINT 130, SIGTERM 143), a file system error (full disk,
+    read-only dir) 1, each with one line on stderr instead of a traceback."""
     try:
         yield
     except (ConfigError, checkpoint.CheckpointError) as err:
@@ -153,6 +154,9 @@ def exit_codes() -> Iterator[None]:
     except NonFiniteError as err:
         say(f"error: {err}", file=sys.stderr)
         sys.exit(3)
+    except OSError as err:
+        say(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
+        sys.exit(1)
     except KeyboardInterrupt as err:
         say(f"interrupted: {err}", file=sys.stderr)
-        sys.exit(130)
+        sys.exit(128 + int(getattr(err, "signum", 2)))  # 130 on SIGINT, 143 on SIGTERM

@@ -99,6 +99,7 @@ def test_resume_refuses_another_env(tmp_path):
         train(app, tmp_path)
 
 
+@pytest.mark.slow
 def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     """Passes only when learning works: 2000 episodes of an 8×8 map (about 15 s of CPU)."""
     from rl_mapping.acting import agent_policy
@@ -129,6 +130,7 @@ def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     assert agent["mean"] > 1.3 * rand["mean"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("option", [{"autocast": "bf16"}, {"compile": True}])
 def test_speed_options_train_the_same_net(tmp_path, option):
     """train.autocast=bf16 and train.compile run the same learner. compile only fuses: its

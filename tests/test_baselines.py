@@ -147,6 +147,7 @@ def test_sample_inverts_the_cdf_by_hand():
     assert sample(probs, u).tolist() == [0, 0, 1, 1, 2]
 
 
+@pytest.mark.slow
 def test_evaluation_identical_in_one_batch_or_in_chunks():
     cfg = EnvConfig()
     one = evaluate(BASELINES["random"], cfg, episodes=1000, seed=3, batch_size=1000)

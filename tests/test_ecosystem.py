@@ -13,6 +13,7 @@ from tests.helpers import TINY as BASE
 TINY = [*BASE, "train.episodes=16", "train.eval_episodes=20"]
 
 
+@pytest.mark.slow
 def test_basic_launcher_sweep_and_report(tmp_path):
     sweep = tmp_path / "sweep"
     proc = subprocess.run(
@@ -41,7 +42,7 @@ def test_basic_launcher_sweep_and_report(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = json.loads((tmp_path / "r.json").read_text())["rows"]
     assert len(rows) == 1 and rows[0]["seeds"] == 2 and rows[0]["maps"] == 20
-    assert "across seeds" in proc.stdout and "| MLP |" in proc.stdout
+    assert "across seeds" in proc.stdout and "| MLP (size=6, episode_length=20) |" in proc.stdout
     assert "184.61" not in proc.stdout  # not the paper's env: no paper figure beside it
 
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
@@ -106,4 +107,4 @@ def test_report_groups_by_training_seed_and_labels_what_differs():
     two = rows([checkpoint_eval(0, 0, 100.0), checkpoint_eval(1, 0, 110.0)])
     assert two[0]["seeds"] == 2 and two[0]["seed_std"] == 5.0
     drones = rows([checkpoint_eval(0, 0, 100.0, num_agents=2)])
-    assert drones[0]["approach"] == "mlp (sampled) (num_agents=2)"
+    assert drones[0]["approach"] == "mlp (sampled) (num_agents=2)"  # no LABELS entry: as is

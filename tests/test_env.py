@@ -268,3 +268,21 @@ def test_observation_is_the_papers_worked_example():
     obs = env.observe()[0]
     assert torch.equal(obs[0], 2 * c0 - 1)
     assert torch.equal(obs[1], torch.where(c0 == 0.5, 1.0, -1.0))  # H = ln 2 → 1, H = 0 → −1
+
+
+def test_inputs_of_the_wrong_kind_are_refused_before_reset_too():
+    env = MappingEnv(EnvConfig(size=6), 2)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.observe()
+    with pytest.raises(ValueError, match="num_envs=2.5"):
+        MappingEnv(EnvConfig(size=6), 2.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="episodes has dtype"):
+        env.reset(seed=0, episodes=torch.tensor([0.5, 1.0]))
+    with pytest.raises(ValueError, match="seed has 3 entries"):
+        env.reset(seed=[1, 2, 3])
+    env.reset(seed=[1, 2])  # one seed per env
+    with pytest.raises(ValueError, match="torch.Tensor"):
+        env.step([0, 1])  # type: ignore[arg-type]
+    maps = torch.zeros(2, 6, 6, dtype=torch.bool)
+    with pytest.raises(ValueError, match="poses has dtype"):
+        env.reset(seed=0, maps=maps, poses=torch.tensor([[0.5, 1.0], [1.0, 1.0]]))

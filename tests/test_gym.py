@@ -50,3 +50,24 @@ def test_vector_env_is_the_batched_env_with_next_step_autoreset():
     assert (reward == 0).all() and not truncated.any()
     assert list(info["episode"]) == list(range(16, 32))
     assert venv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.NEXT_STEP
+
+
+def test_actions_and_seeds_that_are_not_integers_in_range_are_refused():
+    env = gymnasium.make("rl_mapping/DisasterMapping-v0", size=6).unwrapped
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(0)
+    env.reset(seed=0)
+    for bad in (1.7, "1", True, np.array(1.5), float("nan"), 2**63, -1, 4):
+        with pytest.raises(ValueError, match=r"not allowed: an integer in \[0, 4\)"):
+            env.step(bad)
+    env.step(np.int64(2))  # numpy integers and whole floats are fine
+    env.step(3.0)
+    for seed in (2**30, 2**70, -1, True):
+        with pytest.raises(ValueError, match=r"seed=.* is not allowed"):
+            env.reset(seed=seed)
+    venv = rgym.DisasterMappingVectorEnv(num_envs=4, size=6)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="not allowed"):
+        venv.step([0.5, 1.5, 2.5, 3.9])
+    with pytest.raises(ValueError, match="shape"):
+        venv.step([0, 1])

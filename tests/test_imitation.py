@@ -37,6 +37,7 @@ def test_replay_keeps_the_most_recent_pairs():
     assert torch.equal(actions, torch.tensor([2, 3, 0, 1, 2])[(obs[:, 0] - 2).long()])
 
 
+@pytest.mark.slow
 def test_dagger_imitating_the_sweep_beats_random_in_a_small_env(tmp_path):
     env = EnvConfig(size=8, episode_length=30)
     app = tiny_app(env, episodes=96, num_envs=16, eval_every=48, eval_maps=20)

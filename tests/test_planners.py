@@ -180,6 +180,7 @@ def test_stateful_planners_give_the_same_returns_whatever_the_batch(name):
     assert one["returns"] == chunks["returns"]
 
 
+@pytest.mark.slow
 def test_planners_beat_the_first_frontier_and_the_oracle_beats_them():
     cfg = EnvConfig(size=12, episode_length=80)
     means = {

@@ -179,6 +179,7 @@ def test_range_sensor_needs_the_turn_actions():
         EnvConfig(sensor="range", num_actions=6, sensor_range=0)
 
 
+@pytest.mark.slow
 def test_baselines_with_the_range_sensor_beat_random():
     cfg = EnvConfig(size=12, sensor="range", num_actions=6, episode_length=100)
     returns = {

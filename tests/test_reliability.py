@@ -67,6 +67,7 @@ def same_run(a, b):
         assert torch.equal(value, b["model"][key]), key
 
 
+@pytest.mark.slow
 def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path, uninterrupted):
     run_dir = tmp_path / "run"
     proc = start_train(run_dir, 400)
@@ -81,6 +82,7 @@ def test_sigkill_then_resume_matches_an_uninterrupted_run(tmp_path, uninterrupte
     same_run(final_state(run_dir), uninterrupted)
 
 
+@pytest.mark.slow
 def test_sigint_saves_a_checkpoint_then_resume_matches(tmp_path, uninterrupted):
     run_dir = tmp_path / "run"
     proc = start_train(run_dir, 400)
@@ -92,6 +94,25 @@ def test_sigint_saves_a_checkpoint_then_resume_matches(tmp_path, uninterrupted):
     proc = start_train(run_dir, 400)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err
+    same_run(final_state(run_dir), uninterrupted)
+
+
+@pytest.mark.slow
+def test_sigterm_stops_within_one_update_and_resume_matches(tmp_path, uninterrupted):
+    """A stop mid-episode saves the env state too: exit 143, then an exact resume."""
+    run_dir = tmp_path / "run"
+    proc = start_train(run_dir, 400)
+    wait_for(checkpoint.episode_path(run_dir, 24), proc)
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 143, err
+    stops = list((run_dir / "checkpoints").glob("episode_*_update_*.pt"))
+    assert len(stops) == 1
+    proc = start_train(run_dir, 400)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    assert f"resumed from {stops[0]}" in out
     same_run(final_state(run_dir), uninterrupted)
 
 

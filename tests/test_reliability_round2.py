@@ -98,6 +98,7 @@ def test_nonfinite_values_are_refused_at_start_and_never_saved(tmp_path):
         load_agent(str(tmp_path / "nan.pt"), EnvConfig(), "cpu")
 
 
+@pytest.mark.slow
 def test_checkpoints_without_their_parts_and_cuda_on_a_cpu_build_are_one_line(tmp_path):
     checkpoint.save(tmp_path / "bare.pt", {"model": {}})
     with pytest.raises(checkpoint.CheckpointError, match="lacks config, episode"):

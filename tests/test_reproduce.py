@@ -4,8 +4,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from rl_mapping.reproduce import BASELINE_NAMES, gaussian_smooth
+
+pytestmark = pytest.mark.slow  # subprocess runs of the make targets
 
 ROOT = Path(__file__).resolve().parent.parent
 

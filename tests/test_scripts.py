@@ -9,6 +9,8 @@ import pytest
 from tests.helpers import ROOT
 from tests.helpers import TINY as BASE
 
+pytestmark = pytest.mark.slow  # subprocess runs of train.py and evaluate.py
+
 TINY = [*BASE, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
 
 
@@ -25,7 +27,7 @@ def run(script, *args, check=True):
 def trained(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("train") / "run"
     proc = run("train.py", *TINY, f"hydra.run.dir={run_dir}")
-    assert "last 100 training episodes" in proc.stdout
+    assert "last 32 training episodes" in proc.stdout  # not "100" after 32 episodes
     return run_dir
 
 
