@@ -322,9 +322,11 @@ def collect_rollout(
                     learner.logger.scalar("charts/episode_return", float(np.mean(finished)), step)
             progress.episodes += env.num_envs // len(learners)
             ended = True
-            if images is not None and images.due(progress.episodes) and learners[0].logger:
+            first = progress.episodes == env.num_envs // len(learners)  # a short run has one
+            due = images is not None and (images.due(progress.episodes) or first)
+            if due and learners[0].logger:  # before the next batch starts
                 step = progress.episodes * env.episode_length
-                learners[0].logger.map_image(env, step)  # before the next batch starts
+                learners[0].logger.map_image(env, step, float(episode_return[0]))
             episode_return.zero_()
             start_batch(env, learners, progress, obs[t + 1])
     return ended
@@ -393,46 +395,11 @@ def train_many(
     same inputs, and the env's rows do not depend on the batch), so S learners together give
     bit for bit S lone runs, in one env step per step instead of S. Returns one summary each.
     """
-    check_batchable(apps)
-    cfg, S = apps[0].train, len(apps)
-    W, rows = apps[0].env.window, S * cfg.num_envs * apps[0].env.num_agents
-    check_memory(
-        4.0 * (cfg.n_steps + 1) * rows * observation_channels(apps[0].env) * W * W,
-        "train.num_envs / train.n_steps / env.size",
-        f"the rollout storage ({cfg.n_steps + 1} × {rows} observations of {W}×{W})",
-    )
-    inputs = observation_channels(apps[0].env) * W * W
-    check_memory(
-        16.0 * S * inputs * apps[0].arch.hidden,
-        "arch.hidden",
-        f"{S} net(s) with Adam state (≥ {inputs} × {apps[0].arch.hidden} weights each)",
-    )
-    device = torch.device(resolve_device(apps[0].device))
-    env = MappingEnv(apps[0].env, S * cfg.num_envs, device)
-    per = cfg.num_envs * env.num_agents
-    loggers = loggers or [None] * S
-    learners = [
-        make_learner(app, Path(d), slice(s * per, (s + 1) * per), device, log)
-        for s, (app, d, log) in enumerate(zip(apps, run_dirs, loggers, strict=True))
-    ]
-    progress = resume(learners, device) if cfg.resume else Progress()
-    batches = -(-(cfg.episodes - progress.episodes) // cfg.num_envs)
-    if (cfg.episodes - progress.episodes) % cfg.num_envs:
-        say(
-            f"note: train.episodes={cfg.episodes} is not a multiple of train.num_envs="
-            f"{cfg.num_envs}: training {progress.episodes + batches * cfg.num_envs} episodes"
-        )
-
+    env, learners, progress = make_batch(apps, run_dirs, loggers)
+    cfg = apps[0].train
     rollout = Rollout.empty(cfg.n_steps, env)
     start_batch(env, learners, progress, rollout.obs[0])
-    episode_return = torch.zeros(env.rows, device=device)
-    parts = [learner.mid_episode for learner in learners]
-    if any(parts):  # resumed from a stop between episode boundaries: continue there
-        if not all(parts):
-            raise checkpoint.CheckpointError("the learners' checkpoints stop at different steps")
-        env.load_state_dicts([part["env"] for part in parts])  # type: ignore[index]
-        env.observe(out=rollout.obs[0])
-        episode_return = torch.cat([part["episode_return"] for part in parts]).to(device)  # type: ignore[index]
+    episode_return = continue_mid_episode(env, learners, rollout)
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
@@ -448,38 +415,91 @@ def train_many(
             before = progress.episodes
             collect_rollout(env, learners, rollout, episode_return, progress, images)
             bar.update(progress.episodes - before)
-            stats = [update(lr_, rollout, lr_.run_dir, progress) for lr_ in learners]
+            stats = [update(learner, rollout, learner.run_dir, progress) for learner in learners]
             progress.updates += 1
-            progress.samples += cfg.n_steps * per
+            progress.samples += cfg.n_steps * (env.rows // len(learners))
             rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
             log_update(learners, stats, progress, lr, clock, bar)
-
-            # -- checkpoints and evaluations, only at episode boundaries (the env state is
-            #    then a function of the episode count, so resuming there is exact)
-            if env.t == 0:
-                if evaluations and evaluations.due(progress.episodes):
-                    start = time.perf_counter()
-                    for learner in learners:
-                        held_out(learner, progress)
-                    progress.eval_seconds += time.perf_counter() - start
-                if checkpoints.due(progress.episodes) and progress.episodes < cfg.episodes:
-                    for learner in learners:
-                        save(
-                            learner,
-                            progress,
-                            checkpoint.episode_path(learner.run_dir, progress.episodes),
-                        )
-                        write_json(
-                            learner.run_dir / "train_returns.json",
-                            {"returns": learner.history, "evals": learner.evals},
-                        )
-                        checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
+            if env.t == 0:  # an episode boundary
+                at_boundary(learners, progress, evaluations, checkpoints)
             if stop.requested:
-                stop_after_update(env, learners, progress, episode_return, stop.signum)
                 bar.close()
+                stop_after_update(env, learners, progress, episode_return, stop.signum)
     bar.close()
-    seconds = time.perf_counter() - clock - progress.eval_seconds
-    summaries = []
+    return finish(learners, progress, time.perf_counter() - clock - progress.eval_seconds)
+
+
+def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):
+    """The shared env and one Learner per app (resumed if asked), after checking that they
+    may be batched and that their buffers fit in memory. → (env, learners, progress)."""
+    check_batchable(apps)
+    cfg, S, first = apps[0].train, len(apps), apps[0]
+    W, rows = first.env.window, S * cfg.num_envs * first.env.num_agents
+    inputs = observation_channels(first.env) * W * W
+    check_memory(
+        4.0 * (cfg.n_steps + 1) * rows * inputs,
+        "train.num_envs / train.n_steps / env.size",
+        f"the rollout storage ({cfg.n_steps + 1} × {rows} observations of {W}×{W})",
+    )
+    check_memory(
+        16.0 * S * inputs * first.arch.hidden,
+        "arch.hidden",
+        f"{S} net(s) with Adam state (≥ {inputs} × {first.arch.hidden} weights each)",
+    )
+    device = torch.device(resolve_device(first.device))
+    env = MappingEnv(first.env, S * cfg.num_envs, device)
+    per = cfg.num_envs * env.num_agents
+    loggers = loggers or [None] * S
+    learners = [
+        make_learner(app, Path(d), slice(s * per, (s + 1) * per), device, log)
+        for s, (app, d, log) in enumerate(zip(apps, run_dirs, loggers, strict=True))
+    ]
+    progress = resume(learners, device) if cfg.resume else Progress()
+    left = cfg.episodes - progress.episodes
+    if left % cfg.num_envs:
+        say(
+            f"note: train.episodes={cfg.episodes} is not a multiple of train.num_envs="
+            f"{cfg.num_envs}: training {cfg.episodes - left % cfg.num_envs + cfg.num_envs} "
+            "episodes"
+        )
+    return env, learners, progress
+
+
+def continue_mid_episode(env: MappingEnv, learners: list[Learner], rollout: Rollout):
+    """Each row's return so far `[R]`: zeros, or, resumed from a stop between episode
+    boundaries, the saved env rows and returns (the first observation rewritten)."""
+    parts = [learner.mid_episode for learner in learners]
+    if not any(parts):
+        return torch.zeros(env.rows, device=env.device)
+    if not all(parts):
+        raise checkpoint.CheckpointError("the learners' checkpoints stop at different steps")
+    env.load_state_dicts([part["env"] for part in parts if part])
+    env.observe(out=rollout.obs[0])
+    return torch.cat([part["episode_return"] for part in parts if part]).to(env.device)
+
+
+def at_boundary(learners: list[Learner], progress: Progress, evaluations, checkpoints) -> None:
+    """Held-out evaluations and checkpoints, only at episode boundaries: the env state is
+    then a function of the episode count, so resuming there is exact."""
+    cfg = learners[0].app.train
+    if evaluations and evaluations.due(progress.episodes):
+        start = time.perf_counter()
+        for learner in learners:
+            held_out(learner, progress)
+        progress.eval_seconds += time.perf_counter() - start
+    if checkpoints.due(progress.episodes) and progress.episodes < cfg.episodes:
+        for learner in learners:
+            save(learner, progress, checkpoint.episode_path(learner.run_dir, progress.episodes))
+            write_json(
+                learner.run_dir / "train_returns.json",
+                {"returns": learner.history, "evals": learner.evals},
+            )
+            checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
+
+
+def finish(learners: list[Learner], progress: Progress, seconds: float) -> list[dict[str, Any]]:
+    """Final checkpoints and training returns; one summary per learner (with its net)."""
+    cfg, summaries = learners[0].app.train, []
     for learner in learners:
         save(learner, progress, learner.run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
         write_json(
@@ -493,7 +513,7 @@ def train_many(
                 "updates": progress.updates,
                 "num_envs": cfg.num_envs,
                 "n_steps": cfg.n_steps,
-                "learners_in_batch": S,
+                "learners_in_batch": len(learners),
                 "train_seconds": seconds,  # wall time of the whole batch
                 "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
                 "last100_mean": float(np.mean(history[-100:])) if history else math.nan,

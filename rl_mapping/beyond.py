@@ -23,6 +23,7 @@ from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
 from rl_mapping.config import AlgoConfig, ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 
 RECIPE = TrainApp(
@@ -165,8 +166,6 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
 def main(args, device: str, baseline_run, app_run, labels: dict) -> None:
     """Train the recipe for `args.seeds` seeds (cached runs reused), evaluate it beside the
     planners, write results/beyond/."""
-    from rl_mapping.reproduce import episode_frames, save_gif
-
     start = time.perf_counter()
     out = Path(args.out or "results/beyond")
     out.mkdir(parents=True, exist_ok=True)

@@ -34,7 +34,13 @@ def save(path: str | Path, state: dict[str, Any]) -> None:
 def load(path: str | Path, map_location: str | torch.device = "cpu") -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
-        raise CheckpointError(f"checkpoint {path} does not exist")
+        try:
+            path.resolve(strict=True)
+        except RuntimeError:  # a symlink loop
+            raise CheckpointError(f"checkpoint {path} is a symlink loop") from None
+        except OSError:
+            raise CheckpointError(f"checkpoint {path} does not exist") from None
+        raise CheckpointError(f"checkpoint {path} is not a file")
     try:
         state = torch.load(path, map_location=map_location, weights_only=True)
     except Exception as err:  # truncated, corrupt, or a pickle that is not plain data

@@ -31,14 +31,17 @@ from __future__ import annotations
 
 import secrets
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import torch
 
 from rl_mapping import belief
-from rl_mapping.config import EnvConfig
 from rl_mapping.maps import PRIORS, START_ON_FREE
 from rl_mapping.seeding import SEED_RANGE, episode_seed
 from rl_mapping.sensors import NUM_HEADINGS, SENSORS
+
+if TYPE_CHECKING:  # config imports the registries: no import of it at run time
+    from rl_mapping.config import EnvConfig
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.

@@ -122,7 +122,12 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
 
     file = checkpoint.resolve(path)
     state = checkpoint.load(file, device)
-    app = validate(state["config"], TrainApp)
+    from rl_mapping.config import ConfigError
+
+    try:
+        app = validate(state["config"], TrainApp)
+    except ConfigError as err:
+        raise checkpoint.CheckpointError(f"checkpoint {file} holds a bad config: {err}") from None
     wanted = asdict(env_cfg)
     for key, trained in asdict(app.env).items():
         if wanted[key] != trained and (key in SHAPE_KEYS or not transfer):

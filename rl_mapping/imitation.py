@@ -17,6 +17,7 @@ driving from wherever the learner went. The checkpoint is an ordinary actor-crit
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -72,6 +73,56 @@ class Replay:
         return self.obs[index].float(), self.actions[index]
 
 
+def imitation_step(net, optimizer, replay: Replay, app: TrainApp, gen, update: int) -> float:
+    """One clipped Adam step of `imitation_loss` on `algo.batch_size` replayed samples."""
+    obs, labels = replay.sample(app.algo.batch_size, gen)
+    loss = imitation_loss(net(obs)[0], labels)
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    grad_norm = torch.nn.utils.clip_grad_norm_(net.parameters(), app.train.max_grad_norm)
+    if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
+        raise NonFiniteError(
+            f"non-finite imitation loss ({float(loss.detach()):.4g}) at update {update}: "
+            "stopping; nothing of this update was saved"
+        )
+    optimizer.step()
+    return float(loss.detach())
+
+
+def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_teacher: float):
+    """One lock-step batch of episodes: act (the teacher w.p. `p_teacher`, else the learner's
+    draw from π), store the teacher's label of every state, `algo.replay` steps per env step.
+    → (returns `[B]` list, agreement of the learner's draws with the labels, last loss)."""
+    B = env.num_envs
+    episode_return = torch.zeros(B, device=env.device)
+    agree, loss = 0.0, math.nan
+    memory = getattr(teacher, "bumps", None)
+    for _ in range(env.episode_length):
+        obs = env.observe()
+        label = teacher(env)
+        with torch.no_grad():
+            own = act(net, obs, env.action_noise())
+        teacher_acts = torch.rand(B, generator=gen).to(env.device) < p_teacher
+        actions = torch.where(teacher_acts, label, own)
+        if memory is not None:  # the teacher remembers the move actually made
+            memory.record(env, actions)
+        replay.add(obs, label)
+        agree += float((own == label).float().mean())
+        reward, _ = env.step(actions)
+        episode_return += env.episode_of_row(reward)[:, 0]
+        for _ in range(app.algo.replay):
+            loss = imitation_step(net, optimizer, replay, app, gen, 0)
+    return episode_return.tolist(), agree / env.episode_length, loss
+
+
+def held_out(net, app: TrainApp, device) -> float:
+    """Mean return on `train.eval_maps` held-out maps, sampling from π."""
+    net.eval()
+    result = evaluate(agent_policy(net), app.env, app.train.eval_maps, device=str(device))
+    net.train()
+    return result["mean"]
+
+
 def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Module, dict]:
     """Imitate `app.algo.teacher` for `app.train.episodes` episodes of `num_envs` lock-step
     envs. Returns the net and a summary (training returns, held-out evaluations)."""
@@ -89,66 +140,22 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Mod
     net = make_net(app, device)
     optimizer = torch.optim.Adam(net.parameters(), lr=algo.lr)
     gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
-    replay = Replay(algo.buffer, (env.channels, app.env.window, app.env.window), device)
+    replay = Replay(algo.buffer, (env.channels, W, W), device)
 
     B, T = cfg.num_envs, app.env.episode_length
     history: list[float] = []
     evals: list[dict[str, Any]] = []
-    episodes_done, updates, agree, seen = 0, 0, 0.0, 0
-    train_clock, eval_seconds = time.perf_counter(), 0.0
+    episodes_done = 0
+    clock, eval_seconds = time.perf_counter(), 0.0
     bar = tqdm(total=cfg.episodes, unit="ep", disable=not cfg.progress, desc="dagger")
-
-    def held_out() -> None:
-        """`train.eval_maps` held-out maps, sampling from π; timed apart from training."""
-        nonlocal eval_seconds
-        start = time.perf_counter()
-        net.eval()
-        result = evaluate(agent_policy(net), app.env, cfg.eval_maps, device=str(device))
-        net.train()
-        eval_seconds += time.perf_counter() - start
-        train_seconds = time.perf_counter() - train_clock - eval_seconds
-        evals.append(
-            {"episode": episodes_done, "train_seconds": train_seconds, "return": result["mean"]}
-        )
-        if logger:
-            logger.scalar("eval/return", result["mean"], episodes_done * T)
-        bar.set_postfix(eval=f"{result['mean']:.1f}")
-
     while episodes_done < cfg.episodes:
         env.reset(app.seed, [train_episode(episodes_done + i) for i in range(B)])
         if hasattr(teacher, "reset"):
             teacher.reset(env)
         p_teacher = beta(episodes_done, algo.beta_episodes)
-        episode_return = torch.zeros(B, device=device)
-        for _ in range(T):
-            obs = env.observe()
-            label = teacher(env)
-            with torch.no_grad():
-                own = act(net, obs, env.action_noise())
-            teacher_acts = torch.rand(B, generator=gen).to(device) < p_teacher
-            actions = torch.where(teacher_acts, label, own)
-            memory = getattr(teacher, "bumps", None)
-            if memory is not None:  # the teacher remembers the move actually made
-                memory.record(env, actions)
-            replay.add(obs, label)
-            agree += float((own == label).float().sum())
-            seen += B
-            reward, _ = env.step(actions)
-            episode_return += env.episode_of_row(reward)[:, 0]
-            for _ in range(algo.replay):
-                obs_batch, label_batch = replay.sample(algo.batch_size, gen)
-                loss = imitation_loss(net(obs_batch)[0], label_batch)
-                optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                grad_norm = torch.nn.utils.clip_grad_norm_(net.parameters(), cfg.max_grad_norm)
-                if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
-                    raise NonFiniteError(
-                        f"non-finite imitation loss ({float(loss.detach()):.4g}) at update "
-                        f"{updates}: stopping; nothing of this update was saved"
-                    )
-                optimizer.step()
-                updates += 1
-        finished = episode_return.tolist()
+        finished, agreement, loss = dagger_episodes(
+            env, teacher, net, optimizer, replay, app, gen, p_teacher
+        )
         history.extend(finished)
         episodes_done += B
         bar.update(B)
@@ -157,13 +164,20 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Mod
             logger.scalar("charts/episode_return", float(np.mean(finished)), step)
             logger.scalar("charts/episodes", episodes_done, step)
             logger.scalar("charts/beta", p_teacher, step)
-            logger.scalar("charts/agreement", agree / max(seen, 1), step)
-            logger.scalar("losses/imitation", float(loss.detach()), step)
-        agree, seen = 0.0, 0
+            logger.scalar("charts/agreement", agreement, step)
+            logger.scalar("losses/imitation", loss, step)
         if cfg.eval_every and (episodes_done // B) % max(1, cfg.eval_every // B) == 0:
-            held_out()
+            start = time.perf_counter()
+            mean = held_out(net, app, device)
+            eval_seconds += time.perf_counter() - start
+            seconds = time.perf_counter() - clock - eval_seconds  # training time only
+            evals.append({"episode": episodes_done, "train_seconds": seconds, "return": mean})
+            if logger:
+                logger.scalar("eval/return", mean, episodes_done * T)
+            bar.set_postfix(eval=f"{mean:.1f}")
     bar.close()
-    train_seconds = time.perf_counter() - train_clock - eval_seconds
+    train_seconds = time.perf_counter() - clock - eval_seconds
+    updates = episodes_done * T * algo.replay // B
     state = {
         "config": asdict(app),
         "git": git_revision(),

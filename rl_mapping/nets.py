@@ -9,11 +9,13 @@ Sizes are computed from the window, not hard-coded to N = 25.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-from rl_mapping.config import ArchConfig
+if TYPE_CHECKING:  # config imports the registries: no import of it at run time
+    from rl_mapping.config import ArchConfig
 
 
 def conv_out(size: int, kernel: int, stride: int, padding: int = 0) -> int:

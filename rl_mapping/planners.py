@@ -25,16 +25,19 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING
 
 import torch
 import torch.nn.functional as F
 
 from rl_mapping import belief
 from rl_mapping.baselines import UNCERTAIN_LOGODDS, box_sum, first_best, look_around
-from rl_mapping.config import EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.maps import occupancy_prior
 from rl_mapping.sensors import LocalSensor
+
+if TYPE_CHECKING:  # config imports the registries: no import of it at run time
+    from rl_mapping.config import EnvConfig
 
 # A cell is still worth flying to while its entropy is above this (a cell read once has
 # 0.50 nats, twice the same way 0.23): the horizon planner's terminal value pulls towards them.
@@ -62,7 +65,10 @@ def passable(logodds: torch.Tensor, logit: float, blocked: torch.Tensor) -> torc
 
 
 def bfs(
-    sources: torch.Tensor, passable_cells: torch.Tensor, until: torch.Tensor | None = None
+    sources: torch.Tensor,
+    passable_cells: torch.Tensor,
+    until: torch.Tensor | None = None,
+    beyond: int = 0,
 ) -> torch.Tensor:
     """Steps from each cell to the nearest source, moving through passable cells. `[B, N, N]`
     bool each → `[B, N, N]` float32 (inf: no source reachable).
@@ -72,12 +78,18 @@ def bfs(
     batch at once, repeated until nothing changes (at most N² rounds). Round k settles every
     cell at distance k, so with `until` (one cell per grid, `[B, N, N]` bool) the search
     stops once every grid's `until` cell is reached: the distances of its neighbours on a
-    shortest path are then exact, which is all a move towards the sources needs.
+    shortest path are then exact, which is all a move towards the sources needs; `beyond`
+    more rounds make exact every cell within `beyond` moves of the `until` cells as well.
     """
     dist = torch.where(sources, 0.0, torch.inf)
+    extra = None
     for _ in range(sources.shape[-1] * sources.shape[-2]):
-        if until is not None and bool(torch.isfinite(dist[until]).all()):
-            break
+        if until is not None and extra is None and bool(torch.isfinite(dist[until]).all()):
+            extra = beyond
+        if extra is not None:
+            if extra == 0:
+                break
+            extra -= 1
         padded = F.pad(dist, (1, 1, 1, 1), value=torch.inf)
         nearest = torch.minimum(
             torch.minimum(padded[:, :-2, 1:-1], padded[:, 2:, 1:-1]),
@@ -435,7 +447,9 @@ class Horizon:
         blocked = self.bumps.blocked
         ok = passable(logodds, self.logit, blocked)
         unexplored = belief.entropy_from_logodds(logodds) > WORTH_NATS
-        worth = bfs(unexplored & ok, ok).clamp(max=FAR)
+        # exact wherever a sequence can end: within H moves of the drone
+        here = one_hot(env.cell_index(), env.size)
+        worth = bfs(unexplored & ok, ok, until=here, beyond=self.horizon).clamp(max=FAR)
         lo = self.patch(logodds, pose, torch.inf)  # [B, S²]
         ok_patch = self.patch(ok.to(torch.uint8), pose, 0).bool()
         to_go = self.patch(worth, pose, FAR)

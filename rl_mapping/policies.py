@@ -14,23 +14,26 @@ from rl_mapping import baselines
 from rl_mapping.planners import Frontier, Horizon, Sweep
 
 POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
-    "myopic": lambda cfg: baselines.myopic,
+    "myopic": lambda cfg: baselines.myopic,  # cfg: a PolicyConfig, or None
     "infogain": lambda cfg: baselines.infogain,
     "random": lambda cfg: baselines.random,
     "frontier_classic": lambda cfg: baselines.frontier,
-    "frontier": lambda cfg: Frontier(cfg.utility, cfg.distance_cost),
+    "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost")),
     "sweep": lambda cfg: Sweep(),
-    "horizon": lambda cfg: Horizon(cfg.horizon, cfg.distance_cost),
+    "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost")),
     "oracle_sweep": lambda cfg: Sweep(oracle=True),
 }
 # Policies that read the true map: labelled as oracles wherever they appear.
 ORACLES = {"oracle_sweep"}
 
 
-def make_policy(name: str, cfg: Any = None) -> baselines.Policy:
-    """A fresh policy `name` configured by `cfg` (a PolicyConfig; None: its defaults)."""
-    if cfg is None:
-        from rl_mapping.config import PolicyConfig
+def options(cfg: Any, *keys: str) -> dict[str, Any]:
+    """The `policy` group's values of `keys` (None: none, so the policy's own defaults)."""
+    return {} if cfg is None else {key: getattr(cfg, key) for key in keys}
 
-        cfg = PolicyConfig(name=name)
+
+def make_policy(name: str, cfg: Any = None) -> baselines.Policy:
+    """A fresh policy `name` configured by `cfg` (a PolicyConfig; None: the defaults)."""
+    if name not in POLICIES:
+        raise ValueError(f"policy {name!r} is not registered: choose one of {sorted(POLICIES)}")
     return POLICIES[name](cfg)

@@ -6,9 +6,14 @@ Left: buildings gray, free cells white; right: occupancy probability from black 
 
 from __future__ import annotations
 
-import numpy as np
+from pathlib import Path
 
+import numpy as np
+import torch
+
+from rl_mapping.config import EnvConfig
 from rl_mapping.env import MappingEnv
+from rl_mapping.seeding import eval_episode
 
 PINK = np.array([255, 64, 200], dtype=np.uint8)
 
@@ -64,7 +69,6 @@ def annotated(env: MappingEnv, title: str, returned: float, index: int = 0) -> n
 def episode_gif(policy, env: MappingEnv, title: str, path, every: int = 2) -> float:
     """Play one episode of `env` (already reset) under `policy`, write an annotated GIF to
     `path`; returns the episode's return."""
-    import torch
     from PIL import Image
 
     if hasattr(policy, "reset"):
@@ -80,3 +84,25 @@ def episode_gif(policy, env: MappingEnv, title: str, path, every: int = 2) -> fl
     images = [Image.fromarray(f) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)
     return total
+
+
+def episode_frames(policy, device: str, every: int = 1) -> list[np.ndarray]:
+    """Frames of held-out episode 0 under `policy` (map | belief)."""
+    env = MappingEnv(EnvConfig(), 1, device)
+    env.reset(seed=0, episodes=[eval_episode(0)])
+    if hasattr(policy, "reset"):
+        policy.reset(env)
+    frames = [frame(env, 0, 10)]
+    with torch.no_grad():
+        while env.t < env.episode_length:
+            env.step(policy(env))
+            if env.t % every == 0:
+                frames.append(frame(env, 0, 10))
+    return frames
+
+
+def save_gif(frames: list[np.ndarray], path: Path) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)

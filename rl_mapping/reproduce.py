@@ -32,12 +32,11 @@ from rl_mapping.config import (
     TrainConfig,
     resolve_device,
 )
-from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.policies import ORACLES, make_policy
+from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.runs import train_run, train_runs
-from rl_mapping.seeding import eval_episode
 
 # The paper's Table 1 (SPEC.md).
 PAPER = {
@@ -54,7 +53,7 @@ LABELS = {
     "myopic": "Myopic",
     "infogain": "Info gain (exact, ours)",
     "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
-    "frontier": "Frontier (prior-aware, collision memory; ours)",
+    "frontier": "Frontier (prior-aware, collision memory, gain − distance; ours)",
     "sweep": "Sweep (lanes 3 apart; ours)",
     "horizon": "Receding horizon H=3 (ours)",
     "oracle_sweep": "Oracle sweep (knows the true map)",
@@ -336,7 +335,8 @@ def table_markdown(table: dict) -> str:
         f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
         f"{meta.get('train_minutes', 0):.1f} min), git {short_revision(meta['git'])}, "
         f"{meta['date']}. "
-        "Held-out maps: the same 1000 for every approach (unless the row says otherwise); "
+        f"Held-out maps: the same {meta.get('maps', 1000)} for every approach (unless the row "
+        "says otherwise); "
         "learned agents sample from π."
     )
     multi = any(r.get("seeds", 1) > 1 for r in rows)
@@ -465,23 +465,6 @@ def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Pat
     plt.close(fig)
 
 
-def episode_frames(policy, device: str, every: int = 1) -> list[np.ndarray]:
-    """Frames of held-out episode 0 under `policy` (map | belief)."""
-    from rl_mapping.render import frame
-
-    env = MappingEnv(EnvConfig(), 1, device)
-    env.reset(seed=0, episodes=[eval_episode(0)])
-    if hasattr(policy, "reset"):
-        policy.reset(env)
-    frames = [frame(env, 0, 10)]
-    with torch.no_grad():
-        while env.t < env.episode_length:
-            env.step(policy(env))
-            if env.t % every == 0:
-                frames.append(frame(env, 0, 10))
-    return frames
-
-
 def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
     import matplotlib
 
@@ -494,20 +477,20 @@ def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
     axes[0].imshow(img[:, :half])
     axes[0].set_title("true map (buildings gray, drone pink)")
     axes[1].imshow(img[:, -half:])
-    axes[1].set_title(f"belief after {step} steps (black 0 → green 1)")
+    axes[1].set_title(f"belief after {step} steps")
     for ax in axes:
         ax.set_xticks([])
         ax.set_yticks([])
+    # the belief's colours: probability p drawn as green = p (black: known free)
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap
+
+    greens = LinearSegmentedColormap.from_list("belief", [(0, 0, 0), (0, 1, 0)])
+    bar = fig.colorbar(ScalarMappable(cmap=greens), ax=axes[1], fraction=0.046, pad=0.04)
+    bar.set_label("occupancy probability (0.5: unknown)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-def save_gif(frames: list[np.ndarray], path: Path) -> None:
-    from PIL import Image
-
-    images = [Image.fromarray(f) for f in frames]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)
 
 
 def main() -> None:
@@ -598,6 +581,7 @@ def main() -> None:
         "git": git_revision(),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "wall_seconds": 0.0,
+        "maps": maps,
     }
     meta["bound"] = upper_bound(EnvConfig())
     meta["train_minutes"] = (

@@ -7,7 +7,7 @@ from pathlib import Path
 from torch.utils.tensorboard import SummaryWriter
 
 from rl_mapping.env import MappingEnv
-from rl_mapping.render import frame
+from rl_mapping.render import annotated
 
 
 class Logger:
@@ -19,9 +19,11 @@ class Logger:
     def scalar(self, tag: str, value: float, step: int) -> None:
         self.writer.add_scalar(tag, value, step)
 
-    def map_image(self, env: MappingEnv, step: int) -> None:
-        """Env 0's true map beside its belief at the end of its episode."""
-        self.writer.add_image("maps/truth_and_belief", frame(env, 0, 4), step, dataformats="HWC")
+    def map_image(self, env: MappingEnv, step: int, returned: float) -> None:
+        """Env 0's true map beside its belief at the end of its episode, with a title, the
+        step, the return and a colour legend (`render.annotated`)."""
+        image = annotated(env, f"training episode end, env 0 (env step {step:,})", returned)
+        self.writer.add_image("maps/truth_and_belief", image, step, dataformats="HWC")
 
     def hparams(self, config: dict, metrics: dict[str, float]) -> None:
         """One row of TensorBoard's HPARAMS view: the run's settings and final figures."""

@@ -202,3 +202,14 @@ def test_single_drone_planners_refuse_what_they_do_not_plan_for():
         PolicyConfig(name="horizon", horizon=9)
     with pytest.raises(ConfigError, match="policy.utility"):
         PolicyConfig(name="frontier", utility="far")
+
+
+def test_policy_defaults_have_one_value_each():
+    """make_policy(name) without a config builds what PolicyConfig's defaults build."""
+    from rl_mapping.planners import Frontier
+
+    cfg = PolicyConfig()
+    assert (Frontier().utility, Frontier().distance_cost) == (cfg.utility, cfg.distance_cost)
+    assert (Horizon().horizon, Horizon().distance_cost) == (cfg.horizon, cfg.distance_cost)
+    with pytest.raises(ValueError, match="not registered"):
+        make_policy("nope")

@@ -168,3 +168,64 @@ def test_evaluate_writes_an_annotated_gif_of_the_chosen_map(tmp_path):
     assert image.n_frames == 11  # the start, then every second step
     returns = json.loads((tmp_path / "eval.json").read_text())["returns"]
     assert f"(return {returns[2]:.2f})" in proc.stdout  # the GIF's episode is eval.json's
+
+
+HUGE = [
+    ({"env": {"sensor": "range", "num_actions": 6, "sensor_range": 1000}}, "env.sensor_range"),
+    ({"env": {"sensor_radius": 1000}}, "env.sensor_radius"),
+    ({"env": {"num_agents": 1000}}, "env.num_agents"),
+    ({"env": {"size": 100_000}}, "env.size"),
+    ({"train": {"num_envs": 10**7}}, "train.num_envs"),
+    ({"train": {"n_steps": 10**6, "num_envs": 16}}, "train.n_steps"),
+    ({"arch": {"hidden": 10**7}}, "arch.hidden"),
+]
+
+
+@pytest.mark.parametrize(("override", "key"), HUGE)
+def test_huge_sizes_are_refused_in_one_line_before_allocating(tmp_path, override, key):
+    from rl_mapping.config import TrainApp, validate
+
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")) as err:
+        a2c.train(validate(override, TrainApp), tmp_path)
+    assert len(str(err.value).splitlines()) == 1
+    assert "GiB" in str(err.value) or "is not allowed" in str(err.value)
+
+
+def test_odd_budgets_say_what_they_train_and_held_out_range_is_bounded(tmp_path, capsys):
+    from rl_mapping.config import EvalConfig
+
+    a2c.train(tiny_app(episodes=10, num_envs=4), tmp_path)
+    assert "training 12 episodes" in capsys.readouterr().out
+    with pytest.raises(ConfigError, match="eval.episodes"):
+        EvalConfig(episodes=2**31 + 1)
+
+
+def test_checkpoint_paths_that_are_not_files_and_bad_configs_name_the_file(tmp_path):
+    loop = tmp_path / "loop.pt"
+    loop.symlink_to(loop)
+    with pytest.raises(checkpoint.CheckpointError, match="symlink loop"):
+        checkpoint.load(loop)
+    with pytest.raises(checkpoint.CheckpointError, match="does not exist"):
+        checkpoint.load(tmp_path / "none.pt")
+    bad = tmp_path / "bad.pt"
+    checkpoint.save(bad, {"config": {"env": {"size": -3}}, "model": {}, "episode": 0})
+    with pytest.raises(checkpoint.CheckpointError, match=f"{bad} holds a bad config: env.size"):
+        load_agent(str(bad), EnvConfig(), "cpu")
+
+
+def test_a_file_system_error_is_one_line(capsys):
+    from rl_mapping.runs import exit_codes
+
+    with pytest.raises(SystemExit) as stop:
+        with exit_codes():
+            raise OSError(28, "No space left on device", "/full/disk/x.pt")
+    assert stop.value.code == 1
+    assert capsys.readouterr().err.strip() == "error: No space left on device (/full/disk/x.pt)"
+
+
+def test_run_dirs_of_the_same_second_differ():
+    """Run dirs carry microseconds: two evaluations (or trainings) started in one second
+    never share a dir."""
+    for name in ("config", "evaluate"):
+        text = (ROOT / "conf" / f"{name}.yaml").read_text()
+        assert "${now:%Y-%m-%d_%H-%M-%S-%f}" in text, name
