@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from rl_mapping import belief
-from rl_mapping.baselines import expected_cell_gain
+from rl_mapping.baselines import expected_cell_gain, frontier, frontier_distance
 from rl_mapping.bound import read_drops, spread, upper_bound
 from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
 from rl_mapping.env import MappingEnv
@@ -213,3 +213,26 @@ def test_policy_defaults_have_one_value_each():
     assert (Horizon().horizon, Horizon().distance_cost) == (cfg.horizon, cfg.distance_cost)
     with pytest.raises(ValueError, match="not registered"):
         make_policy("nope")
+
+
+def test_the_first_frontier_rule_on_hand_built_beliefs():
+    cfg = EnvConfig(size=5, episode_length=10)
+    env = MappingEnv(cfg, 3)
+    env.reset(
+        seed=0,
+        maps=torch.zeros(3, 5, 5, dtype=torch.bool),
+        poses=torch.tensor([[0, 0], [0, 0], [2, 2]]),
+    )
+    lo = torch.full((3, 5, 5), -math.inf)
+    lo[0, 0, 3] = 0.0  # uncertain to the right: go right
+    lo[1, 0, 1] = math.inf  # wall to the right ...
+    lo[1, 0, 2] = 0.0  # ... of the uncertain cell: around it, down first
+    lo[2, 4, 2] = 0.0  # below
+    set_belief(env, lo)
+    dist = frontier_distance(env.belief_logodds)
+    assert dist[0, 0, 0] == 3 and dist[0, 0, 3] == 0 and dist[0, 0, 2] == 1
+    assert dist[1, 0, 0] == 4 and math.isinf(dist[1, 0, 1])  # (0,0)→(1,0)→(1,1)→(1,2)→(0,2)
+    assert frontier(env).tolist() == [2, 0, 0]
+    set_belief(env, torch.full((3, 5, 5), -math.inf))  # nothing left: action 0
+    assert torch.isinf(frontier_distance(env.belief_logodds)).all()
+    assert frontier(env).tolist() == [0, 0, 0]

@@ -1,15 +1,12 @@
-"""Beyond the paper: the maze prior and the frontier baseline."""
+"""Beyond the paper: the maze prior."""
 
-import math
 from collections import deque
 
 import torch
 
-from rl_mapping.baselines import frontier, frontier_distance
 from rl_mapping.config import EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.maps import prims
-from tests.helpers import set_belief
 
 
 def reachable(free: list[list[bool]], start: tuple[int, int]) -> int:
@@ -42,26 +39,3 @@ def test_maze_env_starts_on_a_free_cell_without_opening_walls():
     assert not env.maps[torch.arange(64), pose[:, 0], pose[:, 1]].any()
     for b in range(3):
         assert env.maps[b].sum() == 625 - (2 * 169 - 1)
-
-
-def test_frontier_distance_and_policy_on_hand_built_beliefs():
-    cfg = EnvConfig(size=5, episode_length=10)
-    env = MappingEnv(cfg, 3)
-    env.reset(
-        seed=0,
-        maps=torch.zeros(3, 5, 5, dtype=torch.bool),
-        poses=torch.tensor([[0, 0], [0, 0], [2, 2]]),
-    )
-    lo = torch.full((3, 5, 5), -math.inf)
-    lo[0, 0, 3] = 0.0  # uncertain to the right: go right
-    lo[1, 0, 1] = math.inf  # wall to the right ...
-    lo[1, 0, 2] = 0.0  # ... of the uncertain cell: around it, down first
-    lo[2, 4, 2] = 0.0  # below
-    set_belief(env, lo)
-    dist = frontier_distance(env.belief_logodds)
-    assert dist[0, 0, 0] == 3 and dist[0, 0, 3] == 0 and dist[0, 0, 2] == 1
-    assert dist[1, 0, 0] == 4 and math.isinf(dist[1, 0, 1])  # (0,0)→(1,0)→(1,1)→(1,2)→(0,2)
-    assert frontier(env).tolist() == [2, 0, 0]
-    set_belief(env, torch.full((3, 5, 5), -math.inf))  # nothing left: action 0
-    assert torch.isinf(frontier_distance(env.belief_logodds)).all()
-    assert frontier(env).tolist() == [0, 0, 0]

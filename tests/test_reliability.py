@@ -16,9 +16,8 @@ from hydra.errors import HydraException
 from rl_mapping import a2c, checkpoint
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, validate
 from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
-from tests.helpers import ROOT
+from tests.helpers import ROOT, tiny_app
 from tests.helpers import TINY as BASE
-from tests.test_a2c import tiny_app
 
 TINY = [*BASE, "train.eval_episodes=0"]
 
