@@ -78,6 +78,42 @@ def resnet32(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
     return resnet(cfg, channels, window, width=32)
 
 
+class CnnReleased(nn.Module):
+    """The released code's CNN (its model.py): conv 32×8×8 /2 → conv 64×4×4 /2 → conv
+    32×3×3 /1 (ReLU each) → flatten, concatenated with the 5×5 belief (probability channel)
+    around the robot → FC `hidden` (the released code: 64, conf/arch/cnn_released.yaml) →
+    ReLU. At N = 25: 49 → 21 → 9 → 7."""
+
+    def __init__(self, cfg: ArchConfig, channels: int, window: int):
+        super().__init__()
+        side = conv_out(conv_out(conv_out(window, 8, 2), 4, 2), 3, 1)
+        if side < 1:
+            raise ValueError(
+                f"arch.name='cnn_released' needs a window of at least 21, got {window}"
+            )
+        self.convs = nn.Sequential(
+            nn.Conv2d(channels, 32, 8, stride=2),
+            nn.ReLU(),
+            nn.Conv2d(32, 64, 4, stride=2),
+            nn.ReLU(),
+            nn.Conv2d(64, 32, 3, stride=1),
+            nn.ReLU(),
+            nn.Flatten(),
+        )
+        self.centre = window // 2
+        self.fc = nn.Sequential(nn.Linear(32 * side * side + 25, cfg.hidden), nn.ReLU())
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """obs `[B, C, W, W]` → features `[B, hidden]`."""
+        c = self.centre
+        patch = obs[:, 0, c - 2 : c + 3, c - 2 : c + 3].flatten(1)  # the 5×5 belief
+        return self.fc(torch.cat([self.convs(obs), patch], 1))
+
+
+def cnn_released(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+    return CnnReleased(cfg, channels, window)
+
+
 class Egocentric(nn.Module):
     """Multi-scale egocentric trunk (ours): the full-resolution `crop`×`crop` around the drone
     beside the whole window average-pooled to 7×7 (one cell per 7×7 block at N = 25), both
@@ -108,6 +144,7 @@ def egocentric(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
 
 ARCHS: dict[str, Callable[[ArchConfig, int, int], nn.Module]] = {
     "egocentric": egocentric,
+    "cnn_released": cnn_released,
     "mlp": mlp,
     "cnn": cnn,
     "resnet": resnet,

@@ -50,3 +50,28 @@ def test_cnn_too_small_a_window_says_so():
 
 def test_registry():
     assert {"mlp", "cnn", "resnet"} <= set(ARCHS)
+
+
+def test_the_released_cnn_by_hand():
+    """8×8/2 32 → 4×4/2 64 → 3×3/1 32 → flatten (32·7·7) + the 5×5 belief → FC 64."""
+    net = build(ArchConfig(name="cnn_released", hidden=64), 49, 6)
+    convs = (2 * 32 * 64 + 32) + (32 * 64 * 16 + 64) + (64 * 32 * 9 + 32)
+    fc = (32 * 7 * 7 + 25) * 64 + 64
+    heads = 64 * 6 + 6 + 64 + 1
+    assert num_parameters(net) == convs + fc + heads
+    obs = torch.zeros(2, 2, 49, 49)
+    obs[1, 0, 22:27, 22:27] = 1.0  # only the 5×5 belief around the robot differs
+    logits, value = net(obs)
+    assert logits.shape == (2, 6) and not torch.equal(logits[0], logits[1])
+
+
+def test_the_released_training_profile():
+    from hydra import compose, initialize_config_dir
+
+    from rl_mapping.config import TrainApp, validate
+    from tests.helpers import ROOT
+
+    with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
+        app = validate(compose("config", ["train=released", "arch=cnn_released"]), TrainApp)
+    assert (app.train.lr, app.train.episodes, app.train.num_envs) == (3e-4, 20_000, 1)
+    assert (app.arch.name, app.arch.hidden) == ("cnn_released", 64)
