@@ -291,12 +291,12 @@ def collect_rollout(
     episode_return: torch.Tensor,
     progress: Progress,
     images: Every | None = None,
-) -> bool:
+) -> None:
     """n_steps of every env, each learner acting on its rows by sampling from π. At the
     end of an episode (every env ends together: lock-step) the returns are recorded and the
-    next batch starts. Returns whether an episode ended in this rollout."""
+    next batch starts."""
     cfg = learners[0].app.train
-    obs, ended = rollout.obs, False
+    obs = rollout.obs
     with torch.no_grad():
         for t in range(cfg.n_steps):
             noise = env.action_noise()
@@ -321,7 +321,6 @@ def collect_rollout(
                     step = (progress.episodes + len(finished)) * env.episode_length
                     learner.logger.scalar("charts/episode_return", float(np.mean(finished)), step)
             progress.episodes += env.num_envs // len(learners)
-            ended = True
             first = progress.episodes == env.num_envs // len(learners)  # a short run has one
             due = images is not None and (images.due(progress.episodes) or first)
             if due and learners[0].logger:  # before the next batch starts
@@ -329,7 +328,6 @@ def collect_rollout(
                 learners[0].logger.map_image(env, step, float(episode_return[0]))
             episode_return.zero_()
             start_batch(env, learners, progress, obs[t + 1])
-    return ended
 
 
 def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress) -> dict:

@@ -198,28 +198,52 @@ def random(env: MappingEnv) -> torch.Tensor:
 UNCERTAIN_LOGODDS = 1.0
 
 
-def frontier_distance(logodds: torch.Tensor) -> torch.Tensor:
-    """Steps from each cell to the nearest uncertain cell over the most likely map. `[B, N, N]`.
+def bfs(
+    sources: torch.Tensor,
+    passable_cells: torch.Tensor,
+    until: torch.Tensor | None = None,
+    beyond: int = 0,
+) -> torch.Tensor:
+    """Steps from each cell to the nearest source, moving through passable cells. `[B, N, N]`
+    bool each → `[B, N, N]` float32 (inf: no source reachable).
 
-    Most likely map: a cell is passable when p ≤ 0.5 (log-odds ≤ 0). A multi-source
-    breadth-first search from every uncertain cell, written as repeated 4-neighbour min-plus
-    relaxation of the whole grid at once; cells that cannot reach one get inf. The cells at
-    distance 1 are Yamauchi's frontier: known free, next to the unknown.
+    Sources are at distance 0 whatever their passability (a target may be unknown); another
+    cell is reached only if passable. Written as 4-neighbour min-plus relaxation of the whole
+    batch at once, repeated until nothing changes (at most N² rounds). Round k settles every
+    cell at distance k, so with `until` (one cell per grid, `[B, N, N]` bool) the search
+    stops once every grid's `until` cell is reached: the distances of its neighbours on a
+    shortest path are then exact, which is all a move towards the sources needs; `beyond`
+    more rounds make exact every cell within `beyond` moves of the `until` cells as well.
     """
-    passable = logodds <= 0
-    inf = torch.tensor(torch.inf, dtype=torch.float32, device=logodds.device)
-    dist = torch.where(logodds.abs() < UNCERTAIN_LOGODDS, 0.0, inf)
-    for _ in range(logodds.shape[-1] ** 2):  # at most N² rounds; stops when nothing moves
+    dist = torch.where(sources, 0.0, torch.inf)
+    extra = None
+    for _ in range(sources.shape[-1] * sources.shape[-2]):
+        if until is not None and extra is None and bool(torch.isfinite(dist[until]).all()):
+            extra = beyond
+        if extra is not None:
+            if extra == 0:
+                break
+            extra -= 1
         padded = F.pad(dist, (1, 1, 1, 1), value=torch.inf)
         nearest = torch.minimum(
             torch.minimum(padded[:, :-2, 1:-1], padded[:, 2:, 1:-1]),
             torch.minimum(padded[:, 1:-1, :-2], padded[:, 1:-1, 2:]),
         )
-        relaxed = torch.where(passable, torch.minimum(dist, nearest + 1), dist)
+        relaxed = torch.where(passable_cells, torch.minimum(dist, nearest + 1), dist)
         if torch.equal(relaxed, dist):  # a policy may sync; the env's step never does
             break
         dist = relaxed
     return dist
+
+
+def frontier_distance(logodds: torch.Tensor) -> torch.Tensor:
+    """Steps from each cell to the nearest uncertain cell over the most likely map. `[B, N, N]`.
+
+    Most likely map: a cell is passable when p ≤ 0.5 (log-odds ≤ 0). A multi-source
+    breadth-first search (`bfs`) from every uncertain cell; cells that cannot reach one get
+    inf. The cells at distance 1 are Yamauchi's frontier: known free, next to the unknown.
+    """
+    return bfs(logodds.abs() < UNCERTAIN_LOGODDS, logodds <= 0)
 
 
 def frontier(env: MappingEnv) -> torch.Tensor:

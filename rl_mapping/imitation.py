@@ -73,7 +73,7 @@ class Replay:
         return self.obs[index].float(), self.actions[index]
 
 
-def imitation_step(net, optimizer, replay: Replay, app: TrainApp, gen, update: int) -> float:
+def imitation_step(net, optimizer, replay: Replay, app: TrainApp, gen) -> float:
     """One clipped Adam step of `imitation_loss` on `algo.batch_size` replayed samples."""
     obs, labels = replay.sample(app.algo.batch_size, gen)
     loss = imitation_loss(net(obs)[0], labels)
@@ -82,8 +82,8 @@ def imitation_step(net, optimizer, replay: Replay, app: TrainApp, gen, update: i
     grad_norm = torch.nn.utils.clip_grad_norm_(net.parameters(), app.train.max_grad_norm)
     if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
         raise NonFiniteError(
-            f"non-finite imitation loss ({float(loss.detach()):.4g}) at update {update}: "
-            "stopping; nothing of this update was saved"
+            f"non-finite imitation loss ({float(loss.detach()):.4g}) or gradient: stopping; "
+            "nothing of this update was saved"
         )
     optimizer.step()
     return float(loss.detach())
@@ -111,7 +111,7 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
         reward, _ = env.step(actions)
         episode_return += env.episode_of_row(reward)[:, 0]
         for _ in range(app.algo.replay):
-            loss = imitation_step(net, optimizer, replay, app, gen, 0)
+            loss = imitation_step(net, optimizer, replay, app, gen)
     return episode_return.tolist(), agree / env.episode_length, loss
 
 

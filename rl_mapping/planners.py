@@ -31,7 +31,14 @@ import torch
 import torch.nn.functional as F
 
 from rl_mapping import belief
-from rl_mapping.baselines import UNCERTAIN_LOGODDS, box_sum, first_best, look_around
+from rl_mapping.baselines import (
+    UNCERTAIN_LOGODDS,
+    at_targets,
+    bfs,
+    box_sum,
+    first_best,
+    look_around,
+)
 from rl_mapping.env import MappingEnv
 from rl_mapping.maps import occupancy_prior
 from rl_mapping.sensors import LocalSensor
@@ -64,58 +71,10 @@ def passable(logodds: torch.Tensor, logit: float, blocked: torch.Tensor) -> torc
     return (logodds + logit < 0) & ~blocked
 
 
-def bfs(
-    sources: torch.Tensor,
-    passable_cells: torch.Tensor,
-    until: torch.Tensor | None = None,
-    beyond: int = 0,
-) -> torch.Tensor:
-    """Steps from each cell to the nearest source, moving through passable cells. `[B, N, N]`
-    bool each → `[B, N, N]` float32 (inf: no source reachable).
-
-    Sources are at distance 0 whatever their passability (a target may be unknown); another
-    cell is reached only if passable. Written as 4-neighbour min-plus relaxation of the whole
-    batch at once, repeated until nothing changes (at most N² rounds). Round k settles every
-    cell at distance k, so with `until` (one cell per grid, `[B, N, N]` bool) the search
-    stops once every grid's `until` cell is reached: the distances of its neighbours on a
-    shortest path are then exact, which is all a move towards the sources needs; `beyond`
-    more rounds make exact every cell within `beyond` moves of the `until` cells as well.
-    """
-    dist = torch.where(sources, 0.0, torch.inf)
-    extra = None
-    for _ in range(sources.shape[-1] * sources.shape[-2]):
-        if until is not None and extra is None and bool(torch.isfinite(dist[until]).all()):
-            extra = beyond
-        if extra is not None:
-            if extra == 0:
-                break
-            extra -= 1
-        padded = F.pad(dist, (1, 1, 1, 1), value=torch.inf)
-        nearest = torch.minimum(
-            torch.minimum(padded[:, :-2, 1:-1], padded[:, 2:, 1:-1]),
-            torch.minimum(padded[:, 1:-1, :-2], padded[:, 1:-1, 2:]),
-        )
-        relaxed = torch.where(passable_cells, torch.minimum(dist, nearest + 1), dist)
-        if torch.equal(relaxed, dist):  # a policy may sync; the env's step never does
-            break
-        dist = relaxed
-    return dist
-
-
-def neighbours(grid: torch.Tensor, pose: torch.Tensor, outside: float) -> torch.Tensor:
-    """Values of `grid` `[R, N, N]` at the 4 cells around each pose `[R, 2]` (action order:
-    down, up, right, left), `outside` off the map → `[R, 4]`."""
-    side = grid.shape[-1] + 2
-    padded = F.pad(grid, (1, 1, 1, 1), value=outside).flatten(1)
-    moves = torch.tensor([[1, 0], [-1, 0], [0, 1], [0, -1]], device=grid.device)
-    target = pose[:, None, :] + moves[None] + 1
-    return padded.gather(1, target[..., 0] * side + target[..., 1])
-
-
-def towards(dist: torch.Tensor, pose: torch.Tensor) -> torch.Tensor:
-    """The move to the neighbour with the smallest `dist` `[R, N, N]`; ties to the lowest
-    action, action 0 when no neighbour is reachable. → `[R]` long."""
-    return first_best(-neighbours(dist, pose, torch.inf).clamp(max=FAR))
+def towards(env: MappingEnv, dist: torch.Tensor) -> torch.Tensor:
+    """The move to the neighbour with the smallest `dist` `[B, N, N]`; ties to the lowest
+    action, action 0 when no neighbour is reachable. → `[B·D]` long."""
+    return first_best(-at_targets(env, dist, torch.inf, 4).clamp(max=FAR))
 
 
 def unless_trapped(
@@ -124,10 +83,9 @@ def unless_trapped(
     """`actions` `[R]`, except for a drone whose 4 neighbours all look impassable (`ok`
     `[B, N, N]`): it tries the neighbour most likely free that no failed move ruled out (a
     belief can wall a drone in where the map does not; each failed try is remembered)."""
-    pose = env.pose
-    walled = ~neighbours(env.rows_of(ok).to(torch.uint8), pose, 0).bool().any(1)
-    logodds = env.rows_of(torch.where(blocked, torch.inf, env.belief_logodds))
-    escape = first_best(-neighbours(logodds, pose, torch.inf).clamp(max=FAR))
+    walled = ~(at_targets(env, ok.float(), 0.0, 4) > 0).any(1)
+    logodds = torch.where(blocked, torch.inf, env.belief_logodds)
+    escape = first_best(-at_targets(env, logodds, torch.inf, 4).clamp(max=FAR))
     return torch.where(walled, escape, actions)
 
 
@@ -218,7 +176,7 @@ def nearest_uncertain(env: MappingEnv, ok: torch.Tensor, blocked: torch.Tensor) 
         dist = bfs(uncertain, ok, until=one_hot(env.cell_index(), env.size))
     else:
         dist = bfs(uncertain, ok)
-    return towards(env.rows_of(dist), env.pose)
+    return towards(env, dist)
 
 
 def pose_value(env: MappingEnv, logit: float) -> torch.Tensor:
@@ -277,7 +235,7 @@ def best_target_move(
     steps = bfs(one_hot(env.cell_index(), N), ok)
     score = torch.where(torch.isfinite(steps) & (steps > 0), value - distance_cost * steps, -FAR)
     target = score.flatten(1).argmax(1)
-    return towards(bfs(one_hot(target, N), ok, until=one_hot(env.cell_index(), N)), env.pose)
+    return towards(env, bfs(one_hot(target, N), ok, until=one_hot(env.cell_index(), N)))
 
 
 # ---------------------------------------------------------------------- sweep
@@ -367,7 +325,7 @@ class Sweep:
         reachable = torch.isfinite(dist[here])
         self.next = torch.where(left & ~reachable, self.next + 1, self.next)
         left = left & reachable
-        actions = towards(dist, env.pose)
+        actions = towards(env, dist)
         if not bool(left.all()):
             done = nearest_uncertain(env, ok, self.bumps.blocked)
             actions = torch.where(left, actions, done)

@@ -147,9 +147,10 @@ def test_horizon_score_of_a_two_step_case_by_hand():
     want = 2 * math.log(2) + 2 * d1 + 4 * d2
     assert scores[sequences.index([0, 0])].item() == pytest.approx(want, rel=1e-6)
     assert read_drops(EnvConfig(), 2)[1:] == pytest.approx([d1, d2])
-    # (up, left) from (2,2): (1,2) then (1,1): 2 ln 2 + reads: row 0 cols 0..3, row 1 cols
-    # 0 and 3, row 2 cols 0, 1, 3: (0,1), (0,2), (1,0)... counted by the planner
-    assert planner(env).tolist() in ([0], [1], [2], [3])
+    # by symmetry every straight pair scores the same; the tie goes to the lowest action
+    for pair in ([1, 1], [2, 2], [3, 3]):
+        assert scores[sequences.index(pair)].item() == pytest.approx(want, rel=1e-6)
+    assert planner(env).tolist() == [0]
 
 
 def test_the_bound_spreads_readings_evenly_and_is_above_every_planner():
