@@ -10,8 +10,10 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.config import EvalApp, validate
+from rl_mapping.config import EvalApp, register_schemas, validate
 from rl_mapping.runs import eval_run, exit_codes, set_threads
+
+register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 
 
 @hydra.main(config_path="conf", config_name="evaluate", version_base="1.3")

@@ -15,7 +15,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.config import ConfigError, TrainApp, validate
+from rl_mapping.config import ConfigError, TrainApp, register_schemas, validate
 from rl_mapping.runs import exit_codes, set_threads, train_run
 
 
@@ -35,6 +35,9 @@ def run_dir_of(app: TrainApp, hydra_dir: Path) -> tuple[TrainApp, Path]:
     if not run_dir.is_dir():
         raise ConfigError(f"train.resume={resume!r}: no such run directory (or not a directory)")
     return replace(app, train=replace(app.train, resume=str(run_dir))), run_dir
+
+
+register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 
 
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")

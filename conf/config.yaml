@@ -1,14 +1,13 @@
-# python train.py arch=mlp|cnn|resnet [train.episodes=...] [seed=...] [device=cuda]
+# python train.py arch=mlp|cnn|resnet|egocentric [train=lockstep] [algo=ppo|dagger] [seed=1]
+# Every key and its default: rl_mapping/config.py (TrainApp); the files chosen below set only
+# what differs from those defaults. `python train.py --cfg job` prints the composed config.
 defaults:
+  - train_schema
   - env: disaster
   - arch: mlp
   - train: paper
   - algo: a2c
   - _self_
-
-seed: 0
-device: auto   # auto: CUDA when present
-threads: 0     # torch CPU threads (0: torch's default, one per core)
 
 hydra:
   run:

@@ -1,12 +1,13 @@
-# python evaluate.py policy=myopic|infogain|random|checkpoint [policy.path=...]
+# python evaluate.py policy=myopic|infogain|frontier|sweep|horizon|random|checkpoint [policy.path=...]
+# Every key and its default: rl_mapping/config.py (EvalApp); the files chosen below set only
+# what differs from those defaults.
 defaults:
+  - eval_schema
   - env: disaster
   - policy: myopic
   - eval: default
   - render: default
   - _self_
-
-threads: 0   # torch CPU threads (0: torch's default)
 
 hydra:
   run:

@@ -310,8 +310,8 @@ def collect_rollout(
                 continue
             if cfg.bootstrap_at_time_limit:  # treat the limit as a truncation
                 last = env.observe()
-                for learner in learners:
-                    value = learner.forward(last[learner.rows])[1]
+                for learner in learners:  # V is in the learner's units: rewards × scale
+                    value = learner.forward(last[learner.rows])[1] / cfg.reward_scale
                     rollout.rewards[t, learner.rows] += cfg.gamma * value
             for learner in learners:
                 per_episode = episode_return[learner.rows].view(-1, env.num_agents)[:, 0]
@@ -336,7 +336,8 @@ def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress
     n = cfg.n_steps
     with torch.no_grad():
         bootstrap = learner.forward(rollout.obs[n, rows])[1]
-    returns = nstep_returns(rollout.rewards[:, rows], rollout.dones[:, rows], bootstrap, cfg.gamma)
+    rewards = rollout.rewards[:, rows] * cfg.reward_scale
+    returns = nstep_returns(rewards, rollout.dones[:, rows], bootstrap, cfg.gamma)
     logits, values = learner.forward(rollout.obs[:n, rows].flatten(0, 1))
     loss, stats = a2c_loss(
         logits,
@@ -385,14 +386,18 @@ def train_many(
     run_dirs: Sequence[str | Path],
     loggers: list | None = None,
     max_updates: int | None = None,
-) -> list[dict[str, Any]]:
+    update_fn: Callable[[Learner, Rollout, Path, Progress], dict] | None = None,
+) -> list[tuple[ActorCritic, dict[str, Any]]]:
     """Train S independent A2C learners in one batch: one MappingEnv with S·num_envs rows
     (learner s owns rows s·num_envs … (s+1)·num_envs − 1, with its own seed and episodes),
     each learner its own net, optimizer and checkpoints in its run dir. The apps must differ
     in their seed only. Each learner computes exactly what it would alone (its ops see the
     same inputs, and the env's rows do not depend on the batch), so S learners together give
-    bit for bit S lone runs, in one env step per step instead of S. Returns one summary each.
+    bit for bit S lone runs, in one env step per step instead of S. Returns each learner's
+    (net, summary).
+    `update_fn`: the learner's update (default `update`, A2C's; `rl_mapping.ppo.update`).
     """
+    update_fn = update_fn or update
     env, learners, progress = make_batch(apps, run_dirs, loggers)
     cfg = apps[0].train
     rollout = Rollout.empty(cfg.n_steps, env)
@@ -413,7 +418,7 @@ def train_many(
             before = progress.episodes
             collect_rollout(env, learners, rollout, episode_return, progress, images)
             bar.update(progress.episodes - before)
-            stats = [update(learner, rollout, learner.run_dir, progress) for learner in learners]
+            stats = [update_fn(learner, rollout, learner.run_dir, progress) for learner in learners]
             progress.updates += 1
             progress.samples += cfg.n_steps * (env.rows // len(learners))
             rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
@@ -453,6 +458,9 @@ def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: li
         for s, (app, d, log) in enumerate(zip(apps, run_dirs, loggers, strict=True))
     ]
     progress = resume(learners, device) if cfg.resume else Progress()
+    if first.algo.init and progress.episodes == 0:
+        for learner in learners:
+            start_from(learner, device)
     left = cfg.episodes - progress.episodes
     if left % cfg.num_envs:
         say(
@@ -461,6 +469,22 @@ def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: li
             "episodes"
         )
     return env, learners, progress
+
+
+def start_from(learner: Learner, device) -> None:
+    """Load the weights of `algo.init`; the arch and env must be the ones it was trained on."""
+    from rl_mapping.evaluation import load_agent
+
+    app = learner.app
+    assert app.algo.init is not None
+    path = app.algo.init
+    net, trained, file = load_agent(path, app.env, str(device))
+    if trained.arch != app.arch:
+        raise checkpoint.CheckpointError(
+            f"algo.init={path!r}: {file} holds arch {trained.arch} but this run has {app.arch}"
+        )
+    learner.net.load_state_dict(net.state_dict())
+    say(f"algo.init: starting from {file}")
 
 
 def continue_mid_episode(env: MappingEnv, learners: list[Learner], rollout: Rollout):
@@ -495,8 +519,10 @@ def at_boundary(learners: list[Learner], progress: Progress, evaluations, checkp
             checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
 
 
-def finish(learners: list[Learner], progress: Progress, seconds: float) -> list[dict[str, Any]]:
-    """Final checkpoints and training returns; one summary per learner (with its net)."""
+def finish(
+    learners: list[Learner], progress: Progress, seconds: float
+) -> list[tuple[ActorCritic, dict[str, Any]]]:
+    """Final checkpoints and training returns; each learner's (net, summary)."""
     cfg, summaries = learners[0].app.train, []
     for learner in learners:
         save(learner, progress, learner.run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
@@ -506,19 +532,21 @@ def finish(learners: list[Learner], progress: Progress, seconds: float) -> list[
         )
         history = learner.history
         summaries.append(
-            {
-                "episodes_trained": progress.episodes,
-                "updates": progress.updates,
-                "num_envs": cfg.num_envs,
-                "n_steps": cfg.n_steps,
-                "learners_in_batch": len(learners),
-                "train_seconds": seconds,  # wall time of the whole batch
-                "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
-                "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
-                "last100_std": float(np.std(history[-100:])) if history else math.nan,
-                "evals": learner.evals,
-                "net": learner.net,
-            }
+            (
+                learner.net,
+                {
+                    "episodes_trained": progress.episodes,
+                    "updates": progress.updates,
+                    "num_envs": cfg.num_envs,
+                    "n_steps": cfg.n_steps,
+                    "learners_in_batch": len(learners),
+                    "train_seconds": seconds,  # wall time of the whole batch
+                    "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
+                    "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
+                    "last100_std": float(np.std(history[-100:])) if history else math.nan,
+                    "evals": learner.evals,
+                },
+            )
         )
     return summaries
 
@@ -544,10 +572,11 @@ def stop_after_update(env, learners, progress, episode_return, signum) -> None:
 
 def train(
     app: TrainApp, run_dir: str | Path, logger=None, max_updates: int | None = None
-) -> dict[str, Any]:
-    """Train one actor-critic with A2C; checkpoints in `run_dir/checkpoints`. Returns a
-    summary with the net. `logger` (rl_mapping.tb.Logger or None) receives scalars, text and
-    images; `max_updates` stops early (benchmarks). A batch of one (`train_many`)."""
+) -> tuple[ActorCritic, dict[str, Any]]:
+    """Train one actor-critic with A2C; checkpoints in `run_dir/checkpoints`. Returns the net
+    and a summary (counts, timings, training returns, held-out evaluations). `logger`
+    (rl_mapping.tb.Logger or None) receives scalars, text and images; `max_updates` stops
+    early (benchmarks). A batch of one (`train_many`)."""
     return train_many([app], [run_dir], [logger], max_updates)[0]
 
 
@@ -586,12 +615,18 @@ def log_update(learners, stats, progress: Progress, lr: float, clock: float, bar
 
 
 def check_batchable(apps: list[TrainApp]) -> None:
-    """Learners trained in one batch must differ in their seed only."""
-    first = asdict(apps[0])
-    first.pop("seed")
+    """Learners trained in one batch must differ in their seed (and the weights they start
+    from, `algo.init`) only."""
+
+    def settings(app: TrainApp) -> dict:
+        out = asdict(app)
+        out.pop("seed")
+        out["algo"].pop("init")
+        return out
+
+    first = settings(apps[0])
     for app in apps[1:]:
-        other = asdict(app)
-        other.pop("seed")
+        other = settings(app)
         if other != first:
             keys = [k for k in first if first[k] != other.get(k)]
             raise ValueError(f"learners of one batch must differ in their seed only: {keys}")

@@ -167,7 +167,7 @@ def train_rate(arch: str, device: torch.device, updates: int, **options) -> floa
     )
     with tempfile.TemporaryDirectory() as tmp:
         train(app, Path(tmp) / "warm-up", max_updates=2)
-        result = train(app, Path(tmp) / "run", max_updates=updates)
+        _, result = train(app, Path(tmp) / "run", max_updates=updates)
     return result["samples_per_second"]
 
 
@@ -192,16 +192,10 @@ def paper_update_seconds(arch: str, learners: int, device: torch.device, updates
     return (time.perf_counter() - start) / updates
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
-    parser.add_argument("--out", default="results")
-    parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke test)")
-    args = parser.parse_args()
-    device = torch.device(args.device)
-    gpu = device.type == "cuda"
+def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
+    """Env steps per second by batch size, two env variants, and the pure-Python reference."""
     batches = [1, 64, 1024, 4096] + ([16384] if gpu else [])
-    steps = 30 if args.quick else 200
+    steps = 30 if quick else 200
     rows = []
     for batch in batches:
         n = steps if batch > 1 else 5 * steps
@@ -225,17 +219,25 @@ def main() -> None:
     for name, env_options in variants.items():
         env_variants[name] = env_rate(1024, device, True, steps, **env_options)
         print(f"env B= 1024, {name}: step+observe {env_variants[name]:>12,.0f}/s")
-    reference = reference_rate(60 if args.quick else 300)
+    reference = reference_rate(60 if quick else 300)
     print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
+    return {
+        "env": rows,
+        "reference_steps_per_second": reference,
+        "env_variants_step_observe_1024": env_variants,
+    }
 
+
+def training_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
+    """Training samples per second of each arch (16 lock-step envs), with the speed options,
+    and the paper's setting (one env per learner) in ms per update for 1 and 3 seeds."""
     updates = {"mlp": 30, "cnn": 15, "resnet": 2 if not gpu else 30}
-    if args.quick:
+    if quick:
         updates = {k: 2 for k in updates}
     training = {}
     for arch, n in updates.items():
         training[arch] = train_rate(arch, device, n)
         print(f"train {arch:>6}: {training[arch]:,.0f} samples/s ({n} updates of 16×20)")
-
     options: dict[str, dict[str, Any]] = {
         "compile": {"compile": True},
         "bf16": {"autocast": "bf16"},
@@ -249,45 +251,73 @@ def main() -> None:
             print(
                 f"train {arch:>6} {name}: {option_rates[arch][name]:,.0f} samples/s ({ratio:.2f}×)"
             )
+    paper: dict[str, dict[str, float]] = {}
+    for arch in ("mlp", "cnn"):
+        for learners in (1, 3):
+            seconds = paper_update_seconds(arch, learners, device, 10 if quick else 60)
+            paper.setdefault(arch, {})[str(learners)] = seconds
+            print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
+    return {
+        "train_samples_per_second": training,
+        "train_options_samples_per_second": option_rates,
+        "paper_update_seconds": paper,
+    }
 
+
+def roofline_section(device: torch.device, quick: bool, env: dict, training: dict) -> dict:
+    """How close the env and the training come to this machine's copy and matmul rates."""
     bandwidth, flops = copy_bandwidth(device), matmul_flops(device)
-    observe_alone = observe_rate(1024, device, 30 if args.quick else 200)
+    observe_alone = observe_rate(1024, device, 30 if quick else 200)
     obs_bytes = 2 * EnvConfig().window ** 2 * 4  # one float32 observation written
-    at_1024 = next(r for r in rows if r["batch"] == 1024)["step_observe"]
-    roofline = {
+    at_1024 = next(r for r in env["env"] if r["batch"] == 1024)["step_observe"]
+    print(f"copy bandwidth {bandwidth / 1e9:.1f} GB/s, matmul {flops / 1e9:.1f} GFLOP/s")
+    rates = training["train_samples_per_second"]
+    return {
         "copy_bytes_per_second": bandwidth,
         "matmul_flops": flops,
         "observe_write_fraction_at_1024": at_1024 * obs_bytes / bandwidth,
         "observe_alone_write_fraction_at_1024": observe_alone * obs_bytes / bandwidth,
         "train_flop_fraction": {
-            arch: rate * train_flops_per_sample(arch) / flops for arch, rate in training.items()
+            arch: rate * train_flops_per_sample(arch) / flops for arch, rate in rates.items()
         },
     }
-    print(f"copy bandwidth {bandwidth / 1e9:.1f} GB/s, matmul {flops / 1e9:.1f} GFLOP/s")
 
-    episodes = 100 if args.quick else 1000
+
+def evaluation_section(device: torch.device, quick: bool) -> dict[str, Any]:
+    """Seconds to evaluate myopic (2 threads and 1) and each planner on the held-out maps."""
+    episodes = 100 if quick else 1000
     myopic = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
     print(f"myopic evaluation, {episodes} episodes: {myopic['seconds']:.2f} s")
     planners = {}
     for name in ("frontier", "sweep", "horizon"):
-        planners[name] = evaluate(make_policy(name), EnvConfig(), episodes, device=str(device))[
-            "seconds"
-        ]
+        result = evaluate(make_policy(name), EnvConfig(), episodes, device=str(device))
+        planners[name] = result["seconds"]
         print(f"{name} evaluation, {episodes} episodes: {planners[name]:.2f} s")
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     one_thread = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
     torch.set_num_threads(threads)
     print(f"myopic evaluation with 1 thread: {one_thread['seconds']:.2f} s")
+    return {
+        "myopic_eval": {
+            "episodes": episodes,
+            "seconds": myopic["seconds"],
+            "seconds_one_thread": one_thread["seconds"],
+        },
+        "planner_eval_seconds": planners,
+    }
 
-    # The paper's setting: one env per learner. Seconds per update, S seeds in one batch.
-    paper: dict[str, dict[str, float]] = {}
-    for arch in ("mlp", "cnn"):
-        for learners in (1, 3):
-            seconds = paper_update_seconds(arch, learners, device, 10 if args.quick else 60)
-            paper.setdefault(arch, {})[str(learners)] = seconds
-            print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
 
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
+    parser.add_argument("--out", default="results")
+    parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke test)")
+    args = parser.parse_args()
+    device = torch.device(args.device)
+    gpu = device.type == "cuda"
+    env = env_section(device, gpu, args.quick)
+    training = training_section(device, gpu, args.quick)
     result = {
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "git": git_revision(),
@@ -295,19 +325,10 @@ def main() -> None:
         "cpu_threads": torch.get_num_threads(),
         "torch": torch.__version__,
         "quick": args.quick,
-        "env": rows,
-        "reference_steps_per_second": reference,
-        "env_variants_step_observe_1024": env_variants,
-        "train_samples_per_second": training,
-        "train_options_samples_per_second": option_rates,
-        "myopic_eval": {
-            "episodes": episodes,
-            "seconds": myopic["seconds"],
-            "seconds_one_thread": one_thread["seconds"],
-        },
-        "planner_eval_seconds": planners,
-        "paper_update_seconds": paper,
-        "roofline": roofline,
+        **env,
+        **training,
+        **evaluation_section(device, args.quick),
+        "roofline": roofline_section(device, args.quick, env, training),
     }
     out = Path(args.out)
     write_json(out / "bench.json", result)

@@ -21,10 +21,12 @@ import numpy as np
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
+from rl_mapping.cache import app_run, baseline_run
 from rl_mapping.config import AlgoConfig, ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.tables import LABELS
 
 RECIPE = TrainApp(
     env=EnvConfig(),
@@ -163,7 +165,7 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def main(args, device: str, baseline_run, app_run, labels: dict) -> None:
+def main(args, device: str) -> None:
     """Train the recipe for `args.seeds` seeds (cached runs reused), evaluate it beside the
     planners, write results/beyond/."""
     start = time.perf_counter()
@@ -176,7 +178,7 @@ def main(args, device: str, baseline_run, app_run, labels: dict) -> None:
     for name in ROWS:
         result = baseline_run(name, device, Path(args.root), 1000)
         row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
-        rows.append({"approach": name, "label": labels.get(name, name), **row, "maps": 1000})
+        rows.append({"approach": name, "label": LABELS.get(name, name), **row, "maps": 1000})
     meta = {
         "profile": "beyond",
         "maps": 1000,

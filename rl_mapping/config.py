@@ -59,6 +59,12 @@ class EnvConfig:
     episode_length: int = 300  # T: every episode is exactly T steps
     num_actions: int = 4  # 4 moves (paper) or 6: + turn left/right by 30° and read again
     num_agents: int = 1  # drones sharing the map and the belief (1: the paper)
+    # An observation channel of the time left, 1 − 2t/T everywhere (ours; the paper's V cannot
+    # tell step 10 from step 290 although the return left differs by ~100×).
+    time_channel: bool = False
+    # An observation channel of the failed-move memory (ours): +1 on every cell a move of this
+    # episode failed to enter (a building, for certain: the belief does not hold it), else −1.
+    bump_channel: bool = False
 
     def __post_init__(self) -> None:
         from rl_mapping.maps import PRIORS
@@ -137,6 +143,7 @@ class TrainConfig:
     max_grad_norm: float = 50.0
     entropy_coef: float = 0.001
     value_coef: float = 1.0
+    reward_scale: float = 1.0  # the learner sees rewards × this (V learns the scaled return)
     # The paper treats the 300-step limit as terminal (return 0 past it); true bootstraps
     # from V at the limit instead, treating it as a truncation.
     bootstrap_at_time_limit: bool = False
@@ -174,6 +181,12 @@ class TrainConfig:
         check(self.max_grad_norm > 0, "train.max_grad_norm", self.max_grad_norm, "> 0")
         check(self.entropy_coef >= 0, "train.entropy_coef", self.entropy_coef, ">= 0")
         check(self.value_coef >= 0, "train.value_coef", self.value_coef, ">= 0")
+        check(
+            0 < self.reward_scale < math.inf,
+            "train.reward_scale",
+            self.reward_scale,
+            "a finite number > 0",
+        )
         check_choice("train.autocast", self.autocast, ["none", "bf16"])
         check(
             isinstance(self.resume, bool | str),
@@ -185,27 +198,47 @@ class TrainConfig:
 
 @dataclass
 class AlgoConfig:
-    """The learner. a2c: the paper's (rl_mapping.a2c, with `train.*`); dagger: imitate a
-    planner, then act alone (rl_mapping.imitation; ours). The keys below are dagger's."""
+    """The learner. a2c: the paper's (rl_mapping.a2c, with `train.*`); ppo: clipped
+    multi-epoch updates with GAE(λ) on the same rollouts (rl_mapping.ppo; ours, with
+    `train.*` for the rest); dagger: imitate a planner, then act alone (rl_mapping.imitation;
+    ours). Each key says whose it is."""
 
     name: str = "a2c"
+    # dagger
     teacher: str = "sweep"  # the planner imitated (a policy name of rl_mapping.policies)
     lr: float = 1e-3  # Adam, constant
     batch_size: int = 256  # samples per gradient step, drawn from the replay buffer
     buffer: int = 200_000  # most recent (observation, teacher action) pairs kept
     replay: int = 1  # gradient steps per lock-step env step
     beta_episodes: int = 1_000  # P(the teacher acts) falls linearly from 1 to 0 over these
+    # ppo
+    clip: float = 0.2  # ε of the clipped ratio
+    epochs: int = 4  # passes over each rollout
+    minibatches: int = 4  # per pass
+    gae_lambda: float = 0.95
+    warmup_updates: int = 0  # first updates that train the value head only
+    # a2c, ppo: start from these weights (a checkpoint or run dir, e.g. seed${seed} in it)
+    init: str | None = None
 
     def __post_init__(self) -> None:
         from rl_mapping.policies import POLICIES
 
-        check_choice("algo.name", self.name, ["a2c", "dagger"])
+        check_choice("algo.name", self.name, ["a2c", "dagger", "ppo"])
         check_choice("algo.teacher", self.teacher, POLICIES)
         check(self.lr > 0 and self.lr < float("inf"), "algo.lr", self.lr, "a finite number > 0")
-        for key in ("batch_size", "buffer", "replay"):
+        for key in ("batch_size", "buffer", "replay", "epochs", "minibatches"):
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")
         check(self.beta_episodes >= 0, "algo.beta_episodes", self.beta_episodes, ">= 0")
+        check(0 < self.clip < 1, "algo.clip", self.clip, "a number in (0, 1)")
+        check(0 <= self.gae_lambda <= 1, "algo.gae_lambda", self.gae_lambda, "a number in [0, 1]")
+        check(self.warmup_updates >= 0, "algo.warmup_updates", self.warmup_updates, ">= 0")
+        check(
+            self.init is None or self.name != "dagger",
+            "algo.init",
+            self.init,
+            "null with algo=dagger (it starts from scratch)",
+        )
 
 
 @dataclass
@@ -263,6 +296,7 @@ class TrainApp:
 
     def __post_init__(self) -> None:
         check(0 <= self.seed < 2**30, "seed", self.seed, "an integer in [0, 2**30)")
+
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
         check_device(self.device)
 
@@ -292,6 +326,18 @@ class EvalApp:
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
 
 
+def register_schemas() -> None:
+    """One home per default: the dataclasses above. Hydra composes conf/*.yaml on top of these
+    schemas (`train_schema`, `eval_schema`, first in each defaults list), so a yaml file sets
+    only what differs from its dataclass and every key can be overridden from the command
+    line. Called by train.py and evaluate.py before Hydra composes."""
+    from hydra.core.config_store import ConfigStore
+
+    store = ConfigStore.instance()
+    store.store(name="train_schema", node=TrainApp)
+    store.store(name="eval_schema", node=EvalApp)
+
+
 T = TypeVar("T")
 
 
@@ -301,6 +347,7 @@ def validate(cfg: DictConfig | dict, schema: type[T]) -> T:
     Raises ConfigError with one line naming the key for unknown keys, wrong types and values
     out of range.
     """
+    check_keys(cfg, schema)
     try:
         merged = OmegaConf.merge(OmegaConf.structured(schema), cfg)
         return OmegaConf.to_object(merged)  # type: ignore[return-value]
@@ -311,6 +358,28 @@ def validate(cfg: DictConfig | dict, schema: type[T]) -> T:
             raise cause from None
         msg = str(err).splitlines()[0]
         raise ConfigError(f"{key}: {msg}") from None
+
+
+def check_keys(cfg: DictConfig | dict, schema: type, prefix: str = "") -> None:
+    """Every key of `cfg` must be a field of `schema` (recursively): a key added with Hydra's
+    `+` (e.g. `+train.typo=1`) is refused here, naming it and the keys allowed."""
+    import dataclasses
+    import typing
+
+    if not isinstance(cfg, DictConfig | dict) or not dataclasses.is_dataclass(schema):
+        return
+    fields = {f.name: f for f in dataclasses.fields(schema)}
+    hints = typing.get_type_hints(schema)
+    for key in map(str, cfg.keys()):
+        if key == "hydra":
+            continue
+        if key not in fields:
+            raise ConfigError(
+                f"{prefix}{key}: not a key of {schema.__name__}; choose from {sorted(fields)}"
+            )
+        kind = hints.get(key)
+        if isinstance(kind, type) and dataclasses.is_dataclass(kind):
+            check_keys(cfg[key], kind, f"{prefix}{key}.")
 
 
 def resolve_device(device: str) -> str:

@@ -14,6 +14,7 @@ side P = N + 2·pad flattened to P² cells):
     features  [B, 2, P²]         scaled probability and entropy of each cell, kept in step
                                  with `logodds`, so `observe` only has to centre them
     was_read  [B, P²] bool       cells read at least once (coverage)
+    bumped    [B, P²] bool       cells a move of this episode failed to enter (buildings)
     cell      [B·D] long         each drone's cell (flat padded index); `pose` gives (row, col)
     heading   [B·D] long         each drone's heading, a multiple of 30° (turned by actions 4, 5)
     t         int                steps taken this episode, the same for every env
@@ -31,6 +32,7 @@ from __future__ import annotations
 
 import secrets
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import torch
@@ -51,9 +53,78 @@ TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwis
 
 def observation_channels(cfg: EnvConfig) -> int:
     """C: scaled probability and entropy, + the sensor's footprint from the current heading
-    (sensors that turn), + the other drones' cells (num_agents > 1)."""
+    (sensors that turn), + the time left (env.time_channel), + the failed moves
+    (env.bump_channel), + the other drones' cells (num_agents > 1)."""
     turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
-    return 2 + int(turning) + int(cfg.num_agents > 1)
+    extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
+    return 2 + extra + int(cfg.num_agents > 1)
+
+
+@dataclass
+class EpisodeDraws:
+    """Everything random about B episodes, drawn at reset (CPU tensors)."""
+
+    maps: torch.Tensor | None  # [B, N, N] bool true maps from the prior (None: maps given)
+    start_cells: torch.Tensor | None  # [B, D] flat start cells (None: poses given)
+    headings: torch.Tensor  # [B·D] start headings (0 for a sensor that does not turn)
+    sensor_noise: torch.Tensor  # [B, T, D, K] uniforms of the sensor readings
+    policy_noise: torch.Tensor  # [B, T, D] uniforms of the policy's draws
+
+
+def draw_episodes(
+    cfg: EnvConfig,
+    seeds: Sequence[int],
+    episodes: Sequence[int],
+    cells_read: int,
+    turning: bool,
+    draw_maps: bool = True,
+    draw_poses: bool = True,
+) -> EpisodeDraws:
+    """The random draws of episodes `episodes[b]` of run seeds `seeds[b]` (B of each), a pure
+    function of (seed, episode): each episode's map, start poses, sensor and policy noise come
+    from their own generator streams (rl_mapping.seeding.episode_seed), so an episode is the
+    same in any batch. One loop over episodes (at reset, never per step).
+
+    Start poses are uniform over all cells (the released code forces each start cell free),
+    or uniform over free cells for a prior in START_ON_FREE; headings are drawn after the
+    poses, so a sensor that ignores them leaves every other draw as it was.
+    """
+    D, N, T, K = cfg.num_agents, cfg.size, cfg.episode_length, cells_read
+    B = len(episodes)
+    prior, start_on_free = PRIORS[cfg.map], cfg.map in START_ON_FREE
+    maps, cells, headings = [], [], []
+    # [B, T, D, K]: with D = 1 the same draws, in the same order, as a [B, T, K] tensor.
+    sensor_noise = torch.empty(B, T, D, K)
+    policy_noise = torch.empty(B, T, D)
+    gen = torch.Generator()
+    for b, episode in enumerate(episodes):
+        seed = seeds[b]
+        if draw_maps:
+            gen.manual_seed(episode_seed(seed, episode, "map"))
+            maps.append(prior(cfg, gen))
+        gen.manual_seed(episode_seed(seed, episode, "pose"))
+        if draw_poses:
+            if start_on_free and draw_maps:
+                free = (~maps[-1].reshape(-1)).nonzero()[:, 0]
+                cells.append(free[torch.randint(len(free), (D,), generator=gen)])
+            else:
+                cells.append(torch.randint(N * N, (D,), generator=gen))
+        headings.append(
+            torch.randint(NUM_HEADINGS, (D,), generator=gen)
+            if turning
+            else torch.zeros(D, dtype=torch.long)
+        )
+        gen.manual_seed(episode_seed(seed, episode, "sensor"))
+        torch.rand(T, D, K, generator=gen, out=sensor_noise[b])
+        gen.manual_seed(episode_seed(seed, episode, "policy"))
+        torch.rand(T, D, generator=gen, out=policy_noise[b])
+    return EpisodeDraws(
+        torch.stack(maps) if draw_maps else None,
+        torch.stack(cells) if draw_poses else None,
+        torch.cat(headings),
+        sensor_noise,
+        policy_noise,
+    )
 
 
 class MappingEnv:
@@ -69,8 +140,6 @@ class MappingEnv:
         self.num_actions = cfg.num_actions
         self.episode_length = cfg.episode_length
         self.sensor = SENSORS[cfg.sensor](cfg)
-        self.prior = PRIORS[cfg.map]
-        self.start_on_free = cfg.map in START_ON_FREE
         self.pad = max(1, self.sensor.reach)
         self.side = P = N + 2 * self.pad
 
@@ -130,7 +199,7 @@ class MappingEnv:
         poses: optional `[B·D, 2]` start poses (row, col) on free cells of `maps`; default
             uniform over all cells, each start cell then forced free (released code).
         """
-        B, D, N, T = self.num_envs, self.num_agents, self.size, self.episode_length
+        B, D, N = self.num_envs, self.num_agents, self.size
         K = self.sensor_offsets.shape[1]
         if seed is None:
             seed = secrets.randbelow(SEED_RANGE.stop)
@@ -146,37 +215,15 @@ class MappingEnv:
         if poses is not None:
             poses = self._check_poses(poses, maps)
 
-        drawn_maps, drawn_cells, drawn_headings = [], [], []
-        # [B, T, D, K]: with D = 1 the same draws, in the same order, as a [B, T, K] tensor.
-        sensor_noise = torch.empty(B, T, D, K)
-        policy_noise = torch.empty(B, T, D)
-        gen = torch.Generator()
-        for b, episode in enumerate(episodes.tolist()):  # once per episode, not per step
-            row_seed = seeds[b]
-            if maps is None:
-                gen.manual_seed(episode_seed(row_seed, episode, "map"))
-                drawn_maps.append(self.prior(self.cfg, gen))
-            gen.manual_seed(episode_seed(row_seed, episode, "pose"))
-            if poses is None:
-                if self.start_on_free and maps is None:
-                    free = (~drawn_maps[-1].reshape(-1)).nonzero()[:, 0]
-                    drawn_cells.append(free[torch.randint(len(free), (D,), generator=gen)])
-                else:
-                    drawn_cells.append(torch.randint(N * N, (D,), generator=gen))
-            # drawn after the poses, so a sensor that ignores the heading leaves them as before
-            drawn_headings.append(
-                torch.randint(NUM_HEADINGS, (D,), generator=gen)
-                if self.turning
-                else torch.zeros(D, dtype=torch.long)
-            )
-            gen.manual_seed(episode_seed(row_seed, episode, "sensor"))
-            torch.rand(T, D, K, generator=gen, out=sensor_noise[b])
-            gen.manual_seed(episode_seed(row_seed, episode, "policy"))
-            torch.rand(T, D, generator=gen, out=policy_noise[b])
-
-        maps = (torch.stack(drawn_maps) if maps is None else maps).reshape(B, N * N).clone()
+        draws = draw_episodes(
+            self.cfg, seeds, episodes.tolist(), K, self.turning, maps is None, poses is None
+        )
+        maps = draws.maps if maps is None else maps
+        assert maps is not None
+        maps = maps.reshape(B, N * N).clone()
         if poses is None:
-            start = torch.stack(drawn_cells)  # [B, D]
+            start = draws.start_cells  # [B, D]
+            assert start is not None
             maps.scatter_(1, start, False)  # every start cell is free
             poses = torch.stack([start // N, start % N], -1).view(B * D, 2)
 
@@ -187,18 +234,27 @@ class MappingEnv:
         self.logodds[:, self.interior] = 0.0
         self.features = belief.cell_features(self.logodds)
         self.was_read = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
+        self.bumped = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
         if self.repeats:  # scratch read counts, kept at 0 between steps
             self._read_count = torch.zeros(B, self.side**2, device=self.device)
         poses = poses.to(self.device, torch.long)
         self.cell = (poses[:, 0] + self.pad) * self.side + poses[:, 1] + self.pad
-        self.heading = torch.cat(drawn_headings).to(self.device)
-        self.sensor_noise = sensor_noise.to(self.device)
-        self.policy_noise = policy_noise.to(self.device)
+        self.heading = draws.headings.to(self.device)
+        self.sensor_noise = draws.sensor_noise.to(self.device)
+        self.policy_noise = draws.policy_noise.to(self.device)
         self.seed, self.episodes, self.t = seed, episodes, 0
         self.seeds = torch.tensor(seeds)
 
     # ------------------------------------------------------------------ state
-    PER_ENV = ("occupied", "logodds", "features", "was_read", "sensor_noise", "policy_noise")
+    PER_ENV = (
+        "occupied",
+        "logodds",
+        "features",
+        "was_read",
+        "bumped",
+        "sensor_noise",
+        "policy_noise",
+    )
 
     def state_dict(self, envs: slice = slice(None)) -> dict:
         """The state of episodes `envs` mid-way (tensors on the CPU): saved with a checkpoint
@@ -229,6 +285,8 @@ class MappingEnv:
             raise ValueError(
                 f"saved env state has {len(joined['episodes'])} envs: expected {self.num_envs}"
             )
+        if "bumped" not in joined:  # saved before the failed-move memory existed
+            joined["bumped"] = torch.zeros_like(joined["was_read"])
         for key in (*self.PER_ENV, "cell", "heading"):
             setattr(self, key, joined[key].to(self.device))
         self.episodes, self.seeds, self.t = joined["episodes"], joined["seeds"], parts[0]["t"]
@@ -253,6 +311,10 @@ class MappingEnv:
         target = self.cell + self.move_offsets[actions]
         blocked = self.occupied.gather(1, target.view(B, D)).view(-1)
         self.cell = torch.where(blocked, self.cell, target)
+        if self.cfg.bump_channel:  # a move that stays put (actions 4, 5) tries no cell
+            failed = blocked & (self.move_offsets[actions] != 0)
+            tried = target.view(B, D)
+            self.bumped.scatter_(1, tried, self.bumped.gather(1, tried) | failed.view(B, D))
         if self.turning:
             self.heading = (self.heading + self.turns[actions]) % NUM_HEADINGS
 
@@ -307,7 +369,9 @@ class MappingEnv:
         """Each drone's s_t: `[B·D, C, 2N−1, 2N−1]` float32, centred on the drone (at index
         (N−1, N−1)). Channels: [C_t, H(C_t)] scaled to [−1, 1], outside the map probability 1
         and entropy 0 (the paper); for a sensor that turns, its footprint from the current
-        heading (+1, else −1); with D > 1, the other drones' cells (+1, else −1).
+        heading (+1, else −1); with env.time_channel, the time left 1 − 2t/T (+1 at the
+        start, −1 at the end); with env.bump_channel, the cells a move failed to enter (+1,
+        else −1; outside the map −1); with D > 1, the other drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
         W, D = self.cfg.window, self.num_agents
         if self.episodes is None:
@@ -321,6 +385,15 @@ class MappingEnv:
         belief.centre(grid, pose, belief.OUTSIDE_FEATURES, out[:, :2])
         if self.turning:
             out[:, 2].view(self.rows, -1).copy_(self.footprints[self.heading])
+        extra = 2 + int(self.turning)  # the next channel to write
+        if self.cfg.time_channel:  # t is the same for every row (lock-step): no host sync
+            out[:, extra].fill_(1.0 - 2.0 * self.t / self.episode_length)
+            extra += 1
+        if self.cfg.bump_channel:
+            bumps = self._interior(self.bumped).float().mul_(2).sub_(1)[:, None]  # [B, 1, N, N]
+            if D > 1:
+                bumps = bumps.repeat_interleave(D, 0)
+            belief.centre(bumps, pose, (-1.0,), out[:, extra : extra + 1])
         if D > 1:
             N = self.size
             mates = pose.view(-1, D, 2)[:, self.others].view(self.rows, D - 1, 2)  # [B·D, D−1, 2]

@@ -34,6 +34,7 @@ from rl_mapping.acting import act, agent_policy
 from rl_mapping.config import TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.nets import ActorCritic
 from rl_mapping.policies import make_policy
 from rl_mapping.runinfo import git_revision, write_json
 from rl_mapping.seeding import train_episode
@@ -123,7 +124,7 @@ def held_out(net, app: TrainApp, device) -> float:
     return result["mean"]
 
 
-def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[torch.nn.Module, dict]:
+def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic, dict]:
     """Imitate `app.algo.teacher` for `app.train.episodes` episodes of `num_envs` lock-step
     envs. Returns the net and a summary (training returns, held-out evaluations)."""
     cfg, algo, run_dir = app.train, app.algo, Path(run_dir)

@@ -1,7 +1,7 @@
-"""`make multiagent`: K = 1, 2, 4 drones sharing one belief, every approach, one table, one figure.
+"""`make multiagent`: D = 1, 2, 4 drones sharing one belief, every approach, one table, one figure.
 
-For each K: the baselines (greedy per drone, one target each) and an MLP trained with K drones
-(parameter sharing, the same A2C and budget for every K) on the same held-out maps, each drone
+For each D: the baselines (greedy per drone, one target each) and an MLP trained with D drones
+(parameter sharing, the same A2C and budget for every D) on the same held-out maps, each drone
 taking the same T = 300 steps. Writes results/multiagent{,_range}.md, .json and .png (mean
 belief entropy against time). Runs and evaluations are cached under outputs/multiagent by a
 hash of their config, so a second call only redraws.
@@ -20,10 +20,12 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import agent_policy
+from rl_mapping.cache import baseline_run
 from rl_mapping.config import EnvConfig, resolve_device
 from rl_mapping.evaluation import evaluate, load_agent
-from rl_mapping.reproduce import LABELS, Budget, baseline_run, learned_run
+from rl_mapping.reproduce import Budget, learned_run
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
+from rl_mapping.tables import LABELS
 
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
@@ -48,16 +50,16 @@ def checkpoint_returns(run_dir: Path, env: EnvConfig, maps: int, device: str) ->
 
 
 def table_markdown(table: dict) -> str:
-    meta, ks = table["meta"], table["meta"]["agents"]
+    meta, counts = table["meta"], table["meta"]["agents"]
     lines = [
         f"{meta['sensor_note']} {meta['maps']} held-out maps per cell, the same for every "
-        f"approach and K; each drone takes {meta['steps']} steps; team return = entropy drop "
-        f"of the shared belief (nats). Learned: an MLP per K, trained {meta['episodes']} "
-        f"episodes with K drones (parameter sharing). {meta['device']}, git "
+        f"approach and D; each drone takes {meta['steps']} steps; team return = entropy drop "
+        f"of the shared belief (nats). Learned: an MLP per D, trained {meta['episodes']} "
+        f"episodes with D drones (parameter sharing). {meta['device']}, git "
         f"{short_revision(meta['git'])}, {meta['date']}.",
         "",
-        "| Approach | " + " | ".join(f"K = {k}" for k in ks) + " |",
-        "|---|" + "---:|" * len(ks),
+        "| Approach | " + " | ".join(f"D = {d}" for d in counts) + " |",
+        "|---|" + "---:|" * len(counts),
     ]
     for name, cells in table["rows"].items():
         text = [f"{c['mean']:.2f} ± {c['std']:.2f}" if c else "–" for c in cells]
@@ -66,8 +68,8 @@ def table_markdown(table: dict) -> str:
             text = [f"{c['last100'][0]:.2f} ± {c['last100'][1]:.2f}" for c in cells]
             label = f"{LABELS.get(name, name)}, last 100 training episodes"
             lines.append(f"| {label} | " + " | ".join(text) + " |")
-    lines += ["", "| Approach | " + " | ".join(f"coverage K = {k}" for k in ks) + " |"]
-    lines.append("|---|" + "---:|" * len(ks))
+    lines += ["", "| Approach | " + " | ".join(f"coverage D = {d}" for d in counts) + " |"]
+    lines.append("|---|" + "---:|" * len(counts))
     for name, cells in table["rows"].items():
         text = [f"{c['coverage']:.3f}" if c else "–" for c in cells]
         lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
@@ -79,15 +81,15 @@ def table_markdown(table: dict) -> str:
             "runs saved, by training episode (the last is the final net):",
             "",
         ]
-        for k, by_episode in snapshots.items():
+        for d, by_episode in snapshots.items():
             listed = ", ".join(f"{int(e)}: {r:.1f}" for e, r in by_episode.items())
-            lines.append(f"- K = {k}: {listed}")
-    train = [f"K = {k}: {s:.0f} s" for k, s in zip(ks, meta["train_seconds"], strict=True)]
+            lines.append(f"- D = {d}: {listed}")
+    train = [f"D = {d}: {s:.0f} s" for d, s in zip(counts, meta["train_seconds"], strict=True)]
     lines += ["", "Training time of the MLPs: " + ", ".join(train) + "."]
     return "\n".join(lines) + "\n"
 
 
-def plot(curves: dict[str, list[list[float] | None]], ks: list[int], path: Path, title: str):
+def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: Path, title: str):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,14 +97,14 @@ def plot(curves: dict[str, list[list[float] | None]], ks: list[int], path: Path,
 
     styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}
     fig, ax = plt.subplots(figsize=(9.5, 4.2))
-    for name, per_k in curves.items():
+    for name, per_count in curves.items():
         if name not in styles:
             continue
-        for i, (k, curve) in enumerate(zip(ks, per_k, strict=True)):
+        for i, (d, curve) in enumerate(zip(counts, per_count, strict=True)):
             if curve is None:
                 continue
             ax.plot(curve, ls=styles[name], color=f"C{i}", lw=1.4,
-                    label=f"{LABELS.get(name, name)}, K = {k}")  # fmt: skip
+                    label=f"{LABELS.get(name, name)}, D = {d}")  # fmt: skip
     ax.set_xlabel("step (per drone)")
     ax.set_ylabel("mean belief entropy (nats)")
     ax.set_title(title)
@@ -117,7 +119,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sensor", default="local", choices=sorted(SENSOR_ENVS))
     parser.add_argument("--agents", type=int, nargs="+", default=[1, 2, 4])
-    parser.add_argument("--episodes", type=int, default=4000, help="training budget per K")
+    parser.add_argument("--episodes", type=int, default=4000, help="training budget per D")
     parser.add_argument("--maps", type=int, default=1000, help="held-out maps per evaluation")
     parser.add_argument(
         "--snapshot-maps", type=int, default=200, help="held-out maps for each checkpoint"
@@ -142,12 +144,13 @@ def main() -> None:
     curves: dict[str, list[list[float] | None]] = {name: [] for name in names}
     train_seconds = []
     snapshots: dict[int, dict[str, float]] = {}
-    for k in args.agents:
-        env = replace(base, num_agents=k)
+    for d in args.agents:
+        env = replace(base, num_agents=d)
         for name in names:
             if name == "mlp":
                 budget = Budget(args.episodes, args.maps)
-                result = learned_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{k}")
+                # run dirs keep their first names (k: drones), so cached runs are reused
+                result = learned_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
                 train_seconds.append(result.get("train_seconds", 0.0))
             else:
                 result = baseline_run(name, device, root, args.maps, env)
@@ -156,7 +159,7 @@ def main() -> None:
             rows[name].append(cell)
             if name == "mlp":  # the policy while it trained, averaged over many updates
                 cell["last100"] = [result["last100_mean"], result["last100_std"]]
-                snapshots[k] = checkpoint_returns(
+                snapshots[d] = checkpoint_returns(
                     Path(result["run_dir"]), env, args.snapshot_maps, device
                 )
     if "mlp" not in names:
@@ -186,7 +189,7 @@ def main() -> None:
     table = {"meta": meta, "rows": rows, "snapshots": snapshots}
     write_json(out / f"multiagent{suffix}.json", {**table, "entropy_curves": curves})
     (out / f"multiagent{suffix}.md").write_text(table_markdown(table))
-    title = f"Shared belief entropy with K drones ({args.sensor} sensor)"
+    title = f"Shared belief entropy with D drones ({args.sensor} sensor)"
     plot(curves, args.agents, out / f"multiagent{suffix}.png", title)
     print(table_markdown(table))
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import summarize
-from rl_mapping.reproduce import LABELS, table_markdown
 from rl_mapping.runinfo import write_json
+from rl_mapping.tables import LABELS, table_markdown
 
 # Keys that do not change what a run measures (seeds are what a group spreads over).
 IGNORED = {

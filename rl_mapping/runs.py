@@ -10,7 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping import checkpoint, imitation
+from rl_mapping import checkpoint, imitation, ppo
 from rl_mapping.a2c import NonFiniteError, train_many
 from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
@@ -54,8 +54,8 @@ def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, An
                 for a, d, log in zip(apps, run_dirs, loggers, strict=True)
             ]
         else:
-            results = train_many(apps, list(run_dirs), loggers)
-            trained = [(result.pop("net"), result) for result in results]
+            update = ppo.update if apps[0].algo.name == "ppo" else None
+            trained = train_many(apps, list(run_dirs), loggers, update_fn=update)
         return [
             _evaluate(app, run_dir, logger, net, result)
             for app, run_dir, logger, (net, result) in zip(

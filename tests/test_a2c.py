@@ -75,7 +75,7 @@ def test_learning_rate_schedule():
 
 
 def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
-    straight = train(tiny_app(), tmp_path / "a")
+    _, straight = train(tiny_app(), tmp_path / "a")
     assert straight["episodes_trained"] == 32 and straight["updates"] == 32 * 20 // (8 * 5)
     final = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
     assert final["episode"] == 32 and len(final["history"]) == 32
@@ -83,7 +83,7 @@ def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
     assert len(json.loads((tmp_path / "a" / "train_returns.json").read_text())["returns"]) == 32
 
     train(tiny_app(episodes=16), tmp_path / "b")
-    resumed = train(tiny_app(resume=True), tmp_path / "b")
+    _, resumed = train(tiny_app(resume=True), tmp_path / "b")
     assert resumed["episodes_trained"] == 32
     other = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
     assert other["history"] == final["history"]
@@ -123,7 +123,7 @@ def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
         seed=0,
         device="cpu",
     )
-    net = train(app, tmp_path)["net"]
+    net, _ = train(app, tmp_path)
     agent = evaluate(agent_policy(net), env, 500)
     rand = evaluate(BASELINES["random"], env, 500)
     assert agent["ci95"][0] > rand["ci95"][1] + 3, (agent["mean"], rand["mean"])
@@ -136,8 +136,8 @@ def test_speed_options_train_the_same_net(tmp_path, option):
     """train.autocast=bf16 and train.compile run the same learner. compile only fuses: its
     weights match the default run's to float rounding. bf16 rounds the forward pass: its
     weights move from the start, stay finite, and its logits stay within bf16 precision."""
-    plain = train(tiny_app(episodes=8), tmp_path / "plain")["net"]
-    fast = train(tiny_app(episodes=8, **option), tmp_path / "fast")["net"]
+    plain, _ = train(tiny_app(episodes=8), tmp_path / "plain")
+    fast, _ = train(tiny_app(episodes=8, **option), tmp_path / "fast")
     start = make_net(tiny_app(), "cpu")
     for (name, a), b, s in zip(
         plain.state_dict().items(),
@@ -165,9 +165,9 @@ def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch):
     apps = [replace(base, seed=s) for s in (3, 5, 8)]
     together = train_many(apps, [tmp_path / f"together{s}" for s in range(3)])
     for s, app in enumerate(apps):
-        alone = train(app, tmp_path / f"alone{s}")
-        assert alone["updates"] == together[s]["updates"] > 5
-        weights = alone["net"].state_dict().items(), together[s]["net"].state_dict().values()
+        alone_net, alone = train(app, tmp_path / f"alone{s}")
+        assert alone["updates"] == together[s][1]["updates"] > 5
+        weights = alone_net.state_dict().items(), together[s][0].state_dict().values()
         for (name, a), b in zip(*weights, strict=True):
             assert torch.equal(a, b), (s, name)
         returns = [
@@ -175,7 +175,7 @@ def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch):
             for kind in ("alone", "together")
         ]
         assert returns[0] == returns[1]
-    assert len({tuple(r["net"].policy.bias.tolist()) for r in together}) == 3  # own seeds
+    assert len({tuple(net.policy.bias.tolist()) for net, _ in together}) == 3  # own seeds
     with pytest.raises(ValueError, match="seed only"):
         train_many([apps[0], replace(apps[1], train=replace(base.train, lr=1e-3))], [tmp_path] * 2)
 

@@ -7,10 +7,9 @@ import sys
 import pytest
 from hydra import compose, initialize_config_dir
 
-from tests.helpers import ROOT
-from tests.helpers import TINY as BASE
+from tests.helpers import ROOT, TINY
 
-TINY = [*BASE, "train.episodes=16", "train.eval_episodes=20"]
+TINY = [*TINY, "train.episodes=16", "train.eval_episodes=20"]
 
 
 @pytest.mark.slow

@@ -286,3 +286,49 @@ def test_inputs_of_the_wrong_kind_are_refused_before_reset_too():
     maps = torch.zeros(2, 6, 6, dtype=torch.bool)
     with pytest.raises(ValueError, match="poses has dtype"):
         env.reset(seed=0, maps=maps, poses=torch.tensor([[0.5, 1.0], [1.0, 1.0]]))
+
+
+def test_time_channel_counts_down_from_one_to_minus_one():
+    env = MappingEnv(EnvConfig(size=4, episode_length=4, time_channel=True), 2)
+    env.reset(0)
+    seen = []
+    for _ in range(4):
+        obs = env.observe()
+        assert obs.shape[1] == 3 and bool((obs[:, 2] == obs[0, 2, 0, 0]).all())
+        seen.append(obs[0, 2, 0, 0].item())
+        env.step(torch.zeros(2, dtype=torch.long))
+    assert seen == [1.0, 0.5, 0.0, -0.5]  # 1 − 2t/T at t = 0..3
+
+
+def test_bump_channel_marks_the_building_a_move_failed_to_enter():
+    env = MappingEnv(EnvConfig(size=3, episode_length=5, bump_channel=True), 1)
+    maps = torch.zeros(1, 3, 3, dtype=torch.bool)
+    maps[0, 1, 2] = True  # a building right of the centre
+    env.reset(0, maps=maps, poses=torch.tensor([[1, 1]]))
+    assert bool((env.observe()[0, 2] == -1).all())
+    env.step(torch.tensor([2]))  # right: blocked by the building
+    channel = env.observe()[0, 2]
+    expected = torch.full((5, 5), -1.0)
+    expected[2, 3] = 1.0  # the window is centred on the drone at (2, 2)
+    assert torch.equal(channel, expected)
+    env.step(torch.tensor([3]))  # left: moves; the memory stays, centred on the new pose
+    channel = env.observe()[0, 2]
+    expected = torch.full((5, 5), -1.0)
+    expected[2, 4] = 1.0
+    assert torch.equal(channel, expected)
+    env.step(torch.tensor([3]))  # left again: the map's edge, not remembered (outside is −1)
+    assert int((env.observe()[0, 2] == 1).sum()) == 1
+
+
+def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():
+    plain = MappingEnv(EnvConfig(size=6, episode_length=10), 3)
+    extra = MappingEnv(
+        EnvConfig(size=6, episode_length=10, time_channel=True, bump_channel=True), 3
+    )
+    plain.reset(5)
+    extra.reset(5)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(10):
+        assert torch.equal(plain.observe(), extra.observe()[:, :2])
+        actions = torch.randint(4, (3,), generator=gen)
+        assert torch.equal(plain.step(actions)[0], extra.step(actions)[0])

@@ -47,3 +47,16 @@ def test_no_import_circle_among_the_package_modules():
 
     for module in sorted(graph):
         visit(module, [])
+
+
+def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():
+    """A function over 80 lines must say why in its docstring ("Long because ...")."""
+    long = []
+    for path in sorted(PACKAGE.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                lines = node.end_lineno - node.lineno + 1  # type: ignore[operator]
+                reason = "Long because" in (ast.get_docstring(node) or "")
+                if lines > 80 and not reason:
+                    long.append(f"{path.name}:{node.name} ({lines} lines)")
+    assert not long, long

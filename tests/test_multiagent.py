@@ -121,9 +121,9 @@ def test_more_drones_map_more_in_the_same_steps():
 
 def test_a2c_trains_two_drones(tmp_path):
     app = tiny_app(EnvConfig(size=6, episode_length=20, num_agents=2), episodes=16)
-    result = train(app, tmp_path)
+    net, result = train(app, tmp_path)
     assert result["episodes_trained"] == 16 and result["updates"] == 8
-    assert result["net"].trunk[1].in_features == 3 * 11 * 11  # + the others channel
+    assert net.trunk[1].in_features == 3 * 11 * 11  # + the others channel
 
 
 def test_bad_num_agents_and_gym_refuses_several():

@@ -16,10 +16,9 @@ from hydra.errors import HydraException
 from rl_mapping import a2c, checkpoint
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, validate
 from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
-from tests.helpers import ROOT, tiny_app
-from tests.helpers import TINY as BASE
+from tests.helpers import ROOT, TINY, tiny_app
 
-TINY = [*BASE, "train.eval_episodes=0"]
+TINY = [*TINY, "train.eval_episodes=0"]
 
 
 def start_train(run_dir, episodes):
@@ -211,8 +210,19 @@ def composed(config_name, override):
         return compose(config_name, overrides=[override])
 
 
+# Values of the wrong type fail when Hydra composes conf/ on the typed schema, naming the key.
+WRONG_TYPE = {"env.size=abc", "train.episodes=many"}
+
+
 @pytest.mark.parametrize(("override", "key"), BAD_TRAIN)
 def test_bad_train_config_fails_naming_the_key(override, key):
+    from hydra.errors import ConfigCompositionException
+
+    if override in WRONG_TYPE:
+        with pytest.raises(ConfigCompositionException) as composing:
+            composed("config", override)
+        assert f"full_key: {key}" in str(composing.value.__cause__)
+        return
     with pytest.raises(ConfigError) as err:
         validate(composed("config", override), TrainApp)
     assert str(err.value).startswith(key) and "\n" not in str(err.value)

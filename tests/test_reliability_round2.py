@@ -65,7 +65,7 @@ def test_resume_refuses_settings_that_change_the_updates(tmp_path):
         with pytest.raises(checkpoint.CheckpointError, match=f"train.{key}="):
             a2c.train(changed, tmp_path)
     longer = replace(app, train=replace(app.train, episodes=24, resume=True, eval_maps=5))
-    assert a2c.train(longer, tmp_path)["episodes_trained"] == 24  # lengths may change
+    assert a2c.train(longer, tmp_path)[1]["episodes_trained"] == 24  # lengths may change
 
 
 def test_resume_that_finds_nothing_is_an_error(tmp_path):

@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rl_mapping.reproduce import BASELINE_NAMES, gaussian_smooth
+from rl_mapping.figures import gaussian_smooth
+from rl_mapping.reproduce import BASELINE_NAMES
 
 pytestmark = pytest.mark.slow  # subprocess runs of the make targets
 

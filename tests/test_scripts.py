@@ -6,12 +6,11 @@ import sys
 
 import pytest
 
-from tests.helpers import ROOT
-from tests.helpers import TINY as BASE
+from tests.helpers import ROOT, TINY
 
 pytestmark = pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 
-TINY = [*BASE, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
+TINY = [*TINY, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
 
 
 def run(script, *args, check=True):

@@ -1,3 +1,2 @@
 # Actor-critic trunk from rl_mapping.nets.ARCHS (paper: Architecture Design).
 name: cnn
-hidden: 256

@@ -1,3 +1,2 @@
 # Actor-critic trunk from rl_mapping.nets.ARCHS (paper: Architecture Design).
 name: resnet
-hidden: 256

@@ -1,5 +1,4 @@
-# A trained agent: policy.path=<checkpoint file or training run dir>.
+# A trained agent: policy.path=<checkpoint file or training run dir> (policy.greedy=true takes
+# the argmax; policy.transfer=true evaluates on another map prior or sensor).
 name: checkpoint
 path: ???
-greedy: false  # the paper samples from pi; true takes the argmax
-transfer: false  # true: evaluate on another map prior or sensor than trained on

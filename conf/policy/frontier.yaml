@@ -1,5 +1,3 @@
 # Frontier exploration done right (rl_mapping.planners.Frontier): passability from the
-# posterior with the prior, failed moves remembered. utility: nearest | gain.
+# posterior with the prior, failed moves remembered. policy.utility=gain (default) | nearest.
 name: frontier
-utility: gain       # or nearest: the nearest never-read cell
-distance_cost: 0.1

@@ -1,5 +1,3 @@
 # Receding-horizon planner (rl_mapping.planners.Horizon): every non-reversing sequence of
-# `horizon` moves scored by its exact expected entropy drop; the first move is taken.
+# policy.horizon (default 3) moves scored by its exact expected entropy drop; the first is taken.
 name: horizon
-horizon: 3
-distance_cost: 0.1

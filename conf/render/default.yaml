@@ -1,3 +1,1 @@
-# evaluate.py render.gif=<path.gif> [render.episode=<held-out map index>]
-gif: null
-episode: 0
+# evaluate.py render.gif=<path.gif> [render.episode=<held-out map index>]: rl_mapping.config.RenderConfig.

@@ -1,0 +1,185 @@
+"""`make ablations`: the paper's A2C, one factor changed at a time, three training seeds each.
+
+Every variant trains the MLP for the same budget (`--episodes`, default 1000 episodes) and is
+evaluated on the same 1000 held-out maps as Table 1, sampling from π. The base is our
+16-env lock-step setting (the quick profile's); each variant changes one key of it. Seeds of
+a variant train together (`a2c.train_many`); finished runs are reused (rl_mapping.cache).
+Writes results/ablations.json, .md and .png (held-out return per variant, each seed a dot).
+Nothing here changes the paper profile: it stays the paper's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import asdict, replace
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rl_mapping.cache import baseline_run, batch_runs
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.evaluation import summarize
+from rl_mapping.runinfo import cpu_name, git_revision, write_json
+
+BASE = TrainApp(
+    env=EnvConfig(),
+    arch=ArchConfig(name="mlp"),
+    train=TrainConfig(num_envs=16, eval_episodes=1000, lr_decay_every=10**9),
+)
+# name → (what changes, in the train.py override syntax; the change as (group, key, value)s)
+VARIANTS: dict[str, tuple[str, list[tuple[str, str, Any]]]] = {
+    "base": ("16 lock-step envs, the paper's hyper-parameters", []),
+    "lr_x16": ("train.lr=1.6e-3 (16 envs, lr scaled with the batch)", [("train", "lr", 1.6e-3)]),
+    "reward_x0.1": ("train.reward_scale=0.1", [("train", "reward_scale", 0.1)]),
+    "value_coef_0.25": ("train.value_coef=0.25", [("train", "value_coef", 0.25)]),
+    "bootstrap": (
+        "train.bootstrap_at_time_limit=true",
+        [("train", "bootstrap_at_time_limit", True)],
+    ),
+    "time_channel": ("env.time_channel=true", [("env", "time_channel", True)]),
+    "entropy_0.01": ("train.entropy_coef=0.01", [("train", "entropy_coef", 0.01)]),
+    "one_env": (  # last: the slowest (16× the updates)
+        "train.num_envs=1 (the paper's single env: 16× the updates)",
+        [("train", "num_envs", 1)],
+    ),
+}
+
+
+def variant_app(name: str, episodes: int, seed: int, device: str) -> TrainApp:
+    """BASE for `episodes` episodes with the variant's changes."""
+    app = replace(BASE, train=replace(BASE.train, episodes=episodes), seed=seed, device=device)
+    for group, key, value in VARIANTS[name][1]:
+        app = replace(app, **{group: replace(getattr(app, group), **{key: value})})
+    return app
+
+
+def variant_row(name: str, runs: list[dict], base_mean: float | None) -> dict[str, Any]:
+    seed_means = [r["mean"] for r in runs]
+    returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
+    mean = float(np.mean(seed_means))
+    return {
+        "variant": name,
+        "change": VARIANTS[name][0],
+        **summarize(returns),
+        "maps": runs[0]["episodes"],
+        "seeds": len(runs),
+        "seed_means": seed_means,
+        "seed_mean": mean,
+        "seed_std": float(np.std(seed_means)),
+        "seed_range": [float(min(seed_means)), float(max(seed_means))],
+        "vs_base": None if base_mean is None else mean - base_mean,
+        "updates": runs[0]["updates"],
+        "train_seconds": float(runs[0]["train_seconds"]),  # the batch's wall time
+        "run_dirs": [r["run_dir"] for r in runs],
+    }
+
+
+def finding(row: dict, base: dict) -> str:
+    """helps / hurts when every seed of one lies beyond every seed of the other."""
+    if row["variant"] == "base":
+        return "base"
+    if row["seed_range"][0] > base["seed_range"][1]:
+        return "helps"
+    if row["seed_range"][1] < base["seed_range"][0]:
+        return "hurts"
+    return "within the seed spread"
+
+
+def table_markdown(table: dict) -> str:
+    meta, rows = table["meta"], table["rows"]
+    base = rows[0]
+    lines = [
+        f"The paper's A2C (MLP), one change at a time: {meta['episodes']} training episodes "
+        f"each, {meta['seeds']} training seeds, the same {meta['maps']} held-out maps, sampling "
+        f"from π. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}; "
+        f"`make ablations` ({meta['wall_seconds'] / 60:.0f} min, reused runs included).",
+        "",
+        "| Variant | change | mean over seeds ± std | seed means | Δ vs base | updates | finding |",
+        "|---|---|---:|---|---:|---:|---|",
+    ]
+    for r in rows:
+        seeds = ", ".join(f"{m:.1f}" for m in r["seed_means"])
+        delta = "–" if r["variant"] == "base" else f"{r['vs_base']:+.1f}"
+        lines.append(
+            f"| {r['variant']} | {r['change']} | {r['seed_mean']:.1f} ± {r['seed_std']:.1f} | "
+            f"{seeds} | {delta} | {r['updates']:,} | {finding(r, base)} |"
+        )
+    best = max(rows, key=lambda r: r["seed_mean"])
+    lines += [
+        "",
+        f"Myopic on the same maps: {meta['myopic']:.1f}. Best variant: {best['variant']} "
+        f"({best['seed_mean']:.1f}). 'helps'/'hurts': every seed beyond every seed of the base; "
+        "otherwise the difference is within the spread of the seeds.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], myopic: float, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for i, r in enumerate(rows):
+        ax.scatter([i] * len(r["seed_means"]), r["seed_means"], color="C0", s=18, zorder=3)
+        ax.errorbar(i, r["seed_mean"], yerr=r["seed_std"], fmt="_", color="k", ms=18, capsize=4)
+    ax.axhline(rows[0]["seed_mean"], color="C0", lw=0.8, ls="--", label="base (mean of seeds)")
+    ax.axhline(myopic, color="k", lw=0.8, ls=":", label="myopic")
+    ax.set_xticks(range(len(rows)), [r["variant"] for r in rows], rotation=25, fontsize=8)
+    ax.set_ylabel("held-out return (nats)")
+    ax.set_title("A2C ablations: each dot a training seed (1000 held-out maps), bar ± std")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated")
+    parser.add_argument("--device", default="auto")
+    parser.add_argument("--root", default="outputs/reproduce")
+    parser.add_argument("--out", default="results")
+    args = parser.parse_args()
+    names = args.variants.split(",")
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown or names[0] != "base":
+        raise SystemExit(
+            f"--variants={args.variants!r}: start with base; choose from {list(VARIANTS)}"
+        )
+    start, device = time.perf_counter(), resolve_device(args.device)
+    rows: list[dict[str, Any]] = []
+    for name in names:
+        apps = [variant_app(name, args.episodes, s, device) for s in range(args.seeds)]
+        runs = batch_runs(apps, Path(args.root) / "ablations", f"abl-{name}")
+        rows.append(variant_row(name, runs, rows[0]["seed_mean"] if rows else None))
+    maps = rows[0]["maps"]
+    myopic = baseline_run("myopic", device, Path(args.root), maps)["mean"]
+    meta = {
+        "episodes": args.episodes,
+        "seeds": args.seeds,
+        "maps": maps,
+        "device": cpu_name(),
+        "git": git_revision(),
+        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "base": asdict(BASE),
+        "myopic": myopic,
+        "wall_seconds": time.perf_counter() - start,
+    }
+    out = Path(args.out)
+    table = {"meta": meta, "rows": rows}
+    write_json(out / "ablations.json", table)
+    (out / "ablations.md").write_text(table_markdown(table))
+    plot(rows, myopic, out / "ablations.png")
+    print(table_markdown(table))
+
+
+if __name__ == "__main__":
+    main()

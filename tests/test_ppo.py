@@ -1,0 +1,122 @@
+import math
+from dataclasses import replace
+
+import pytest
+import torch
+
+from rl_mapping import checkpoint
+from rl_mapping.a2c import nstep_returns, train, train_many
+from rl_mapping.config import AlgoConfig, ConfigError, TrainApp
+from rl_mapping.ppo import gae, ppo_loss, update
+from tests.helpers import tiny_app
+
+
+def test_gae_by_hand():
+    rewards = torch.tensor([[1.0], [2.0]])
+    values = torch.tensor([[0.5], [1.0]])
+    no_done = torch.zeros(2, 1, dtype=torch.bool)
+    # γ = 0.5, λ = 0.5, V(s_2) = 4: δ1 = 2 + .5·4 − 1 = 3, δ0 = 1 + .5·1 − .5 = 1,
+    # A1 = 3, A0 = 1 + .25·3 = 1.75; R = A + V: 2.25, 4
+    adv, ret = gae(rewards, values, no_done, torch.tensor([4.0]), 0.5, 0.5)
+    assert adv[:, 0].tolist() == [1.75, 3.0]
+    assert ret[:, 0].tolist() == [2.25, 4.0]
+
+
+def test_gae_cuts_at_a_done():
+    rewards = torch.tensor([[1.0], [2.0]])
+    values = torch.tensor([[0.5], [1.0]])
+    dones = torch.tensor([[True], [False]])
+    # the episode ends after r_0: δ0 = 1 − .5 = .5, nothing of step 1 flows back
+    adv, _ = gae(rewards, values, dones, torch.tensor([4.0]), 0.5, 0.5)
+    assert adv[:, 0].tolist() == [0.5, 3.0]
+
+
+def test_gae_with_lambda_one_gives_the_nstep_returns():
+    gen = torch.Generator().manual_seed(0)
+    rewards = torch.rand(7, 3, generator=gen)
+    values = torch.rand(7, 3, generator=gen)
+    dones = torch.rand(7, 3, generator=gen) < 0.2
+    bootstrap = torch.rand(3, generator=gen)
+    _, returns = gae(rewards, values, dones, bootstrap, 0.9, 1.0)
+    torch.testing.assert_close(returns, nstep_returns(rewards, dones, bootstrap, 0.9))
+
+
+def test_ppo_loss_by_hand():
+    # π(a=1) = .75 now, .5 before: ρ = 1.5, clipped to 1.2 for a positive advantage
+    logits = torch.log(torch.tensor([[0.25, 0.75], [0.25, 0.75]]))
+    old = torch.log(torch.tensor([0.5, 0.5]))
+    actions = torch.tensor([1, 1])
+    advantages = torch.tensor([2.0, -2.0])
+    values, returns = torch.tensor([1.0, 1.0]), torch.tensor([3.0, 1.0])
+    loss, stats = ppo_loss(logits, values, actions, old, advantages, returns, 0.2, 0.5, 0.1)
+    # sample 0: min(1.5·2, 1.2·2) = 2.4; sample 1: min(1.5·−2, 1.2·−2) = −3 (no clip gain)
+    assert stats["policy"].item() == pytest.approx(-(2.4 - 3.0) / 2)
+    assert stats["value"].item() == pytest.approx(2.0)  # (4 + 0) / 2
+    entropy = -(0.25 * math.log(0.25) + 0.75 * math.log(0.75))
+    assert loss.item() == pytest.approx(0.3 + 0.5 * 2.0 - 0.1 * entropy)
+    assert stats["clip_fraction"].item() == 1.0
+    assert stats["approx_kl"].item() == pytest.approx(0.5 - math.log(1.5))
+
+
+def test_ppo_loss_at_ratio_one_is_the_policy_gradient_loss():
+    logits = torch.randn(5, 4, requires_grad=True)
+    actions = torch.tensor([0, 1, 2, 3, 0])
+    advantages = torch.randn(5)
+    old = torch.distributions.Categorical(logits=logits.detach()).log_prob(actions)
+    _, stats = ppo_loss(logits, torch.zeros(5), actions, old, advantages, torch.zeros(5), 0.2, 0, 0)
+    assert stats["policy"].item() == pytest.approx(-advantages.mean().item(), abs=1e-6)
+    assert stats["clip_fraction"].item() == 0.0
+
+
+def ppo_app(**algo) -> TrainApp:
+    app = tiny_app()
+    return replace(app, algo=AlgoConfig(name="ppo", **algo))
+
+
+def test_ppo_trains_checkpoints_and_resumes_exactly(tmp_path):
+    _, straight = train_many([ppo_app()], [tmp_path / "a"], update_fn=update)[0]
+    assert straight["episodes_trained"] == 32
+    train_many(
+        [replace(ppo_app(), train=replace(ppo_app().train, episodes=16))],
+        [tmp_path / "b"],
+        update_fn=update,
+    )
+    app = ppo_app()
+    train_many(
+        [replace(app, train=replace(app.train, resume=True))], [tmp_path / "b"], update_fn=update
+    )
+    a = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
+    b = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
+    for key, value in a["model"].items():
+        assert torch.equal(value, b["model"][key]), key
+
+
+def test_warmup_moves_the_value_head_only_and_init_loads_the_weights(tmp_path):
+    train(tiny_app(episodes=8), tmp_path / "a2c")
+    app = ppo_app(init=str(tmp_path / "a2c"), warmup_updates=1000)
+    net, _ = train_many(
+        [replace(app, train=replace(app.train, episodes=8))], [tmp_path / "p"], update_fn=update
+    )[0]
+    start = checkpoint.load(tmp_path / "a2c" / "checkpoints" / "final.pt")["model"]
+    for key, value in net.state_dict().items():
+        moved = not torch.equal(value, start[key])
+        assert moved == key.startswith("value."), key
+
+
+def test_init_refuses_another_arch(tmp_path):
+    train(tiny_app(episodes=8), tmp_path / "a2c")
+    app = ppo_app(init=str(tmp_path / "a2c"))
+    app = replace(app, arch=replace(app.arch, name="egocentric"))
+    with pytest.raises(checkpoint.CheckpointError, match="arch"):
+        train_many([app], [tmp_path / "p"], update_fn=update)
+
+
+def test_ppo_config_errors_name_the_key():
+    with pytest.raises(ConfigError, match="algo.clip"):
+        AlgoConfig(name="ppo", clip=1.5)
+    with pytest.raises(ConfigError, match="algo.gae_lambda"):
+        AlgoConfig(name="ppo", gae_lambda=-0.1)
+    with pytest.raises(ConfigError, match="algo.init"):
+        AlgoConfig(name="dagger", init="x")
+    with pytest.raises(ConfigError, match="train.reward_scale"):
+        tiny_app(reward_scale=0.0)
