@@ -10,7 +10,7 @@ EPISODES ?= 4000
 # build that this project's machines keep on disk (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench reproduce-table multiagent clean
+.PHONY: install test test-all lint format bench reproduce-table ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -49,6 +49,10 @@ bench: install
 
 reproduce-table: install
 	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE)
+	$(PY) -m rl_mapping.readme
+
+ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
+	$(PY) -m rl_mapping.ablations
 	$(PY) -m rl_mapping.readme
 
 multiagent: install

@@ -161,6 +161,11 @@ class Progress:
     updates: int = 0
     samples: int = 0  # per learner
     eval_seconds: float = 0.0
+    start: float = 0.0  # perf_counter when this process began training
+
+    def train_seconds(self) -> float:
+        """Training wall-clock of this process so far, held-out evaluations excluded."""
+        return time.perf_counter() - self.start - self.eval_seconds
 
 
 @dataclass
@@ -366,8 +371,9 @@ def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress
     return {**stats, "grad_norm": grad_norm}
 
 
-def held_out(learner: Learner, progress: Progress) -> None:
-    """`train.eval_maps` held-out maps, sampling from π, for the eval/return curve."""
+def held_out(learner: Learner, progress: Progress, seconds: float) -> None:
+    """`train.eval_maps` held-out maps, sampling from π, for the eval/return curve; recorded
+    with the episode count and `seconds` of training so far (for time-to-score)."""
     from rl_mapping.evaluation import evaluate
 
     cfg = learner.app.train
@@ -375,7 +381,13 @@ def held_out(learner: Learner, progress: Progress) -> None:
     device = resolve_device(learner.app.device)
     result = evaluate(agent_policy(learner.net), learner.app.env, cfg.eval_maps, device=device)
     learner.net.train()
-    learner.evals.append({"episode": progress.episodes, "return": result["mean"]})
+    learner.evals.append(
+        {
+            "episode": progress.episodes,
+            "train_seconds": seconds,
+            "return": result["mean"],
+        }
+    )
     if learner.logger:
         step = progress.episodes * learner.app.env.episode_length
         learner.logger.scalar("eval/return", result["mean"], step)
@@ -407,7 +419,7 @@ def train_many(
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
     bar = tqdm(total=cfg.episodes, initial=progress.episodes, unit="ep", disable=not cfg.progress)
-    clock = time.perf_counter()
+    progress.start = clock = time.perf_counter()
 
     with StopRequested() as stop:
         while progress.episodes < cfg.episodes and progress.updates != max_updates:
@@ -505,9 +517,9 @@ def at_boundary(learners: list[Learner], progress: Progress, evaluations, checkp
     then a function of the episode count, so resuming there is exact."""
     cfg = learners[0].app.train
     if evaluations and evaluations.due(progress.episodes):
-        start = time.perf_counter()
+        start, seconds = time.perf_counter(), progress.train_seconds()
         for learner in learners:
-            held_out(learner, progress)
+            held_out(learner, progress, seconds)
         progress.eval_seconds += time.perf_counter() - start
     if checkpoints.due(progress.episodes) and progress.episodes < cfg.episodes:
         for learner in learners:
@@ -544,11 +556,24 @@ def finish(
                     "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
                     "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
                     "last100_std": float(np.std(history[-100:])) if history else math.nan,
+                    "notebook_window_mean": notebook_window_mean(history),
                     "evals": learner.evals,
                 },
             )
         )
     return summaries
+
+
+# The authors' analysis notebook reports the training episodes 12,400–12,500 (docs/SPEC.md):
+# with the released runs' 20k episodes (train=released), that window, not the last 100.
+NOTEBOOK_WINDOW = (12_400, 12_500)
+
+
+def notebook_window_mean(history: list[float]) -> float | None:
+    """Mean training return over NOTEBOOK_WINDOW (episodes 12,400 … 12,499), or None when
+    the run is shorter."""
+    start, stop = NOTEBOOK_WINDOW
+    return float(np.mean(history[start:stop])) if len(history) >= stop else None
 
 
 def stop_after_update(env, learners, progress, episode_return, signum) -> None:

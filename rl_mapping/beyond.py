@@ -21,19 +21,46 @@ import numpy as np
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
-from rl_mapping.cache import app_run, baseline_run
+from rl_mapping.cache import app_run, baseline_run, batch_runs
 from rl_mapping.config import AlgoConfig, ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.tables import LABELS
 
-RECIPE = TrainApp(
+# The paper's two observation channels (the first recipe; a lever row now).
+TWO_CHANNELS = TrainApp(
     env=EnvConfig(),
     arch=ArchConfig(name="egocentric"),
     train=TrainConfig(episodes=1500, num_envs=32, eval_every=250, eval_maps=200),
     algo=AlgoConfig(name="dagger", teacher="horizon", beta_episodes=500),
 )
+# The recipe: + the failed-move memory and the time left as observation channels (a failed
+# move is certain information the belief does not hold; the teacher remembers it).
+RECIPE = replace(TWO_CHANNELS, env=EnvConfig(bump_channel=True, time_channel=True))
+# A lever: PPO fine-tuning of each DAgger seed (its weights via algo.init), the critic warmed
+# up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every episode).
+FINE_TUNE = replace(
+    RECIPE,
+    train=TrainConfig(
+        episodes=1024,
+        num_envs=32,
+        n_steps=60,
+        lr=1e-4,
+        lr_decay_every=10**9,
+        max_grad_norm=0.5,
+        value_coef=0.5,
+        reward_scale=0.1,
+        eval_every=256,
+        eval_maps=200,
+    ),
+    algo=AlgoConfig(name="ppo", warmup_updates=50),
+)
+LABELS_OF = {
+    "dagger_ppo": "the recipe + PPO fine-tuning, 1024 episodes (ours)",
+    "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
+    "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
+}
 ROWS = ("oracle_sweep", "sweep", "horizon", "frontier", "frontier_classic", "myopic", "random")
 # Held-out returns a learned agent is timed to (the first table's myopic and frontier rows).
 MARKS = {"myopic": 251.0, "frontier": 274.0}
@@ -47,11 +74,17 @@ def time_to(evals: list[dict], mark: float) -> float | None:
     return None
 
 
-def learned_rows(runs: list[dict], device: str) -> list[dict[str, Any]]:
-    """The recipe's row (sampling from π, as every learned row) and, beside it, greedy."""
-    label = "DAgger(horizon) + egocentric net (ours)"
+def learned_rows(
+    runs: list[dict],
+    device: str,
+    name: str = "dagger",
+    env: EnvConfig = RECIPE.env,
+    with_greedy: bool = True,
+) -> list[dict[str, Any]]:
+    """A recipe's row (sampling from π, as every learned row) and, beside it, greedy."""
+    label = LABELS_OF[name]
     rows = []
-    for greedy in (False, True):
+    for greedy in (False, True) if with_greedy else (False,):
         results = []
         for run in runs:
             if not greedy:
@@ -61,15 +94,15 @@ def learned_rows(runs: list[dict], device: str) -> list[dict[str, Any]]:
             if path.is_file():
                 results.append(json.loads(path.read_text()))
                 continue
-            net, _, _ = load_agent(run["run_dir"], EnvConfig(), device)
-            result = evaluate(agent_policy(net, greedy=True), EnvConfig(), 1000, device=device)
+            net, _, _ = load_agent(run["run_dir"], env, device)
+            result = evaluate(agent_policy(net, greedy=True), env, 1000, device=device)
             write_json(path, result)
             results.append(result)
         returns = np.concatenate([np.asarray(r["returns"]) for r in results])
         seed_means = [r["mean"] for r in results]
         rows.append(
             {
-                "approach": "dagger_greedy" if greedy else "dagger",
+                "approach": f"{name}_greedy" if greedy else name,
                 "label": label + (" — greedy" if greedy else ""),
                 **summarize(returns),
                 "maps": results[0]["episodes"],
@@ -165,6 +198,37 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
+    """FINE_TUNE from each recipe run's weights, the seeds in one batch (cached)."""
+    apps = [
+        replace(
+            FINE_TUNE,
+            seed=run["config"]["seed"],
+            device=device,
+            algo=replace(FINE_TUNE.algo, init=run["run_dir"]),
+        )
+        for run in runs
+    ]
+    tuned = batch_runs(apps, root, "ppo")
+    for run, start in zip(tuned, runs, strict=True):
+        run["train_seconds"] = run["train_seconds"] + start["train_seconds"]  # imitation too
+    return tuned
+
+
+def keep_run_records(runs: list[dict], folder: Path) -> None:
+    """Copy each run's JSON records (held-out returns, greedy returns, training curve) to
+    `folder/seed<s>/`, committed with the table so that it can be rebuilt without outputs/."""
+    import shutil
+
+    for run in runs:
+        seed = run["config"]["seed"]
+        for name in ("eval.json", "eval_greedy.json", "train_returns.json"):
+            source = Path(run["run_dir"]) / name
+            if source.is_file():
+                (folder / f"seed{seed}").mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(source, folder / f"seed{seed}" / name)
+
+
 def main(args, device: str) -> None:
     """Train the recipe for `args.seeds` seeds (cached runs reused), evaluate it beside the
     planners, write results/beyond/."""
@@ -175,6 +239,11 @@ def main(args, device: str) -> None:
     recipe = replace(RECIPE, device=device)
     runs = [app_run(replace(recipe, seed=s), root, f"dagger-seed{s}") for s in range(args.seeds)]
     rows = learned_rows(runs, device)
+    lever = replace(TWO_CHANNELS, device=device)
+    two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in range(args.seeds)]
+    rows += learned_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
+    tuned = fine_tuned(runs, device, root)
+    rows += learned_rows(tuned, device, "dagger_ppo", RECIPE.env, with_greedy=False)
     for name in ROWS:
         result = baseline_run(name, device, Path(args.root), 1000)
         row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
@@ -189,12 +258,17 @@ def main(args, device: str) -> None:
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
         "recipe": "python train.py algo=dagger algo.teacher=horizon arch=egocentric "
-        "train.episodes=1500 train.num_envs=32 algo.beta_episodes=500",
+        "env.bump_channel=true env.time_channel=true train.episodes=1500 train.num_envs=32 "
+        "algo.beta_episodes=500",
     }
+    keep_run_records(runs, out / "runs")
+    keep_run_records(two, out / "runs" / "two_channels")
+    keep_run_records(tuned, out / "runs" / "ppo")
     plot_curves(runs, rows, out / "learning_curves.png")
     best = max(runs, key=lambda r: r["mean"])
-    net, _, _ = load_agent(best["run_dir"], EnvConfig(), device)
-    save_gif(episode_frames(agent_policy(net), device)[::2], out / "rollout.gif")
+    net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
+    frames = episode_frames(agent_policy(net), device, env_cfg=RECIPE.env)
+    save_gif(frames[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
     table = {"meta": meta, "rows": rows}
     write_json(out / "table.json", table)

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp
+from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp, resolve_device
 from rl_mapping.evaluation import evaluate
 from rl_mapping.policies import make_policy
 from rl_mapping.runinfo import git_revision, write_json
@@ -33,6 +33,8 @@ def run_key(app: TrainApp) -> dict:
         for name in ("progress", "resume", "keep_checkpoints"):
             key[group].pop(name, None)
     key.pop("threads", None)
+    if "device" in key:  # "auto" names the device it resolves to (cpu here)
+        key["device"] = resolve_device(key["device"])
     return {
         group: {k: v for k, v in value.items() if default[group].get(k) != v}
         if isinstance(value, dict)

@@ -14,6 +14,7 @@ BLOCKS = {
     "README.md": {
         "table": "results/table.md",
         "beyond-table": "results/beyond/table.md",
+        "ablations": "results/ablations.md",
         "bench": "results/bench.md",
     },
     "results/README.md": {

@@ -86,9 +86,12 @@ def episode_gif(policy, env: MappingEnv, title: str, path, every: int = 2) -> fl
     return total
 
 
-def episode_frames(policy, device: str, every: int = 1) -> list[np.ndarray]:
-    """Frames of held-out episode 0 under `policy` (map | belief)."""
-    env = MappingEnv(EnvConfig(), 1, device)
+def episode_frames(
+    policy, device: str, every: int = 1, env_cfg: EnvConfig | None = None
+) -> list[np.ndarray]:
+    """Frames of held-out episode 0 under `policy` (map | belief), in `env_cfg` (default:
+    the paper's env; an agent that reads extra channels needs its own)."""
+    env = MappingEnv(env_cfg or EnvConfig(), 1, device)
     env.reset(seed=0, episodes=[eval_episode(0)])
     if hasattr(policy, "reset"):
         policy.reset(env)

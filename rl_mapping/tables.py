@@ -37,6 +37,7 @@ def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
     means, and the training setting (envs, rollout length, updates)."""
     returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
     seed_means = [r["mean"] for r in runs]
+    window = notebook_window(runs)
     train = runs[0].get("config", {}).get("train", {})
     setting = {
         "num_envs": train.get("num_envs", 16),
@@ -52,18 +53,28 @@ def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
         "seed_mean": float(np.mean(seed_means)),
         "seed_std": float(np.std(seed_means)),
         "last100_mean": float(np.mean([r["last100_mean"] for r in runs])),
+        "notebook_window_mean": window,
         "episodes_trained": runs[0]["episodes_trained"],
         **setting,
         "budget": f"{runs[0]['episodes_trained']} episodes, {setting['num_envs']} env(s), "
         f"{setting['updates']:,} updates"
         + (" (ours: lock-step)" if setting["num_envs"] > 1 else " (the paper's)")
-        + ("" if trained_here else ", shipped checkpoint"),
+        + ("" if trained_here else ", shipped checkpoint")
+        + (f"; training episodes 12,400–12,500: {window:.2f}" if window is not None else ""),
         "run_dirs": [r["run_dir"] for r in runs],
         "coverage": float(np.mean([r["coverage"] for r in runs])),
         "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),
         "seconds": float(sum(r["seconds"] for r in runs)),
         "train_seconds": float(sum(r.get("train_seconds", 0.0) for r in runs)),
     }
+
+
+def notebook_window(runs: list[dict]) -> float | None:
+    """The seeds' mean of the notebook's window (a2c.NOTEBOOK_WINDOW), if every run has it."""
+    means = [r.get("notebook_window_mean") for r in runs]
+    if not means or any(m is None for m in means):
+        return None
+    return float(np.mean([float(m) for m in means if m is not None]))
 
 
 def fmt(x: float | None, digits: int = 2) -> str:

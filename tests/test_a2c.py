@@ -206,3 +206,14 @@ def test_the_paper_profile_trains_what_the_paper_trained():
     for arch in ("mlp", "cnn"):
         assert profile_budgets("paper", "cpu")[arch].num_envs == 1
     assert profile_budgets("quick", "cpu")["mlp"].num_envs == 16  # ours, labelled so
+
+
+def test_the_notebook_window_is_training_episodes_12400_to_12500():
+    from rl_mapping.a2c import notebook_window_mean
+    from rl_mapping.tables import notebook_window
+
+    history = [0.0] * 12_400 + [1.0] * 100 + [5.0] * 7_500  # a released run's 20k episodes
+    assert notebook_window_mean(history) == 1.0
+    assert notebook_window_mean(history[:12_499]) is None  # too short: not reported
+    assert notebook_window([{"notebook_window_mean": 1.0}, {"notebook_window_mean": 3.0}]) == 2.0
+    assert notebook_window([{"notebook_window_mean": 1.0}, {}]) is None

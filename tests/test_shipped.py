@@ -25,10 +25,12 @@ def test_shipped_dagger_agents_reproduce_their_rows(seed):
     of the 1000 held-out maps behind results/beyond/table.json)."""
     import json
 
-    net, app, _ = load_agent(str(MODELS / "dagger" / f"seed{seed}"), EnvConfig(), "cpu")
+    from rl_mapping.beyond import RECIPE
+
+    net, app, _ = load_agent(str(MODELS / "dagger" / f"seed{seed}"), RECIPE.env, "cpu")
     assert app.algo.name == "dagger" and app.arch.name == "egocentric" and app.seed == seed
     recorded = json.loads(
         (MODELS.parent / "results" / "beyond" / "runs" / f"seed{seed}" / "eval.json").read_text()
     )
-    result = evaluate(agent_policy(net), EnvConfig(), episodes=20, batch_size=20)
+    result = evaluate(agent_policy(net), RECIPE.env, episodes=20, batch_size=20)
     assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4)
