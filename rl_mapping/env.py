@@ -32,14 +32,12 @@ from __future__ import annotations
 
 import secrets
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import torch
 
 from rl_mapping import belief
-from rl_mapping.maps import PRIORS, START_ON_FREE
-from rl_mapping.seeding import SEED_RANGE, episode_seed
+from rl_mapping.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.sensors import NUM_HEADINGS, SENSORS
 
 if TYPE_CHECKING:  # config imports the registries: no import of it at run time
@@ -58,73 +56,6 @@ def observation_channels(cfg: EnvConfig) -> int:
     turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
     extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
     return 2 + extra + int(cfg.num_agents > 1)
-
-
-@dataclass
-class EpisodeDraws:
-    """Everything random about B episodes, drawn at reset (CPU tensors)."""
-
-    maps: torch.Tensor | None  # [B, N, N] bool true maps from the prior (None: maps given)
-    start_cells: torch.Tensor | None  # [B, D] flat start cells (None: poses given)
-    headings: torch.Tensor  # [B·D] start headings (0 for a sensor that does not turn)
-    sensor_noise: torch.Tensor  # [B, T, D, K] uniforms of the sensor readings
-    policy_noise: torch.Tensor  # [B, T, D] uniforms of the policy's draws
-
-
-def draw_episodes(
-    cfg: EnvConfig,
-    seeds: Sequence[int],
-    episodes: Sequence[int],
-    cells_read: int,
-    turning: bool,
-    draw_maps: bool = True,
-    draw_poses: bool = True,
-) -> EpisodeDraws:
-    """The random draws of episodes `episodes[b]` of run seeds `seeds[b]` (B of each), a pure
-    function of (seed, episode): each episode's map, start poses, sensor and policy noise come
-    from their own generator streams (rl_mapping.seeding.episode_seed), so an episode is the
-    same in any batch. One loop over episodes (at reset, never per step).
-
-    Start poses are uniform over all cells (the released code forces each start cell free),
-    or uniform over free cells for a prior in START_ON_FREE; headings are drawn after the
-    poses, so a sensor that ignores them leaves every other draw as it was.
-    """
-    D, N, T, K = cfg.num_agents, cfg.size, cfg.episode_length, cells_read
-    B = len(episodes)
-    prior, start_on_free = PRIORS[cfg.map], cfg.map in START_ON_FREE
-    maps, cells, headings = [], [], []
-    # [B, T, D, K]: with D = 1 the same draws, in the same order, as a [B, T, K] tensor.
-    sensor_noise = torch.empty(B, T, D, K)
-    policy_noise = torch.empty(B, T, D)
-    gen = torch.Generator()
-    for b, episode in enumerate(episodes):
-        seed = seeds[b]
-        if draw_maps:
-            gen.manual_seed(episode_seed(seed, episode, "map"))
-            maps.append(prior(cfg, gen))
-        gen.manual_seed(episode_seed(seed, episode, "pose"))
-        if draw_poses:
-            if start_on_free and draw_maps:
-                free = (~maps[-1].reshape(-1)).nonzero()[:, 0]
-                cells.append(free[torch.randint(len(free), (D,), generator=gen)])
-            else:
-                cells.append(torch.randint(N * N, (D,), generator=gen))
-        headings.append(
-            torch.randint(NUM_HEADINGS, (D,), generator=gen)
-            if turning
-            else torch.zeros(D, dtype=torch.long)
-        )
-        gen.manual_seed(episode_seed(seed, episode, "sensor"))
-        torch.rand(T, D, K, generator=gen, out=sensor_noise[b])
-        gen.manual_seed(episode_seed(seed, episode, "policy"))
-        torch.rand(T, D, generator=gen, out=policy_noise[b])
-    return EpisodeDraws(
-        torch.stack(maps) if draw_maps else None,
-        torch.stack(cells) if draw_poses else None,
-        torch.cat(headings),
-        sensor_noise,
-        policy_noise,
-    )
 
 
 class MappingEnv:

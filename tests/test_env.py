@@ -332,3 +332,20 @@ def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():
         assert torch.equal(plain.observe(), extra.observe()[:, :2])
         actions = torch.randint(4, (3,), generator=gen)
         assert torch.equal(plain.step(actions)[0], extra.step(actions)[0])
+
+
+def test_episode_draws_are_a_pure_function_of_seed_and_episode():
+    from rl_mapping.seeding import draw_episodes
+
+    cfg = EnvConfig(size=7, episode_length=5, num_agents=2)
+    both = draw_episodes(cfg, [3, 4], [10, 11], 9, turning=False)
+    alone = draw_episodes(cfg, [4], [11], 9, turning=False)  # row 1 drawn alone
+    assert torch.equal(both.maps[1:], alone.maps) and torch.equal(
+        both.start_cells[1:], alone.start_cells
+    )
+    assert torch.equal(both.sensor_noise[1:], alone.sensor_noise)
+    assert both.sensor_noise.shape == (2, 5, 2, 9) and both.policy_noise.shape == (2, 5, 2)
+    assert not torch.equal(both.maps[0], both.maps[1])  # another seed and episode
+    given = draw_episodes(cfg, [4], [11], 9, turning=False, draw_maps=False, draw_poses=False)
+    assert given.maps is None and given.start_cells is None
+    assert torch.equal(given.sensor_noise, alone.sensor_noise)  # the noise streams stay
