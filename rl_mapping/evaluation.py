@@ -104,7 +104,7 @@ def format_summary(name: str, result: dict[str, Any]) -> str:
 
 
 # Keys that fix the observation and action shapes: an agent only runs where they match.
-SHAPE_KEYS = ("size", "num_actions")
+SHAPE_KEYS = ("size", "num_actions", "time_channel", "bump_channel")
 
 
 def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = False):
@@ -131,7 +131,11 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
     wanted = asdict(env_cfg)
     for key, trained in asdict(app.env).items():
         if wanted[key] != trained and (key in SHAPE_KEYS or not transfer):
-            hint = "" if key in SHAPE_KEYS else " (policy.transfer=true evaluates it anyway)"
+            hint = (
+                f" (evaluate with env.{key}={str(trained).lower()})"
+                if key in SHAPE_KEYS
+                else " (policy.transfer=true evaluates it anyway)"
+            )
             raise checkpoint.CheckpointError(
                 f"checkpoint {file} was trained with env.{key}={trained!r} but the evaluation "
                 f"has env.{key}={wanted[key]!r}{hint}"
