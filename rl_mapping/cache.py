@@ -24,6 +24,11 @@ def config_hash(data: Any) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:10]
 
 
+def changed(values: dict, defaults: dict) -> dict:
+    """The entries of `values` that differ from `defaults`."""
+    return {k: v for k, v in values.items() if defaults.get(k) != v}
+
+
 def run_key(app: TrainApp) -> dict:
     """What names a cached run: the config keys that differ from their defaults (so that a
     key added later, at its default, does not rename every cached run), without those that do
@@ -87,9 +92,14 @@ def batch_runs(apps: list[TrainApp], root: Path, name: str) -> list[dict]:
 def baseline_run(
     name: str, device: str, root: Path, maps: int, env: EnvConfig | None = None
 ) -> dict:
-    """`maps` held-out maps of the baseline `name`, cached in `root/baselines/`."""
+    """`maps` held-out maps of the baseline `name`, cached in `root/baselines/` under the
+    env and policy keys that differ from their defaults (a key added later, at its default,
+    keeps every cached evaluation)."""
     env = env or EnvConfig()
-    key = {"env": asdict(env), "policy": asdict(PolicyConfig(name=name))}
+    key = {
+        "env": changed(asdict(env), asdict(EnvConfig())),
+        "policy": changed(asdict(PolicyConfig(name=name)), asdict(PolicyConfig())),
+    }
     path = root / "baselines" / f"{name}-{maps}-{config_hash(key)}.json"
     if path.is_file():
         return json.loads(path.read_text())

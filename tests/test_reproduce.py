@@ -74,3 +74,15 @@ def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     assert rows["mlp"]["episodes_trained"] == 10_000 and rows["mlp"]["maps"] == 20
     assert "shipped checkpoint" in rows["cnn"]["budget"]
     assert rows["resnet"]["not_run"] and "models/resnet" in rows["resnet"]["note"]
+
+
+def test_cache_keys_name_only_what_differs_from_the_defaults():
+    """A key added later at its default must not rename a cached run or evaluation."""
+    from rl_mapping.cache import changed, run_key
+    from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
+
+    assert changed({"a": 1, "b": 2}, {"a": 1, "b": 3}) == {"b": 2}
+    key = run_key(TrainApp(arch=ArchConfig(name="cnn"), seed=2, device="auto"))
+    assert key["arch"] == {"name": "cnn"} and key["seed"] == 2 and key["train"] == {}
+    assert key["device"] in ("cpu", "cuda")  # "auto" names the device it resolves to
+    assert run_key(TrainApp(env=EnvConfig(time_channel=True)))["env"] == {"time_channel": True}
