@@ -88,6 +88,11 @@ def finding(row: dict, base: dict) -> str:
     return "within the seed spread"
 
 
+def train_minutes(rows: list[dict]) -> float:
+    """Training wall-clock of every variant's batch, in minutes."""
+    return sum(r.get("train_seconds", 0.0) for r in rows) / 60
+
+
 def table_markdown(table: dict) -> str:
     meta, rows = table["meta"], table["rows"]
     base = rows[0]
@@ -95,7 +100,8 @@ def table_markdown(table: dict) -> str:
         f"The paper's A2C (MLP), one change at a time: {meta['episodes']} training episodes "
         f"each, {meta['seeds']} training seeds, the same {meta['maps']} held-out maps, sampling "
         f"from π. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}; "
-        f"`make ablations` ({meta['wall_seconds'] / 60:.0f} min, reused runs included).",
+        f"`make ablations`: training {train_minutes(rows):.0f} min in all (each variant's "
+        "seeds in one batch; cached runs are reused).",
         "",
         "| Variant | change | mean over seeds ± std | seed means | Δ vs base | updates | finding |",
         "|---|---|---:|---|---:|---:|---|",
