@@ -352,11 +352,27 @@ def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress
         cfg.value_coef,
         cfg.entropy_coef,
     )
+    grad_norm = clipped_step(learner, loss, run_dir, progress)
+    return {**stats, "grad_norm": grad_norm}
+
+
+def clipped_step(
+    learner: Learner, loss: torch.Tensor, run_dir, progress: Progress, only=None
+) -> torch.Tensor:
+    """Backward, clip the gradient norm to `train.max_grad_norm`, one Adam step; a non-finite
+    loss or gradient raises NonFiniteError before any weight moves. `only`: the parameters
+    allowed to move (the others' gradients are dropped). → the gradient norm."""
     learner.optimizer.zero_grad(set_to_none=True)
     loss.backward()
+    if only is not None:
+        keep = {id(p) for p in only}
+        for p in learner.net.parameters():
+            if id(p) not in keep:
+                p.grad = None
+    parameters = [p for p in learner.net.parameters() if p.grad is not None]
     try:
         grad_norm = torch.nn.utils.clip_grad_norm_(
-            learner.net.parameters(), cfg.max_grad_norm, error_if_nonfinite=True
+            parameters, learner.app.train.max_grad_norm, error_if_nonfinite=True
         )
     except RuntimeError:
         grad_norm = torch.tensor(math.nan)
@@ -365,10 +381,10 @@ def update(learner: Learner, rollout: Rollout, run_dir: Path, progress: Progress
             f"non-finite loss ({float(loss.detach()):.4g}) or gradient norm "
             f"({float(grad_norm):.4g}) at update {progress.updates}, episode "
             f"{progress.episodes}: the update was skipped and the last good checkpoint in "
-            f"{run_dir / checkpoint.CHECKPOINT_DIR} is kept"
+            f"{Path(run_dir) / checkpoint.CHECKPOINT_DIR} is kept"
         )
     learner.optimizer.step()
-    return {**stats, "grad_norm": grad_norm}
+    return grad_norm
 
 
 def held_out(learner: Learner, progress: Progress, seconds: float) -> None:

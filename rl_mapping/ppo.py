@@ -18,13 +18,10 @@ trained, and a critic that is wrong pushes the policy away from what it imitated
 
 from __future__ import annotations
 
-import math
-
 import torch
 from torch.distributions import Categorical
 
-from rl_mapping import checkpoint
-from rl_mapping.a2c import Learner, NonFiniteError, Progress, Rollout
+from rl_mapping.a2c import Learner, Progress, Rollout, clipped_step
 
 
 def gae(
@@ -133,32 +130,7 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
             )
             if warmup:  # the value head alone: the imitated policy stays as it was
                 loss = (returns[index] - values).pow(2).mean()
-            step(learner, loss, stats, warmup, run_dir, progress)
+            # in the warm-up only the value head's weights move
+            only = learner.net.value.parameters() if warmup else None
+            stats["grad_norm"] = clipped_step(learner, loss, run_dir, progress, only)
     return stats
-
-
-def step(learner: Learner, loss, stats: dict, warmup: bool, run_dir, progress: Progress) -> None:
-    """One clipped Adam step; in the warm-up only the value head's weights move."""
-    learner.optimizer.zero_grad(set_to_none=True)
-    loss.backward()
-    if warmup:
-        head = {id(p) for p in learner.net.value.parameters()}
-        for p in learner.net.parameters():
-            if id(p) not in head:
-                p.grad = None
-    parameters = [p for p in learner.net.parameters() if p.grad is not None]
-    try:
-        grad_norm = torch.nn.utils.clip_grad_norm_(
-            parameters, learner.app.train.max_grad_norm, error_if_nonfinite=True
-        )
-    except RuntimeError:
-        grad_norm = torch.tensor(math.nan)
-    if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
-        raise NonFiniteError(
-            f"non-finite PPO loss ({float(loss.detach()):.4g}) or gradient norm "
-            f"({float(grad_norm):.4g}) at update {progress.updates}, episode "
-            f"{progress.episodes}: stopping; the last good checkpoint in "
-            f"{run_dir}/{checkpoint.CHECKPOINT_DIR} is kept"
-        )
-    learner.optimizer.step()
-    stats["grad_norm"] = grad_norm
