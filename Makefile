@@ -10,7 +10,7 @@ EPISODES ?= 4000
 # build that this project's machines keep on disk (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench reproduce-table ablations multiagent clean
+.PHONY: install test test-all lint format bench reproduce-table train-paper ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -50,6 +50,14 @@ bench: install
 reproduce-table: install
 	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE)
 	$(PY) -m rl_mapping.readme
+
+# The paper profile's learned runs, one process per architecture side by side (one thread
+# each: on 2 cores this beats one process after the other); resumable, and
+# `make reproduce-table` reuses what they finished.
+train-paper: install
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & \
+	wait
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
 	$(PY) -m rl_mapping.ablations

@@ -29,7 +29,7 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import NonFiniteError, make_net
+from rl_mapping.a2c import NonFiniteError, adam, make_net
 from rl_mapping.acting import act, agent_policy
 from rl_mapping.config import TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv
@@ -139,7 +139,7 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     env = MappingEnv(app.env, cfg.num_envs, device)
     teacher = make_policy(algo.teacher)
     net = make_net(app, device)
-    optimizer = torch.optim.Adam(net.parameters(), lr=algo.lr)
+    optimizer = adam(net.parameters(), algo.lr)
     gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
     replay = Replay(algo.buffer, (env.channels, W, W), device)
 

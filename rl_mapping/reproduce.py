@@ -197,6 +197,13 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument("--out", default=None, help="default: results (paper), results/<profile>")
     parser.add_argument("--root", default="outputs/reproduce")
     parser.add_argument("--maze", type=int, default=0, help="1: add the maze-prior table")
+    parser.add_argument(
+        "--train-only",
+        default=None,
+        choices=TABLE_ARCHS,
+        help="train (or finish) this architecture's seeds into the run cache and stop, writing "
+        "no table: `make train-paper` runs one such process per architecture side by side",
+    )
     args = parser.parse_args()
     if args.seeds is None:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
@@ -282,6 +289,13 @@ def main() -> None:
         beyond.main(args, device)
         return
     root = Path(args.root) / args.profile
+    if args.train_only:
+        budget = profile_budgets(args.profile, device)[args.train_only]
+        if budget.episodes == 0:
+            raise SystemExit(f"--train-only {args.train_only}: {budget.note}")
+        apps = [budget_app(args.train_only, s, budget, device) for s in range(args.seeds)]
+        batch_runs(apps, root, args.train_only)
+        return
     out = Path(args.out or ("results" if args.profile == "paper" else f"results/{args.profile}"))
     out.mkdir(parents=True, exist_ok=True)
     maps = 30 if args.profile == "smoke" else 1000
