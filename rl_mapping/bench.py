@@ -12,6 +12,9 @@ Measures, in the same process and run (ratios are only meaningful within one run
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
+import sys
 import tempfile
 import time
 from datetime import datetime, timezone
@@ -192,6 +195,27 @@ def paper_update_seconds(arch: str, learners: int, device: torch.device, updates
     return (time.perf_counter() - start) / updates
 
 
+def side_by_side_update_seconds(updates: int) -> dict[str, float]:
+    """`make train-paper`'s setting: the MLP's and the CNN-MLP's three seeds in two processes
+    at once, one thread each (the CPU's cores shared as that target shares them).
+    → seconds per update of each."""
+    code = (
+        "import json, sys, torch; from rl_mapping.bench import paper_update_seconds; "
+        "print(json.dumps(paper_update_seconds(sys.argv[1], 3, torch.device('cpu'), "
+        f"{updates})))"
+    )
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    jobs = {
+        arch: subprocess.Popen(
+            [sys.executable, "-c", code, arch], env=env, stdout=subprocess.PIPE, text=True
+        )
+        for arch in ("mlp", "cnn")
+    }
+    return {
+        arch: float(job.communicate()[0].strip().splitlines()[-1]) for arch, job in jobs.items()
+    }
+
+
 def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
     """Env steps per second by batch size, two env variants, and the pure-Python reference."""
     batches = [1, 64, 1024, 4096] + ([16384] if gpu else [])
@@ -257,10 +281,14 @@ def training_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, 
             seconds = paper_update_seconds(arch, learners, device, 10 if quick else 60)
             paper.setdefault(arch, {})[str(learners)] = seconds
             print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
+    side_by_side = {} if gpu else side_by_side_update_seconds(10 if quick else 60)
+    for arch, seconds in side_by_side.items():
+        print(f"paper setting side by side, {arch} × 3: {seconds * 1e3:.1f} ms per update")
     return {
         "train_samples_per_second": training,
         "train_options_samples_per_second": option_rates,
         "paper_update_seconds": paper,
+        "paper_side_by_side_update_seconds": side_by_side,
     }
 
 
@@ -402,6 +430,18 @@ def markdown(r: dict) -> str:
                     f"| {arch}, {learners} seed(s) in one batch | {seconds * 1e3:.1f} "
                     f"| {seconds * 150_000 / 3600:.1f} |"
                 )
+        side = r.get("paper_side_by_side_update_seconds", {})
+        for arch, seconds in side.items():
+            lines.append(
+                f"| {arch}, 3 seeds, beside the other arch's 3 (`make train-paper`, 1 thread "
+                f"each) | {seconds * 1e3:.1f} | {seconds * 150_000 / 3600:.1f} |"
+            )
+        if side:
+            hours = max(side.values()) * 150_000 / 3600
+            lines += [
+                "",
+                f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
+            ]
     return "\n".join(lines) + "\n"
 
 

@@ -86,3 +86,14 @@ def test_cache_keys_name_only_what_differs_from_the_defaults():
     assert key["arch"] == {"name": "cnn"} and key["seed"] == 2 and key["train"] == {}
     assert key["device"] in ("cpu", "cuda")  # "auto" names the device it resolves to
     assert run_key(TrainApp(env=EnvConfig(time_channel=True)))["env"] == {"time_channel": True}
+
+
+def test_train_only_fills_the_run_cache_that_the_table_then_reuses(tmp_path):
+    proc = reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp")
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "results").exists()  # no table written
+    assert len(list((tmp_path / "outputs" / "smoke").glob("mlp-seed*/eval.json"))) == 2
+    proc = reproduce(tmp_path, "--seeds", "2")
+    assert proc.returncode == 0 and proc.stdout.count("reusing") == 2  # the MLP's two seeds
+    refused = reproduce(tmp_path, "--train-only", "resnet")
+    assert refused.returncode != 0 and "resnet" in refused.stderr
