@@ -170,10 +170,15 @@ class Progress:
     samples: int = 0  # per learner
     eval_seconds: float = 0.0
     start: float = 0.0  # perf_counter when this process began training
+    earlier_seconds: float = 0.0  # training seconds of the processes this run resumed from
 
-    def train_seconds(self) -> float:
+    def process_seconds(self) -> float:
         """Training wall-clock of this process so far, held-out evaluations excluded."""
         return time.perf_counter() - self.start - self.eval_seconds
+
+    def train_seconds(self) -> float:
+        """Training wall-clock of the run so far, over every process that trained it."""
+        return self.earlier_seconds + self.process_seconds()
 
 
 @dataclass
@@ -215,7 +220,7 @@ def make_learner(app: TrainApp, run_dir: Path, rows: slice, device, logger=None)
 def resume(learners: list[Learner], device) -> Progress:
     """Continue every learner at its last good checkpoint (an episode boundary); they must all
     stand at the same episode. A learner without one starts afresh (all must agree)."""
-    found: list[tuple[int, int, Path] | None] = []
+    found: list[tuple[int, int, Path, float] | None] = []
     for learner in learners:
         cfg = learner.app.train
         source = learner.run_dir if cfg.resume is True else Path(cfg.resume)
@@ -242,7 +247,7 @@ def resume(learners: list[Learner], device) -> Progress:
         learner.optimizer.load_state_dict(state["optimizer"])
         learner.history = list(state["history"])
         learner.evals = list(state.get("evals", []))
-        found.append((state["episode"], state["update"], path))
+        found.append((state["episode"], state["update"], path, state.get("train_seconds", 0.0)))
         learner.mid_episode = state.get("mid_episode")
         say(
             f"resumed from {path} at episode {state['episode']}; training to "
@@ -255,7 +260,9 @@ def resume(learners: list[Learner], device) -> Progress:
             + ", ".join(f"{f[2]}: {f[:2]}" if f else "none" for f in found)
         )
     start = found[0]
-    return Progress(episodes=start[0], updates=start[1]) if start else Progress()
+    if start is None:
+        return Progress()
+    return Progress(episodes=start[0], updates=start[1], earlier_seconds=start[3])
 
 
 def start_batch(env: MappingEnv, learners: list[Learner], progress: Progress, out) -> None:
@@ -290,6 +297,7 @@ def save(learner: Learner, progress: Progress, path: Path, mid_episode: dict | N
             "rng": {"torch": torch.get_rng_state()},
             "episode": progress.episodes,
             "update": progress.updates,
+            "train_seconds": progress.train_seconds(),  # so far, every process of the run
             "history": learner.history,
             "evals": learner.evals,
             **({"mid_episode": mid_episode} if mid_episode else {}),
@@ -465,7 +473,7 @@ def train_many(
                 bar.close()
                 stop_after_update(env, learners, progress, episode_return, stop.signum)
     bar.close()
-    return finish(learners, progress, time.perf_counter() - clock - progress.eval_seconds)
+    return finish(learners, progress)
 
 
 def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):
@@ -555,11 +563,12 @@ def at_boundary(learners: list[Learner], progress: Progress, evaluations, checkp
             checkpoint.prune(learner.run_dir, cfg.keep_checkpoints)
 
 
-def finish(
-    learners: list[Learner], progress: Progress, seconds: float
-) -> list[tuple[ActorCritic, dict[str, Any]]]:
-    """Final checkpoints and training returns; each learner's (net, summary)."""
+def finish(learners: list[Learner], progress: Progress) -> list[tuple[ActorCritic, dict[str, Any]]]:
+    """Final checkpoints and training returns; each learner's (net, summary). `train_seconds`
+    counts every process that trained the run (a resumed one too); `samples_per_second`
+    is this process's."""
     cfg, summaries = learners[0].app.train, []
+    seconds, own = progress.train_seconds(), progress.process_seconds()
     for learner in learners:
         save(learner, progress, learner.run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL)
         write_json(
@@ -577,7 +586,7 @@ def finish(
                     "n_steps": cfg.n_steps,
                     "learners_in_batch": len(learners),
                     "train_seconds": seconds,  # wall time of the whole batch
-                    "samples_per_second": progress.samples / seconds if seconds > 0 else math.nan,
+                    "samples_per_second": progress.samples / own if own > 0 else math.nan,
                     "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
                     "last100_std": float(np.std(history[-100:])) if history else math.nan,
                     "notebook_window_mean": notebook_window_mean(history),

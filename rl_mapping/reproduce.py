@@ -57,6 +57,7 @@ class Budget:
     eval_episodes: int  # held-out maps for the learned agent
     note: str = ""
     num_envs: int = 1  # 1: the paper's single env; 16: our lock-step batch (`quick`)
+    eval_every: int = 0  # episodes between 200-map held-out evaluations (the eval/return curve)
 
 
 def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
@@ -67,7 +68,10 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
             if gpu
             else Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
         )
-        return {"mlp": Budget(10_000, 1000), "cnn": Budget(10_000, 1000), "resnet": resnet}
+        # held-out evaluations every 500 episodes: the curve and time-to-score of the paper's
+        # A2C (they read the env and the net only: training is the same with or without them)
+        paper = Budget(10_000, 1000, eval_every=500)
+        return {"mlp": paper, "cnn": paper, "resnet": resnet}
     if profile == "quick":  # ours: 16 lock-step envs, 16× fewer updates than the paper's
         resnet = Budget(500, 1000, "", 16) if gpu else Budget(16, 20, "a CPU-sized smoke run", 16)
         return {
@@ -86,7 +90,10 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
 
 def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig | None = None):
     train = TrainConfig(
-        episodes=budget.episodes, eval_episodes=budget.eval_episodes, num_envs=budget.num_envs
+        episodes=budget.episodes,
+        eval_episodes=budget.eval_episodes,
+        num_envs=budget.num_envs,
+        eval_every=budget.eval_every,
     )
     return TrainApp(
         env=env or EnvConfig(), arch=ArchConfig(name=arch), train=train, seed=seed, device=device

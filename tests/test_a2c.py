@@ -91,6 +91,25 @@ def test_short_run_checkpoints_and_resume_continues_exactly(tmp_path):
         assert torch.equal(value, other["model"][key]), key
 
 
+def test_a_resumed_run_counts_the_training_seconds_of_every_process(tmp_path):
+    train(tiny_app(episodes=16), tmp_path)
+    first = checkpoint.load(tmp_path / "checkpoints" / "final.pt")["train_seconds"]
+    _, resumed = train(tiny_app(resume=True), tmp_path)
+    last = checkpoint.load(tmp_path / "checkpoints" / "final.pt")["train_seconds"]
+    assert 0 < first < resumed["train_seconds"]
+    assert last == pytest.approx(resumed["train_seconds"], abs=0.5)  # saved in the same finish
+
+
+def test_held_out_evaluations_during_training_leave_the_training_unchanged(tmp_path):
+    """The paper profile evaluates every 500 episodes: its learner must be the one trained
+    without them (the evaluations use their own env and noise)."""
+    plain, _ = train(tiny_app(episodes=16), tmp_path / "plain")
+    watched, summary = train(tiny_app(episodes=16, eval_every=8, eval_maps=4), tmp_path / "w")
+    assert [e["episode"] for e in summary["evals"]] == [8, 16]
+    for (name, a), b in zip(plain.state_dict().items(), watched.state_dict().values(), strict=True):
+        assert torch.equal(a, b), name
+
+
 def test_resume_refuses_another_env(tmp_path):
     train(tiny_app(episodes=8), tmp_path)
     app = tiny_app(resume=True)
