@@ -31,7 +31,7 @@ from rl_mapping.figures import plot_environment, plot_learning_curves
 from rl_mapping.policies import make_policy
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
-from rl_mapping.tables import LABELS, learned_row, table_markdown
+from rl_mapping.tables import LABELS, learned_row, table_markdown, train_seconds
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
 BASELINE_NAMES = (
@@ -321,7 +321,8 @@ def main() -> None:
         "wall_seconds": 0.0,
         "maps": maps,
         "bound": upper_bound(EnvConfig()),
-        "train_minutes": sum(r.get("train_seconds", 0.0) for rs in runs.values() for r in rs) / 60,
+        "train_minutes": sum(train_seconds(rs) for rs in runs.values()) / 60,
+        "train_minutes_by_arch": {arch: train_seconds(rs) / 60 for arch, rs in runs.items()},
     }
     meta["rollout_policy"] = draw(runs, baselines, best, device, out, bool(args.train))
     if args.maze:

@@ -65,8 +65,14 @@ def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
         "coverage": float(np.mean([r["coverage"] for r in runs])),
         "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),
         "seconds": float(sum(r["seconds"] for r in runs)),
-        "train_seconds": float(sum(r.get("train_seconds", 0.0) for r in runs)),
+        "train_seconds": train_seconds(runs),
     }
+
+
+def train_seconds(runs: list[dict]) -> float:
+    """Training wall-clock behind `runs`: a run trained in a batch of S learners carries the
+    batch's wall time, so each counts for 1/S of it (seeds trained together are not summed)."""
+    return float(sum(r.get("train_seconds", 0.0) / r.get("learners_in_batch", 1) for r in runs))
 
 
 def notebook_window(runs: list[dict]) -> float | None:
@@ -81,12 +87,20 @@ def fmt(x: float | None, digits: int = 2) -> str:
     return "–" if x is None or x != x else f"{x:.{digits}f}"
 
 
+def by_arch_minutes(meta: dict) -> str:
+    """ ": MLP 402 min, CNN-MLP 551 min" from the header's per-architecture training times."""
+    by_arch = meta.get("train_minutes_by_arch") or {}
+    parts = [f"{LABELS.get(a, a)} {m:.0f} min" for a, m in by_arch.items() if m > 0]
+    return ": " + ", ".join(parts) if parts else ""
+
+
 def table_markdown(table: dict) -> str:
     rows, meta = table["rows"], table["meta"]
     header = meta.get("header") or (
         f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
         f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
-        f"{meta.get('train_minutes', 0):.1f} min), git {short_revision(meta['git'])}, "
+        f"{meta.get('train_minutes', 0):.1f} min{by_arch_minutes(meta)}), "
+        f"git {short_revision(meta['git'])}, "
         f"{meta['date']}. "
         f"Held-out maps: the same {meta.get('maps', 1000)} for every approach (unless the row "
         "says otherwise); "

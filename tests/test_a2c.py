@@ -247,3 +247,12 @@ def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path):
         load_agent(str(tmp_path), EnvConfig(size=6, episode_length=20), "cpu")
     net, _, _ = load_agent(str(tmp_path), env, "cpu")
     assert net.trunk[1].in_features == 3 * 11 * 11
+
+
+def test_seeds_trained_in_one_batch_count_its_wall_time_once():
+    from rl_mapping.tables import by_arch_minutes, train_seconds
+
+    batch = [{"train_seconds": 600.0, "learners_in_batch": 3}] * 3  # one batch of 3 seeds
+    assert train_seconds(batch) == 600.0
+    assert train_seconds([{"train_seconds": 60.0}, {"train_seconds": 30.0}]) == 90.0  # in turn
+    assert by_arch_minutes({"train_minutes_by_arch": {"mlp": 10.0, "cnn": 0.0}}) == ": MLP 10 min"
