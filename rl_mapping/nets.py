@@ -161,9 +161,17 @@ class ActorCritic(nn.Module):
         self.trunk = ARCHS[cfg.name](cfg, channels, window)
         self.policy = nn.Linear(cfg.hidden, num_actions)
         self.value = nn.Linear(cfg.hidden, 1)
+        # Convolutions run channels-last (NHWC, oneDNN's own layout: no reorder each call): the
+        # same maths to float rounding, a third faster for the CNN-MLP's batch-1 forward on
+        # this CPU. Only the strides change; the state_dict's shapes and values do not.
+        self.channels_last = any(isinstance(m, nn.Conv2d) for m in self.trunk.modules())
+        if self.channels_last:
+            self.to(memory_format=torch.channels_last)
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """obs `[B, C, W, W]` → logits `[B, A]`, value `[B]`."""
+        if self.channels_last:
+            obs = obs.contiguous(memory_format=torch.channels_last)
         features = self.trunk(obs)
         return self.policy(features), self.value(features)[:, 0]
 
