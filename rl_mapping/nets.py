@@ -166,7 +166,7 @@ class ActorCritic(nn.Module):
         # this CPU. Only the strides change; the state_dict's shapes and values do not.
         self.channels_last = any(isinstance(m, nn.Conv2d) for m in self.trunk.modules())
         if self.channels_last:
-            self.to(memory_format=torch.channels_last)
+            self.to(memory_format=torch.channels_last)  # type: ignore[call-overload]
 
     def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """obs `[B, C, W, W]` → logits `[B, A]`, value `[B]`."""
