@@ -195,4 +195,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from rl_mapping.runs import exit_codes
+
+    with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
+        main()
