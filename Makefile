@@ -54,10 +54,10 @@ reproduce-table: install
 # The paper profile's learned runs, one process per architecture side by side (one thread
 # each: on 2 cores this beats one process after the other); resumable, and
 # `make reproduce-table` reuses what they finished.
-train-paper: install
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & \
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & \
-	wait
+train-paper: install  # fails if either process fails (e.g. stopped: resumable)
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
+	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
 	$(PY) -m rl_mapping.ablations
