@@ -23,6 +23,7 @@ from rl_mapping.cache import baseline_run, batch_runs
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
 from rl_mapping.evaluation import summarize
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.tables import train_seconds
 
 BASE = TrainApp(
     env=EnvConfig(),
@@ -41,6 +42,10 @@ VARIANTS: dict[str, tuple[str, list[tuple[str, str, Any]]]] = {
     ),
     "time_channel": ("env.time_channel=true", [("env", "time_channel", True)]),
     "entropy_0.01": ("train.entropy_coef=0.01", [("train", "entropy_coef", 0.01)]),
+    "stagger": (
+        "train.stagger=true (env i starts i·T/16 steps ahead; seeds one after another)",
+        [("train", "stagger", True)],
+    ),
     "one_env": (  # last: the slowest (16× the updates)
         "train.num_envs=1 (the paper's single env: 16× the updates)",
         [("train", "num_envs", 1)],
@@ -72,7 +77,7 @@ def variant_row(name: str, runs: list[dict], base_mean: float | None) -> dict[st
         "seed_range": [float(min(seed_means)), float(max(seed_means))],
         "vs_base": None if base_mean is None else mean - base_mean,
         "updates": runs[0]["updates"],
-        "train_seconds": float(runs[0]["train_seconds"]),  # the batch's wall time
+        "train_seconds": train_seconds(runs),  # a batch's wall time counted once
         "run_dirs": [r["run_dir"] for r in runs],
     }
 

@@ -147,6 +147,9 @@ class TrainConfig:
     # The paper treats the 300-step limit as terminal (return 0 past it); true bootstraps
     # from V at the limit instead, treating it as a truncation.
     bootstrap_at_time_limit: bool = False
+    # Ours (an ablation): env i of the batch runs i·T/num_envs steps ahead of env 0, so that a
+    # rollout mixes every part of an episode (rl_mapping/staggered.py; not resumable).
+    stagger: bool = False
     checkpoint_every: int = 1_000  # episodes between checkpoints (a final one is always kept)
     keep_checkpoints: int = 3  # newest episode_*.pt kept beside final.pt (0: keep all)
     image_every: int = 1_000  # episodes between map/belief images in TensorBoard

@@ -10,7 +10,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping import checkpoint, imitation, ppo
+from rl_mapping import checkpoint, imitation, ppo, staggered
 from rl_mapping.a2c import NonFiniteError, train_many
 from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
@@ -30,8 +30,8 @@ def train_run(app: TrainApp, run_dir: Path) -> dict[str, Any]:
 
 def train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
     """Train learners that differ in their seed only in one batch (`a2c.train_many`; DAgger
-    runs one after another), then evaluate each and write its eval.json. Each run dir is
-    locked while it is written."""
+    and staggered runs one after another), then evaluate each and write its eval.json. Each
+    run dir is locked while it is written."""
     resolve_device(apps[0].device)  # a device that is not there fails before any file is made
     with ExitStack() as locks:
         for run_dir in run_dirs:
@@ -51,6 +51,12 @@ def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, An
         if apps[0].algo.name == "dagger":
             trained = [
                 imitation.train(a, d, log)
+                for a, d, log in zip(apps, run_dirs, loggers, strict=True)
+            ]
+        elif apps[0].train.stagger:  # one learner at a time: each has its own envs
+            update = ppo.update if apps[0].algo.name == "ppo" else None
+            trained = [
+                staggered.train(a, d, log, update)
                 for a, d, log in zip(apps, run_dirs, loggers, strict=True)
             ]
         else:
