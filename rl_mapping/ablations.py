@@ -106,7 +106,7 @@ def table_markdown(table: dict) -> str:
         f"each, {meta['seeds']} training seeds, the same {meta['maps']} held-out maps, sampling "
         f"from π. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}; "
         f"`make ablations`: training {train_minutes(rows):.0f} min in all (each variant's "
-        "seeds in one batch; cached runs are reused).",
+        "seeds in one batch, the staggered ones one after another; cached runs are reused).",
         "",
         "| Variant | change | mean over seeds ± std | seed means | Δ vs base | updates | finding |",
         "|---|---|---:|---|---:|---:|---|",
