@@ -26,7 +26,7 @@ from rl_mapping.config import AlgoConfig, ArchConfig, EnvConfig, TrainApp, Train
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
-from rl_mapping.tables import LABELS
+from rl_mapping.tables import LABELS, MARKS, time_to
 
 # The paper's two observation channels (the first recipe; a lever row now).
 TWO_CHANNELS = TrainApp(
@@ -62,16 +62,6 @@ LABELS_OF = {
     "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
 }
 ROWS = ("oracle_sweep", "sweep", "horizon", "frontier", "frontier_classic", "myopic", "random")
-# Held-out returns a learned agent is timed to (the first table's myopic and frontier rows).
-MARKS = {"myopic": 251.0, "frontier": 274.0}
-
-
-def time_to(evals: list[dict], mark: float) -> float | None:
-    """Training seconds until the held-out curve first reaches `mark` (None: never)."""
-    for e in evals:
-        if e["return"] >= mark:
-            return e["train_seconds"]
-    return None
 
 
 def learned_rows(

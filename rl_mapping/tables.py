@@ -32,6 +32,35 @@ LABELS = {
 }
 
 
+# Held-out returns a learned agent is timed to (the first table's myopic and frontier rows).
+MARKS = {"myopic": 251.0, "frontier": 274.0}
+
+
+def time_to(evals: list[dict], mark: float) -> float | None:
+    """Training seconds until the held-out curve first reaches `mark` (None: never)."""
+    for e in evals:
+        if e["return"] >= mark:
+            return e["train_seconds"]
+    return None
+
+
+def curve_line(row: dict) -> str | None:
+    """One sentence on a learned row's held-out curve during training: the time to reach
+    each mark per seed, and each seed's best point. None without a curve."""
+    if not row.get("time_to"):
+        return None
+    marks = "; ".join(
+        f"{name} ({MARKS[name]:.0f}): "
+        + ", ".join("never" if t is None else f"{t / 60:.0f} min" for t in times)
+        for name, times in row["time_to"].items()
+    )
+    best = ", ".join(f"{b:.1f}" for b in row["best_eval"])
+    return (
+        f"{LABELS.get(row['approach'], row['approach'])}'s held-out curve during training "
+        f"(per seed): time to reach {marks}; best point {best}."
+    )
+
+
 def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
     """A learned row of Table 1 from its seeds' runs: pooled returns, the spread of the seed
     means, and the training setting (envs, rollout length, updates)."""
@@ -66,6 +95,20 @@ def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
         "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),
         "seconds": float(sum(r["seconds"] for r in runs)),
         "train_seconds": train_seconds(runs),
+        **curve(runs),
+    }
+
+
+def curve(runs: list[dict]) -> dict:
+    """Time to each of MARKS and the best held-out point of every seed, when they have
+    held-out evaluations from training (`train.eval_every`)."""
+    if not all(r.get("evals") for r in runs):
+        return {}
+    return {
+        "time_to": {
+            name: [time_to(r["evals"], mark) for r in runs] for name, mark in MARKS.items()
+        },
+        "best_eval": [max(e["return"] for e in r["evals"]) for r in runs],
     }
 
 
@@ -152,6 +195,9 @@ def table_markdown(table: dict) -> str:
     verdict = table.get("verdict")
     if verdict:
         head += ["", verdict]
+    curves = [line for line in map(curve_line, rows) if line]
+    if curves:
+        head += ["", " ".join(curves)]
     head += detail_markdown(rows, meta)
     return "\n".join(head) + "\n"
 

@@ -256,3 +256,15 @@ def test_seeds_trained_in_one_batch_count_its_wall_time_once():
     assert train_seconds(batch) == 600.0
     assert train_seconds([{"train_seconds": 60.0}, {"train_seconds": 30.0}]) == 90.0  # in turn
     assert by_arch_minutes({"train_minutes_by_arch": {"mlp": 10.0, "cnn": 0.0}}) == ": MLP 10 min"
+
+
+def test_a_learned_row_times_its_held_out_curve_to_the_marks():
+    from rl_mapping.tables import curve, curve_line
+
+    evals = [{"return": 200.0, "train_seconds": 60.0}, {"return": 260.0, "train_seconds": 120.0}]
+    got = curve([{"evals": evals}, {"evals": evals[:1]}])
+    assert got["time_to"] == {"myopic": [120.0, None], "frontier": [None, None]}
+    assert got["best_eval"] == [260.0, 200.0]
+    line = curve_line({"approach": "mlp", **got})
+    assert line is not None and "myopic (251): 2 min, never" in line and "best point 260.0" in line
+    assert curve([{"evals": evals}, {}]) == {}  # a seed without a curve: no line
