@@ -450,7 +450,13 @@ def train_many(
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
-    bar = tqdm(total=cfg.episodes, initial=progress.episodes, unit="ep", disable=not cfg.progress)
+    bar = tqdm(
+        total=cfg.episodes,
+        initial=progress.episodes,
+        unit="ep",
+        desc=f"{apps[0].arch.name} ×{len(apps)}",  # two batches side by side tell apart
+        disable=not cfg.progress,
+    )
     progress.start = clock = time.perf_counter()
 
     with StopRequested() as stop:

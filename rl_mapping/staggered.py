@@ -138,7 +138,9 @@ def train(
     started = [1] * E
     evaluations = Every(cfg.eval_every) if cfg.eval_every else None
     never = Every(10**18)  # no checkpoints before the final one: not resumable
-    bar = tqdm(total=cfg.episodes, unit="ep", disable=not cfg.progress)
+    bar = tqdm(
+        total=cfg.episodes, unit="ep", desc=f"{app.arch.name} staggered", disable=not cfg.progress
+    )
     progress.start = clock = time.perf_counter()
     while progress.episodes < cfg.episodes:
         lr = learning_rate(cfg, progress.episodes)
