@@ -192,8 +192,9 @@ class Rollout:
     dones: torch.Tensor
 
     @classmethod
-    def empty(cls, n: int, env: MappingEnv) -> Rollout:
-        W, R, device = env.cfg.window, env.rows, env.device
+    def empty(cls, n: int, env: MappingEnv, rows: int | None = None) -> Rollout:
+        """Storage for `rows` rows like `env`'s (default: all of its rows)."""
+        W, R, device = env.cfg.window, rows or env.rows, env.device
         return cls(
             torch.empty(n + 1, R, env.channels, W, W, device=device),
             torch.empty(n, R, dtype=torch.long, device=device),

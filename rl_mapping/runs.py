@@ -48,19 +48,18 @@ def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, An
             )
     loggers = [Logger(run_dir, asdict(app)) for app, run_dir in zip(apps, run_dirs, strict=True)]
     try:
+        update = ppo.update if apps[0].algo.name == "ppo" else None
         if apps[0].algo.name == "dagger":
             trained = [
                 imitation.train(a, d, log)
                 for a, d, log in zip(apps, run_dirs, loggers, strict=True)
             ]
         elif apps[0].train.stagger:  # one learner at a time: each has its own envs
-            update = ppo.update if apps[0].algo.name == "ppo" else None
             trained = [
                 staggered.train(a, d, log, update)
                 for a, d, log in zip(apps, run_dirs, loggers, strict=True)
             ]
         else:
-            update = ppo.update if apps[0].algo.name == "ppo" else None
             trained = train_many(apps, list(run_dirs), loggers, update_fn=update)
         return [
             _evaluate(app, run_dir, logger, net, result)

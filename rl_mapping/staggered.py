@@ -55,17 +55,6 @@ def check(app: TrainApp) -> None:
         raise ConfigError(f"train.stagger=true needs algo=a2c or ppo, got {app.algo.name!r}")
 
 
-def storage(n: int, rows: int, env: MappingEnv) -> Rollout:
-    """Rollout storage for `rows` one-row envs like `env`."""
-    W, device = env.cfg.window, env.device
-    return Rollout(
-        torch.empty(n + 1, rows, env.channels, W, W, device=device),
-        torch.empty(n, rows, dtype=torch.long, device=device),
-        torch.empty(n, rows, device=device),
-        torch.empty(n, rows, dtype=torch.bool, device=device),
-    )
-
-
 def start(envs: list[MappingEnv], learner: Learner, obs: torch.Tensor) -> torch.Tensor:
     """Reset env i to its first episode and run it `offsets` steps with π; write the first
     observations `[E, C, W, W]` into `obs`. → the returns so far `[E]`."""
@@ -133,7 +122,7 @@ def train(
     envs = [MappingEnv(app.env, 1, device) for _ in range(E)]
     learner = make_learner(app, Path(run_dir), slice(0, E), device, logger)
     progress = Progress()
-    rollout = storage(cfg.n_steps, E, envs[0])
+    rollout = Rollout.empty(cfg.n_steps, envs[0], rows=E)
     returns = start(envs, learner, rollout.obs[0])
     started = [1] * E
     evaluations = Every(cfg.eval_every) if cfg.eval_every else None

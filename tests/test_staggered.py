@@ -37,7 +37,7 @@ def test_staggered_envs_run_out_of_phase_on_distinct_episodes(tmp_path):
     env = EnvConfig(size=6, episode_length=20)
     learner = staggered.make_learner(app, tmp_path, slice(0, 4), torch.device("cpu"))
     envs = [staggered.MappingEnv(env, 1, "cpu") for _ in range(4)]
-    rollout = staggered.storage(5, 4, envs[0])
+    rollout = staggered.Rollout.empty(5, envs[0], rows=4)
     staggered.start(envs, learner, rollout.obs[0])
     assert [e.t for e in envs] == [0, 5, 10, 15]
     progress, started = staggered.Progress(), [1] * 4
