@@ -22,7 +22,14 @@ import numpy as np
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run, baseline_run, batch_runs
-from rl_mapping.config import AlgoConfig, ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.config import (
+    AlgoConfig,
+    ArchConfig,
+    EnvConfig,
+    PolicyConfig,
+    TrainApp,
+    TrainConfig,
+)
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
@@ -61,7 +68,18 @@ LABELS_OF = {
     "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
     "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
 }
-ROWS = ("oracle_sweep", "sweep", "horizon", "frontier", "frontier_classic", "myopic", "random")
+ROWS = (
+    "oracle_sweep",
+    "sweep_carry_on",
+    "sweep",
+    "horizon",
+    "frontier",
+    "frontier_classic",
+    "myopic",
+    "random",
+)
+# Planner rows that are a registered policy with options (the others: its defaults).
+CONFIGURED = {"sweep_carry_on": PolicyConfig(name="sweep", carry_on=True)}
 
 
 def learned_rows(
@@ -172,7 +190,7 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
         for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
             x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
             ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), "-")
+    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
     for r, style in zip([r for r in rows if r["approach"] in ROWS], styles, strict=False):
         for ax in axes:
             ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
@@ -235,7 +253,8 @@ def main(args, device: str) -> None:
     tuned = fine_tuned(runs, device, root)
     rows += learned_rows(tuned, device, "dagger_ppo", RECIPE.env, with_greedy=False)
     for name in ROWS:
-        result = baseline_run(name, device, Path(args.root), 1000)
+        policy = CONFIGURED[name] if name in CONFIGURED else PolicyConfig(name=name)
+        result = baseline_run(policy.name, device, Path(args.root), 1000, policy=policy)
         row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
         rows.append({"approach": name, "label": LABELS.get(name, name), **row, "maps": 1000})
     meta = {

@@ -90,20 +90,26 @@ def batch_runs(apps: list[TrainApp], root: Path, name: str) -> list[dict]:
 
 
 def baseline_run(
-    name: str, device: str, root: Path, maps: int, env: EnvConfig | None = None
+    name: str,
+    device: str,
+    root: Path,
+    maps: int,
+    env: EnvConfig | None = None,
+    policy: PolicyConfig | None = None,
 ) -> dict:
-    """`maps` held-out maps of the baseline `name`, cached in `root/baselines/` under the
-    env and policy keys that differ from their defaults (a key added later, at its default,
-    keeps every cached evaluation)."""
+    """`maps` held-out maps of the baseline `name` (configured by `policy`; None: its
+    defaults), cached in `root/baselines/` under the env and policy keys that differ from
+    their defaults (a key added later, at its default, keeps every cached evaluation)."""
     env = env or EnvConfig()
+    policy = policy or PolicyConfig(name=name)
     key = {
         "env": changed(asdict(env), asdict(EnvConfig())),
-        "policy": changed(asdict(PolicyConfig(name=name)), asdict(PolicyConfig())),
+        "policy": changed(asdict(policy), asdict(PolicyConfig())),
     }
     path = root / "baselines" / f"{name}-{maps}-{config_hash(key)}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    result = evaluate(make_policy(name), env, maps, device=device, progress=True, desc=name)
+    result = evaluate(make_policy(name, policy), env, maps, device=device, progress=True, desc=name)
     result.update(policy=name, env=asdict(env), git=git_revision())
     write_json(path, result)
     return result

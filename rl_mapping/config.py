@@ -65,6 +65,10 @@ class EnvConfig:
     # An observation channel of the failed-move memory (ours): +1 on every cell a move of this
     # episode failed to enter (a building, for certain: the belief does not hold it), else −1.
     bump_channel: bool = False
+    # An observation channel of the cells a drone has stood on after a step this episode (ours):
+    # +1, else −1. They are the belief's known-free cells (log-odds −inf), which the scaled
+    # probability cannot tell from cells read free many times (both show −1 in float32).
+    visited_channel: bool = False
 
     def __post_init__(self) -> None:
         from rl_mapping.maps import PRIORS
@@ -253,6 +257,7 @@ class PolicyConfig:
     utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
     horizon: int = 3  # horizon: length of the move sequences scored
     distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
+    carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
 
     def __post_init__(self) -> None:
         from rl_mapping.policies import POLICIES

@@ -52,9 +52,11 @@ TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwis
 def observation_channels(cfg: EnvConfig) -> int:
     """C: scaled probability and entropy, + the sensor's footprint from the current heading
     (sensors that turn), + the time left (env.time_channel), + the failed moves
-    (env.bump_channel), + the other drones' cells (num_agents > 1)."""
+    (env.bump_channel), + the visited cells (env.visited_channel), + the other drones' cells
+    (num_agents > 1)."""
     turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
     extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
+    extra += int(cfg.visited_channel)
     return 2 + extra + int(cfg.num_agents > 1)
 
 
@@ -302,7 +304,9 @@ class MappingEnv:
         and entropy 0 (the paper); for a sensor that turns, its footprint from the current
         heading (+1, else −1); with env.time_channel, the time left 1 − 2t/T (+1 at the
         start, −1 at the end); with env.bump_channel, the cells a move failed to enter (+1,
-        else −1; outside the map −1); with D > 1, the other drones' cells (+1, else −1).
+        else −1; outside the map −1); with env.visited_channel, the cells a drone has stood on
+        after a step, i.e. the belief's known-free ones (+1, else −1; outside −1); with D > 1,
+        the other drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
         W, D = self.cfg.window, self.num_agents
         if self.episodes is None:
@@ -325,6 +329,13 @@ class MappingEnv:
             if D > 1:
                 bumps = bumps.repeat_interleave(D, 0)
             belief.centre(bumps, pose, (-1.0,), out[:, extra : extra + 1])
+            extra += 1
+        if self.cfg.visited_channel:
+            visited = self._interior(self.logodds).eq(-torch.inf).float().mul_(2).sub_(1)
+            visited = visited[:, None]  # [B, 1, N, N]
+            if D > 1:
+                visited = visited.repeat_interleave(D, 0)
+            belief.centre(visited, pose, (-1.0,), out[:, extra : extra + 1])
         if D > 1:
             N = self.size
             mates = pose.view(-1, D, 2)[:, self.others].view(self.rows, D - 1, 2)  # [B·D, D−1, 2]

@@ -285,12 +285,16 @@ class Sweep:
     Each step the next lane cell still worth visiting (not known free, passable, reachable)
     becomes the target, and the drone takes a shortest path to it around believed buildings;
     a lane cell passed over as impassable or unreachable is skipped for good. When the lanes
-    are done, `Frontier` takes over. `oracle=True` judges passability from the true map (the
+    are done, `Frontier` takes over. With `carry_on` (ours; off by default, the tables'
+    sweep), standing on a lane cell less than one lane spacing (2r + 1) past the next one (a
+    detour around a building came out there) moves the sweep on past it, instead of back to
+    the cells the detour skipped. `oracle=True` judges passability from the true map (the
     sensing stays noisy): the reference for what perfect knowledge of the map is worth.
     """
 
-    def __init__(self, oracle: bool = False):
+    def __init__(self, oracle: bool = False, carry_on: bool = False):
         self.oracle = oracle
+        self.carry_on = carry_on
         self.frontier = Frontier()
         self.bumps = self.frontier.bumps  # one memory, shared with the fallback
 
@@ -298,6 +302,7 @@ class Sweep:
         require_single_local(env, "oracle_sweep" if self.oracle else "sweep")
         self.frontier.reset(env)
         radius = env.sensor.radius  # type: ignore[attr-defined]
+        self.spacing = 2 * radius + 1
         self.patterns = sweep_patterns(env.size, radius).to(env.device)
         self.pattern = first_pattern(self.patterns, env.pose, env.size)
         self.next = torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
@@ -312,8 +317,14 @@ class Sweep:
         here = one_hot(env.cell_index(), N)
         lane_cells = self.patterns[self.pattern]  # [B, M]
         order = torch.arange(lane_cells.shape[1], device=env.device)
+        lane_belief = logodds.flatten(1).gather(1, lane_cells)
+        if self.carry_on:  # a lane cell stood on just ahead moves the sweep on past it
+            ahead = (order >= self.next[:, None]) & (order < self.next[:, None] + self.spacing)
+            stood = (lane_belief == -torch.inf) & ahead
+            furthest = torch.where(stood, order, -1).amax(1)
+            self.next = torch.maximum(self.next, furthest + 1)
         worth = (
-            (logodds.flatten(1).gather(1, lane_cells) > -torch.inf)
+            (lane_belief > -torch.inf)
             & ok.flatten(1).gather(1, lane_cells)
             & (order >= self.next[:, None])
         )

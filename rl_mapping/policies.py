@@ -19,9 +19,9 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "random": lambda cfg: baselines.random,
     "frontier_classic": lambda cfg: baselines.frontier,
     "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost")),
-    "sweep": lambda cfg: Sweep(),
+    "sweep": lambda cfg: Sweep(**options(cfg, "carry_on")),
     "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost")),
-    "oracle_sweep": lambda cfg: Sweep(oracle=True),
+    "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on")),
 }
 # Policies that read the true map: labelled as oracles wherever they appear.
 ORACLES = {"oracle_sweep"}

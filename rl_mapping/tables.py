@@ -26,6 +26,7 @@ LABELS = {
     "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
     "frontier": "Frontier (prior-aware, collision memory, gain − distance; ours)",
     "sweep": "Sweep (lanes 3 apart; ours)",
+    "sweep_carry_on": "Sweep, carrying on past the lane cells a detour skipped (ours)",
     "horizon": "Receding horizon H=3 (ours)",
     "oracle_sweep": "Oracle sweep (knows the true map)",
     "random": "Random",

@@ -320,10 +320,28 @@ def test_bump_channel_marks_the_building_a_move_failed_to_enter():
     assert int((env.observe()[0, 2] == 1).sum()) == 1
 
 
+def test_visited_channel_marks_the_cells_the_drone_stood_on():
+    env = MappingEnv(EnvConfig(size=3, episode_length=5, visited_channel=True), 1)
+    env.reset(0, maps=torch.zeros(1, 3, 3, dtype=torch.bool), poses=torch.tensor([[0, 0]]))
+    env.step(torch.tensor([2]))  # right, to (0, 1)
+    env.step(torch.tensor([0]))  # down, to (1, 1): the drone is at the window's centre (2, 2)
+    channel = env.observe()[0, 2]
+    expected = torch.full((5, 5), -1.0)
+    # (0, 1) and (1, 1); not the start cell (0, 0): no reading at reset, so the belief never
+    # learned it for certain (SPEC), and the channel shows the belief's knowledge
+    expected[1, 2] = expected[2, 2] = 1.0
+    assert torch.equal(channel, expected)
+    # the same cells as the belief's known-free ones, whatever the sensor read
+    assert torch.equal(env.belief_logodds[0].eq(-torch.inf), expected[1:4, 1:4].eq(1))
+
+
 def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():
     plain = MappingEnv(EnvConfig(size=6, episode_length=10), 3)
     extra = MappingEnv(
-        EnvConfig(size=6, episode_length=10, time_channel=True, bump_channel=True), 3
+        EnvConfig(
+            size=6, episode_length=10, time_channel=True, bump_channel=True, visited_channel=True
+        ),
+        3,
     )
     plain.reset(5)
     extra.reset(5)

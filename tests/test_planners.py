@@ -100,6 +100,26 @@ def test_sweep_lanes_are_three_apart_and_the_start_picks_the_order():
     assert first_pattern(patterns, poses, 7).tolist() == [0, 1, 2, 3, 0]
 
 
+def test_sweep_carry_on_goes_on_past_skipped_lane_cells_within_one_spacing():
+    # 7×7, all free; both drones start at (1, 2) on lane 1: pattern 0 (its first lane cell
+    # (1, 0) is 2 away, tied with column pattern 4's (0, 1): the lowest wins), whose order
+    # along lane 1 is (1, 0), (1, 1), ..., (1, 6). Drone 0 has stood on (1, 2) (order 2),
+    # drone 1 on (1, 3) (order 3).
+    env = free_env(7, [[1, 2], [1, 2]])
+    lo = torch.zeros(2, 7, 7)
+    lo[0, 1, 2] = lo[1, 1, 3] = -math.inf
+    set_belief(env, lo)
+    strict = make_policy("sweep")
+    carry_on = make_policy("sweep", PolicyConfig("sweep", carry_on=True))
+    strict.reset(env)
+    carry_on.reset(env)
+    assert strict(env).tolist() == [3, 3]  # both back left, to (1, 0) first
+    # order 2 is within one spacing (3) of the next cell (order 0): on to (1, 3), right; order
+    # 3 is not: back to (1, 0) (only a short skip is let go: an approach path that crosses
+    # the lane further on must not skip what comes before)
+    assert carry_on(env).tolist() == [2, 3]
+
+
 def test_expected_drop_matches_one_reading_and_brute_force():
     lo = torch.tensor([0.0, L, -2 * L, 0.7, math.inf, -math.inf], dtype=torch.float64)
     p = belief.logodds_to_prob(lo)
@@ -237,3 +257,15 @@ def test_the_first_frontier_rule_on_hand_built_beliefs():
     set_belief(env, torch.full((3, 5, 5), -math.inf))  # nothing left: action 0
     assert torch.isinf(frontier_distance(env.belief_logodds)).all()
     assert frontier(env).tolist() == [0, 0, 0]
+
+
+def test_a_configured_planner_has_its_own_cached_evaluation(tmp_path):
+    from rl_mapping.cache import baseline_run
+
+    cfg = EnvConfig(size=8, episode_length=30)
+    strict = baseline_run("sweep", "cpu", tmp_path, 4, cfg)
+    carry_on = baseline_run("sweep", "cpu", tmp_path, 4, cfg, PolicyConfig("sweep", carry_on=True))
+    assert len(list((tmp_path / "baselines").glob("sweep-4-*.json"))) == 2
+    want = evaluate(make_policy("sweep", PolicyConfig("sweep", carry_on=True)), cfg, 4)
+    assert carry_on["returns"] == want["returns"]
+    assert baseline_run("sweep", "cpu", tmp_path, 4, cfg)["returns"] == strict["returns"]
