@@ -288,13 +288,17 @@ class Sweep:
     are done, `Frontier` takes over. With `carry_on` (ours; off by default, the tables'
     sweep), standing on a lane cell less than one lane spacing (2r + 1) past the next one (a
     detour around a building came out there) moves the sweep on past it, instead of back to
-    the cells the detour skipped. `oracle=True` judges passability from the true map (the
-    sensing stays noisy): the reference for what perfect knowledge of the map is worth.
+    the cells the detour skipped. With `replan`, nothing of its progress is kept: each step
+    takes the pattern whose remaining lane cells make the shortest tour from the drone (a
+    teacher whose every decision a student can see the grounds of). `oracle=True` judges
+    passability from the true map (the sensing stays noisy): the reference for what perfect
+    knowledge of the map is worth.
     """
 
-    def __init__(self, oracle: bool = False, carry_on: bool = False):
+    def __init__(self, oracle: bool = False, carry_on: bool = False, replan: bool = False):
         self.oracle = oracle
         self.carry_on = carry_on
+        self.replan = replan
         self.frontier = Frontier()
         self.bumps = self.frontier.bumps  # one memory, shared with the fallback
 
@@ -306,6 +310,38 @@ class Sweep:
         self.patterns = sweep_patterns(env.size, radius).to(env.device)
         self.pattern = first_pattern(self.patterns, env.pose, env.size)
         self.next = torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
+        self.unreachable = torch.zeros(
+            env.num_envs, env.size**2, dtype=torch.bool, device=env.device
+        )
+
+    def replanned(self, env: MappingEnv, ok: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The pattern whose remaining lane cells (not known free, passable, not found
+        unreachable) make the shortest tour from the drone (Manhattan steps, in the pattern's
+        order), and its first remaining cell: → target cells `[B]`, whether any is left `[B]`."""
+        N, B = env.size, env.num_envs
+        cells = self.patterns  # [8, M]
+        P, M = cells.shape
+        flat_lo = env.belief_logodds.flatten(1)
+        remaining = (
+            (flat_lo[:, cells] > -torch.inf) & ok.flatten(1)[:, cells] & ~self.unreachable[:, cells]
+        )  # [B, 8, M]
+        order = torch.arange(M, device=env.device)
+        last = torch.where(remaining, order, -1).cummax(-1).values  # last remaining index <= j
+        prev = torch.cat([torch.full_like(last[..., :1], -1), last[..., :-1]], -1)
+        rows, cols = (cells // N).expand(B, P, M), (cells % N).expand(B, P, M)
+        prev_c = prev.clamp(min=0)
+        hop = (rows - rows.gather(2, prev_c)).abs() + (cols - cols.gather(2, prev_c)).abs()
+        tour = torch.where(remaining & (prev >= 0), hop, 0).sum(-1).double()  # [B, 8]
+        first = remaining.to(torch.uint8).argmax(-1)  # [B, 8]
+        pose = env.pose
+        start = (rows.gather(2, first[..., None])[..., 0] - pose[:, :1]).abs() + (
+            cols.gather(2, first[..., None])[..., 0] - pose[:, 1:]
+        ).abs()
+        left = remaining.any(-1)
+        tour = torch.where(left, tour + start, torch.inf)
+        pattern = first_best(-tour)  # [B]
+        target = cells[pattern, first.gather(1, pattern[:, None])[:, 0]]
+        return target, left.any(-1)
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.bumps.update(env)
@@ -315,6 +351,14 @@ class Sweep:
         else:
             ok = passable(logodds, self.frontier.logit, self.bumps.blocked)
         here = one_hot(env.cell_index(), N)
+        if self.replan:
+            target, left = self.replanned(env, ok)
+            dist = bfs(one_hot(target, N), ok, until=here)
+            reachable = torch.isfinite(dist[here])
+            rows = torch.arange(env.num_envs, device=env.device)
+            stuck = left & ~reachable  # a lane cell it cannot reach is skipped for good
+            self.unreachable[rows[stuck], target[stuck]] = True
+            return self.act(env, dist, left & reachable, ok)
         lane_cells = self.patterns[self.pattern]  # [B, M]
         order = torch.arange(lane_cells.shape[1], device=env.device)
         lane_belief = logodds.flatten(1).gather(1, lane_cells)
@@ -336,6 +380,13 @@ class Sweep:
         reachable = torch.isfinite(dist[here])
         self.next = torch.where(left & ~reachable, self.next + 1, self.next)
         left = left & reachable
+        return self.act(env, dist, left, ok)
+
+    def act(
+        self, env: MappingEnv, dist: torch.Tensor, left: torch.Tensor, ok: torch.Tensor
+    ) -> torch.Tensor:
+        """Along `dist` to the target where a lane cell is `left`, else frontier's nearest
+        uncertain cell; never into a trap; the move noted for the collision memory."""
         actions = towards(env, dist)
         if not bool(left.all()):
             done = nearest_uncertain(env, ok, self.bumps.blocked)

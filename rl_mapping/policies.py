@@ -22,9 +22,11 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "sweep": lambda cfg: Sweep(**options(cfg, "carry_on")),
     "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost")),
     "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on")),
+    "sweep_replan": lambda cfg: Sweep(replan=True),
+    "oracle_sweep_replan": lambda cfg: Sweep(oracle=True, replan=True),
 }
 # Policies that read the true map: labelled as oracles wherever they appear.
-ORACLES = {"oracle_sweep"}
+ORACLES = {"oracle_sweep", "oracle_sweep_replan"}
 
 
 def options(cfg: Any, *keys: str) -> dict[str, Any]:

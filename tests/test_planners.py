@@ -120,6 +120,24 @@ def test_sweep_carry_on_goes_on_past_skipped_lane_cells_within_one_spacing():
     assert carry_on(env).tolist() == [2, 3]
 
 
+def test_replanning_sweep_takes_the_pattern_with_the_shortest_tour_left():
+    # 7×7, all free, lane 1 known free already; the drone at (2, 0). The start pose picks
+    # pattern 0 (its first cell (1, 0) is nearest), whose lane 4 runs from (4, 6): 8 steps
+    # away. Replanning takes pattern 1 instead (lane 1 the other way, so lane 4 from (4, 0):
+    # 2 steps, the same tour after it).
+    env = free_env(7, [[2, 0], [0, 0]])
+    lo = torch.zeros(2, 7, 7)
+    lo[0, 1, :] = -math.inf
+    set_belief(env, lo)
+    sweep = make_policy("sweep_replan")
+    sweep.reset(env)
+    ok = torch.ones(2, 7, 7, dtype=torch.bool)
+    target, left = sweep.replanned(env, ok)
+    # drone 1, nothing known, at (0, 0): patterns 0 and 4 tie (1 + 23 steps), the lowest wins
+    assert target.tolist() == [4 * 7 + 0, 1 * 7 + 0] and left.all()
+    assert sweep(env).tolist() == [0, 0]  # down, both
+
+
 def test_expected_drop_matches_one_reading_and_brute_force():
     lo = torch.tensor([0.0, L, -2 * L, 0.7, math.inf, -math.inf], dtype=torch.float64)
     p = belief.logodds_to_prob(lo)
@@ -193,7 +211,9 @@ def test_the_bound_spreads_readings_evenly_and_is_above_every_planner():
         upper_bound(EnvConfig(sensor="range", num_actions=6))
 
 
-@pytest.mark.parametrize("name", ["frontier", "sweep", "horizon", "oracle_sweep"])
+@pytest.mark.parametrize(
+    "name", ["frontier", "sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan"]
+)
 def test_stateful_planners_give_the_same_returns_whatever_the_batch(name):
     cfg = EnvConfig(size=10, episode_length=60)
     one = evaluate(make_policy(name), cfg, episodes=12, batch_size=12)
