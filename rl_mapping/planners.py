@@ -355,10 +355,10 @@ class Sweep:
             target, left = self.replanned(env, ok)
             dist = bfs(one_hot(target, N), ok, until=here)
             reachable = torch.isfinite(dist[here])
-            rows = torch.arange(env.num_envs, device=env.device)
-            stuck = left & ~reachable  # a lane cell it cannot reach is skipped for good
-            self.unreachable[rows[stuck], target[stuck]] = True
-            return self.act(env, dist, left & reachable, ok)
+            stuck = (left & ~reachable)[:, None]  # a lane cell it cannot reach: skipped for good
+            at = target[:, None]
+            self.unreachable.scatter_(1, at, self.unreachable.gather(1, at) | stuck)
+            return self.follow(env, dist, left & reachable, ok)
         lane_cells = self.patterns[self.pattern]  # [B, M]
         order = torch.arange(lane_cells.shape[1], device=env.device)
         lane_belief = logodds.flatten(1).gather(1, lane_cells)
@@ -380,9 +380,9 @@ class Sweep:
         reachable = torch.isfinite(dist[here])
         self.next = torch.where(left & ~reachable, self.next + 1, self.next)
         left = left & reachable
-        return self.act(env, dist, left, ok)
+        return self.follow(env, dist, left, ok)
 
-    def act(
+    def follow(
         self, env: MappingEnv, dist: torch.Tensor, left: torch.Tensor, ok: torch.Tensor
     ) -> torch.Tensor:
         """Along `dist` to the target where a lane cell is `left`, else frontier's nearest
