@@ -238,12 +238,13 @@ def test_the_notebook_window_is_training_episodes_12400_to_12500():
     assert notebook_window([{"notebook_window_mean": 1.0}, {}]) is None
 
 
-def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path):
+@pytest.mark.parametrize("channel", ["time_channel", "visited_channel"])
+def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, channel):
     from rl_mapping.evaluation import load_agent
 
-    env = EnvConfig(size=6, episode_length=20, time_channel=True)
+    env = EnvConfig(size=6, episode_length=20, **{channel: True})
     train(tiny_app(env, episodes=8), tmp_path)
-    with pytest.raises(checkpoint.CheckpointError, match=r"evaluate with env\.time_channel=true"):
+    with pytest.raises(checkpoint.CheckpointError, match=rf"evaluate with env\.{channel}=true"):
         load_agent(str(tmp_path), EnvConfig(size=6, episode_length=20), "cpu")
     net, _, _ = load_agent(str(tmp_path), env, "cpu")
     assert net.trunk[1].in_features == 3 * 11 * 11
