@@ -52,12 +52,23 @@ TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwis
 def observation_channels(cfg: EnvConfig) -> int:
     """C: scaled probability and entropy, + the sensor's footprint from the current heading
     (sensors that turn), + the time left (env.time_channel), + the failed moves
-    (env.bump_channel), + the visited cells (env.visited_channel), + the other drones' cells
-    (num_agents > 1)."""
+    (env.bump_channel), + the visited cells (env.visited_channel), + the row and column
+    coordinates (env.coord_channels), + the other drones' cells (num_agents > 1)."""
     turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
     extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
-    extra += int(cfg.visited_channel)
+    extra += int(cfg.visited_channel) + 2 * int(cfg.coord_channels)
     return 2 + extra + int(cfg.num_agents > 1)
+
+
+def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:
+    """The map row and column of every cell of the centred window, scaled 2i/(N−1) − 1 (−1 .. 1
+    on the map, linear beyond it): pose `[B, 2]` long → `[B, 2, 2N−1, 2N−1]` float32."""
+    N = size
+    offsets = torch.arange(-(N - 1), N, device=pose.device)  # [W]: window index − centre
+    rows = (pose[:, 0, None] + offsets).float().mul_(2 / (N - 1)).sub_(1)  # [B, W]
+    cols = (pose[:, 1, None] + offsets).float().mul_(2 / (N - 1)).sub_(1)
+    W = offsets.numel()
+    return torch.stack([rows[:, :, None].expand(-1, -1, W), cols[:, None, :].expand(-1, W, -1)], 1)
 
 
 class MappingEnv:
@@ -305,8 +316,9 @@ class MappingEnv:
         heading (+1, else −1); with env.time_channel, the time left 1 − 2t/T (+1 at the
         start, −1 at the end); with env.bump_channel, the cells a move failed to enter (+1,
         else −1; outside the map −1); with env.visited_channel, the cells a drone has stood on
-        after a step, i.e. the belief's known-free ones (+1, else −1; outside −1); with D > 1,
-        the other drones' cells (+1, else −1).
+        after a step, i.e. the belief's known-free ones (+1, else −1; outside −1); with
+        env.coord_channels, each cell's map row and column, 2i/(N−1) − 1; with D > 1, the other
+        drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
         W, D = self.cfg.window, self.num_agents
         if self.episodes is None:
@@ -336,6 +348,9 @@ class MappingEnv:
             if D > 1:
                 visited = visited.repeat_interleave(D, 0)
             belief.centre(visited, pose, (-1.0,), out[:, extra : extra + 1])
+            extra += 1
+        if self.cfg.coord_channels:
+            out[:, extra : extra + 2] = coordinates(pose, self.size)
         if D > 1:
             N = self.size
             mates = pose.view(-1, D, 2)[:, self.others].view(self.rows, D - 1, 2)  # [B·D, D−1, 2]

@@ -104,7 +104,14 @@ def format_summary(name: str, result: dict[str, Any]) -> str:
 
 
 # Keys that fix the observation and action shapes: an agent only runs where they match.
-SHAPE_KEYS = ("size", "num_actions", "time_channel", "bump_channel", "visited_channel")
+SHAPE_KEYS = (
+    "size",
+    "num_actions",
+    "time_channel",
+    "bump_channel",
+    "visited_channel",
+    "coord_channels",
+)
 
 
 def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = False):

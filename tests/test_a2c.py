@@ -238,7 +238,7 @@ def test_the_notebook_window_is_training_episodes_12400_to_12500():
     assert notebook_window([{"notebook_window_mean": 1.0}, {}]) is None
 
 
-@pytest.mark.parametrize("channel", ["time_channel", "visited_channel"])
+@pytest.mark.parametrize("channel", ["time_channel", "visited_channel", "coord_channels"])
 def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, channel):
     from rl_mapping.evaluation import load_agent
 
@@ -247,7 +247,8 @@ def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, cha
     with pytest.raises(checkpoint.CheckpointError, match=rf"evaluate with env\.{channel}=true"):
         load_agent(str(tmp_path), EnvConfig(size=6, episode_length=20), "cpu")
     net, _, _ = load_agent(str(tmp_path), env, "cpu")
-    assert net.trunk[1].in_features == 3 * 11 * 11
+    channels = 4 if channel == "coord_channels" else 3  # coordinates take two channels
+    assert net.trunk[1].in_features == channels * 11 * 11
 
 
 def test_seeds_trained_in_one_batch_count_its_wall_time_once():

@@ -335,11 +335,29 @@ def test_visited_channel_marks_the_cells_the_drone_stood_on():
     assert torch.equal(env.belief_logodds[0].eq(-torch.inf), expected[1:4, 1:4].eq(1))
 
 
+def test_coord_channels_hold_each_window_cells_map_row_and_column():
+    env = MappingEnv(EnvConfig(size=3, episode_length=5, coord_channels=True), 1)
+    env.reset(0, maps=torch.zeros(1, 3, 3, dtype=torch.bool), poses=torch.tensor([[0, 2]]))
+    rows, cols = env.observe()[0, 2:]
+    # the drone at map (0, 2) sits at window (2, 2): window (i, j) is map (i − 2, j), scaled
+    # 2·row/(N − 1) − 1 = row − 1 at N = 3 (the map's cells −1, 0, 1; beyond them linear)
+    line = torch.tensor([-3.0, -2.0, -1.0, 0.0, 1.0])
+    assert torch.equal(rows, line[:, None].expand(5, 5))
+    assert torch.equal(cols, (line + 2)[None, :].expand(5, 5))
+    env.step(torch.tensor([0]))  # down, to (1, 2): every row's value falls by one step
+    assert torch.equal(env.observe()[0, 2], (line + 1)[:, None].expand(5, 5))
+
+
 def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():
     plain = MappingEnv(EnvConfig(size=6, episode_length=10), 3)
     extra = MappingEnv(
         EnvConfig(
-            size=6, episode_length=10, time_channel=True, bump_channel=True, visited_channel=True
+            size=6,
+            episode_length=10,
+            time_channel=True,
+            bump_channel=True,
+            visited_channel=True,
+            coord_channels=True,
         ),
         3,
     )
