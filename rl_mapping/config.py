@@ -263,6 +263,7 @@ class PolicyConfig:
     horizon: int = 3  # horizon: length of the move sequences scored
     distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
     carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
+    mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
 
     def __post_init__(self) -> None:
         from rl_mapping.policies import POLICIES
@@ -271,6 +272,13 @@ class PolicyConfig:
         check_choice("policy.utility", self.utility, ["nearest", "gain"])
         check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
         check(self.distance_cost >= 0, "policy.distance_cost", self.distance_cost, ">= 0")
+        check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
+        check(
+            self.mistakes == 0 or self.name != "checkpoint",
+            "policy.mistakes",
+            self.mistakes,
+            "0 with policy=checkpoint (a hand-made policy's option)",
+        )
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
 

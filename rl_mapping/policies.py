@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import torch
+
 from rl_mapping import baselines
 from rl_mapping.planners import Frontier, Horizon, Sweep
 
@@ -38,4 +40,32 @@ def make_policy(name: str, cfg: Any = None) -> baselines.Policy:
     """A fresh policy `name` configured by `cfg` (a PolicyConfig; None: the defaults)."""
     if name not in POLICIES:
         raise ValueError(f"policy {name!r} is not registered: choose one of {sorted(POLICIES)}")
-    return POLICIES[name](cfg)
+    policy = POLICIES[name](cfg)
+    share = getattr(cfg, "mistakes", 0.0) if cfg is not None else 0.0
+    return Mistaken(policy, share) if share > 0 else policy
+
+
+class Mistaken:
+    """`policy` with a share of its moves replaced by a uniformly random one (ours;
+    `policy.mistakes`): how much a planner loses to a student's errors. One uniform u of the
+    episode's own stream (env.action_noise) per drone and step: u < share makes a mistake, the
+    move int(4u / share); so the draws do not depend on the batch. A policy with collision
+    memory remembers the move actually made (as a DAgger teacher does)."""
+
+    def __init__(self, policy: baselines.Policy, share: float):
+        self.policy, self.share = policy, share
+        self.memory = getattr(policy, "bumps", None)
+
+    def reset(self, env) -> None:
+        reset = getattr(self.policy, "reset", None)
+        if reset is not None:
+            reset(env)
+
+    def __call__(self, env):
+        actions = self.policy(env)
+        u = env.action_noise()
+        wrong = (u / self.share * 4).long().clamp_(max=3)
+        actions = torch.where(u < self.share, wrong, actions)
+        if self.memory is not None:
+            self.memory.record(env, actions)
+        return actions

@@ -15,6 +15,7 @@ from rl_mapping.evaluation import evaluate
 from rl_mapping.planners import (
     Bumps,
     Horizon,
+    Sweep,
     expected_drop,
     first_pattern,
     lanes,
@@ -289,3 +290,38 @@ def test_a_configured_planner_has_its_own_cached_evaluation(tmp_path):
     want = evaluate(make_policy("sweep", PolicyConfig("sweep", carry_on=True)), cfg, 4)
     assert carry_on["returns"] == want["returns"]
     assert baseline_run("sweep", "cpu", tmp_path, 4, cfg)["returns"] == strict["returns"]
+
+
+def test_policy_mistakes_replace_that_share_of_moves_by_random_ones():
+    from rl_mapping.baselines import random as uniform
+
+    env_cfg = EnvConfig(size=9, episode_length=30)
+    sweep = make_policy("sweep", PolicyConfig(name="sweep"))
+    assert isinstance(sweep, Sweep)  # share 0: the planner itself, unwrapped
+    # every move a mistake: the uniform policy, draw for draw (the same stream)
+    always = make_policy("sweep", PolicyConfig(name="sweep", mistakes=1.0))
+    assert evaluate(always, env_cfg, 8)["returns"] == evaluate(uniform, env_cfg, 8)["returns"]
+    # some: each mistaken move is where u < share, the others are the sweep's own
+    env = MappingEnv(env_cfg, 64)
+    env.reset(3)
+    some = make_policy("sweep", PolicyConfig(name="sweep", mistakes=0.3))
+    some.reset(env)
+    plain = Sweep()
+    plain.reset(env)
+    u = env.action_noise()
+    planned, made = plain(env), some(env)
+    wrong = u < 0.3
+    assert torch.equal(made[~wrong], planned[~wrong])
+    assert torch.equal(made[wrong], (u[wrong] / 0.3 * 4).long().clamp(max=3))
+    assert 0 < int(wrong.sum()) < 64
+    # the draws belong to each episode: the same returns in batches of 8 as of 16
+    mixed = PolicyConfig(name="sweep", mistakes=0.2)
+    one = evaluate(make_policy("sweep", mixed), env_cfg, 16, batch_size=16)["returns"]
+    two = evaluate(make_policy("sweep", mixed), env_cfg, 16, batch_size=8)["returns"]
+    assert one == two
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.5])
+def test_policy_mistakes_outside_zero_to_one_name_the_key(value):
+    with pytest.raises(ConfigError, match=r"policy\.mistakes"):
+        PolicyConfig(name="sweep", mistakes=value)
