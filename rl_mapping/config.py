@@ -274,6 +274,12 @@ class PolicyConfig:
         check(self.distance_cost >= 0, "policy.distance_cost", self.distance_cost, ">= 0")
         check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
         check(
+            not self.carry_on or self.name in ("sweep", "oracle_sweep"),
+            "policy.carry_on",
+            self.carry_on,
+            "false except with policy=sweep or oracle_sweep (the replanning sweeps keep no pointer)",
+        )
+        check(
             self.mistakes == 0 or self.name != "checkpoint",
             "policy.mistakes",
             self.mistakes,

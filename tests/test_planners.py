@@ -325,3 +325,9 @@ def test_policy_mistakes_replace_that_share_of_moves_by_random_ones():
 def test_policy_mistakes_outside_zero_to_one_name_the_key(value):
     with pytest.raises(ConfigError, match=r"policy\.mistakes"):
         PolicyConfig(name="sweep", mistakes=value)
+
+
+def test_carry_on_with_a_sweep_that_keeps_no_pointer_is_refused():
+    with pytest.raises(ConfigError, match=r"policy\.carry_on.*sweep or oracle_sweep"):
+        PolicyConfig(name="sweep_replan", carry_on=True)
+    assert PolicyConfig(name="oracle_sweep", carry_on=True).carry_on
