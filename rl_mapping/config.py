@@ -277,7 +277,7 @@ class PolicyConfig:
             not self.carry_on or self.name in ("sweep", "oracle_sweep"),
             "policy.carry_on",
             self.carry_on,
-            "false except with policy=sweep or oracle_sweep (the replanning sweeps keep no pointer)",
+            "false except with policy=sweep or oracle_sweep (replanning sweeps keep no pointer)",
         )
         check(
             self.mistakes == 0 or self.name != "checkpoint",
