@@ -70,7 +70,7 @@ class EnvConfig:
     # probability cannot tell from cells read free many times (both show −1 in float32).
     visited_channel: bool = False
     # Two observation channels of each window cell's absolute map coordinates, row and column,
-    # 2i/(N−1) − 1 (−1 .. 1 on the map, continuing linearly outside it; ours, after CoordConv,
+    # 2i/(N−1) − 1 (−1 .. 1; outside the map the nearest edge's; ours, after CoordConv,
     # Liu et al. 2018): the centred window shows the map's edge only when the drone is near it,
     # so without them a policy cannot tell which row it is on (a sweep's lanes depend on it).
     coord_channels: bool = False

@@ -61,12 +61,13 @@ def observation_channels(cfg: EnvConfig) -> int:
 
 
 def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:
-    """The map row and column of every cell of the centred window, scaled 2i/(N−1) − 1 (−1 .. 1
-    on the map, linear beyond it): pose `[B, 2]` long → `[B, 2, 2N−1, 2N−1]` float32."""
+    """The map row and column of every cell of the centred window, scaled 2i/(N−1) − 1 (−1 .. 1;
+    outside the map, those of the nearest edge, so every channel stays in [−1, 1]): pose
+    `[B, 2]` long → `[B, 2, 2N−1, 2N−1]` float32."""
     N = size
     offsets = torch.arange(-(N - 1), N, device=pose.device)  # [W]: window index − centre
-    rows = (pose[:, 0, None] + offsets).float().mul_(2 / (N - 1)).sub_(1)  # [B, W]
-    cols = (pose[:, 1, None] + offsets).float().mul_(2 / (N - 1)).sub_(1)
+    rows = (pose[:, 0, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
+    cols = (pose[:, 1, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
     W = offsets.numel()
     return torch.stack([rows[:, :, None].expand(-1, -1, W), cols[:, None, :].expand(-1, W, -1)], 1)
 
@@ -317,7 +318,8 @@ class MappingEnv:
         start, −1 at the end); with env.bump_channel, the cells a move failed to enter (+1,
         else −1; outside the map −1); with env.visited_channel, the cells a drone has stood on
         after a step, i.e. the belief's known-free ones (+1, else −1; outside −1); with
-        env.coord_channels, each cell's map row and column, 2i/(N−1) − 1; with D > 1, the other
+        env.coord_channels, each cell's map row and column, 2i/(N−1) − 1 (outside, the nearest
+        edge's); with D > 1, the other
         drones' cells (+1, else −1).
         `out` (e.g. a slot of rollout storage) is written in place if given."""
         W, D = self.cfg.window, self.num_agents

@@ -340,12 +340,11 @@ def test_coord_channels_hold_each_window_cells_map_row_and_column():
     env.reset(0, maps=torch.zeros(1, 3, 3, dtype=torch.bool), poses=torch.tensor([[0, 2]]))
     rows, cols = env.observe()[0, 2:]
     # the drone at map (0, 2) sits at window (2, 2): window (i, j) is map (i − 2, j), scaled
-    # 2·row/(N − 1) − 1 = row − 1 at N = 3 (the map's cells −1, 0, 1; beyond them linear)
-    line = torch.tensor([-3.0, -2.0, -1.0, 0.0, 1.0])
-    assert torch.equal(rows, line[:, None].expand(5, 5))
-    assert torch.equal(cols, (line + 2)[None, :].expand(5, 5))
-    env.step(torch.tensor([0]))  # down, to (1, 2): every row's value falls by one step
-    assert torch.equal(env.observe()[0, 2], (line + 1)[:, None].expand(5, 5))
+    # 2·row/(N − 1) − 1 = row − 1 at N = 3 (the map's cells −1, 0, 1; beyond them the edge's)
+    assert torch.equal(rows, torch.tensor([-1.0, -1, -1, 0, 1])[:, None].expand(5, 5))
+    assert torch.equal(cols, torch.tensor([-1.0, 0, 1, 1, 1])[None, :].expand(5, 5))
+    env.step(torch.tensor([0]))  # down, to (1, 2): the map's rows sit one window row higher
+    assert torch.equal(env.observe()[0, 2], torch.tensor([-1.0, -1, 0, 1, 1])[:, None].expand(5, 5))
 
 
 def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():

@@ -19,6 +19,16 @@ def test_registered_env_passes_the_gymnasium_checker():
     assert env.observation_space.contains(obs)
 
 
+def test_every_extra_channel_stays_in_the_observation_space():
+    cfg = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
+    env = rgym.DisasterMappingEnv(size=6, episode_length=12, **cfg)
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (7, 11, 11)
+    for _ in range(12):
+        assert env.observation_space.contains(obs)
+        obs = env.step(env.action_space.sample())[0]
+
+
 def test_truncated_at_the_limit_and_seeded_replay():
     env = rgym.DisasterMappingEnv(size=6, episode_length=12)
     first, _ = env.reset(seed=5)
