@@ -223,6 +223,10 @@ class AlgoConfig:
     buffer: int = 200_000  # most recent (observation, teacher action) pairs kept
     replay: int = 1  # gradient steps per lock-step env step
     beta_episodes: int = 1_000  # P(the teacher acts) falls linearly from 1 to 0 over these
+    # DART (Laskey et al. 2017): this share of the teacher's moves made at random instead,
+    # its labels kept, so that it shows how to recover from mistakes it still plans for
+    teacher_noise: float = 0.0
+    teacher_carry_on: bool = False  # a sweep teacher with policy.carry_on (planners.Sweep)
     # ppo
     clip: float = 0.2  # ε of the clipped ratio
     epochs: int = 4  # passes over each rollout
@@ -242,6 +246,14 @@ class AlgoConfig:
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")
         check(self.beta_episodes >= 0, "algo.beta_episodes", self.beta_episodes, ">= 0")
+        noise = self.teacher_noise
+        check(0 <= noise < 1, "algo.teacher_noise", noise, "a number in [0, 1)")
+        check(
+            not self.teacher_carry_on or self.teacher in ("sweep", "oracle_sweep"),
+            "algo.teacher_carry_on",
+            self.teacher_carry_on,
+            "false unless algo.teacher is sweep or oracle_sweep",
+        )
         check(0 < self.clip < 1, "algo.clip", self.clip, "a number in (0, 1)")
         check(0 <= self.gae_lambda <= 1, "algo.gae_lambda", self.gae_lambda, "a number in [0, 1]")
         check(self.warmup_updates >= 0, "algo.warmup_updates", self.warmup_updates, ">= 0")

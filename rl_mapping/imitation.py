@@ -31,7 +31,7 @@ from tqdm import tqdm
 from rl_mapping import checkpoint
 from rl_mapping.a2c import NonFiniteError, adam, make_net
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import TrainApp, check_memory, resolve_device
+from rl_mapping.config import PolicyConfig, TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
 from rl_mapping.nets import ActorCritic
@@ -105,6 +105,10 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
             own = act(net, obs, env.action_noise())
         teacher_acts = torch.rand(B, generator=gen).to(env.device) < p_teacher
         actions = torch.where(teacher_acts, label, own)
+        if app.algo.teacher_noise > 0:  # DART: some of the teacher's moves made at random
+            noisy = (torch.rand(B, generator=gen) < app.algo.teacher_noise).to(env.device)
+            wrong = torch.randint(env.cfg.num_actions, (B,), generator=gen).to(env.device)
+            actions = torch.where(teacher_acts & noisy, wrong, actions)
         if memory is not None:  # the teacher remembers the move actually made
             memory.record(env, actions)
         replay.add(obs, label)
@@ -137,7 +141,7 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     W = app.env.window
     check_memory(2.0 * algo.buffer * 2 * W * W, "algo.buffer", f"the replay of {algo.buffer:,}")
     env = MappingEnv(app.env, cfg.num_envs, device)
-    teacher = make_policy(algo.teacher)
+    teacher = make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
     net = make_net(app, device)
     optimizer = adam(net.parameters(), algo.lr)
     gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples

@@ -82,3 +82,47 @@ def test_the_beyond_recipe_beats_random_in_a_small_env(tmp_path):
     rand = evaluate(make_policy("random"), env, 100)
     assert net.trunk.mlp[0].in_features == 4 * (15**2 + 49)  # two channels more than the paper's
     assert learned["ci95"][0] > rand["ci95"][1], (learned["mean"], rand["mean"])
+
+
+class AlwaysRight:
+    """A teacher that always says "right" (action 2) and notes the moves actually made."""
+
+    def __init__(self):
+        self.bumps, self.executed = self, []
+
+    def record(self, env, actions):
+        self.executed.append(actions.clone())
+
+    def __call__(self, env):
+        return torch.full((env.num_envs,), 2)
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.4])
+def test_dart_noise_moves_that_share_of_the_teachers_steps_and_keeps_its_labels(noise):
+    from rl_mapping.a2c import adam, make_net
+    from rl_mapping.env import MappingEnv
+    from rl_mapping.imitation import dagger_episodes
+
+    app = tiny_app(EnvConfig(size=6, episode_length=50), num_envs=64)
+    app.algo = AlgoConfig(name="dagger", teacher_noise=noise, buffer=64 * 50)
+    env = MappingEnv(app.env, 64)
+    env.reset(0)
+    net = make_net(app, "cpu")
+    replay = Replay(app.algo.buffer, (env.channels, env.cfg.window, env.cfg.window), "cpu")
+    teacher, gen = AlwaysRight(), torch.Generator().manual_seed(0)
+    dagger_episodes(env, teacher, net, adam(net.parameters(), 1e-3), replay, app, gen, 1.0)
+    executed = torch.stack(teacher.executed)  # [T, B]: the teacher acts on every step (β = 1)
+    assert torch.equal(replay.actions, torch.full((64 * 50,), 2))  # every label its own
+    # a random move is "right" a quarter of the time: (3/4)·noise of the moves differ
+    assert abs(float((executed != 2).float().mean()) - 0.75 * noise) < 0.03
+
+
+def test_dart_noise_outside_zero_to_one_names_the_key():
+    with pytest.raises(ConfigError, match=r"algo\.teacher_noise"):
+        AlgoConfig(name="dagger", teacher_noise=1.0)
+
+
+def test_teacher_carry_on_is_refused_for_a_teacher_without_a_pointer():
+    with pytest.raises(ConfigError, match=r"algo\.teacher_carry_on.*sweep or oracle_sweep"):
+        AlgoConfig(name="dagger", teacher="horizon", teacher_carry_on=True)
+    assert AlgoConfig(name="dagger", teacher="sweep", teacher_carry_on=True).teacher_carry_on
