@@ -1,0 +1,124 @@
+"""Where an imitating student and its teacher part ways (ours; a diagnostic for algo=dagger).
+
+`python -m rl_mapping.agreement <run dir> <teacher> [--flyer teacher|student|greedy]
+[--maps 64] [env keys as key=value]` flies held-out maps with the teacher or the student at
+the controls and reports, each step, whether the student's most likely move is the teacher's
+label there: in all, in the first 10 steps, where the teacher goes straight on (its label is
+its previous label) and where it turns, with the 4×4 confusion of labels and the student's
+moves and the return of whoever flew. The teacher always plans from the moves actually made
+(its collision memory notes them), as it does in DAgger.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import fields
+from typing import Any
+
+import torch
+
+from rl_mapping.acting import act
+from rl_mapping.config import EnvConfig
+from rl_mapping.env import MappingEnv
+from rl_mapping.evaluation import load_agent
+from rl_mapping.policies import make_policy
+from rl_mapping.seeding import eval_episode
+
+FLYERS = ("teacher", "student", "greedy")  # greedy: the student, flying by its argmax
+
+
+def agreement(net, teacher, env_cfg: EnvConfig, maps: int = 64, flyer: str = "teacher") -> dict:
+    """Fly `maps` held-out maps (one batch) with `flyer` at the controls; → {"steps": {kind:
+    (steps, share where the student's argmax is the label)}, "confusion": [label][move] counts,
+    "return": mean return of the flyer}."""
+    if flyer not in FLYERS:
+        raise ValueError(f"flyer={flyer!r} is not allowed: one of {FLYERS}")
+    env = MappingEnv(env_cfg, maps)
+    env.reset(seed=0, episodes=[eval_episode(i) for i in range(maps)])
+    if hasattr(teacher, "reset"):
+        teacher.reset(env)
+    memory = getattr(teacher, "bumps", None)
+    A = env_cfg.num_actions
+    counts: dict[str, list[int]] = {k: [0, 0] for k in ("all", "first 10", "straight", "turn")}
+    confusion = torch.zeros(A, A, dtype=torch.long)
+    previous = torch.full((maps,), -1)
+    total = torch.zeros(maps, dtype=torch.float64)
+    for t in range(env.episode_length):
+        obs = env.observe()
+        label = teacher(env)
+        with torch.no_grad():
+            guess = net(obs)[0].argmax(1)
+        agree = guess == label
+        kinds = {
+            "all": torch.ones(maps, dtype=torch.bool),
+            "first 10": torch.full((maps,), t < 10),
+            "straight": (label == previous) & (t >= 10),
+            "turn": (label != previous) & (previous >= 0) & (t >= 10),
+        }
+        for kind, mask in kinds.items():
+            counts[kind][0] += int(mask.sum())
+            counts[kind][1] += int((mask & agree).sum())
+        confusion.index_put_((label, guess), torch.ones(maps, dtype=torch.long), accumulate=True)
+        previous = label
+        if flyer == "teacher":
+            actions = label
+        else:
+            with torch.no_grad():
+                actions = act(net, obs, env.action_noise(), greedy=flyer == "greedy")
+            if memory is not None:
+                memory.record(env, actions)
+        total += env.step(actions)[0].double()
+    return {
+        "steps": {k: (n, agreed / n if n else float("nan")) for k, (n, agreed) in counts.items()},
+        "confusion": confusion.tolist(),
+        "return": float(total.mean()),
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("run", help="the student's run dir or checkpoint")
+    parser.add_argument("teacher", help="a policy name (rl_mapping.policies)")
+    parser.add_argument("--flyer", default="teacher", choices=FLYERS)
+    parser.add_argument("--maps", type=int, default=64)
+    parser.add_argument("--carry-on", action="store_true", help="a sweep teacher's carry_on")
+    parser.add_argument("env", nargs="*", help="env keys as key=value, e.g. visited_channel=true")
+    args = parser.parse_intermixed_args(argv)
+    env_cfg = EnvConfig(**parse_env(args.env))
+    from rl_mapping.config import PolicyConfig
+
+    teacher = make_policy(args.teacher, PolicyConfig(args.teacher, carry_on=args.carry_on))
+    net, _, _ = load_agent(args.run, env_cfg, "cpu")
+    net.eval()
+    result = agreement(net, teacher, env_cfg, args.maps, args.flyer)
+    print(f"{args.flyer} flies {args.maps} held-out maps: return {result['return']:.2f}")
+    for kind, (n, share) in result["steps"].items():
+        print(f"  {kind:10s} {n:6d} steps: the student's argmax is the label on {share:.1%}")
+    print("  confusion (rows: the teacher's label, columns: the student's argmax):")
+    for row in result["confusion"]:
+        print("   ", " ".join(f"{c:6d}" for c in row))
+
+
+def parse_env(pairs: list[str]) -> dict[str, Any]:
+    """["visited_channel=true", "size=10"] → {"visited_channel": True, "size": 10}, typed by
+    EnvConfig's fields; an unknown key is refused naming the allowed ones."""
+    types = {f.name: f.type for f in fields(EnvConfig)}
+    out: dict[str, Any] = {}
+    for pair in pairs:
+        key, _, value = pair.partition("=")
+        if key not in types:
+            raise SystemExit(f"env key {key!r} is not allowed: one of {sorted(types)}")
+        kind = str(types[key])
+        if "bool" in kind:
+            out[key] = value.lower() in ("1", "true", "yes")
+        elif "int" in kind:
+            out[key] = int(value)
+        elif "float" in kind:
+            out[key] = float(value)
+        else:
+            out[key] = value
+    return out
+
+
+if __name__ == "__main__":
+    main()

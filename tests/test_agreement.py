@@ -1,0 +1,42 @@
+import pytest
+import torch
+
+from rl_mapping.agreement import agreement, main, parse_env
+from rl_mapping.config import EnvConfig
+from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
+
+
+class AlwaysRight(torch.nn.Module):
+    """A 'student' whose most likely move is always right (2)."""
+
+    def forward(self, obs):
+        logits = torch.zeros(obs.shape[0], 4)
+        logits[:, 2] = 1.0
+        return logits, torch.zeros(obs.shape[0])
+
+
+def test_agreement_counts_steps_labels_and_the_flyers_return():
+    env = EnvConfig(size=9, episode_length=30)
+    result = agreement(AlwaysRight(), make_policy("sweep"), env, maps=8, flyer="teacher")
+    steps = result["steps"]
+    assert steps["all"][0] == 8 * 30
+    # every step after the first 10 goes straight on or turns
+    assert steps["first 10"][0] + steps["straight"][0] + steps["turn"][0] == steps["all"][0]
+    confusion = torch.tensor(result["confusion"])
+    assert int(confusion.sum()) == 8 * 30 and int(confusion[:, [0, 1, 3]].sum()) == 0
+    assert steps["all"][1] == pytest.approx(float(confusion[2, 2]) / (8 * 30))
+    # the teacher at the controls: its own return on the same held-out maps
+    assert result["return"] == pytest.approx(evaluate(make_policy("sweep"), env, 8)["mean"])
+    # the student at the controls (always right): the return of always going right
+    flown = agreement(AlwaysRight(), make_policy("sweep"), env, maps=8, flyer="greedy")
+    right = evaluate(lambda e: torch.full((e.num_envs,), 2), env, 8)["mean"]
+    assert flown["return"] == pytest.approx(right)
+
+
+def test_agreement_refuses_an_unknown_flyer_and_env_key():
+    with pytest.raises(ValueError, match="flyer"):
+        agreement(AlwaysRight(), make_policy("sweep"), EnvConfig(size=6), 2, flyer="pilot")
+    assert parse_env(["visited_channel=true", "size=10"]) == {"visited_channel": True, "size": 10}
+    with pytest.raises(SystemExit, match="visited_chanel"):
+        main(["run", "sweep", "visited_chanel=true"])
