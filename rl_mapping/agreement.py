@@ -18,7 +18,7 @@ from typing import Any
 import torch
 
 from rl_mapping.acting import act
-from rl_mapping.config import EnvConfig
+from rl_mapping.config import EnvConfig, PolicyConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import load_agent
 from rl_mapping.policies import make_policy
@@ -85,8 +85,6 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("env", nargs="*", help="env keys as key=value, e.g. visited_channel=true")
     args = parser.parse_intermixed_args(argv)
     env_cfg = EnvConfig(**parse_env(args.env))
-    from rl_mapping.config import PolicyConfig
-
     teacher = make_policy(args.teacher, PolicyConfig(args.teacher, carry_on=args.carry_on))
     net, _, _ = load_agent(args.run, env_cfg, "cpu")
     net.eval()

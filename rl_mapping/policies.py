@@ -41,7 +41,7 @@ def make_policy(name: str, cfg: Any = None) -> baselines.Policy:
     if name not in POLICIES:
         raise ValueError(f"policy {name!r} is not registered: choose one of {sorted(POLICIES)}")
     policy = POLICIES[name](cfg)
-    share = getattr(cfg, "mistakes", 0.0) if cfg is not None else 0.0
+    share = getattr(cfg, "mistakes", 0.0)  # None (the defaults) has none
     return Mistaken(policy, share) if share > 0 else policy
 
 
