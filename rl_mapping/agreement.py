@@ -12,13 +12,12 @@ moves and the return of whoever flew. The teacher always plans from the moves ac
 from __future__ import annotations
 
 import argparse
-from dataclasses import fields
-from typing import Any
 
 import torch
+from omegaconf import OmegaConf
 
 from rl_mapping.acting import act
-from rl_mapping.config import EnvConfig, PolicyConfig
+from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig, validate
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import load_agent
 from rl_mapping.policies import make_policy
@@ -84,7 +83,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--carry-on", action="store_true", help="a sweep teacher's carry_on")
     parser.add_argument("env", nargs="*", help="env keys as key=value, e.g. visited_channel=true")
     args = parser.parse_intermixed_args(argv)
-    env_cfg = EnvConfig(**parse_env(args.env))
+    env_cfg = parse_env(args.env)
     teacher = make_policy(args.teacher, PolicyConfig(args.teacher, carry_on=args.carry_on))
     net, _, _ = load_agent(args.run, env_cfg, "cpu")
     net.eval()
@@ -97,25 +96,14 @@ def main(argv: list[str] | None = None) -> None:
         print("   ", " ".join(f"{c:6d}" for c in row))
 
 
-def parse_env(pairs: list[str]) -> dict[str, Any]:
-    """["visited_channel=true", "size=10"] → {"visited_channel": True, "size": 10}, typed by
-    EnvConfig's fields; an unknown key is refused naming the allowed ones."""
-    types = {f.name: f.type for f in fields(EnvConfig)}
-    out: dict[str, Any] = {}
-    for pair in pairs:
-        key, _, value = pair.partition("=")
-        if key not in types:
-            raise SystemExit(f"env key {key!r} is not allowed: one of {sorted(types)}")
-        kind = str(types[key])
-        if "bool" in kind:
-            out[key] = value.lower() in ("1", "true", "yes")
-        elif "int" in kind:
-            out[key] = int(value)
-        elif "float" in kind:
-            out[key] = float(value)
-        else:
-            out[key] = value
-    return out
+def parse_env(pairs: list[str]) -> EnvConfig:
+    """["visited_channel=true", "size=10"] → that EnvConfig, typed and range-checked by its
+    schema as Hydra's overrides are: a bad key, type or value exits with one line naming it."""
+    try:
+        return validate(OmegaConf.from_dotlist(pairs), EnvConfig)
+    except ConfigError as err:
+        message = str(err)  # the schema's checks name env.<key> already, its merge only <key>
+        raise SystemExit(message if message.startswith("env.") else f"env.{message}") from None
 
 
 if __name__ == "__main__":

@@ -37,6 +37,12 @@ def test_agreement_counts_steps_labels_and_the_flyers_return():
 def test_agreement_refuses_an_unknown_flyer_and_env_key():
     with pytest.raises(ValueError, match="flyer"):
         agreement(AlwaysRight(), make_policy("sweep"), EnvConfig(size=6), 2, flyer="pilot")
-    assert parse_env(["visited_channel=true", "size=10"]) == {"visited_channel": True, "size": 10}
+    assert parse_env(["visited_channel=true", "size=10"]) == EnvConfig(
+        visited_channel=True, size=10
+    )
+    with pytest.raises(SystemExit, match="visited_channel"):  # not a bool: refused, not False
+        parse_env(["visited_channel=flase"])
+    with pytest.raises(SystemExit, match="env.prior"):
+        parse_env(["prior=1.5"])
     with pytest.raises(SystemExit, match="visited_chanel"):
         main(["run", "sweep", "visited_chanel=true"])
