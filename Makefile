@@ -4,6 +4,7 @@ PROFILE ?= paper
 SEEDS   ?=
 TRAIN   ?= 1
 MAZE    ?= 0
+SHIP    ?= 0
 SENSOR  ?= local
 EPISODES ?= 4000
 # TORCH=cuda: PyPI's torch wheel (on Linux it bundles CUDA; several GB) instead of the CPU
@@ -48,7 +49,7 @@ bench: install
 	$(PY) -m rl_mapping.readme
 
 reproduce-table: install
-	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE)
+	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP)
 	$(PY) -m rl_mapping.readme
 
 # The paper profile's learned runs, one process per architecture side by side (one thread

@@ -115,11 +115,26 @@ def learned_run(
     return app_run(app, root, name or f"{arch}-seed{seed}")
 
 
-def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
-    """Evaluate the checkpoint shipped in models/<arch>/ (TRAIN=0)."""
-    folder = SHIPPED / arch
-    if not (folder / checkpoint.CHECKPOINT_DIR).is_dir():
-        return None
+# What a shipped seed keeps from its training run's eval.json (models/<arch>/seed<s>/): the
+# held-out returns are evaluated anew from the weights, the training figures cannot be.
+TRAINING_RECORD = ("train_seconds", "learners_in_batch", "evals", "notebook_window_mean")
+
+
+def shipped_runs(arch: str, device: str, episodes: int) -> list[dict]:
+    """Evaluate the checkpoints shipped for `arch` (TRAIN=0): one per training seed in
+    models/<arch>/seed<s>/, or a single one in models/<arch>/. [] when none is shipped."""
+    base = SHIPPED / arch
+    folders = sorted(base.glob("seed*")) or [base]
+    return [
+        shipped_run(folder, arch, device, episodes)
+        for folder in folders
+        if (folder / checkpoint.CHECKPOINT_DIR).is_dir()
+    ]
+
+
+def shipped_run(folder: Path, arch: str, device: str, episodes: int) -> dict:
+    """One shipped checkpoint on `episodes` held-out maps, with the training figures of the
+    run's own eval.json beside it (if shipped)."""
     net, app, file = load_agent(str(folder), EnvConfig(), device)
     state = checkpoint.load(file)
     history = state["history"]
@@ -129,9 +144,12 @@ def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
         episodes,
         device=device,
         progress=True,
-        desc=f"{arch} (shipped)",
+        desc=f"{arch} {folder.name} (shipped)",
     )
+    record = folder / "eval.json"
+    trained = json.loads(record.read_text()) if record.is_file() else {}
     return {
+        **{key: trained[key] for key in TRAINING_RECORD if key in trained},
         **result,
         "policy": arch,
         "episodes_trained": state["episode"],
@@ -141,6 +159,18 @@ def shipped_run(arch: str, device: str, episodes: int) -> dict | None:
         "run_dir": str(folder),
         "config": asdict(app),
     }
+
+
+def ship(runs: list[dict], arch: str) -> None:
+    """Export each run's final weights and its eval.json to models/<arch>/seed<s>/, what
+    TRAIN=0 evaluates (`python -m rl_mapping.reproduce --ship 1`, after training)."""
+    import shutil
+
+    for run in runs:
+        folder = SHIPPED / arch / f"seed{run['config']['seed']}"
+        checkpoint.export(run["run_dir"], folder)
+        shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+        print(f"shipped {run['run_dir']} to {folder}")
 
 
 def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
@@ -205,6 +235,13 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument("--root", default="outputs/reproduce")
     parser.add_argument("--maze", type=int, default=0, help="1: add the maze-prior table")
     parser.add_argument(
+        "--ship",
+        type=int,
+        default=0,
+        help="1: export the trained runs' weights and eval.json to models/<arch>/seed<s>/ "
+        "(what --train 0 evaluates); paper profile only",
+    )
+    parser.add_argument(
         "--train-only",
         default=None,
         choices=TABLE_ARCHS,
@@ -216,6 +253,11 @@ def parse_args() -> argparse.Namespace:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
+    if args.ship and (args.profile != "paper" or not args.train):
+        raise SystemExit(
+            f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
+            "models/ ships the paper profile's trained runs (PROFILE=paper TRAIN=1)"
+        )
     return args
 
 
@@ -234,12 +276,12 @@ def learned_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], 
             apps = [budget_app(arch, s, budget, device) for s in range(args.seeds)]
             runs[arch] = batch_runs(apps, root, arch)
         else:
-            shipped = shipped_run(arch, device, 20 if args.profile == "smoke" else 1000)
-            if shipped is None:
+            shipped = shipped_runs(arch, device, 20 if args.profile == "smoke" else 1000)
+            if not shipped:
                 note = f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
                 rows.append({"approach": arch, "not_run": True, "note": note})
                 continue
-            runs[arch] = [shipped]
+            runs[arch] = shipped
         row = learned_row(arch, runs[arch], bool(args.train))
         if budget.note and args.train:
             row["budget"] += f"; {budget.note}"
@@ -309,6 +351,9 @@ def main() -> None:
     # baselines depend on the env and the maps only: one cache for every profile
     baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
     runs, rows = learned_rows(args, device, root)
+    if args.ship:
+        for arch, arch_runs in runs.items():
+            ship(arch_runs, arch)
     rows += [baseline_row(name, baselines[name]) for name in BASELINE_NAMES]
     best, sentence = verdict(rows, baselines["myopic"])
     meta = {

@@ -97,3 +97,28 @@ def test_train_only_fills_the_run_cache_that_the_table_then_reuses(tmp_path):
     assert proc.returncode == 0 and proc.stdout.count("reusing") == 2  # the MLP's two seeds
     refused = reproduce(tmp_path, "--train-only", "resnet")
     assert refused.returncode != 0 and "resnet" in refused.stderr
+
+
+def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
+    """`--ship 1` exports each seed's weights and eval.json to models/<arch>/seed<s>/; TRAIN=0
+    evaluates every shipped seed anew, map for map the run's own returns, and keeps its
+    training figures."""
+    from rl_mapping import reproduce as module
+    from rl_mapping.tables import learned_row
+
+    assert reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp").returncode == 0
+    dirs = sorted((tmp_path / "outputs" / "smoke").glob("mlp-seed*"))
+    runs = [{**json.loads((d / "eval.json").read_text()), "run_dir": str(d)} for d in dirs]
+    monkeypatch.setattr(module, "SHIPPED", tmp_path / "models")
+    module.ship(runs, "mlp")
+    assert (tmp_path / "models" / "mlp" / "seed1" / "eval.json").is_file()
+    shipped = module.shipped_runs("mlp", "cpu", 20)
+    assert [r["config"]["seed"] for r in shipped] == [0, 1]
+    for run, trained in zip(shipped, runs, strict=True):
+        assert run["returns"] == pytest.approx(trained["returns"], abs=1e-4)
+        assert run["train_seconds"] == trained["train_seconds"] and run["learners_in_batch"] == 2
+    row = learned_row("mlp", shipped, trained_here=False)
+    assert row["seeds"] == 2 and "shipped checkpoint" in row["budget"]
+    assert module.shipped_runs("cnn", "cpu", 20) == []  # nothing shipped: no row
+    refused = reproduce(tmp_path, "--ship", "1")  # smoke runs never overwrite models/
+    assert refused.returncode != 0 and "SHIP=1" in refused.stderr
