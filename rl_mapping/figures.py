@@ -36,12 +36,24 @@ def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Pat
             returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
             y = np.asarray(returns["returns"], dtype=float)
             label = LABELS[arch] if i == 0 else None
+            color = {"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch]
             ax.plot(
                 np.arange(1, len(y) + 1),
                 gaussian_smooth(y, 50),
                 label=label,
-                color={"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch],
+                color=color,
                 alpha=0.9,
+            )
+            evals = run.get("evals") or []  # the held-out curve (train.eval_every), if recorded
+            ax.plot(
+                [e["episode"] for e in evals],
+                [e["return"] for e in evals],
+                "o",
+                color=color,
+                ms=3.5,
+                mec="k",
+                mew=0.4,
+                label=f"{LABELS[arch]}, held-out evaluations" if evals and i == 0 else None,
             )
     for name, style in (("myopic", "--"), ("random", ":")):
         ax.axhline(
@@ -53,7 +65,7 @@ def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Pat
         )
     ax.set_xlabel("training episode")
     ax.set_ylabel("episode return (entropy drop, nats)")
-    ax.set_title("Training curves (Gaussian-smoothed, σ = 50 episodes)")
+    ax.set_title("Training returns (smoothed, σ = 50 episodes); dots: held-out evaluations")
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()

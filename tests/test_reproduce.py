@@ -122,3 +122,19 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     assert module.shipped_runs("cnn", "cpu", 20) == []  # nothing shipped: no row
     refused = reproduce(tmp_path, "--ship", "1")  # smoke runs never overwrite models/
     assert refused.returncode != 0 and "SHIP=1" in refused.stderr
+
+
+def test_learning_curves_draw_the_held_out_points(tmp_path):
+    """Training returns smoothed, each recorded held-out evaluation a dot on the same axes."""
+    from rl_mapping.figures import plot_learning_curves
+
+    runs = {}
+    for arch in ("mlp", "cnn"):
+        run_dir = tmp_path / arch
+        run_dir.mkdir()
+        (run_dir / "train_returns.json").write_text(json.dumps({"returns": list(range(300))}))
+        evals = [{"episode": 100, "return": 120.0}, {"episode": 200, "return": 150.0}]
+        runs[arch] = [{"run_dir": str(run_dir), "evals": evals}, {"run_dir": str(run_dir)}]
+    baselines = {"myopic": {"mean": 251.0}, "random": {"mean": 92.0}}
+    plot_learning_curves(runs, baselines, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 0
