@@ -162,14 +162,18 @@ def shipped_run(folder: Path, arch: str, device: str, episodes: int) -> dict:
 
 
 def ship(runs: list[dict], arch: str) -> None:
-    """Export each run's final weights and its eval.json to models/<arch>/seed<s>/, what
-    TRAIN=0 evaluates (`python -m rl_mapping.reproduce --ship 1`, after training)."""
+    """Export each run's final weights, its eval.json and its maze evaluations to
+    models/<arch>/seed<s>/, what TRAIN=0 evaluates (`make reproduce-table SHIP=1`)."""
     import shutil
 
     for run in runs:
         folder = SHIPPED / arch / f"seed{run['config']['seed']}"
         checkpoint.export(run["run_dir"], folder)
-        shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+        for record in [
+            Path(run["run_dir"]) / "eval.json",
+            *Path(run["run_dir"]).glob("eval_prims_*"),
+        ]:
+            shutil.copyfile(record, folder / record.name)
         print(f"shipped {run['run_dir']} to {folder}")
 
 
@@ -351,9 +355,6 @@ def main() -> None:
     # baselines depend on the env and the maps only: one cache for every profile
     baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
     runs, rows = learned_rows(args, device, root)
-    if args.ship:
-        for arch, arch_runs in runs.items():
-            ship(arch_runs, arch)
     rows += [baseline_row(name, baselines[name]) for name in BASELINE_NAMES]
     best, sentence = verdict(rows, baselines["myopic"])
     meta = {
@@ -375,6 +376,9 @@ def main() -> None:
         write_json(out / "maze_table.json", maze)
         (out / "maze_table.md").write_text(table_markdown(maze))
         print(table_markdown(maze))
+    if args.ship:
+        for arch, arch_runs in runs.items():
+            ship(arch_runs, arch)
     meta["wall_seconds"] = time.perf_counter() - start
     table = {"meta": meta, "rows": rows, "verdict": sentence}
     write_json(out / "table.json", table)
