@@ -76,7 +76,9 @@ def test_resume_that_finds_nothing_is_an_error(tmp_path):
     with pytest.raises(checkpoint.CheckpointError, match="no checkpoint to resume"):
         a2c.train(tiny_app(resume=str(tmp_path / "empty")), tmp_path / "run")
     with pytest.raises(checkpoint.CheckpointError, match="weights only"):
-        a2c.train(replace(tiny_app(resume=str(ROOT / "models" / "mlp"))), tmp_path / "run2")
+        a2c.train(
+            replace(tiny_app(resume=str(ROOT / "models" / "mlp" / "seed0"))), tmp_path / "run2"
+        )
 
 
 def test_nonfinite_values_are_refused_at_start_and_never_saved(tmp_path):
