@@ -223,18 +223,22 @@ def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
     return tuned
 
 
-def keep_run_records(runs: list[dict], folder: Path) -> None:
-    """Copy each run's JSON records (held-out returns, greedy returns, training curve) to
-    `folder/seed<s>/`, committed with the table so that it can be rebuilt without outputs/."""
+def keep_run_records(
+    runs: list[dict],
+    folder: Path,
+    patterns: tuple[str, ...] = ("eval.json", "eval_greedy.json", "train_returns.json"),
+) -> None:
+    """Copy each run's JSON records matching `patterns` (default: held-out returns, greedy
+    returns, training curve) to `folder/seed<s>/`, committed with the table so that it can be
+    rebuilt without outputs/."""
     import shutil
 
     for run in runs:
         seed = run["config"]["seed"]
-        for name in ("eval.json", "eval_greedy.json", "train_returns.json"):
-            source = Path(run["run_dir"]) / name
-            if source.is_file():
+        for pattern in patterns:
+            for source in sorted(Path(run["run_dir"]).glob(pattern)):
                 (folder / f"seed{seed}").mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(source, folder / f"seed{seed}" / name)
+                shutil.copyfile(source, folder / f"seed{seed}" / source.name)
 
 
 def main(args, device: str) -> None:

@@ -164,17 +164,12 @@ def shipped_run(folder: Path, arch: str, device: str, episodes: int) -> dict:
 def ship(runs: list[dict], arch: str) -> None:
     """Export each run's final weights, its eval.json and its maze evaluations to
     models/<arch>/seed<s>/, what TRAIN=0 evaluates (`make reproduce-table SHIP=1`)."""
-    import shutil
+    from rl_mapping.beyond import keep_run_records
 
     for run in runs:
-        folder = SHIPPED / arch / f"seed{run['config']['seed']}"
-        checkpoint.export(run["run_dir"], folder)
-        for record in [
-            Path(run["run_dir"]) / "eval.json",
-            *Path(run["run_dir"]).glob("eval_prims_*"),
-        ]:
-            shutil.copyfile(record, folder / record.name)
-        print(f"shipped {run['run_dir']} to {folder}")
+        checkpoint.export(run["run_dir"], SHIPPED / arch / f"seed{run['config']['seed']}")
+        print(f"shipped {run['run_dir']} to {SHIPPED / arch}")
+    keep_run_records(runs, SHIPPED / arch, ("eval.json", "eval_prims_*"))
 
 
 def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
