@@ -530,6 +530,10 @@ def start_from(learner: Learner, device) -> None:
     assert app.algo.init is not None
     path = app.algo.init
     net, trained, file = load_agent(path, app.env, str(device))
+    if file.name == "ensemble.json":
+        raise checkpoint.CheckpointError(
+            f"algo.init={path!r} is an ensemble: start from one of its members"
+        )
     if trained.arch != app.arch:
         raise checkpoint.CheckpointError(
             f"algo.init={path!r}: {file} holds arch {trained.arch} but this run has {app.arch}"

@@ -5,7 +5,8 @@
 the controls and reports, each step, whether the student's most likely move is the teacher's
 label there: in all, in the first 10 steps, where the teacher goes straight on (its label is
 its previous label) and where it turns, with the 4×4 confusion of labels and the student's
-moves and the return of whoever flew. The teacher always plans from the moves actually made
+moves, the return of whoever flew, and what its moves did (onto new cells, onto cells stood
+on before, or failed). The teacher always plans from the moves actually made
 (its collision memory notes them), as it does in DAgger.
 """
 
@@ -42,6 +43,10 @@ def agreement(net, teacher, env_cfg: EnvConfig, maps: int = 64, flyer: str = "te
     confusion = torch.zeros(A, A, dtype=torch.long)
     previous = torch.full((maps,), -1)
     total = torch.zeros(maps, dtype=torch.float64)
+    # what the flyer's steps did: landed on a cell new to it, on one stood on before, or failed
+    landed = torch.zeros(maps, env.size**2, dtype=torch.bool)
+    landed.scatter_(1, env.cell_index()[:, None], True)
+    moves = {k: torch.zeros(maps) for k in ("new", "again", "failed")}
     for t in range(env.episode_length):
         obs = env.observe()
         label = teacher(env)
@@ -66,11 +71,20 @@ def agreement(net, teacher, env_cfg: EnvConfig, maps: int = 64, flyer: str = "te
                 actions = act(net, obs, env.action_noise(), greedy=flyer == "greedy")
             if memory is not None:
                 memory.record(env, actions)
+        before = env.cell_index()
         total += env.step(actions)[0].double()
+        after = env.cell_index()
+        new = ~landed.gather(1, after[:, None])[:, 0]
+        moves["new"] += new.float()
+        moves["failed"] += (after == before).float()
+        moves["again"] += (~new & (after != before)).float()
+        landed.scatter_(1, after[:, None], True)
     return {
         "steps": {k: (n, agreed / n if n else float("nan")) for k, (n, agreed) in counts.items()},
         "confusion": confusion.tolist(),
         "return": float(total.mean()),
+        "returns_10_50": [float(q) for q in total.quantile(torch.tensor([0.1, 0.5]).double())],
+        "moves": {k: float(v.mean()) for k, v in moves.items()},
     }
 
 
@@ -88,7 +102,16 @@ def main(argv: list[str] | None = None) -> None:
     net, _, _ = load_agent(args.run, env_cfg, "cpu")
     net.eval()
     result = agreement(net, teacher, env_cfg, args.maps, args.flyer)
-    print(f"{args.flyer} flies {args.maps} held-out maps: return {result['return']:.2f}")
+    low, median = result["returns_10_50"]
+    print(
+        f"{args.flyer} flies {args.maps} held-out maps: return {result['return']:.2f} "
+        f"(10th percentile {low:.1f}, median {median:.1f})"
+    )
+    m = result["moves"]
+    print(
+        f"  an episode's moves: {m['new']:.1f} onto new cells, {m['again']:.1f} onto cells "
+        f"stood on before, {m['failed']:.1f} failed (a building)"
+    )
     for kind, (n, share) in result["steps"].items():
         print(f"  {kind:10s} {n:6d} steps: the student's argmax is the label on {share:.1%}")
     print("  confusion (rows: the teacher's label, columns: the student's argmax):")

@@ -1,11 +1,21 @@
 """`make reproduce-table PROFILE=beyond`: a learned agent against every hand-made policy.
 
-The recipe (ours, not the paper's): DAgger imitation of the receding-horizon planner
-(`algo=dagger algo.teacher=horizon`) with the egocentric multi-scale net (`arch=egocentric`),
-`SEEDS` training seeds (default 3). Every approach is evaluated on the same 1000 held-out maps
-as Table 1; the planners' rows come from the same cached baseline runs. Writes
-results/beyond/table.json and .md (Table 1's schema), learning_curves.png (held-out return
-against training wall-clock and episodes) and rollout.gif of the best seed.
+The recipe (ours, not the paper's): students trained by DART imitation of the carry-on sweep
+(`algo=dagger algo.teacher=sweep algo.teacher_carry_on=true algo.teacher_noise=0.1`, the
+teacher at the controls) with the egocentric multi-scale net (`arch=egocentric`), ENSEMBLE of
+them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 9 students). Its
+levers, each a row: one student alone; DAgger imitation of the receding-horizon planner (the
+recipe before); the same with the paper's two channels only; and that followed by PPO
+fine-tuning. Every approach is evaluated on the same 1000 held-out maps as Table 1; the
+planners' rows come from the same cached baseline runs. Writes results/beyond/table.json and
+.md (Table 1's schema), learning_curves.png (held-out return against training wall-clock and
+episodes), rollout.gif of the best seed, and each run's records in results/beyond/runs/<row>/.
+
+TRAIN=1 trains every learned row (finished runs reused from the cache; about 3 h here from
+nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble, dagger) are
+evaluated anew on the 1000 maps, and the two lever rows without shipped weights are read from
+their committed records (results/beyond/runs/two_channels, ppo). SHIP=1 (with TRAIN=1) exports
+the recipe's and DAgger(horizon)'s weights to models/.
 """
 
 from __future__ import annotations
@@ -30,25 +40,48 @@ from rl_mapping.config import (
     TrainApp,
     TrainConfig,
 )
-from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.evaluation import ENSEMBLE_FILE, evaluate, load_agent, summarize, write_ensemble
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.shipping import SHIPPED, keep_run_records, ship, shipped_run
 from rl_mapping.tables import LABELS, MARKS, time_to
 
-# The paper's two observation channels (the first recipe; a lever row now).
+# The paper's two observation channels (the first DAgger(horizon) recipe; a lever row now).
 TWO_CHANNELS = TrainApp(
     env=EnvConfig(),
     arch=ArchConfig(name="egocentric"),
     train=TrainConfig(episodes=1500, num_envs=32, eval_every=250, eval_maps=200),
     algo=AlgoConfig(name="dagger", teacher="horizon", beta_episodes=500),
 )
-# The recipe: + the failed-move memory and the time left as observation channels (a failed
-# move is certain information the belief does not hold; the teacher remembers it).
-RECIPE = replace(TWO_CHANNELS, env=EnvConfig(bump_channel=True, time_channel=True))
-# A lever: PPO fine-tuning of each DAgger seed (its weights via algo.init), the critic warmed
-# up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every episode).
+# DAgger(horizon), the recipe until DART's: + the failed-move memory and the time left as
+# observation channels (a failed move is certain information the belief does not hold; the
+# teacher remembers it).
+HORIZON = replace(TWO_CHANNELS, env=EnvConfig(bump_channel=True, time_channel=True))
+# DART (Laskey et al. 2017) imitation of the carry-on sweep: the teacher flies every step
+# (β stays 1), a tenth of its moves made at random with its labels kept, so the student learns
+# the sweep's own plan and how to recover from mistakes; + the cells stood on as a channel
+# (the sweep's lane order is read from them).
+DART = TrainApp(
+    env=EnvConfig(bump_channel=True, time_channel=True, visited_channel=True),
+    arch=ArchConfig(name="egocentric"),
+    train=TrainConfig(episodes=1500, num_envs=32, eval_every=250, eval_maps=200),
+    algo=AlgoConfig(
+        name="dagger",
+        teacher="sweep",
+        teacher_carry_on=True,
+        teacher_noise=0.1,
+        beta_episodes=100_000,
+    ),
+)
+RECIPE = DART
+# The winning row: students of the recipe acting as one (nets.Ensemble, the mean of their
+# logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE.
+ENSEMBLE = 3
+# A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
+# critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
+# episode).
 FINE_TUNE = replace(
-    RECIPE,
+    HORIZON,
     train=TrainConfig(
         episodes=1024,
         num_envs=32,
@@ -64,7 +97,9 @@ FINE_TUNE = replace(
     algo=AlgoConfig(name="ppo", warmup_updates=50),
 )
 LABELS_OF = {
-    "dagger_ppo": "the recipe + PPO fine-tuning, 1024 episodes (ours)",
+    "dart_ensemble": f"an ensemble of {ENSEMBLE} DART students (ours)",
+    "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
+    "dagger_ppo": "DAgger(horizon) + PPO fine-tuning, 1024 episodes (ours)",
     "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
     "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
 }
@@ -83,14 +118,12 @@ CONFIGURED = {"sweep_carry_on": PolicyConfig(name="sweep", carry_on=True)}
 
 
 def learned_rows(
-    runs: list[dict],
-    device: str,
-    name: str = "dagger",
-    env: EnvConfig = RECIPE.env,
-    with_greedy: bool = True,
+    runs: list[dict], device: str, name: str, env: EnvConfig, with_greedy: bool = True
 ) -> list[dict[str, Any]]:
-    """A recipe's row (sampling from π, as every learned row) and, beside it, greedy."""
+    """A recipe's row (sampling from π, as every learned row) and, beside it, greedy (cached
+    in a trained run's dir; a shipped agent's is evaluated anew each time)."""
     label = LABELS_OF[name]
+    curves = all(r.get("evals") for r in runs)  # an ensemble has no curve of its own
     rows = []
     for greedy in (False, True) if with_greedy else (False,):
         results = []
@@ -99,12 +132,13 @@ def learned_rows(
                 results.append(run)
                 continue
             path = Path(run["run_dir"]) / "eval_greedy.json"
-            if path.is_file():
+            if path.is_file() and not run.get("shipped"):
                 results.append(json.loads(path.read_text()))
                 continue
             net, _, _ = load_agent(run["run_dir"], env, device)
             result = evaluate(agent_policy(net, greedy=True), env, 1000, device=device)
-            write_json(path, result)
+            if not run.get("shipped"):
+                write_json(path, result)
             results.append(result)
         returns = np.concatenate([np.asarray(r["returns"]) for r in results])
         seed_means = [r["mean"] for r in results]
@@ -128,7 +162,9 @@ def learned_rows(
                 "run_dirs": [r["run_dir"] for r in runs],
                 "time_to": {
                     name: [time_to(r["evals"], mark) for r in runs] for name, mark in MARKS.items()
-                },
+                }
+                if curves
+                else None,
             }
         )
     return rows
@@ -138,9 +174,10 @@ def table_markdown(table: dict) -> str:
     meta, rows = table["meta"], table["rows"]
     lines = [
         f"Every approach on the same {meta['maps']} held-out maps (Table 1's), device "
-        f"{meta['device']}, git {meta['git'][:12]}, {meta['date']}. The learned row: "
-        f"{meta['seeds']} training seeds, sampling from π (greedy beside it); its training "
-        f"took {meta['train_seconds'] / 60:.1f} min in all.",
+        f"{meta['device']}, git {meta['git'][:12]}, {meta['date']}. Every learned row: "
+        f"{meta['seeds']} training seeds, sampling from π (greedy beside some); the first "
+        f"row's training took {meta['train_seconds'] / 60:.1f} min in all "
+        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}).",
         "",
         "| Approach | mean ± std | 95% CI | across seeds (min–max) | coverage | "
         "below the bound | training s |",
@@ -159,6 +196,7 @@ def table_markdown(table: dict) -> str:
             f"{meta['bound'] - r['mean']:.1f} | {train_s} |"
         )
     learned = rows[0]
+    timed = next(r for r in rows if r.get("time_to"))
     hand = max((r for r in rows if r["approach"] in ROWS[1:]), key=lambda r: r["mean"])
     lines += [
         "",
@@ -166,12 +204,12 @@ def table_markdown(table: dict) -> str:
         f"policy without the true map: {hand['label']} {hand['mean']:.2f}; the learned agent "
         f"is {learned['mean'] - hand['mean']:+.2f} from it.",
         "",
-        "Time to score (training wall-clock until the 200-map held-out curve first reaches "
-        "it, per seed): "
+        f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
+        "curve first reaches it, per seed): "
         + "; ".join(
             f"{name} ({MARKS[name]:.0f}): "
             + ", ".join("never" if t is None else f"{t:.0f} s" for t in times)
-            for name, times in learned["time_to"].items()
+            for name, times in timed["time_to"].items()
         )
         + ".",
     ]
@@ -198,7 +236,7 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     axes[1].set_xlabel("training episodes")
     axes[0].set_ylabel("held-out return (200 maps, nats)")
     axes[1].legend(fontsize=6, loc="lower right")
-    fig.suptitle("DAgger(horizon) + egocentric net: held-out return during training")
+    fig.suptitle("DART(carry-on sweep) + egocentric net: held-out return during training")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -223,39 +261,135 @@ def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
     return tuned
 
 
-def keep_run_records(
-    runs: list[dict],
-    folder: Path,
-    patterns: tuple[str, ...] = ("eval.json", "eval_greedy.json", "train_returns.json"),
-) -> None:
-    """Copy each run's JSON records matching `patterns` (default: held-out returns, greedy
-    returns, training curve) to `folder/seed<s>/`, committed with the table so that it can be
-    rebuilt without outputs/."""
+def recorded_runs(folder: Path) -> list[dict]:
+    """A lever's runs as committed in `folder/seed<s>/` (eval.json, its held-out curve from
+    train_returns.json): what TRAIN=0 shows for the rows without shipped weights."""
+    runs = []
+    for seed_dir in sorted(folder.glob("seed*")):
+        run = json.loads((seed_dir / "eval.json").read_text())
+        curve = seed_dir / "train_returns.json"
+        if "evals" not in run and curve.is_file():
+            run["evals"] = json.loads(curve.read_text())["evals"]
+        runs.append({**run, "run_dir": str(seed_dir), "recorded": True})
+    if not runs:
+        raise SystemExit(f"no records in {folder}: run `make reproduce-table PROFILE=beyond`")
+    return runs
+
+
+def shipped(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
+    """The shipped agents models/<name>/seed<s>/ (s < `seeds`) evaluated anew on the 1000 maps."""
+
+    folders = [SHIPPED / name / f"seed{s}" for s in range(seeds)]
+    missing = [str(f) for f in folders if not f.is_dir()]
+    if missing:
+        raise SystemExit(f"no shipped agent in {missing}: train them (TRAIN=1 SHIP=1)")
+    return [{**shipped_run(f, name, device, 1000, env), "shipped": True} for f in folders]
+
+
+def ensemble_runs(
+    students: list[dict], folders: list[Path], device: str, shipped: bool = False
+) -> list[dict]:
+    """Students eK … eK + K − 1 as ensemble e (K = ENSEMBLE) in `folders[e]`, on the 1000
+    held-out maps. Trained here: the folder's ensemble.json is written from the students' run
+    dirs and its eval.json reused while it names the same students. `shipped` (TRAIN=0): the
+    folder's own ensemble.json must name these students; it is evaluated anew."""
+    runs = []
+    for e, folder in enumerate(folders):
+        members = students[e * ENSEMBLE : (e + 1) * ENSEMBLE]
+        seeds = [m["config"]["seed"] for m in members]
+        dirs = [Path(m["run_dir"]).resolve() for m in members]
+        file, record = folder / ENSEMBLE_FILE, folder / "eval.json"
+        if not shipped:
+            write_ensemble(folder, dirs)
+        elif (
+            not file.is_file()
+            or [(folder / m).resolve() for m in json.loads(file.read_text())["members"]] != dirs
+        ):
+            raise SystemExit(f"{file} does not name the students {dirs}: TRAIN=1 SHIP=1 ships it")
+        cached = json.loads(record.read_text()) if record.is_file() and not shipped else None
+        if cached is None or cached.get("members") != seeds:
+            net, _, _ = load_agent(str(folder), RECIPE.env, device)
+            desc = f"ensemble {e} of students {seeds}"
+            cached = evaluate(
+                agent_policy(net), RECIPE.env, 1000, device=device, progress=True, desc=desc
+            )
+            cached["members"] = seeds
+            if not shipped:
+                write_json(record, cached)
+        runs.append(
+            {
+                **cached,
+                "train_seconds": float(sum(m["train_seconds"] for m in members)),
+                "episodes_trained": sum(m["episodes_trained"] for m in members),
+                "config": {"seed": e, "members": seeds},
+                "run_dir": str(folder),
+                "shipped": shipped,
+            }
+        )
+    return runs
+
+
+def member_records(seeds: int) -> list[dict]:
+    """The shipped students' own records (models/dart/seed<s>/eval.json), for TRAIN=0's
+    ensembles: their weights are read by the ensembles, their figures by the rows."""
+    records = []
+    for s in range(seeds):
+        file = SHIPPED / "dart" / f"seed{s}" / "eval.json"
+        if not file.is_file():
+            raise SystemExit(f"no shipped student {file.parent}: train them (TRAIN=1 SHIP=1)")
+        records.append(
+            {**json.loads(file.read_text()), "run_dir": str(file.parent), "shipped": True}
+        )
+    return records
+
+
+def ship_recipe(students: list[dict], together: list[dict]) -> None:
+    """Export the recipe's students to models/dart/seed<s>/ and each ensemble (an
+    ensemble.json naming those, and its evaluation) to models/dart_ensemble/seed<e>/: what
+    TRAIN=0 evaluates."""
     import shutil
 
-    for run in runs:
-        seed = run["config"]["seed"]
-        for pattern in patterns:
-            for source in sorted(Path(run["run_dir"]).glob(pattern)):
-                (folder / f"seed{seed}").mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(source, folder / f"seed{seed}" / source.name)
+    ship(students, "dart")
+    for run in together:
+        folder = SHIPPED / "dart_ensemble" / f"seed{run['config']['seed']}"
+        write_ensemble(folder, [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]])
+        shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
 
 
 def main(args, device: str) -> None:
-    """Train the recipe for `args.seeds` seeds (cached runs reused), evaluate it beside the
-    planners, write results/beyond/."""
+    """Train the recipe and its levers for `args.seeds` seeds (cached runs reused), or with
+    `args.train` 0 evaluate the shipped agents; evaluate them beside the planners, write
+    results/beyond/."""
     start = time.perf_counter()
     out = Path(args.out or "results/beyond")
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root) / "beyond"
-    recipe = replace(RECIPE, device=device)
-    runs = [app_run(replace(recipe, seed=s), root, f"dagger-seed{s}") for s in range(args.seeds)]
-    rows = learned_rows(runs, device)
-    lever = replace(TWO_CHANNELS, device=device)
-    two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in range(args.seeds)]
+    seeds = range(args.seeds)
+    if args.train:
+        recipe, horizon = replace(RECIPE, device=device), replace(HORIZON, device=device)
+        students = [
+            app_run(replace(recipe, seed=s), root, f"dart-seed{s}")
+            for s in range(ENSEMBLE * args.seeds)
+        ]
+        runs = students[: args.seeds]
+        folders = [root / f"dart-ensemble{ENSEMBLE}-seed{e}" for e in seeds]
+        dagger = [app_run(replace(horizon, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        lever = replace(TWO_CHANNELS, device=device)
+        two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        tuned = fine_tuned(dagger, device, root)
+    else:
+        runs = shipped("dart", RECIPE.env, device, args.seeds)
+        students = member_records(ENSEMBLE * args.seeds)
+        folders = [SHIPPED / "dart_ensemble" / f"seed{e}" for e in seeds]
+        dagger = shipped("dagger", HORIZON.env, device, args.seeds)
+        two = recorded_runs(out / "runs" / "two_channels")
+        tuned = recorded_runs(out / "runs" / "ppo")
+    together = ensemble_runs(students, folders, device, shipped=not args.train)
+    rows = learned_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    rows += learned_rows(runs, device, "dart", RECIPE.env)
+    rows += learned_rows(dagger, device, "dagger", HORIZON.env)
     rows += learned_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
-    tuned = fine_tuned(runs, device, root)
-    rows += learned_rows(tuned, device, "dagger_ppo", RECIPE.env, with_greedy=False)
+    rows += learned_rows(tuned, device, "dagger_ppo", HORIZON.env, with_greedy=False)
     for name in ROWS:
         policy = CONFIGURED[name] if name in CONFIGURED else PolicyConfig(name=name)
         result = baseline_run(policy.name, device, Path(args.root), 1000, policy=policy)
@@ -263,6 +397,7 @@ def main(args, device: str) -> None:
         rows.append({"approach": name, "label": LABELS.get(name, name), **row, "maps": 1000})
     meta = {
         "profile": "beyond",
+        "trained": bool(args.train),
         "maps": 1000,
         "seeds": args.seeds,
         "device": cpu_name(),
@@ -270,15 +405,21 @@ def main(args, device: str) -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
-        "recipe": "python train.py algo=dagger algo.teacher=horizon arch=egocentric "
-        "env.bump_channel=true env.time_channel=true train.episodes=1500 train.num_envs=32 "
-        "algo.beta_episodes=500",
+        "recipe": "python train.py algo=dagger algo.teacher=sweep algo.teacher_carry_on=true "
+        "algo.teacher_noise=0.1 algo.beta_episodes=100000 arch=egocentric env.bump_channel=true "
+        "env.time_channel=true env.visited_channel=true train.episodes=1500 train.num_envs=32",
     }
-    keep_run_records(runs, out / "runs")
-    keep_run_records(two, out / "runs" / "two_channels")
-    keep_run_records(tuned, out / "runs" / "ppo")
+    for name, row_runs in (("dart", runs), ("dagger", dagger)):
+        keep_run_records(row_runs, out / "runs" / name)
+    keep_run_records(together, out / "runs" / "dart_ensemble", ("eval.json",))
+    if args.train:  # TRAIN=0 read these records
+        keep_run_records(two, out / "runs" / "two_channels")
+        keep_run_records(tuned, out / "runs" / "ppo")
+    if getattr(args, "ship", 0):
+        ship_recipe(students, together)
+        ship(dagger, "dagger")
     plot_curves(runs, rows, out / "learning_curves.png")
-    best = max(runs, key=lambda r: r["mean"])
+    best = max(together, key=lambda r: r["mean"])
     net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
     frames = episode_frames(agent_policy(net), device, env_cfg=RECIPE.env)
     save_gif(frames[::2], out / "rollout.gif")

@@ -7,8 +7,10 @@ depend on `batch_size`, and no training run ever draws that map.
 
 from __future__ import annotations
 
+import json
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -114,8 +116,49 @@ SHAPE_KEYS = (
 )
 
 
+ENSEMBLE_FILE = "ensemble.json"  # {"members": [checkpoint files or run dirs, relative to it]}
+
+
+def write_ensemble(folder: Path, members: list[Path]) -> Path:
+    """An ensemble dir: `folder/ensemble.json` naming `members` relative to it (so the folder
+    and its members move together), what `load_agent(folder)` reads as one agent."""
+    import os
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = [os.path.relpath(Path(m).resolve(), folder.resolve()) for m in members]
+    file = folder / ENSEMBLE_FILE
+    file.write_text(json.dumps({"members": paths}, indent=1) + "\n")
+    return file
+
+
+def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = False):
+    """The members named by an ensemble.json, each checked as `load_agent` checks one, as
+    one `nets.Ensemble`; they must share an arch. → (ensemble, first member's config, file)."""
+    from rl_mapping.checkpoint import CheckpointError
+    from rl_mapping.nets import Ensemble
+
+    try:
+        members = json.loads(file.read_text())["members"]
+        assert isinstance(members, list) and members and all(isinstance(m, str) for m in members)
+    except (ValueError, KeyError, TypeError, AssertionError):
+        raise CheckpointError(
+            f'{file} is not an ensemble file: it must hold {{"members": [paths, ...]}} '
+            "(checkpoint files or run dirs, relative to it)"
+        ) from None
+    nets, apps = [], []
+    for member in members:
+        net, app, _ = load_agent(str(file.parent / member), env_cfg, device, transfer)
+        nets.append(net)
+        apps.append(app)
+    arches = {repr(app.arch) for app in apps}
+    if len(arches) > 1:
+        raise CheckpointError(f"{file}: its members differ in arch: {sorted(arches)}")
+    return Ensemble(nets).eval(), apps[0], file
+
+
 def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = False):
-    """A trained net from a checkpoint file or run dir, checked against the env it will face.
+    """A trained net from a checkpoint file or run dir, checked against the env it will face;
+    a dir with an ensemble.json gives its members as one `nets.Ensemble`.
 
     The env config must equal the one it was trained on; with `transfer`, only the keys that
     fix the shapes (SHAPE_KEYS) must. Raises CheckpointError naming both values.
@@ -123,6 +166,9 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
     from dataclasses import asdict
 
     from rl_mapping import checkpoint
+
+    if (Path(path) / ENSEMBLE_FILE).is_file():
+        return load_ensemble(Path(path) / ENSEMBLE_FILE, env_cfg, device, transfer)
     from rl_mapping.config import TrainApp, validate
     from rl_mapping.env import observation_channels
     from rl_mapping.nets import build

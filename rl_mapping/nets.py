@@ -182,3 +182,19 @@ def build(cfg: ArchConfig, env_window: int, num_actions: int, channels: int = 2)
 
 def num_parameters(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
+
+
+class Ensemble(nn.Module):
+    """Trained nets acting as one (ours): the mean of their logits, so π is the members'
+    policies' geometric mean renormalised, and the mean of their values. Imitating students
+    trained from different seeds err in different states; together they err less."""
+
+    def __init__(self, members: list[nn.Module]):
+        super().__init__()
+        self.members = nn.ModuleList(members)
+
+    def forward(self, obs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """obs `[B, C, W, W]` → mean logits `[B, A]`, mean value `[B]`."""
+        outputs = [member(obs) for member in self.members]
+        logits = torch.stack([out[0] for out in outputs]).mean(0)
+        return logits, torch.stack([out[1] for out in outputs]).mean(0)

@@ -13,15 +13,13 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import torch
 
-from rl_mapping import checkpoint
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run, baseline_run, batch_runs
@@ -31,6 +29,7 @@ from rl_mapping.figures import plot_environment, plot_learning_curves
 from rl_mapping.policies import make_policy
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.shipping import ship, shipped_runs
 from rl_mapping.tables import LABELS, learned_row, table_markdown, train_seconds
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
@@ -48,7 +47,6 @@ BASELINE_NAMES = (
 SINGLE_DRONE = {"sweep", "horizon", "oracle_sweep"}
 PROFILES = ["paper", "quick", "smoke", "beyond"]
 DEFAULT_SEEDS = {"paper": 3, "beyond": 3}
-SHIPPED = Path(__file__).resolve().parent.parent / "models"
 
 
 @dataclass(frozen=True)
@@ -113,63 +111,6 @@ def learned_run(
     finished run of the same config: run dirs are `<name>-<config hash>` under `root`."""
     app = budget_app(arch, seed, budget, device, env)
     return app_run(app, root, name or f"{arch}-seed{seed}")
-
-
-# What a shipped seed keeps from its training run's eval.json (models/<arch>/seed<s>/): the
-# held-out returns are evaluated anew from the weights, the training figures cannot be.
-TRAINING_RECORD = ("train_seconds", "learners_in_batch", "evals", "notebook_window_mean")
-
-
-def shipped_runs(arch: str, device: str, episodes: int) -> list[dict]:
-    """Evaluate the checkpoints shipped for `arch` (TRAIN=0): one per training seed in
-    models/<arch>/seed<s>/, or a single one in models/<arch>/. [] when none is shipped."""
-    base = SHIPPED / arch
-    folders = sorted(base.glob("seed*")) or [base]
-    return [
-        shipped_run(folder, arch, device, episodes)
-        for folder in folders
-        if (folder / checkpoint.CHECKPOINT_DIR).is_dir()
-    ]
-
-
-def shipped_run(folder: Path, arch: str, device: str, episodes: int) -> dict:
-    """One shipped checkpoint on `episodes` held-out maps, with the training figures of the
-    run's own eval.json beside it (if shipped)."""
-    net, app, file = load_agent(str(folder), EnvConfig(), device)
-    state = checkpoint.load(file)
-    history = state["history"]
-    result = evaluate(
-        agent_policy(net),
-        EnvConfig(),
-        episodes,
-        device=device,
-        progress=True,
-        desc=f"{arch} {folder.name} (shipped)",
-    )
-    record = folder / "eval.json"
-    trained = json.loads(record.read_text()) if record.is_file() else {}
-    return {
-        **{key: trained[key] for key in TRAINING_RECORD if key in trained},
-        **result,
-        "policy": arch,
-        "episodes_trained": state["episode"],
-        "updates": state["update"],
-        "last100_mean": float(np.mean(history[-100:])),
-        "last100_std": float(np.std(history[-100:])),
-        "run_dir": str(folder),
-        "config": asdict(app),
-    }
-
-
-def ship(runs: list[dict], arch: str) -> None:
-    """Export each run's final weights, its eval.json and its maze evaluations to
-    models/<arch>/seed<s>/, what TRAIN=0 evaluates (`make reproduce-table SHIP=1`)."""
-    from rl_mapping.beyond import keep_run_records
-
-    for run in runs:
-        checkpoint.export(run["run_dir"], SHIPPED / arch / f"seed{run['config']['seed']}")
-        print(f"shipped {run['run_dir']} to {SHIPPED / arch}")
-    keep_run_records(runs, SHIPPED / arch, ("eval.json", "eval_prims_*"))
 
 
 def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
@@ -238,7 +179,7 @@ def parse_args() -> argparse.Namespace:
         type=int,
         default=0,
         help="1: export the trained runs' weights and eval.json to models/<arch>/seed<s>/ "
-        "(what --train 0 evaluates); paper profile only",
+        "(what --train 0 evaluates); paper and beyond profiles only",
     )
     parser.add_argument(
         "--train-only",
@@ -252,10 +193,11 @@ def parse_args() -> argparse.Namespace:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
-    if args.ship and (args.profile != "paper" or not args.train):
+    if args.ship and (args.profile not in ("paper", "beyond") or not args.train):
         raise SystemExit(
             f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
-            "models/ ships the paper profile's trained runs (PROFILE=paper TRAIN=1)"
+            "models/ ships the paper and beyond profiles' trained runs (PROFILE=paper|beyond "
+            "TRAIN=1)"
         )
     return args
 

@@ -108,7 +108,9 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
         assert app.policy.path is not None  # PolicyConfig checks it
         net, trained, file = load_agent(app.policy.path, app.env, device, app.policy.transfer)
         policy = agent_policy(net, app.policy.greedy)
-        name = f"{trained.arch.name} ({'greedy' if app.policy.greedy else 'sampled'})"
+        members = getattr(net, "members", None)
+        arch = f"{trained.arch.name} ensemble of {len(members)}" if members else trained.arch.name
+        name = f"{arch} ({'greedy' if app.policy.greedy else 'sampled'})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
     else:
         policy, name = make_policy(app.policy.name, app.policy), app.policy.name

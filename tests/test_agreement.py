@@ -32,6 +32,15 @@ def test_agreement_counts_steps_labels_and_the_flyers_return():
     flown = agreement(AlwaysRight(), make_policy("sweep"), env, maps=8, flyer="greedy")
     right = evaluate(lambda e: torch.full((e.num_envs,), 2), env, 8)["mean"]
     assert flown["return"] == pytest.approx(right)
+    # going right only never lands on a cell twice: each move lands on a new cell or fails
+    # (a building or the edge), at most 8 new ones on a 9-wide map
+    moves = flown["moves"]
+    assert moves["again"] == 0 and moves["new"] + moves["failed"] == pytest.approx(30)
+    assert 0 < moves["new"] <= 8
+    low, median = flown["returns_10_50"]
+    assert low <= median
+    # the sweep's moves add up to its steps too
+    assert sum(result["moves"].values()) == pytest.approx(30)
 
 
 def test_agreement_refuses_an_unknown_flyer_and_env_key():

@@ -1,6 +1,6 @@
 """DAgger: the imitation loss, the β schedule and the replay buffer by hand, and a short
-learning tests: imitating the sweep, and the beyond recipe (the horizon planner, with the
-failed-move and time channels), beat random in a small env."""
+learning tests: imitating the sweep, and the beyond recipe (DART with the carry-on sweep, with
+the failed-move, time and visited channels), beat random in a small env."""
 
 import math
 
@@ -68,19 +68,20 @@ def test_dagger_config_errors_name_the_key():
 
 @pytest.mark.slow
 def test_the_beyond_recipe_beats_random_in_a_small_env(tmp_path):
-    """The recipe's teacher and channels (rl_mapping.beyond.RECIPE) on an 8×8 map."""
+    """The recipe (rl_mapping.beyond.RECIPE: DART with the carry-on sweep at the controls,
+    three channels more than the paper's) on an 8×8 map."""
     from dataclasses import replace
 
     from rl_mapping.beyond import RECIPE
 
     env = replace(RECIPE.env, size=8, episode_length=30)
     app = tiny_app(env, episodes=96, num_envs=16)
-    app = replace(app, arch=RECIPE.arch, algo=replace(RECIPE.algo, beta_episodes=48, lr=3e-3))
+    app = replace(app, arch=RECIPE.arch, algo=replace(RECIPE.algo, lr=3e-3))
     net, _ = train(app, tmp_path)
     net.eval()
     learned = evaluate(agent_policy(net), env, 100)
     rand = evaluate(make_policy("random"), env, 100)
-    assert net.trunk.mlp[0].in_features == 4 * (15**2 + 49)  # two channels more than the paper's
+    assert net.trunk.mlp[0].in_features == 5 * (15**2 + 49)  # the paper's two + three
     assert learned["ci95"][0] > rand["ci95"][1], (learned["mean"], rand["mean"])
 
 

@@ -103,7 +103,7 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     """`--ship 1` exports each seed's weights and eval.json to models/<arch>/seed<s>/; TRAIN=0
     evaluates every shipped seed anew, map for map the run's own returns, and keeps its
     training figures."""
-    from rl_mapping import reproduce as module
+    from rl_mapping import shipping as module
     from rl_mapping.tables import learned_row
 
     assert reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp").returncode == 0

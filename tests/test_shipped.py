@@ -33,18 +33,105 @@ def test_shipped_checkpoints_evaluate_and_reproduce_their_runs(arch):
             assert result["returns"] == pytest.approx(recorded, abs=1e-4), folder
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_shipped_dagger_agents_reproduce_their_rows(seed):
-    """models/dagger/seed<s> gives, map for map, the returns its run recorded (the first 20
-    of the 1000 held-out maps behind results/beyond/table.json)."""
+@pytest.mark.parametrize(
+    ("name", "recipe", "seed"),
+    [(n, r, s) for n, r in (("dart", "RECIPE"), ("dagger", "HORIZON")) for s in (0, 1, 2)],
+)
+def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
+    """models/<dart|dagger>/seed<s> gives, map for map, the returns its run recorded (the
+    first 20 of the 1000 held-out maps behind results/beyond/table.json, TRAIN=0's rows)."""
     import json
 
-    from rl_mapping.beyond import RECIPE
+    from rl_mapping import beyond
 
-    net, app, _ = load_agent(str(MODELS / "dagger" / f"seed{seed}"), RECIPE.env, "cpu")
+    env = getattr(beyond, recipe).env
+    net, app, _ = load_agent(str(MODELS / name / f"seed{seed}"), env, "cpu")
     assert app.algo.name == "dagger" and app.arch.name == "egocentric" and app.seed == seed
-    recorded = json.loads(
-        (MODELS.parent / "results" / "beyond" / "runs" / f"seed{seed}" / "eval.json").read_text()
+    assert app.algo == getattr(beyond, recipe).algo
+    runs = MODELS.parent / "results" / "beyond" / "runs" / name
+    for record in (runs / f"seed{seed}" / "eval.json", MODELS / name / f"seed{seed}" / "eval.json"):
+        recorded = json.loads(record.read_text())
+        result = evaluate(agent_policy(net), env, episodes=20, batch_size=20)
+        assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4), record
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_shipped_ensembles_name_their_students_and_reproduce_their_row(seed):
+    """models/dart_ensemble/seed<e> is students eK … eK + K − 1 of models/dart/ acting as one:
+    map for map the returns behind the table's first row (its first 10 held-out maps)."""
+    import json
+
+    from rl_mapping import beyond
+    from rl_mapping.nets import Ensemble
+
+    folder = MODELS / "dart_ensemble" / f"seed{seed}"
+    net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
+    K = beyond.ENSEMBLE
+    assert isinstance(net, Ensemble) and len(net.members) == K
+    recorded = json.loads((folder / "eval.json").read_text())
+    assert recorded["members"] == list(range(seed * K, (seed + 1) * K))
+    members = json.loads((folder / "ensemble.json").read_text())["members"]
+    assert [(folder / m).resolve() for m in members] == [
+        (MODELS / "dart" / f"seed{s}").resolve() for s in recorded["members"]
+    ]
+    result = evaluate(agent_policy(net), beyond.RECIPE.env, episodes=10, batch_size=10)
+    assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
+
+
+def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_path):
+    """TRAIN=0 of PROFILE=beyond: the lever rows without shipped weights come from their
+    committed records (each seed's eval.json with its held-out curve); a missing shipped agent
+    or record is refused with the path and the command that makes it."""
+    from rl_mapping import beyond
+
+    runs = beyond.recorded_runs(MODELS.parent / "results" / "beyond" / "runs" / "ppo")
+    assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
+    assert all(r["evals"] and r["train_seconds"] > 0 and len(r["returns"]) == 1000 for r in runs)
+    rows = beyond.learned_rows(runs, "cpu", "dagger_ppo", beyond.HORIZON.env, with_greedy=False)
+    assert rows[0]["seeds"] == 3 and rows[0]["mean"] == pytest.approx(
+        sum(r["mean"] for r in runs) / 3
     )
-    result = evaluate(agent_policy(net), RECIPE.env, episodes=20, batch_size=20)
-    assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4)
+    with pytest.raises(SystemExit, match="PROFILE=beyond"):
+        beyond.recorded_runs(tmp_path)
+    with pytest.raises(SystemExit, match="TRAIN=1 SHIP=1"):
+        beyond.shipped("no_such_row", beyond.RECIPE.env, "cpu", 3)
+
+
+def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_ones(
+    tmp_path, monkeypatch
+):
+    """Students eK … eK + K − 1 make ensemble e; its 1000-map evaluation is cached in its
+    folder while the folder names the same students; a shipped folder naming others is
+    refused."""
+    from rl_mapping import beyond
+
+    calls = []
+
+    def fake_evaluate(policy, env, episodes, **kw):
+        calls.append(episodes)
+        return {"mean": 1.0, "returns": [1.0] * episodes}
+
+    monkeypatch.setattr(beyond, "evaluate", fake_evaluate)
+    K = beyond.ENSEMBLE
+    students = [
+        {
+            "config": {"seed": s},
+            "run_dir": str(MODELS / "dart" / f"seed{s % 3}"),
+            "train_seconds": 10.0,
+            "episodes_trained": 1500,
+        }
+        for s in range(2 * K)
+    ]
+    folders = [tmp_path / "e0", tmp_path / "e1"]
+    runs = beyond.ensemble_runs(students, folders, "cpu")
+    assert calls == [1000, 1000] and [r["config"]["members"] for r in runs] == [
+        list(range(K)),
+        list(range(K, 2 * K)),
+    ]
+    assert runs[0]["train_seconds"] == 10.0 * K and runs[0]["episodes_trained"] == 1500 * K
+    beyond.ensemble_runs(students, folders, "cpu")
+    assert calls == [1000, 1000]  # reused
+    beyond.ensemble_runs(students[K:] + students[:K], folders, "cpu")
+    assert calls == [1000] * 4  # other students: evaluated anew
+    with pytest.raises(SystemExit, match="does not name the students"):
+        beyond.ensemble_runs(students[1:] + students[:1], folders, "cpu", shipped=True)

@@ -1,0 +1,90 @@
+"""Ensembles (nets.Ensemble, evaluation.load_agent on a dir with an ensemble.json): the mean
+of the members' logits by hand, one member's ensemble is that member map for map, and bad
+ensemble files are refused naming what is wrong."""
+
+import json
+from pathlib import Path
+
+import pytest
+import torch
+
+from rl_mapping.acting import agent_policy
+from rl_mapping.checkpoint import CheckpointError
+from rl_mapping.evaluation import evaluate, load_agent, write_ensemble
+from rl_mapping.nets import Ensemble
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+
+
+class Constant(torch.nn.Module):
+    def __init__(self, logits, value):
+        super().__init__()
+        self.logits, self.value = torch.tensor(logits), torch.tensor(value)
+
+    def forward(self, obs):
+        B = obs.shape[0]
+        return self.logits.expand(B, -1), self.value.expand(B)
+
+
+def test_the_ensemble_averages_its_members_logits_and_values():
+    ensemble = Ensemble([Constant([0.0, 2.0, 4.0], 1.0), Constant([2.0, 0.0, -4.0], 3.0)])
+    logits, value = ensemble(torch.zeros(5, 2, 3, 3))
+    assert logits.shape == (5, 3) and value.shape == (5,)
+    assert torch.equal(logits[0], torch.tensor([1.0, 1.0, 0.0]))  # (0+2)/2, (2+0)/2, (4−4)/2
+    assert torch.equal(value, torch.full((5,), 2.0))
+    # π ∝ the geometric mean of the members' policies: softmax of the mean logits
+    p = torch.softmax(torch.tensor([[0.0, 2.0, 4.0], [2.0, 0.0, -4.0]]), 1)
+    geometric = (p[0] * p[1]).sqrt()
+    assert torch.allclose(torch.softmax(logits[0], 0), geometric / geometric.sum())
+
+
+def test_an_ensemble_dir_loads_its_members_and_one_member_acts_as_itself(tmp_path):
+    from rl_mapping.beyond import RECIPE
+
+    member = MODELS / "dart" / "seed0"
+    write_ensemble(tmp_path / "one", [member])
+    text = json.loads((tmp_path / "one" / "ensemble.json").read_text())
+    assert not Path(text["members"][0]).is_absolute()  # relative: the folders move together
+    alone, app, _ = load_agent(str(member), RECIPE.env, "cpu")
+    one, app_one, file = load_agent(str(tmp_path / "one"), RECIPE.env, "cpu")
+    assert isinstance(one, Ensemble) and file.name == "ensemble.json" and app_one == app
+    a = evaluate(agent_policy(alone), RECIPE.env, episodes=8, batch_size=8)
+    b = evaluate(agent_policy(one), RECIPE.env, episodes=8, batch_size=8)
+    assert a["returns"] == pytest.approx(b["returns"], abs=1e-4)
+    two, _, _ = load_agent(
+        str(write_ensemble(tmp_path / "two", [member, member]).parent), RECIPE.env, "cpu"
+    )
+    assert len(two.members) == 2
+
+
+def test_bad_ensembles_are_refused_naming_the_file_or_the_difference(tmp_path):
+    from rl_mapping.beyond import RECIPE
+
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "ensemble.json").write_text('{"members": []}')
+    with pytest.raises(CheckpointError, match="is not an ensemble file"):
+        load_agent(str(tmp_path / "bad"), RECIPE.env, "cpu")
+    (tmp_path / "bad" / "ensemble.json").write_text("{not json")
+    with pytest.raises(CheckpointError, match="is not an ensemble file"):
+        load_agent(str(tmp_path / "bad"), RECIPE.env, "cpu")
+    write_ensemble(tmp_path / "gone", [tmp_path / "no_such_run"])
+    with pytest.raises(CheckpointError, match="no_such_run"):
+        load_agent(str(tmp_path / "gone"), RECIPE.env, "cpu")
+    # members must face the same env: the paper's MLP reads two channels, not the recipe's five
+    write_ensemble(tmp_path / "mixed", [MODELS / "dart" / "seed0", MODELS / "mlp" / "seed0"])
+    with pytest.raises(CheckpointError, match="env"):
+        load_agent(str(tmp_path / "mixed"), RECIPE.env, "cpu")
+
+
+def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from rl_mapping.a2c import start_from
+    from rl_mapping.beyond import RECIPE
+    from rl_mapping.config import AlgoConfig
+
+    folder = write_ensemble(tmp_path / "ens", [MODELS / "dart" / "seed0"]).parent
+    app = replace(RECIPE, algo=AlgoConfig(name="ppo", init=str(folder)))
+    with pytest.raises(CheckpointError, match="is an ensemble: start from one of its members"):
+        start_from(SimpleNamespace(app=app, net=None), "cpu")
