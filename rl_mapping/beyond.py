@@ -3,16 +3,17 @@
 The recipe (ours, not the paper's): students trained by DART imitation of the carry-on sweep
 (`algo=dagger algo.teacher=sweep algo.teacher_carry_on=true algo.teacher_noise=0.1`, the
 teacher at the controls) with the egocentric multi-scale net (`arch=egocentric`), ENSEMBLE of
-them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 9 students). Its
-levers, each a row: one student alone; DAgger imitation of the receding-horizon planner (the
-recipe before); the same with the paper's two channels only; and that followed by PPO
-fine-tuning. Every approach is evaluated on the same 1000 held-out maps as Table 1; the
-planners' rows come from the same cached baseline runs. Writes results/beyond/table.json and
-.md (Table 1's schema), learning_curves.png (held-out return against training wall-clock and
-episodes), rollout.gif of the best seed, and each run's records in results/beyond/runs/<row>/.
+them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 15 students). Its
+levers, each a row: three students acting as one; one student alone; DAgger imitation of the
+receding-horizon planner (the recipe before); the same with the paper's two channels only; and
+that followed by PPO fine-tuning. Every approach is evaluated on the same 1000 held-out maps
+as Table 1; the planners' rows come from the same cached baseline runs. Writes
+results/beyond/table.json and .md (Table 1's schema), learning_curves.png (held-out return
+against training wall-clock and episodes), rollout.gif of the best seed, and each run's
+records in results/beyond/runs/<row>/.
 
-TRAIN=1 trains every learned row (finished runs reused from the cache; about 3 h here from
-nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble, dagger) are
+TRAIN=1 trains every learned row (finished runs reused from the cache; about 3.5 h here from
+nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble*, dagger) are
 evaluated anew on the 1000 maps, and the two lever rows without shipped weights are read from
 their committed records (results/beyond/runs/two_channels, ppo). SHIP=1 (with TRAIN=1) exports
 the recipe's and DAgger(horizon)'s weights to models/.
@@ -75,8 +76,12 @@ DART = TrainApp(
 )
 RECIPE = DART
 # The winning row: students of the recipe acting as one (nets.Ensemble, the mean of their
-# logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE.
-ENSEMBLE = 3
+# logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE. A lever
+# row: the first students in ensembles of SMALL_ENSEMBLE.
+ENSEMBLE = 5
+SMALL_ENSEMBLE = 3
+# models/<folder>/seed<e>/ensemble.json: the shipped ensembles of each size
+ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
 # A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
 # critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
 # episode).
@@ -97,7 +102,8 @@ FINE_TUNE = replace(
     algo=AlgoConfig(name="ppo", warmup_updates=50),
 )
 LABELS_OF = {
-    "dart_ensemble": f"an ensemble of {ENSEMBLE} DART students (ours)",
+    "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
+    "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
     "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
     "dagger_ppo": "DAgger(horizon) + PPO fine-tuning, 1024 episodes (ours)",
     "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
@@ -217,6 +223,8 @@ def table_markdown(table: dict) -> str:
 
 
 def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
+    """Each student's 200-map held-out curve against training wall-clock and episodes, with
+    the ensemble's 1000-map mean (red) and every planner's (black) as levels."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -232,11 +240,15 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     for r, style in zip([r for r in rows if r["approach"] in ROWS], styles, strict=False):
         for ax in axes:
             ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
+    for r in rows:
+        if r["approach"] == "dart_ensemble":
+            for ax in axes:
+                ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
     axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
     axes[1].set_xlabel("training episodes")
     axes[0].set_ylabel("held-out return (200 maps, nats)")
     axes[1].legend(fontsize=6, loc="lower right")
-    fig.suptitle("DART(carry-on sweep) + egocentric net: held-out return during training")
+    fig.suptitle("DART students (carry-on sweep, egocentric net): held-out return during training")
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
@@ -287,15 +299,19 @@ def shipped(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
 
 
 def ensemble_runs(
-    students: list[dict], folders: list[Path], device: str, shipped: bool = False
+    students: list[dict],
+    folders: list[Path],
+    device: str,
+    shipped: bool = False,
+    size: int = ENSEMBLE,
 ) -> list[dict]:
-    """Students eK … eK + K − 1 as ensemble e (K = ENSEMBLE) in `folders[e]`, on the 1000
+    """Students eK … eK + K − 1 as ensemble e (K = `size`) in `folders[e]`, on the 1000
     held-out maps. Trained here: the folder's ensemble.json is written from the students' run
     dirs and its eval.json reused while it names the same students. `shipped` (TRAIN=0): the
     folder's own ensemble.json must name these students; it is evaluated anew."""
     runs = []
     for e, folder in enumerate(folders):
-        members = students[e * ENSEMBLE : (e + 1) * ENSEMBLE]
+        members = students[e * size : (e + 1) * size]
         seeds = [m["config"]["seed"] for m in members]
         dirs = [Path(m["run_dir"]).resolve() for m in members]
         file, record = folder / ENSEMBLE_FILE, folder / "eval.json"
@@ -343,17 +359,49 @@ def member_records(seeds: int) -> list[dict]:
     return records
 
 
-def ship_recipe(students: list[dict], together: list[dict]) -> None:
+def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
     """Export the recipe's students to models/dart/seed<s>/ and each ensemble (an
-    ensemble.json naming those, and its evaluation) to models/dart_ensemble/seed<e>/: what
-    TRAIN=0 evaluates."""
+    ensemble.json naming those, and its evaluation) to models/<ENSEMBLE_FOLDERS[size]>/seed<e>/:
+    what TRAIN=0 evaluates."""
     import shutil
 
     ship(students, "dart")
-    for run in together:
-        folder = SHIPPED / "dart_ensemble" / f"seed{run['config']['seed']}"
-        write_ensemble(folder, [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]])
-        shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+    for size, together in ensembles.items():
+        for run in together:
+            folder = SHIPPED / ENSEMBLE_FOLDERS[size] / f"seed{run['config']['seed']}"
+            members = [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]]
+            write_ensemble(folder, members)
+            shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+
+
+def learned_runs(args, device: str, root: Path, out: Path):
+    """The runs behind the learned rows: trained (or reused from the cache in `root`) with
+    `args.train`, else the shipped agents evaluated anew and the committed lever records in
+    `out`/runs/. → (students, the first `args.seeds` students, each ensemble size's folders,
+    DAgger(horizon), its two-channel and its PPO runs)."""
+    seeds = range(args.seeds)
+    if args.train:
+        recipe, horizon = replace(RECIPE, device=device), replace(HORIZON, device=device)
+        students = [
+            app_run(replace(recipe, seed=s), root, f"dart-seed{s}")
+            for s in range(ENSEMBLE * args.seeds)
+        ]
+        runs = students[: args.seeds]
+        folders = {k: [root / f"dart-ensemble{k}-seed{e}" for e in seeds] for k in ENSEMBLE_FOLDERS}
+        dagger = [app_run(replace(horizon, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        lever = replace(TWO_CHANNELS, device=device)
+        two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        tuned = fine_tuned(dagger, device, root)
+    else:
+        runs = shipped("dart", RECIPE.env, device, args.seeds)
+        students = member_records(ENSEMBLE * args.seeds)
+        folders = {
+            k: [SHIPPED / f / f"seed{e}" for e in seeds] for k, f in ENSEMBLE_FOLDERS.items()
+        }
+        dagger = shipped("dagger", HORIZON.env, device, args.seeds)
+        two = recorded_runs(out / "runs" / "two_channels")
+        tuned = recorded_runs(out / "runs" / "ppo")
+    return students, runs, folders, dagger, two, tuned
 
 
 def main(args, device: str) -> None:
@@ -364,28 +412,15 @@ def main(args, device: str) -> None:
     out = Path(args.out or "results/beyond")
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root) / "beyond"
-    seeds = range(args.seeds)
-    if args.train:
-        recipe, horizon = replace(RECIPE, device=device), replace(HORIZON, device=device)
-        students = [
-            app_run(replace(recipe, seed=s), root, f"dart-seed{s}")
-            for s in range(ENSEMBLE * args.seeds)
-        ]
-        runs = students[: args.seeds]
-        folders = [root / f"dart-ensemble{ENSEMBLE}-seed{e}" for e in seeds]
-        dagger = [app_run(replace(horizon, seed=s), root, f"dagger-seed{s}") for s in seeds]
-        lever = replace(TWO_CHANNELS, device=device)
-        two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
-        tuned = fine_tuned(dagger, device, root)
-    else:
-        runs = shipped("dart", RECIPE.env, device, args.seeds)
-        students = member_records(ENSEMBLE * args.seeds)
-        folders = [SHIPPED / "dart_ensemble" / f"seed{e}" for e in seeds]
-        dagger = shipped("dagger", HORIZON.env, device, args.seeds)
-        two = recorded_runs(out / "runs" / "two_channels")
-        tuned = recorded_runs(out / "runs" / "ppo")
-    together = ensemble_runs(students, folders, device, shipped=not args.train)
+    students, runs, folders, dagger, two, tuned = learned_runs(args, device, root, out)
+    ensembles = {
+        k: ensemble_runs(students, folders[k], device, shipped=not args.train, size=k)
+        for k in ENSEMBLE_FOLDERS
+    }
+    together = ensembles[ENSEMBLE]
     rows = learned_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    small = ensembles[SMALL_ENSEMBLE]
+    rows += learned_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
     rows += learned_rows(runs, device, "dart", RECIPE.env)
     rows += learned_rows(dagger, device, "dagger", HORIZON.env)
     rows += learned_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
@@ -411,12 +446,13 @@ def main(args, device: str) -> None:
     }
     for name, row_runs in (("dart", runs), ("dagger", dagger)):
         keep_run_records(row_runs, out / "runs" / name)
-    keep_run_records(together, out / "runs" / "dart_ensemble", ("eval.json",))
+    for size, folder in ENSEMBLE_FOLDERS.items():
+        keep_run_records(ensembles[size], out / "runs" / folder, ("eval.json",))
     if args.train:  # TRAIN=0 read these records
         keep_run_records(two, out / "runs" / "two_channels")
         keep_run_records(tuned, out / "runs" / "ppo")
     if getattr(args, "ship", 0):
-        ship_recipe(students, together)
+        ship_recipe(students, ensembles)
         ship(dagger, "dagger")
     plot_curves(runs, rows, out / "learning_curves.png")
     best = max(together, key=lambda r: r["mean"])

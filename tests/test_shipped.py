@@ -55,18 +55,18 @@ def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
         assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4), record
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_shipped_ensembles_name_their_students_and_reproduce_their_row(seed):
-    """models/dart_ensemble/seed<e> is students eK … eK + K − 1 of models/dart/ acting as one:
-    map for map the returns behind the table's first row (its first 10 held-out maps)."""
+@pytest.mark.parametrize(("K", "seed"), [(k, s) for k in (5, 3) for s in (0, 1, 2)])
+def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
+    """models/dart_ensemble*/seed<e> is students eK … eK + K − 1 of models/dart/ acting as
+    one: map for map the returns behind its table row (its first 10 held-out maps)."""
     import json
 
     from rl_mapping import beyond
     from rl_mapping.nets import Ensemble
 
-    folder = MODELS / "dart_ensemble" / f"seed{seed}"
+    assert set(beyond.ENSEMBLE_FOLDERS) == {5, 3} and beyond.ENSEMBLE == 5
+    folder = MODELS / beyond.ENSEMBLE_FOLDERS[K] / f"seed{seed}"
     net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
-    K = beyond.ENSEMBLE
     assert isinstance(net, Ensemble) and len(net.members) == K
     recorded = json.loads((folder / "eval.json").read_text())
     assert recorded["members"] == list(range(seed * K, (seed + 1) * K))
@@ -135,3 +135,18 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
     assert calls == [1000] * 4  # other students: evaluated anew
     with pytest.raises(SystemExit, match="does not name the students"):
         beyond.ensemble_runs(students[1:] + students[:1], folders, "cpu", shipped=True)
+
+
+def test_beyond_curves_draw_from_the_committed_records(tmp_path):
+    """learning_curves.png can be redrawn from what is committed: each student's held-out
+    curve (results/beyond/runs/dart/) and the table's rows, the ensemble's level among them."""
+    import json
+
+    from rl_mapping import beyond
+
+    root = MODELS.parent / "results" / "beyond"
+    runs = beyond.recorded_runs(root / "runs" / "dart")
+    rows = json.loads((root / "table.json").read_text())["rows"]
+    assert rows[0]["approach"] == "dart_ensemble" and all(r["evals"] for r in runs)
+    beyond.plot_curves(runs, rows, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 10_000
