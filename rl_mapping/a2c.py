@@ -34,7 +34,7 @@ from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
 from rl_mapping.config import TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv, observation_channels
-from rl_mapping.nets import ActorCritic, build
+from rl_mapping.nets import ActorCritic, Ensemble, build
 from rl_mapping.runinfo import git_revision, say, write_json
 from rl_mapping.seeding import train_episode
 
@@ -530,7 +530,7 @@ def start_from(learner: Learner, device) -> None:
     assert app.algo.init is not None
     path = app.algo.init
     net, trained, file = load_agent(path, app.env, str(device))
-    if file.name == "ensemble.json":
+    if isinstance(net, Ensemble):
         raise checkpoint.CheckpointError(
             f"algo.init={path!r} is an ensemble: start from one of its members"
         )

@@ -282,15 +282,14 @@ def recorded_runs(folder: Path) -> list[dict]:
         curve = seed_dir / "train_returns.json"
         if "evals" not in run and curve.is_file():
             run["evals"] = json.loads(curve.read_text())["evals"]
-        runs.append({**run, "run_dir": str(seed_dir), "recorded": True})
+        runs.append({**run, "run_dir": str(seed_dir)})
     if not runs:
         raise SystemExit(f"no records in {folder}: run `make reproduce-table PROFILE=beyond`")
     return runs
 
 
-def shipped(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
+def shipped_agents(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
     """The shipped agents models/<name>/seed<s>/ (s < `seeds`) evaluated anew on the 1000 maps."""
-
     folders = [SHIPPED / name / f"seed{s}" for s in range(seeds)]
     missing = [str(f) for f in folders if not f.is_dir()]
     if missing:
@@ -393,12 +392,12 @@ def learned_runs(args, device: str, root: Path, out: Path):
         two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
         tuned = fine_tuned(dagger, device, root)
     else:
-        runs = shipped("dart", RECIPE.env, device, args.seeds)
+        runs = shipped_agents("dart", RECIPE.env, device, args.seeds)
         students = member_records(ENSEMBLE * args.seeds)
         folders = {
             k: [SHIPPED / f / f"seed{e}" for e in seeds] for k, f in ENSEMBLE_FOLDERS.items()
         }
-        dagger = shipped("dagger", HORIZON.env, device, args.seeds)
+        dagger = shipped_agents("dagger", HORIZON.env, device, args.seeds)
         two = recorded_runs(out / "runs" / "two_channels")
         tuned = recorded_runs(out / "runs" / "ppo")
     return students, runs, folders, dagger, two, tuned

@@ -49,9 +49,9 @@ def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
     assert app.algo.name == "dagger" and app.arch.name == "egocentric" and app.seed == seed
     assert app.algo == getattr(beyond, recipe).algo
     runs = MODELS.parent / "results" / "beyond" / "runs" / name
+    result = evaluate(agent_policy(net), env, episodes=20, batch_size=20)
     for record in (runs / f"seed{seed}" / "eval.json", MODELS / name / f"seed{seed}" / "eval.json"):
         recorded = json.loads(record.read_text())
-        result = evaluate(agent_policy(net), env, episodes=20, batch_size=20)
         assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4), record
 
 
@@ -94,7 +94,7 @@ def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_pa
     with pytest.raises(SystemExit, match="PROFILE=beyond"):
         beyond.recorded_runs(tmp_path)
     with pytest.raises(SystemExit, match="TRAIN=1 SHIP=1"):
-        beyond.shipped("no_such_row", beyond.RECIPE.env, "cpu", 3)
+        beyond.shipped_agents("no_such_row", beyond.RECIPE.env, "cpu", 3)
 
 
 def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_ones(
