@@ -5,13 +5,15 @@ SEEDS   ?=
 TRAIN   ?= 1
 MAZE    ?= 0
 SHIP    ?= 0
+PUBLISH ?= 0
+MAPS    ?= 200
 SENSOR  ?= local
 EPISODES ?= 4000
 # TORCH=cuda: PyPI's torch wheel (on Linux it bundles CUDA; several GB) instead of the CPU
 # build that this project's machines keep on disk (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench reproduce-table train-paper ablations multiagent clean
+.PHONY: install test test-all lint format bench verify reproduce-table train-paper train-rl ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -48,9 +50,14 @@ bench: install
 	$(PY) -m rl_mapping.bench
 	$(PY) -m rl_mapping.readme
 
+# Writes outputs/tables/<profile>/; PUBLISH=1 (a maintainer's flag) rewrites the committed
+# pages in results/ and the README's generated blocks instead.
 reproduce-table: install
-	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP)
-	$(PY) -m rl_mapping.readme
+	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP) --publish $(PUBLISH)
+	$(if $(filter 1,$(PUBLISH)),$(PY) -m rl_mapping.readme)
+
+verify: install  # Table 1 checked map for map on its first MAPS held-out maps (~3 min at 200)
+	$(PY) -m rl_mapping.verify --maps $(MAPS)
 
 # The paper profile's learned runs, one process per architecture side by side (one thread
 # each: on 2 cores this beats one process after the other); resumable, and
@@ -59,6 +66,11 @@ train-paper: install  # fails if either process fails (e.g. stopped: resumable)
 	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
 	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
 	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
+
+# The rl profile's seeds (conf/experiment/ppo_reward.yaml), two processes at a time with one
+# thread each; resumable, and `make reproduce-table PROFILE=rl` reuses what they finished.
+train-rl: install
+	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reward --train-seed {}
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
 	$(PY) -m rl_mapping.ablations

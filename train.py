@@ -8,6 +8,7 @@ mean of the last 100 training episodes). Continue a run with `train.resume=<its 
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -15,7 +16,9 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.config import ConfigError, TrainApp, register_schemas, validate
+from rl_mapping.cli import check_overrides, remove_if_empty
+from rl_mapping.config import ConfigError, TrainApp, register_schemas, resolve_device, validate
+from rl_mapping.runinfo import say
 from rl_mapping.runs import exit_codes, set_threads, train_run
 
 
@@ -40,15 +43,42 @@ def run_dir_of(app: TrainApp, hydra_dir: Path) -> tuple[TrainApp, Path]:
 register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 
 
+def announce(app: TrainApp, run_dir: Path) -> None:
+    """The run's budget in one line before it starts (and, for the ResNet on a CPU, that it
+    needs a GPU to be practical); the loop adds an estimate after its first updates."""
+    cfg = app.train
+    updates = cfg.episodes // cfg.num_envs * app.env.episode_length // cfg.n_steps
+    device = resolve_device(app.device)
+    say(
+        f"training {app.arch.name} ({app.algo.name}) for {cfg.episodes:,} episodes × "
+        f"{cfg.num_envs} env(s), {updates:,} updates, on {device}; run dir {run_dir}"
+    )
+    if app.arch.name in ("resnet", "resnet32") and device == "cpu":
+        say(
+            "note: the ResNet trains at ~11 samples/s on a 2-core CPU (the paper's 10k "
+            "episodes: days); use a GPU (device=cuda), or fewer train.episodes to try it"
+        )
+
+
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    with exit_codes():
-        app, run_dir = run_dir_of(
-            validate(cfg, TrainApp), Path(HydraConfig.get().runtime.output_dir)
-        )
-        set_threads(app.threads)
-        train_run(app, run_dir)
+    hydra_dir = Path(HydraConfig.get().runtime.output_dir)
+    try:
+        with exit_codes():
+            app, run_dir = run_dir_of(validate(cfg, TrainApp), hydra_dir)
+            set_threads(app.threads)
+            announce(app, run_dir)
+            train_run(app, run_dir)
+            say(f"done: {run_dir} (eval.json, checkpoints/; tensorboard --logdir {run_dir})")
+    except SystemExit as stop:
+        if stop.code == 2:  # refused at start-up: leave no empty run dir behind
+            remove_if_empty(hydra_dir)
+        raise
+    if run_dir != hydra_dir:  # a resume wrote into its own dir
+        remove_if_empty(hydra_dir)
 
 
 if __name__ == "__main__":
+    with exit_codes():  # a misspelt key or group option: one line, before Hydra composes
+        check_overrides(sys.argv[1:], TrainApp)
     main()

@@ -218,32 +218,43 @@ def make_learner(app: TrainApp, run_dir: Path, rows: slice, device, logger=None)
     return Learner(app, run_dir, net, optimizer, forward, rows, logger)
 
 
+def resume_state(app: TrainApp, run_dir: Path, device) -> tuple[Path | None, dict | None]:
+    """The checkpoint a run resumes from, checked (a run dir that is there, a full checkpoint,
+    the same config), or (None, None) with `train.resume=true` and nothing to resume. Writes
+    nothing: `runs.train_runs` calls it before it locks or logs into a run dir, so a refused
+    resume leaves no file behind."""
+    cfg = app.train
+    source = run_dir if cfg.resume is True else Path(cfg.resume)
+    if cfg.resume is not True and not source.is_dir():
+        raise checkpoint.CheckpointError(
+            f"train.resume={cfg.resume!r}: no such run directory (or not a directory)"
+        )
+    path, state = checkpoint.load_latest(source, device)
+    if state is None:
+        if cfg.resume is not True:
+            raise checkpoint.CheckpointError(
+                f"train.resume={cfg.resume!r}: {source} has no checkpoint to resume"
+            )
+        return None, None
+    if "optimizer" not in state:
+        raise checkpoint.CheckpointError(
+            f"checkpoint {path} holds weights only (a shipped model?): it can be "
+            "evaluated (policy=checkpoint) but not resumed; train a new run"
+        )
+    check_same_config(state["config"], asdict(app), path)
+    return path, state
+
+
 def resume(learners: list[Learner], device) -> Progress:
     """Continue every learner at its last good checkpoint (an episode boundary); they must all
     stand at the same episode. A learner without one starts afresh (all must agree)."""
     found: list[tuple[int, int, Path, float] | None] = []
     for learner in learners:
-        cfg = learner.app.train
-        source = learner.run_dir if cfg.resume is True else Path(cfg.resume)
-        if cfg.resume is not True and not source.is_dir():
-            raise checkpoint.CheckpointError(
-                f"train.resume={cfg.resume!r}: no such run directory (or not a directory)"
-            )
-        path, state = checkpoint.load_latest(source, device)
-        if state is None:
-            if cfg.resume is not True:
-                raise checkpoint.CheckpointError(
-                    f"train.resume={cfg.resume!r}: {source} has no checkpoint to resume"
-                )
-            say(f"train.resume: no checkpoint in {source}; starting afresh")
+        path, state = resume_state(learner.app, learner.run_dir, device)
+        if state is None or path is None:
+            say(f"train.resume: no checkpoint in {learner.run_dir}; starting afresh")
             found.append(None)
             continue
-        if "optimizer" not in state:
-            raise checkpoint.CheckpointError(
-                f"checkpoint {path} holds weights only (a shipped model?): it can be "
-                "evaluated (policy=checkpoint) but not resumed; train a new run"
-            )
-        check_same_config(state["config"], asdict(learner.app), path)
         learner.net.load_state_dict(state["model"])
         learner.optimizer.load_state_dict(state["optimizer"])
         learner.history = list(state["history"])
@@ -252,7 +263,7 @@ def resume(learners: list[Learner], device) -> Progress:
         learner.mid_episode = state.get("mid_episode")
         say(
             f"resumed from {path} at episode {state['episode']}; training to "
-            f"train.episodes={cfg.episodes}"
+            f"train.episodes={learner.app.train.episodes}"
         )
     points = {f[:2] if f else None for f in found}
     if len(points) > 1:
@@ -412,7 +423,9 @@ def held_out(learner: Learner, progress: Progress, seconds: float) -> None:
     cfg = learner.app.train
     learner.net.eval()
     device = resolve_device(learner.app.device)
-    result = evaluate(agent_policy(learner.net), learner.app.env, cfg.eval_maps, device=device)
+    result = evaluate(
+        agent_policy(learner.net), learner.app.env, cfg.eval_maps, cfg.eval_seed, device=device
+    )
     learner.net.train()
     learner.evals.append(
         {
@@ -459,6 +472,7 @@ def train_many(
         disable=not cfg.progress,
     )
     progress.start = clock = time.perf_counter()
+    first_update = progress.updates
 
     with StopRequested() as stop:
         while progress.episodes < cfg.episodes and progress.updates != max_updates:
@@ -474,6 +488,8 @@ def train_many(
             progress.samples += cfg.n_steps * (env.rows // len(learners))
             rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
             log_update(learners, stats, progress, lr, clock, bar)
+            if progress.updates == first_update + ETA_UPDATES:
+                say_estimate(cfg, env.episode_length, progress, time.perf_counter() - clock)
             if env.t == 0:  # an episode boundary
                 at_boundary(learners, progress, evaluations, checkpoints)
             if stop.requested:
@@ -481,6 +497,22 @@ def train_many(
                 stop_after_update(env, learners, progress, episode_return, stop.signum)
     bar.close()
     return finish(learners, progress)
+
+
+ETA_UPDATES = 20  # updates timed for the one-line estimate of the whole run
+
+
+def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float) -> None:
+    """One line, early in a run: how long the rest of `train.episodes` will take at the pace
+    of the last ETA_UPDATES updates (the progress bar's ETA needs whole episodes)."""
+    per_update = seconds / ETA_UPDATES
+    left = (cfg.episodes - progress.episodes) / cfg.num_envs * episode_length / cfg.n_steps
+    hours = left * per_update / 3600
+    say(
+        f"estimate: {hours:.1f} h for the remaining {cfg.episodes - progress.episodes:,} "
+        f"episodes ({left:,.0f} updates at {per_update * 1000:.0f} ms, timed on the first "
+        f"{ETA_UPDATES}); train.episodes sets the budget"
+    )
 
 
 def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):
@@ -522,14 +554,14 @@ def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: li
     return env, learners, progress
 
 
-def start_from(learner: Learner, device) -> None:
-    """Load the weights of `algo.init`; the arch and env must be the ones it was trained on."""
+def init_weights(app: TrainApp, device) -> tuple[dict, Path]:
+    """The weights of `algo.init` and their file; the arch and env must be the ones they
+    were trained on (checked by `runs.preflight` before a run writes anything)."""
     from rl_mapping.evaluation import load_agent
 
-    app = learner.app
     assert app.algo.init is not None
     path = app.algo.init
-    net, trained, file = load_agent(path, app.env, str(device))
+    net, trained, file = load_agent(path, app.env, str(device), key="algo.init")
     if isinstance(net, Ensemble):
         raise checkpoint.CheckpointError(
             f"algo.init={path!r} is an ensemble: start from one of its members"
@@ -538,7 +570,13 @@ def start_from(learner: Learner, device) -> None:
         raise checkpoint.CheckpointError(
             f"algo.init={path!r}: {file} holds arch {trained.arch} but this run has {app.arch}"
         )
-    learner.net.load_state_dict(net.state_dict())
+    return net.state_dict(), file
+
+
+def start_from(learner: Learner, device) -> None:
+    """Load the weights of `algo.init` into the learner's net."""
+    weights, file = init_weights(learner.app, device)
+    learner.net.load_state_dict(weights)
     say(f"algo.init: starting from {file}")
 
 
@@ -716,6 +754,7 @@ RESUMABLE_CHANGES = {
     "eval_episodes",
     "eval_every",
     "eval_maps",
+    "eval_seed",
 }
 
 

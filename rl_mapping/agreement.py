@@ -97,9 +97,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--carry-on", action="store_true", help="a sweep teacher's carry_on")
     parser.add_argument("env", nargs="*", help="env keys as key=value, e.g. visited_channel=true")
     args = parser.parse_intermixed_args(argv)
+    if not 1 <= args.maps <= 2**31:
+        parser.error(f"--maps {args.maps} is not allowed: an integer in [1, 2**31]")
     env_cfg = parse_env(args.env)
+    # PolicyConfig checks the name and carry_on (only a sweep carries on), naming them
     teacher = make_policy(args.teacher, PolicyConfig(args.teacher, carry_on=args.carry_on))
-    net, _, _ = load_agent(args.run, env_cfg, "cpu")
+    net, _, _ = load_agent(args.run, env_cfg, "cpu", key="run")
     net.eval()
     result = agreement(net, teacher, env_cfg, args.maps, args.flyer)
     low, median = result["returns_10_50"]
@@ -130,4 +133,7 @@ def parse_env(pairs: list[str]) -> EnvConfig:
 
 
 if __name__ == "__main__":
-    main()
+    from rl_mapping.runs import exit_codes
+
+    with exit_codes():  # a bad teacher, run or env: one line, exit 2
+        main()

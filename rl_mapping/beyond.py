@@ -47,6 +47,8 @@ from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import SHIPPED, keep_run_records, ship, shipped_run
 from rl_mapping.tables import LABELS, MARKS, time_to
 
+# The committed records of the lever rows without shipped weights (what TRAIN=0 reads).
+COMMITTED = Path(__file__).resolve().parent.parent / "results" / "beyond"
 # The paper's two observation channels (the first DAgger(horizon) recipe; a lever row now).
 TWO_CHANNELS = TrainApp(
     env=EnvConfig(),
@@ -398,8 +400,8 @@ def learned_runs(args, device: str, root: Path, out: Path):
             k: [SHIPPED / f / f"seed{e}" for e in seeds] for k, f in ENSEMBLE_FOLDERS.items()
         }
         dagger = shipped_agents("dagger", HORIZON.env, device, args.seeds)
-        two = recorded_runs(out / "runs" / "two_channels")
-        tuned = recorded_runs(out / "runs" / "ppo")
+        two = recorded_runs(COMMITTED / "runs" / "two_channels")
+        tuned = recorded_runs(COMMITTED / "runs" / "ppo")
     return students, runs, folders, dagger, two, tuned
 
 
@@ -408,7 +410,7 @@ def main(args, device: str) -> None:
     `args.train` 0 evaluate the shipped agents; evaluate them beside the planners, write
     results/beyond/."""
     start = time.perf_counter()
-    out = Path(args.out or "results/beyond")
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root) / "beyond"
     students, runs, folders, dagger, two, tuned = learned_runs(args, device, root, out)

@@ -96,20 +96,27 @@ def baseline_run(
     maps: int,
     env: EnvConfig | None = None,
     policy: PolicyConfig | None = None,
+    seed: int = 0,
 ) -> dict:
-    """`maps` held-out maps of the baseline `name` (configured by `policy`; None: its
-    defaults), cached in `root/baselines/` under the env and policy keys that differ from
-    their defaults (a key added later, at its default, keeps every cached evaluation)."""
+    """`maps` held-out maps of `seed` (0: Table 1's) of the baseline `name` (configured by
+    `policy`; None: its defaults), cached in `root/baselines/` under the env and policy keys
+    that differ from their defaults (a key added later, at its default, keeps every cached
+    evaluation)."""
     env = env or EnvConfig()
     policy = policy or PolicyConfig(name=name)
-    key = {
+    key: dict[str, Any] = {
         "env": changed(asdict(env), asdict(EnvConfig())),
         "policy": changed(asdict(policy), asdict(PolicyConfig())),
     }
+    if seed:  # the test maps' key stays as it was
+        key["eval_seed"] = seed
     path = root / "baselines" / f"{name}-{maps}-{config_hash(key)}.json"
     if path.is_file():
         return json.loads(path.read_text())
-    result = evaluate(make_policy(name, policy), env, maps, device=device, progress=True, desc=name)
-    result.update(policy=name, env=asdict(env), git=git_revision())
+    desc = f"{name} (maps of seed {seed})"
+    result = evaluate(
+        make_policy(name, policy), env, maps, seed, device=device, progress=True, desc=desc
+    )
+    result.update(policy=name, env=asdict(env), eval_seed=seed, git=git_revision())
     write_json(path, result)
     return result

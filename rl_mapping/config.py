@@ -15,11 +15,10 @@ from typing import Any, TypeVar
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from rl_mapping.errors import ConfigError
+
 MAX_SIZE = 512  # env.size: the observation alone is (2N − 1)² cells per drone
-
-
-class ConfigError(ValueError):
-    """A config value that is not allowed; the message names the key."""
+MAX_SENSOR_RANGE = 32  # env.sensor_range of the range sensor
 
 
 def check(ok: bool, key: str, value: Any, allowed: str) -> None:
@@ -96,11 +95,13 @@ class EnvConfig:
         check(self.episode_length >= 1, "env.episode_length", self.episode_length, ">= 1")
         check(self.num_actions in (4, 6), "env.num_actions", self.num_actions, "4 or 6")
         check(self.sensor_range >= 1, "env.sensor_range", self.sensor_range, "an integer >= 1")
+        reach = min(2 * self.size, MAX_SENSOR_RANGE)
         check(
-            self.sensor != "range" or self.sensor_range <= 2 * self.size,
+            self.sensor != "range" or self.sensor_range <= reach,
             "env.sensor_range",
             self.sensor_range,
-            f"an integer in [1, 2 * env.size = {2 * self.size}] (a ray leaves the map sooner)",
+            f"an integer in [1, {reach}] (a ray leaves the map past 2 * env.size, and the ray "
+            f"table, built at start-up, takes ~15 s at {MAX_SENSOR_RANGE})",
         )
         check(
             0.0 < self.sensor_fov <= 360.0, "env.sensor_fov", self.sensor_fov, "degrees in (0, 360]"
@@ -165,6 +166,9 @@ class TrainConfig:
     eval_episodes: int = 1_000  # held-out maps evaluated at the end (0: skip)
     eval_every: int = 0  # episodes between held-out evaluations during training (0: none)
     eval_maps: int = 200  # held-out maps of each of those (eval/return in TensorBoard)
+    # The held-out map set of both (eval.seed of evaluate.py): 0 is Table 1's test maps; a
+    # recipe chosen by these curves names its own validation seed (conf/experiment/*.yaml).
+    eval_seed: int = 0
     resume: Any = False  # true: continue the run in this run dir; or a path to a run dir
     progress: bool = True
     # Speed options, off by default: `make bench` measures them (results/bench.md) and they
@@ -183,7 +187,20 @@ class TrainConfig:
         check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
         check(self.keep_checkpoints >= 0, "train.keep_checkpoints", self.keep_checkpoints, ">= 0")
         check(self.eval_every >= 0, "train.eval_every", self.eval_every, "an integer >= 0")
-        check(self.eval_maps >= 1, "train.eval_maps", self.eval_maps, "an integer >= 1")
+        maps = self.eval_maps
+        check(1 <= maps <= 2**31, "train.eval_maps", maps, "an integer in [1, 2**31]")
+        check(
+            self.eval_episodes <= 2**31,
+            "train.eval_episodes",
+            self.eval_episodes,
+            "an integer in [0, 2**31] (the held-out range)",
+        )
+        check(
+            0 <= self.eval_seed < 2**30,
+            "train.eval_seed",
+            self.eval_seed,
+            "an integer in [0, 2**30)",
+        )
         check(0.0 <= self.gamma <= 1.0, "train.gamma", self.gamma, "a number in [0, 1]")
         check(0 < self.lr < math.inf, "train.lr", self.lr, "a finite number > 0")
         for key in ("gamma", "lr_decay", "max_grad_norm", "entropy_coef", "value_coef"):
@@ -201,10 +218,11 @@ class TrainConfig:
         )
         check_choice("train.autocast", self.autocast, ["none", "bf16"])
         check(
-            isinstance(self.resume, bool | str),
+            isinstance(self.resume, bool)
+            or (isinstance(self.resume, str) and bool(self.resume.strip())),
             "train.resume",
             self.resume,
-            "true, false or the path of a run directory",
+            "true, false, latest or the path of a run directory",
         )
 
 
@@ -263,6 +281,12 @@ class AlgoConfig:
             self.init,
             "null with algo=dagger (it starts from scratch)",
         )
+        check(
+            self.init is None or bool(str(self.init).strip()),
+            "algo.init",
+            self.init,
+            "null or the path of a checkpoint file or run dir (an empty path names nothing)",
+        )
 
 
 @dataclass
@@ -283,7 +307,12 @@ class PolicyConfig:
         check_choice("policy.name", self.name, [*POLICIES, "checkpoint"])
         check_choice("policy.utility", self.utility, ["nearest", "gain"])
         check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
-        check(self.distance_cost >= 0, "policy.distance_cost", self.distance_cost, ">= 0")
+        check(
+            0 <= self.distance_cost < math.inf,
+            "policy.distance_cost",
+            self.distance_cost,
+            "a finite number >= 0",
+        )
         check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
         check(
             not self.carry_on or self.name in ("sweep", "oracle_sweep"),
@@ -338,6 +367,39 @@ class TrainApp:
 
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
         check_device(self.device)
+        train, algo, env = self.train, self.algo, self.env
+        if train.stagger:
+            check(
+                algo.name != "dagger",
+                "train.stagger",
+                True,
+                "false with algo=dagger (its episodes run in lock-step, behind the teacher)",
+            )
+            check(
+                algo.init is None,
+                "train.stagger",
+                True,
+                "false with algo.init (the staggered trainer starts from scratch)",
+            )
+        samples = train.num_envs * train.n_steps * env.num_agents
+        check(
+            algo.name != "ppo" or algo.minibatches <= samples,
+            "algo.minibatches",
+            algo.minibatches,
+            f"at most the rollout's samples, train.num_envs × train.n_steps × env.num_agents = "
+            f"{samples}",
+        )
+        single = ("sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan")
+        check(
+            algo.name != "dagger"
+            or algo.teacher not in single
+            or (env.num_agents == 1 and env.sensor == "local"),
+            "algo.teacher",
+            algo.teacher,
+            f"a teacher that runs with env.num_agents={env.num_agents}, env.sensor={env.sensor}: "
+            f"{algo.teacher} plans for one drone with the local sensor (frontier, myopic, "
+            "infogain and random run with any)",
+        )
 
 
 @dataclass

@@ -31,6 +31,18 @@ def summarize(returns: np.ndarray) -> dict[str, Any]:
     return {"mean": mean, "std": std, "sem": sem, "ci95": [mean - 1.96 * sem, mean + 1.96 * sem]}
 
 
+def evaluation_bytes(env_cfg: EnvConfig, batch: int) -> int:
+    """The largest buffers of `batch` envs stepped together: the float32 observations
+    `[B·D, C, W, W]` (every channel) and the episodes' sensor and policy noise
+    `[B, T, D, K + 1]` (K cells read a step)."""
+    from rl_mapping.env import observation_channels
+    from rl_mapping.sensors import SENSORS
+
+    W, D, T = env_cfg.window, env_cfg.num_agents, env_cfg.episode_length
+    K = SENSORS[env_cfg.sensor](env_cfg).offsets.shape[1]
+    return 4 * batch * D * (observation_channels(env_cfg) * W * W + T * (K + 1))
+
+
 @torch.no_grad()
 def evaluate(
     policy: Policy,
@@ -52,12 +64,9 @@ def evaluate(
     from rl_mapping.config import check_memory
 
     T = env_cfg.episode_length
-    W, B = env_cfg.window, min(batch_size, episodes)
-    check_memory(
-        4.0 * B * env_cfg.num_agents * 4 * W * W + 4.0 * B * T * 9 * env_cfg.num_agents,
-        "eval.batch_size",
-        f"{B} envs at once (observations and noise)",
-    )
+    B = min(batch_size, episodes)
+    what = f"{B} envs at once (observations and noise)"
+    check_memory(evaluation_bytes(env_cfg, B), "eval.batch_size", what)
     if not 1 <= episodes <= len(EVAL_EPISODES):
         raise ValueError(f"episodes={episodes}: the held-out range has {len(EVAL_EPISODES)} maps")
     returns, coverage, accuracy = [], [], []
@@ -131,6 +140,9 @@ def write_ensemble(folder: Path, members: list[Path]) -> Path:
     return file
 
 
+MAX_MEMBERS = 32  # agents in one ensemble.json
+
+
 def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = False):
     """The members named by an ensemble.json, each checked as `load_agent` checks one, as
     one `nets.Ensemble`; they must share an arch. → (ensemble, first member's config, file)."""
@@ -145,6 +157,17 @@ def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = 
             f'{file} is not an ensemble file: it must hold {{"members": [paths, ...]}} '
             "(checkpoint files or run dirs, relative to it)"
         ) from None
+    if len(members) > MAX_MEMBERS:
+        raise CheckpointError(
+            f"{file} names {len(members)} members: at most {MAX_MEMBERS} (each acts on every "
+            "step: an ensemble's time and memory grow with its size)"
+        )
+    nested = [m for m in members if (file.parent / m / ENSEMBLE_FILE).is_file()]
+    if nested:
+        raise CheckpointError(
+            f"{file}: member {nested[0]!r} is an ensemble itself (itself or another): members "
+            "must be checkpoint files or run dirs of single agents"
+        )
     nets, apps = [], []
     for member in members:
         net, app, _ = load_agent(str(file.parent / member), env_cfg, device, transfer)
@@ -156,12 +179,19 @@ def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = 
     return Ensemble(nets).eval(), apps[0], file
 
 
-def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = False):
+def load_agent(
+    path: str,
+    env_cfg: EnvConfig,
+    device: str,
+    transfer: bool = False,
+    key: str = "policy.path",
+):
     """A trained net from a checkpoint file or run dir, checked against the env it will face;
     a dir with an ensemble.json gives its members as one `nets.Ensemble`.
 
     The env config must equal the one it was trained on; with `transfer`, only the keys that
-    fix the shapes (SHAPE_KEYS) must. Raises CheckpointError naming both values.
+    fix the shapes (SHAPE_KEYS) must. Raises CheckpointError naming every differing key and
+    the overrides that match them; `key` names the setting the path came from.
     """
     from dataclasses import asdict
 
@@ -182,17 +212,27 @@ def load_agent(path: str, env_cfg: EnvConfig, device: str, transfer: bool = Fals
     except ConfigError as err:
         raise checkpoint.CheckpointError(f"checkpoint {file} holds a bad config: {err}") from None
     wanted = asdict(env_cfg)
-    for key, trained in asdict(app.env).items():
-        if wanted[key] != trained and (key in SHAPE_KEYS or not transfer):
-            hint = (
-                f" (evaluate with env.{key}={str(trained).lower()})"
-                if key in SHAPE_KEYS
-                else " (policy.transfer=true evaluates it anyway)"
+    differ = {
+        name: trained
+        for name, trained in asdict(app.env).items()
+        if wanted[name] != trained and (name in SHAPE_KEYS or not transfer)
+    }
+    if differ:
+
+        def overrides(values: dict) -> str:
+            return " ".join(
+                f"env.{name}={str(v).lower() if isinstance(v, bool) else v}"
+                for name, v in values.items()
             )
-            raise checkpoint.CheckpointError(
-                f"checkpoint {file} was trained with env.{key}={trained!r} but the evaluation "
-                f"has env.{key}={wanted[key]!r}{hint}"
-            )
+
+        paste = overrides(differ)
+        hint = f"add {paste}"
+        if key == "policy.path" and not set(differ) & set(SHAPE_KEYS):
+            hint += " (or policy.transfer=true to evaluate it in this env anyway)"
+        raise checkpoint.CheckpointError(
+            f"{key}: checkpoint {file} was trained with {paste}, this env has "
+            f"{overrides({name: wanted[name] for name in differ})}: {hint}"
+        )
     channels = observation_channels(app.env)
     if channels != observation_channels(env_cfg):
         raise checkpoint.CheckpointError(

@@ -38,7 +38,10 @@ def _spaces(cfg: EnvConfig) -> tuple[spaces.Box, spaces.Discrete]:
 def _config(cfg: EnvConfig | None, overrides: dict[str, Any]) -> EnvConfig:
     if cfg is not None and overrides:
         raise ValueError("pass either cfg or keyword overrides, not both")
-    cfg = cfg if cfg is not None else EnvConfig(**overrides)
+    if cfg is None:  # typed and range-checked as a Hydra override is: size="5" is refused
+        from rl_mapping.config import validate
+
+        cfg = validate(overrides, EnvConfig)
     if cfg.num_agents != 1:  # Gymnasium's single-agent API: one action per env
         raise ValueError(
             f"num_agents={cfg.num_agents} is not allowed here: the Gymnasium wrappers take 1 "
@@ -148,9 +151,14 @@ class DisasterMappingVectorEnv(VectorEnv):
         as_torch: bool = False,
         **overrides,
     ):
+        from rl_mapping.config import check_device, resolve_device
+
         self.cfg = _config(cfg, overrides)
+        if not isinstance(num_envs, int) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
         self.num_envs = num_envs
-        self.env = MappingEnv(self.cfg, num_envs, device)
+        check_device(device)
+        self.env = MappingEnv(self.cfg, num_envs, resolve_device(device))
         self.single_observation_space, self.single_action_space = _spaces(self.cfg)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)

@@ -53,6 +53,24 @@ def beta(episodes_done: int, beta_episodes: int) -> float:
     return max(0.0, 1.0 - episodes_done / beta_episodes)
 
 
+def replay_bytes(app: TrainApp) -> int:
+    """The replay buffer's bytes: `algo.buffer` observations `[C, W, W]` in bfloat16 (every
+    channel the env gives: extra channels, drones) and their int64 actions."""
+    from rl_mapping.env import observation_channels
+
+    W = app.env.window
+    return app.algo.buffer * (observation_channels(app.env) * W * W * 2 + 8)
+
+
+def batch_bytes(app: TrainApp) -> int:
+    """A replayed batch's bytes: its bfloat16 gather, the float32 copy the net reads and
+    its gradient (3 × 4 bytes a value), a lower bound of one gradient step's memory."""
+    from rl_mapping.env import observation_channels
+
+    W = app.env.window
+    return app.algo.batch_size * observation_channels(app.env) * W * W * (2 + 12)
+
+
 class Replay:
     """The most recent `capacity` (observation, teacher action) pairs; observations kept in
     bfloat16 (their values are in [−1, 1]) to halve the memory. Sampled uniformly."""
@@ -123,7 +141,9 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
 def held_out(net, app: TrainApp, device) -> float:
     """Mean return on `train.eval_maps` held-out maps, sampling from π."""
     net.eval()
-    result = evaluate(agent_policy(net), app.env, app.train.eval_maps, device=str(device))
+    result = evaluate(
+        agent_policy(net), app.env, app.train.eval_maps, app.train.eval_seed, device=str(device)
+    )
     net.train()
     return result["mean"]
 
@@ -139,7 +159,8 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
         )
     device = torch.device(resolve_device(app.device))
     W = app.env.window
-    check_memory(2.0 * algo.buffer * 2 * W * W, "algo.buffer", f"the replay of {algo.buffer:,}")
+    check_memory(replay_bytes(app), "algo.buffer", f"the replay of {algo.buffer:,} samples")
+    check_memory(batch_bytes(app), "algo.batch_size", f"a batch of {algo.batch_size:,} samples")
     env = MappingEnv(app.env, cfg.num_envs, device)
     teacher = make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
     net = make_net(app, device)

@@ -160,8 +160,10 @@ class Bumps:
 
 
 def require_single_local(env: MappingEnv, name: str) -> None:
+    from rl_mapping.errors import ConfigError
+
     if env.num_agents != 1 or not isinstance(env.sensor, LocalSensor):
-        raise ValueError(
+        raise ConfigError(
             f"policy {name} plans for one drone with the local sensor: got "
             f"env.num_agents={env.num_agents}, env.sensor={env.cfg.sensor!r}"
         )

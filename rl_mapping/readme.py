@@ -1,5 +1,6 @@
-"""Splice generated results into README.md and results/README.md: `python -m rl_mapping.readme`
-(run by `make reproduce-table`, `make multiagent` and `make bench`). Each block between
+"""Splice generated results into README.md, docs/ and results/README.md:
+`python -m rl_mapping.readme` (run by `make reproduce-table PUBLISH=1`, `make multiagent` and
+`make bench`). Each block between
 `<!-- BEGIN name -->` and `<!-- END name -->` is replaced by the file it names, so no number
 in either page is typed by hand."""
 
@@ -13,10 +14,13 @@ ROOT = Path(__file__).resolve().parent.parent
 BLOCKS = {
     "README.md": {
         "table": "results/table.md",
+        "rl-table": "results/rl/table.md",
+    },
+    "docs/findings.md": {
         "beyond-table": "results/beyond/table.md",
         "ablations": "results/ablations.md",
-        "bench": "results/bench.md",
     },
+    "docs/performance.md": {"bench": "results/bench.md"},
     "results/README.md": {
         "quick-table": "results/quick/table.md",
         "maze-table": "results/maze_table.md",

@@ -31,6 +31,7 @@ from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import ship, shipped_runs
 from rl_mapping.tables import LABELS, learned_row, table_markdown, train_seconds
+from rl_mapping.verify import RETURNS_FILE
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
 BASELINE_NAMES = (
@@ -45,8 +46,8 @@ BASELINE_NAMES = (
 )
 # Planners for one drone with the local sensor only (rl_mapping.planners).
 SINGLE_DRONE = {"sweep", "horizon", "oracle_sweep"}
-PROFILES = ["paper", "quick", "smoke", "beyond"]
-DEFAULT_SEEDS = {"paper": 3, "beyond": 3}
+PROFILES = ["paper", "quick", "smoke", "beyond", "rl"]
+DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3}
 
 
 @dataclass(frozen=True)
@@ -169,15 +170,32 @@ def parse_args() -> argparse.Namespace:
     parser.add_argument(
         "--seeds", type=int, default=None, help="training seeds (default: 3 paper/beyond, else 1)"
     )
-    parser.add_argument("--train", type=int, default=1, help="0: use the shipped checkpoints")
+    parser.add_argument(
+        "--train", type=int, default=1, choices=(0, 1), help="0: use the shipped checkpoints"
+    )
     parser.add_argument("--device", default="auto")
-    parser.add_argument("--out", default=None, help="default: results (paper), results/<profile>")
+    parser.add_argument(
+        "--out",
+        default=None,
+        help="default: outputs/tables/<profile>; with --publish 1 the committed pages, "
+        "results (paper) or results/<profile>",
+    )
+    parser.add_argument(
+        "--publish",
+        type=int,
+        default=0,
+        choices=(0, 1),
+        help="1: rewrite the committed pages in results/ (a maintainer's flag, PUBLISH=1)",
+    )
     parser.add_argument("--root", default="outputs/reproduce")
-    parser.add_argument("--maze", type=int, default=0, help="1: add the maze-prior table")
+    parser.add_argument(
+        "--maze", type=int, default=0, choices=(0, 1), help="1: add the maze-prior table"
+    )
     parser.add_argument(
         "--ship",
         type=int,
         default=0,
+        choices=(0, 1),
         help="1: export the trained runs' weights and eval.json to models/<arch>/seed<s>/ "
         "(what --train 0 evaluates); paper and beyond profiles only",
     )
@@ -189,15 +207,18 @@ def parse_args() -> argparse.Namespace:
         "no table: `make train-paper` runs one such process per architecture side by side",
     )
     args = parser.parse_args()
+    if args.out is None:
+        committed = "results" if args.profile == "paper" else f"results/{args.profile}"
+        args.out = committed if args.publish else f"outputs/tables/{args.profile}"
     if args.seeds is None:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
-    if args.ship and (args.profile not in ("paper", "beyond") or not args.train):
+    if args.ship and (args.profile not in ("paper", "beyond", "rl") or not args.train):
         raise SystemExit(
             f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
-            "models/ ships the paper and beyond profiles' trained runs (PROFILE=paper|beyond "
-            "TRAIN=1)"
+            "models/ ships the paper, beyond and rl profiles' trained runs "
+            "(PROFILE=paper|beyond|rl TRAIN=1)"
         )
     return args
 
@@ -278,6 +299,11 @@ def main() -> None:
 
         beyond.main(args, device)
         return
+    if args.profile == "rl":
+        from rl_mapping import reward
+
+        reward.main(args, device)
+        return
     root = Path(args.root) / args.profile
     if args.train_only:
         budget = profile_budgets(args.profile, device)[args.train_only]
@@ -286,7 +312,7 @@ def main() -> None:
         apps = [budget_app(args.train_only, s, budget, device) for s in range(args.seeds)]
         batch_runs(apps, root, args.train_only)
         return
-    out = Path(args.out or ("results" if args.profile == "paper" else f"results/{args.profile}"))
+    out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     maps = 30 if args.profile == "smoke" else 1000
     # baselines depend on the env and the maps only: one cache for every profile
@@ -320,7 +346,14 @@ def main() -> None:
     table = {"meta": meta, "rows": rows, "verdict": sentence}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
+    # each planner's per-map returns: what `make verify` compares a fresh evaluation with
+    planner_returns = {
+        name: {"returns": baselines[name]["returns"], "seconds": baselines[name]["seconds"]}
+        for name in BASELINE_NAMES
+    }
+    write_json(out / RETURNS_FILE, {"seed": 0, "maps": maps, "returns": planner_returns})
     print(table_markdown(table))
+    print(f"wrote {out}/" + ("" if args.publish else " (PUBLISH=1 rewrites results/ instead)"))
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint, imitation, ppo, staggered
-from rl_mapping.a2c import NonFiniteError, train_many
+from rl_mapping.a2c import NonFiniteError, init_weights, resume_state, train_many
 from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
 from rl_mapping.env import MappingEnv
@@ -32,20 +32,31 @@ def train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any
     """Train learners that differ in their seed only in one batch (`a2c.train_many`; DAgger
     and staggered runs one after another), then evaluate each and write its eval.json. Each
     run dir is locked while it is written."""
-    resolve_device(apps[0].device)  # a device that is not there fails before any file is made
+    device = resolve_device(apps[0].device)  # a missing device fails before any file is made
+    for app, run_dir in zip(apps, run_dirs, strict=True):
+        preflight(app, run_dir, device)
     with ExitStack() as locks:
         for run_dir in run_dirs:
             locks.enter_context(run_lock(run_dir))
         return _train_runs(apps, run_dirs)
 
 
+def preflight(app: TrainApp, run_dir: Path, device: str) -> None:
+    """Every refusal a run can meet before it trains, checked before anything is written into
+    `run_dir` (no lock file, no TensorBoard events): a fresh run into a dir with checkpoints,
+    a resume that finds nothing or another config, weights to start from that do not fit."""
+    if not app.train.resume and checkpoint.candidates(run_dir):
+        raise ConfigError(
+            f"run dir {run_dir} already has checkpoints: pass train.resume=true to "
+            "continue it, or hydra.run.dir=<another dir> for a new run"
+        )
+    if app.train.resume and app.algo.name != "dagger":
+        resume_state(app, Path(run_dir), device)
+    if app.algo.init:
+        init_weights(app, device)
+
+
 def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
-    for app, run_dir in zip(apps, run_dirs, strict=True):
-        if not app.train.resume and checkpoint.candidates(run_dir):
-            raise ConfigError(
-                f"run dir {run_dir} already has checkpoints: pass train.resume=true to "
-                "continue it, or hydra.run.dir=<another dir> for a new run"
-            )
     loggers = [Logger(run_dir, asdict(app)) for app, run_dir in zip(apps, run_dirs, strict=True)]
     try:
         update = ppo.update if apps[0].algo.name == "ppo" else None
@@ -80,11 +91,12 @@ def _evaluate(app: TrainApp, run_dir: Path, logger: Logger, net, result: dict) -
             agent_policy(net),
             app.env,
             app.train.eval_episodes,
+            app.train.eval_seed,
             device=resolve_device(app.device),
             progress=app.train.progress,
             desc="held-out eval",
         )
-        summary.update(held_out)
+        summary.update(held_out, eval_seed=app.train.eval_seed)
         say(format_summary(app.arch.name, held_out))
         logger.hparams(
             asdict(app),
@@ -116,6 +128,16 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
         policy, name = make_policy(app.policy.name, app.policy), app.policy.name
         if name in ORACLES:
             name += " (oracle: plans on the true map)"
+    if app.render.gif:  # first, so that it is there in seconds, whatever the evaluation takes
+        gif = Path(app.render.gif)
+        gif = gif if gif.is_absolute() else run_dir / gif  # into the run dir, not the cwd
+        env = MappingEnv(app.env, 1, device)
+        env.reset(seed=app.eval.seed, episodes=[eval_episode(app.render.episode)])
+        fresh = app.policy.name != "checkpoint"  # a planner with memory: its own copy
+        shown = make_policy(app.policy.name, app.policy) if fresh else policy
+        title = f"{name} on held-out map {app.render.episode} (seed {app.eval.seed})"
+        total = episode_gif(shown, env, title, str(gif))
+        say(f"wrote {gif} (return {total:.2f})")
     result = evaluate(
         policy,
         app.env,
@@ -129,14 +151,6 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     out = {"policy": name, **result, **extra, "config": asdict(app), "git": git_revision()}
     write_json(run_dir / "eval.json", out)
     say(format_summary(name, result))
-    if app.render.gif:
-        env = MappingEnv(app.env, 1, device)
-        env.reset(seed=app.eval.seed, episodes=[eval_episode(app.render.episode)])
-        if app.policy.name != "checkpoint":
-            policy = make_policy(app.policy.name, app.policy)  # fresh memory
-        title = f"{name} on held-out map {app.render.episode} (seed {app.eval.seed})"
-        total = episode_gif(policy, env, title, app.render.gif)
-        say(f"wrote {app.render.gif} (return {total:.2f})")
     return out
 
 
@@ -165,5 +179,8 @@ def exit_codes() -> Iterator[None]:
         say(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
         sys.exit(1)
     except KeyboardInterrupt as err:
-        say(f"interrupted: {err}", file=sys.stderr)
-        sys.exit(128 + int(getattr(err, "signum", 2)))  # 130 on SIGINT, 143 on SIGTERM
+        signum = int(getattr(err, "signum", 2))
+        what = {2: "SIGINT (Ctrl-C)", 15: "SIGTERM"}.get(signum, f"signal {signum}")
+        detail = f": {err}" if str(err) else ""
+        say(f"interrupted by {what}{detail}; what was saved is kept", file=sys.stderr)
+        sys.exit(128 + signum)  # 130 on SIGINT, 143 on SIGTERM

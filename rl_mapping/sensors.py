@@ -10,6 +10,7 @@ a new class here, not an edit of the env.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -97,15 +98,21 @@ def line_of_sight(row: int, col: int) -> list[tuple[int, int]]:
     """Cells strictly between (0, 0) and (row, col) that the segment joining their centres
     passes through, in order from the pose (sampled densely; a segment through a cell corner
     counts both cells beside it, so sight is never granted through a diagonal gap)."""
+    return list(_line_of_sight(row, col))
+
+
+@functools.cache
+def _line_of_sight(row: int, col: int) -> tuple[tuple[int, int], ...]:
     steps = 64 * max(abs(row), abs(col), 1)
-    cells: list[tuple[int, int]] = []
+    cells: dict[tuple[int, int], None] = {}  # insertion-ordered, O(1) membership
+    ends = ((0, 0), (row, col))
     for i in range(1, steps):
         s = i / steps
         for r in {math.floor(s * row + 0.5), math.ceil(s * row - 0.5)}:
             for c in {math.floor(s * col + 0.5), math.ceil(s * col - 0.5)}:
-                if (r, c) not in cells and (r, c) not in ((0, 0), (row, col)):
-                    cells.append((r, c))
-    return cells
+                if (r, c) not in ends:
+                    cells.setdefault((r, c))
+    return tuple(cells)
 
 
 def fan(max_range: int, fov_degrees: float, heading: int) -> list[tuple[int, int]]:

@@ -244,7 +244,7 @@ def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, cha
 
     env = EnvConfig(size=6, episode_length=20, **{channel: True})
     train(tiny_app(env, episodes=8), tmp_path)
-    with pytest.raises(checkpoint.CheckpointError, match=rf"evaluate with env\.{channel}=true"):
+    with pytest.raises(checkpoint.CheckpointError, match=rf"add env\.{channel}=true"):
         load_agent(str(tmp_path), EnvConfig(size=6, episode_length=20), "cpu")
     net, _, _ = load_agent(str(tmp_path), env, "cpu")
     channels = 4 if channel == "coord_channels" else 3  # coordinates take two channels

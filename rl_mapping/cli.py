@@ -1,0 +1,75 @@
+"""What train.py and evaluate.py do around Hydra: command-line overrides checked before Hydra
+composes them (one line naming a misspelt key or group option, with the allowed ones), the
+run dir of a refused run removed, and the run dir named at the end."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import shutil
+import typing
+from pathlib import Path
+
+from rl_mapping.config import ConfigError
+
+CONF = Path(__file__).resolve().parent.parent / "conf"
+
+
+def group_options(group: str, conf: Path = CONF) -> list[str]:
+    """The options of a config group: the yaml files of conf/<group>/."""
+    return sorted(p.stem for p in (conf / group).glob("*.yaml"))
+
+
+def near(word: str, choices: list[str]) -> str:
+    close = difflib.get_close_matches(word, choices, n=1)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
+def check_key(key: str, schema: type) -> None:
+    """`key` ("train.episodes") must name a field of `schema`, level by level."""
+    kind: typing.Any = schema
+    parts = key.split(".")
+    for depth, part in enumerate(parts):
+        if not (isinstance(kind, type) and dataclasses.is_dataclass(kind)):
+            return  # below a plain field (e.g. a dict): Hydra's own checks apply
+        fields = [f.name for f in dataclasses.fields(kind)]
+        if part not in fields:
+            where = ".".join(parts[:depth]) or "the config"
+            prefix = ".".join(parts[:depth])
+            hint = near(part, fields)
+            allowed = [f"{prefix}.{f}" if prefix else f for f in fields]
+            raise ConfigError(f"{key}: not a key of {where}; {hint}choose from {allowed}")
+        kind = typing.get_type_hints(kind)[part]
+
+
+def check_overrides(argv: list[str], schema: type, conf: Path = CONF) -> None:
+    """Every `key=value` of `argv` names a key of `schema`, and every `group=option` (also
+    `+experiment=<name>`) an option in conf/<group>/; Hydra's flags and `hydra.*` keys pass.
+    Raises ConfigError with one line naming the key and what is allowed."""
+    for arg in argv:
+        if arg.startswith("-") or "=" not in arg:
+            continue
+        key, value = arg.split("=", 1)
+        key = key.lstrip("+~")
+        if key.startswith("hydra") or "/" in key:
+            continue
+        if "." not in key and (conf / key).is_dir():
+            options = group_options(key, conf)
+            for choice in value.split(","):  # a multirun sweep lists several
+                if choice and choice not in options:
+                    hint = near(choice, options)
+                    raise ConfigError(
+                        f"{key}={choice!r} is not allowed: {hint}choose one of {options}"
+                    )
+            continue
+        check_key(key, schema)
+
+
+def remove_if_empty(run_dir: Path) -> None:
+    """Remove a refused run's dir when it holds nothing but Hydra's own files (its .hydra/
+    and an empty or one-line log), so refusals leave no empty run dirs behind."""
+    if not run_dir.is_dir():
+        return
+    left = [p for p in run_dir.iterdir() if p.name != ".hydra" and not p.name.endswith(".log")]
+    if not left:
+        shutil.rmtree(run_dir, ignore_errors=True)

@@ -1,0 +1,30 @@
+"""Recipes as config: `conf/experiment/<name>.yaml`, read by train.py
+(`python train.py +experiment=<name>`) and by the table commands through `recipe` below, so a
+recipe's values live in one file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rl_mapping.config import ConfigError, TrainApp, register_schemas, validate
+
+CONF = Path(__file__).resolve().parent.parent / "conf"
+
+
+def names() -> list[str]:
+    """The recipes in conf/experiment/."""
+    return sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+
+
+def recipe(name: str, *overrides: str) -> TrainApp:
+    """The TrainApp that `python train.py +experiment=<name> <overrides…>` runs."""
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    if name not in names():
+        raise ConfigError(f"experiment={name!r} is not allowed: choose one of {names()}")
+    register_schemas()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"+experiment={name}", *overrides])
+    return validate({k: v for k, v in cfg.items() if k != "hydra"}, TrainApp)

@@ -1,0 +1,71 @@
+"""PROFILE=rl (rl_mapping.reward): the recipe read from conf/experiment, every row's figures
+its runs' own, the test and validation map sets kept apart."""
+
+import json
+from argparse import Namespace
+
+import numpy as np
+import pytest
+
+from rl_mapping import reward
+from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.experiments import names, recipe
+
+TINY = (
+    "env.size=6",
+    "env.episode_length=20",
+    "train.num_envs=4",
+    "train.episodes=8",
+    "train.n_steps=5",
+    "train.eval_every=4",
+    "train.eval_maps=3",
+    "train.eval_episodes=4",
+    "train.checkpoint_every=4",
+    "train.progress=false",
+)
+
+
+def test_recipe_is_the_experiment_file():
+    app = recipe("ppo_reward", "seed=2")
+    assert app.seed == 2 and app.algo.name == "ppo" and app.arch.name == "egocentric"
+    assert app.env.visited_channel and app.train.bootstrap_at_time_limit
+    assert app.train.eval_seed != reward.TEST_SEED  # choices read off validation maps
+    assert "ppo_reward" in names()
+    with pytest.raises(ConfigError, match="experiment='nope'"):
+        recipe("nope")
+
+
+def test_evaluate_command_names_every_changed_env_key():
+    env = EnvConfig(time_channel=True, bump_channel=True)
+    cmd = reward.evaluate_command("models/x/seed0", env, greedy=True)
+    assert cmd == (
+        "python evaluate.py policy=checkpoint policy.path=models/x/seed0 "
+        "env.time_channel=true env.bump_channel=true policy.greedy=true"
+    )
+
+
+def test_time_to_reads_the_first_point_at_the_mark():
+    evals = [{"return": 200, "train_seconds": 1}, {"return": 320, "train_seconds": 5}]
+    assert reward.time_to(evals, 317.06) == 5 and reward.time_to(evals, 400) is None
+
+
+@pytest.mark.slow
+def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
+    args = Namespace(train=1, seeds=2, out=str(tmp_path / "results"), root=str(tmp_path / "o"))
+    monkeypatch.setattr(reward, "PLANNERS", {"myopic": reward.PLANNERS["myopic"]})
+    reward.main(args, "cpu", overrides=TINY, maps=5)
+    table = json.loads((tmp_path / "results" / "table.json").read_text())
+    learned, greedy, myopic = table["rows"]
+    assert learned["signal"] == "reward" and learned["seeds"] == 2 and learned["maps"] == 5
+    assert learned["selected_on"] == table["meta"]["validation_seed"] != 0
+    tests = [json.loads(open(f"{d}/eval_test.json").read()) for d in learned["run_dirs"]]
+    assert learned["mean"] == pytest.approx(np.mean([t["returns"] for t in tests]))
+    valid = [json.loads(open(f"{d}/eval.json").read()) for d in learned["run_dirs"]]
+    assert all(v["eval_seed"] == learned["selected_on"] for v in valid)
+    assert learned["validation_mean"] == pytest.approx(np.mean([v["mean"] for v in valid]))
+    assert valid[0]["returns"] != tests[0]["returns"]  # other maps
+    assert len(valid[0]["evals"]) == 2 and greedy["approach"] == "ppo_reward_greedy"
+    assert myopic["validation_mean"] != myopic["mean"]
+    for name in ("table.md", "learning_curves.png", "rollout.gif"):
+        assert (tmp_path / "results" / name).stat().st_size > 0
+    assert "validation" in (tmp_path / "results" / "table.md").read_text()
