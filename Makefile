@@ -10,7 +10,7 @@ MAPS    ?= 200
 SENSOR  ?= local
 EPISODES ?= 4000
 # TORCH=cuda: PyPI's torch wheel (on Linux it bundles CUDA; several GB) instead of the CPU
-# build that this project's machines keep on disk (back to CPU: rm -rf .venv; make install).
+# build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
 .PHONY: install test test-all lint format bench verify reproduce-table train-paper train-rl ablations multiagent clean

@@ -11,7 +11,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_overrides, remove_if_empty
+from rl_mapping.cli import check_disk, check_overrides, remove_if_empty
 from rl_mapping.config import EvalApp, register_schemas, validate
 from rl_mapping.runinfo import say
 from rl_mapping.runs import eval_run, exit_codes, set_threads
@@ -37,4 +37,5 @@ def main(cfg: DictConfig) -> None:
 if __name__ == "__main__":
     with exit_codes():  # a misspelt key or group option: one line, before Hydra composes
         check_overrides(sys.argv[1:], EvalApp)
+        check_disk(sys.argv[1:])
     main()

@@ -16,7 +16,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_overrides, remove_if_empty
+from rl_mapping.cli import check_disk, check_overrides, remove_if_empty
 from rl_mapping.config import ConfigError, TrainApp, register_schemas, resolve_device, validate
 from rl_mapping.runinfo import say
 from rl_mapping.runs import exit_codes, set_threads, train_run
@@ -81,4 +81,5 @@ def main(cfg: DictConfig) -> None:
 if __name__ == "__main__":
     with exit_codes():  # a misspelt key or group option: one line, before Hydra composes
         check_overrides(sys.argv[1:], TrainApp)
+        check_disk(sys.argv[1:])
     main()

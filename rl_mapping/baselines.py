@@ -1,7 +1,8 @@
 """Hand-made policies. Each maps the env's current state to actions `[B·D]`, batched.
 
 A policy is any callable `(env) -> actions [B·D] long` (one per drone; D = 1: one per env);
-`BASELINES` registers them by name for `evaluate.py policy=<name>`. They read the belief,
+`rl_mapping.policies.POLICIES`, the one registry, names them for `evaluate.py policy=<name>`.
+They read the belief,
 never the true map. With several drones, myopic and infogain choose greedily drone by drone
 (`one_target_each`); random and frontier choose for each drone on its own.
 """
@@ -282,11 +283,3 @@ def sample(probs: torch.Tensor, uniform: torch.Tensor) -> torch.Tensor:
     stream and not from the batch's."""
     cdf = probs.cumsum(1)
     return (uniform[:, None] >= cdf).sum(1).clamp_(max=probs.shape[1] - 1)
-
-
-BASELINES: dict[str, Policy] = {
-    "myopic": myopic,
-    "infogain": infogain,
-    "random": random,
-    "frontier_classic": frontier,
-}

@@ -24,7 +24,6 @@ from typing import Any
 import torch
 
 from rl_mapping.a2c import train, train_many
-from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
@@ -314,7 +313,7 @@ def roofline_section(device: torch.device, quick: bool, env: dict, training: dic
 def evaluation_section(device: torch.device, quick: bool) -> dict[str, Any]:
     """Seconds to evaluate myopic (2 threads and 1) and each planner on the held-out maps."""
     episodes = 100 if quick else 1000
-    myopic = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
+    myopic = evaluate(make_policy("myopic"), EnvConfig(), episodes, device=str(device))
     print(f"myopic evaluation, {episodes} episodes: {myopic['seconds']:.2f} s")
     planners = {}
     for name in ("frontier", "sweep", "horizon"):
@@ -323,7 +322,7 @@ def evaluation_section(device: torch.device, quick: bool) -> dict[str, Any]:
         print(f"{name} evaluation, {episodes} episodes: {planners[name]:.2f} s")
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
-    one_thread = evaluate(BASELINES["myopic"], EnvConfig(), episodes, device=str(device))
+    one_thread = evaluate(make_policy("myopic"), EnvConfig(), episodes, device=str(device))
     torch.set_num_threads(threads)
     print(f"myopic evaluation with 1 thread: {one_thread['seconds']:.2f} s")
     return {

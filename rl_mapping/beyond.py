@@ -35,13 +35,12 @@ from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run, baseline_run, batch_runs
 from rl_mapping.config import (
     AlgoConfig,
-    ArchConfig,
     EnvConfig,
     PolicyConfig,
-    TrainApp,
     TrainConfig,
 )
 from rl_mapping.evaluation import ENSEMBLE_FILE, evaluate, load_agent, summarize, write_ensemble
+from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import SHIPPED, keep_run_records, ship, shipped_run
@@ -49,33 +48,12 @@ from rl_mapping.tables import LABELS, MARKS, time_to
 
 # The committed records of the lever rows without shipped weights (what TRAIN=0 reads).
 COMMITTED = Path(__file__).resolve().parent.parent / "results" / "beyond"
-# The paper's two observation channels (the first DAgger(horizon) recipe; a lever row now).
-TWO_CHANNELS = TrainApp(
-    env=EnvConfig(),
-    arch=ArchConfig(name="egocentric"),
-    train=TrainConfig(episodes=1500, num_envs=32, eval_every=250, eval_maps=200),
-    algo=AlgoConfig(name="dagger", teacher="horizon", beta_episodes=500),
-)
-# DAgger(horizon), the recipe until DART's: + the failed-move memory and the time left as
-# observation channels (a failed move is certain information the belief does not hold; the
-# teacher remembers it).
-HORIZON = replace(TWO_CHANNELS, env=EnvConfig(bump_channel=True, time_channel=True))
-# DART (Laskey et al. 2017) imitation of the carry-on sweep: the teacher flies every step
-# (β stays 1), a tenth of its moves made at random with its labels kept, so the student learns
-# the sweep's own plan and how to recover from mistakes; + the cells stood on as a channel
-# (the sweep's lane order is read from them).
-DART = TrainApp(
-    env=EnvConfig(bump_channel=True, time_channel=True, visited_channel=True),
-    arch=ArchConfig(name="egocentric"),
-    train=TrainConfig(episodes=1500, num_envs=32, eval_every=250, eval_maps=200),
-    algo=AlgoConfig(
-        name="dagger",
-        teacher="sweep",
-        teacher_carry_on=True,
-        teacher_noise=0.1,
-        beta_episodes=100_000,
-    ),
-)
+# DART (Laskey et al. 2017) imitation of the carry-on sweep, the recipe: conf/experiment/dart.yaml.
+DART = recipe("dart")
+# DAgger(horizon), the recipe until DART's: conf/experiment/dagger_horizon.yaml.
+HORIZON = recipe("dagger_horizon")
+# A lever: the same with the paper's two observation channels only.
+TWO_CHANNELS = replace(HORIZON, env=EnvConfig())
 RECIPE = DART
 # The winning row: students of the recipe acting as one (nets.Ensemble, the mean of their
 # logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE. A lever
@@ -441,9 +419,7 @@ def main(args, device: str) -> None:
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
-        "recipe": "python train.py algo=dagger algo.teacher=sweep algo.teacher_carry_on=true "
-        "algo.teacher_noise=0.1 algo.beta_episodes=100000 arch=egocentric env.bump_channel=true "
-        "env.time_channel=true env.visited_channel=true train.episodes=1500 train.num_envs=32",
+        "recipe": "python train.py +experiment=dart (conf/experiment/dart.yaml)",
     }
     for name, row_runs in (("dart", runs), ("dagger", dagger)):
         keep_run_records(row_runs, out / "runs" / name)

@@ -65,6 +65,30 @@ def check_overrides(argv: list[str], schema: type, conf: Path = CONF) -> None:
         check_key(key, schema)
 
 
+MIN_FREE_BYTES = 50 * 2**20  # below this a run could not write its first checkpoint
+
+
+def check_disk(argv: list[str], default: str = "outputs") -> None:
+    """Refuse, before Hydra makes the run dir, a run whose dir (`hydra.run.dir=…`, else
+    `outputs/`) lies on a full disk: one line instead of Hydra's traceback."""
+    import os
+
+    target = Path(default)
+    for arg in argv:
+        if arg.startswith(("hydra.run.dir=", "hydra.sweep.dir=")):
+            target = Path(arg.split("=", 1)[1])
+    existing = target.resolve()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    free = shutil.disk_usage(existing).free
+    if free < MIN_FREE_BYTES:
+        raise OSError(
+            28,
+            f"no space left: {free / 2**20:.0f} MB free (pass hydra.run.dir=<elsewhere>)",
+            os.fspath(existing),
+        )
+
+
 def remove_if_empty(run_dir: Path) -> None:
     """Remove a refused run's dir when it holds nothing but Hydra's own files (its .hydra/
     and an empty or one-line log), so refusals leave no empty run dirs behind."""

@@ -291,7 +291,7 @@ class AlgoConfig:
 
 @dataclass
 class PolicyConfig:
-    name: str = "myopic"  # a baseline from rl_mapping.baselines.BASELINES, or "checkpoint"
+    name: str = "myopic"  # a policy of rl_mapping.policies.POLICIES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)

@@ -72,15 +72,35 @@ def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:
     return torch.stack([rows[:, :, None].expand(-1, -1, W), cols[:, None, :].expand(-1, W, -1)], 1)
 
 
+def checked_device(device: str | torch.device) -> torch.device:
+    """`device` as a torch.device this machine has: cpu, or cuda[:n] with a GPU there (mps,
+    meta or a typo are refused, naming what is allowed)."""
+    try:
+        found = torch.device(device)
+    except (RuntimeError, TypeError):
+        found = None
+    if found is None or found.type not in ("cpu", "cuda"):
+        raise ValueError(f"device={str(device)!r} is not allowed: cpu, cuda or cuda:<index>")
+    if found.type == "cuda" and (
+        not torch.cuda.is_available() or (found.index or 0) >= torch.cuda.device_count()
+    ):
+        raise ValueError(f"device={str(device)!r}: this torch sees no such CUDA GPU; use cpu")
+    return found
+
+
 class MappingEnv:
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
+        if type(cfg).__name__ != "EnvConfig":  # config.py is not imported here (no circle)
+            raise TypeError(f"cfg is a {type(cfg).__name__}: pass an EnvConfig(...)")
+        # built anew, so checked again: a config changed after it was built skipped its checks
+        cfg = type(cfg)(**{f: getattr(cfg, f) for f in cfg.__dataclass_fields__})
         self.cfg = cfg
         self.num_envs = num_envs
         self.num_agents = D = cfg.num_agents
         self.rows = num_envs * D  # one row per drone
-        self.device = torch.device(device)
+        self.device = checked_device(device)
         self.size = N = cfg.size
         self.num_actions = cfg.num_actions
         self.episode_length = cfg.episode_length
@@ -148,11 +168,19 @@ class MappingEnv:
         K = self.sensor_offsets.shape[1]
         if seed is None:
             seed = secrets.randbelow(SEED_RANGE.stop)
-        seeds = [seed] * B if isinstance(seed, int) else [int(s) for s in seed]
+        if isinstance(seed, float | str) or not isinstance(seed, int | Sequence | torch.Tensor):
+            raise ValueError(
+                f"seed={seed!r} is not allowed: an integer in [0, 2**30) or one per env"
+            )
+        seeds = [seed] * B if isinstance(seed, int) else [s for s in seed]
+        seeds = [
+            int(s) if isinstance(s, torch.Tensor) and not s.is_floating_point() else s
+            for s in seeds
+        ]
         if len(seeds) != B:
             raise ValueError(f"seed has {len(seeds)} entries: expected one, or {B} (one per env)")
         for s in seeds:
-            if isinstance(s, bool) or s not in SEED_RANGE:
+            if isinstance(s, bool) or not isinstance(s, int) or s not in SEED_RANGE:
                 raise ValueError(f"seed={s!r} is not allowed: an integer in [0, 2**30)")
         episodes = self._check_episodes(episodes)
         if maps is not None:
@@ -327,6 +355,13 @@ class MappingEnv:
             raise RuntimeError("observe() before reset(): call reset() first")
         if out is None:
             out = torch.empty(self.rows, self.channels, W, W, device=self.device)
+        elif out.shape != (self.rows, self.channels, W, W) or out.dtype != torch.float32:
+            raise ValueError(
+                f"out has shape {tuple(out.shape)} and dtype {out.dtype}: expected "
+                f"{(self.rows, self.channels, W, W)} float32"
+            )
+        elif out.device != self.device:
+            raise ValueError(f"out is on {out.device}: expected {self.device}")
         grid = self._interior(self.features)  # [B, 2, N, N], a strided view
         if D > 1:
             grid = grid.repeat_interleave(D, 0)
@@ -464,6 +499,9 @@ class MappingEnv:
         return episodes
 
     def _check_maps(self, maps: torch.Tensor) -> torch.Tensor:
+        maps = torch.as_tensor(maps)  # numpy arrays too
+        if maps.is_meta:
+            raise ValueError("maps is a meta tensor (no data): pass real bool maps")
         expected = (self.num_envs, self.size, self.size)
         if tuple(maps.shape) != expected:
             raise ValueError(f"maps has shape {tuple(maps.shape)}: expected {expected}")
@@ -472,6 +510,9 @@ class MappingEnv:
         return maps
 
     def _check_poses(self, poses: torch.Tensor, maps: torch.Tensor | None) -> torch.Tensor:
+        poses = torch.as_tensor(poses)  # numpy arrays and lists too
+        if poses.is_meta:
+            raise ValueError("poses is a meta tensor (no data): pass real (row, col) values")
         if tuple(poses.shape) != (self.rows, 2):
             raise ValueError(
                 f"poses has shape {tuple(poses.shape)}: expected ({self.rows}, 2), one per drone"

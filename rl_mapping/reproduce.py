@@ -239,8 +239,8 @@ def learned_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], 
             runs[arch] = batch_runs(apps, root, arch)
         else:
             shipped = shipped_runs(arch, device, 20 if args.profile == "smoke" else 1000)
-            if not shipped:
-                note = f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
+            if not shipped:  # a budget this device cannot run says so, as TRAIN=1 would
+                note = budget.note or f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
                 rows.append({"approach": arch, "not_run": True, "note": note})
                 continue
             runs[arch] = shipped

@@ -37,6 +37,7 @@ from rl_mapping.shipping import SHIPPED, keep_run_records, ship
 from rl_mapping.tables import LABELS
 
 RECIPE = "ppo_reward"
+COMMITTED = Path(__file__).resolve().parent.parent / "results" / "rl"  # the levers' records
 TEST_SEED = 0  # Table 1's maps
 MAPS = 1000
 # Hand-made policies compared on both map sets; the carry-on sweep is a configured sweep.
@@ -51,6 +52,10 @@ PLANNERS = {
     "infogain": PolicyConfig(name="infogain"),
     "random": PolicyConfig(name="random"),
 }
+# Levers tried against the recipe, each its overrides on top of it: trained by
+# `python -m rl_mapping.reward --train-seed S --lever NAME`, their validation curves kept in
+# results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same episodes.
+LEVERS = {"lr3e-4": ("train.lr=3e-4",)}
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
 MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
@@ -250,6 +255,8 @@ def table_markdown(table: dict) -> str:
         f"Reproduce a seed from its shipped weights: `{learned['evaluate']}` (add eval.seed=… "
         "for maps of your own).",
     ]
+    if table.get("levers"):
+        lines += ["", "Levers tried (validation maps, 100 a point):", "", *table["levers"]]
     return "\n".join(lines) + "\n"
 
 
@@ -305,17 +312,42 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     net, _, _ = load_agent(best["run_dir"], app.env, device)
     save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
-    table = {"meta": meta, "rows": rows}
+    table = {"meta": meta, "rows": rows, "levers": lever_lines(runs, COMMITTED / "levers")}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
     print(table_markdown(table))
 
 
-def train_seed(seed: int, device: str = "cpu", root: str = "outputs/reproduce") -> dict:
-    """Seed `seed` of the recipe in the profile's cache: the exact run TRAIN=1 makes (reused
-    when finished, resumed when interrupted). `make train-rl` runs the seeds side by side."""
-    app = recipe(RECIPE, f"seed={seed}", f"device={device}")
-    return app_run(app, Path(root) / "rl", f"{RECIPE}-seed{seed}")
+def train_seed(
+    seed: int, device: str = "cpu", root: str = "outputs/reproduce", lever: str | None = None
+) -> dict:
+    """Seed `seed` of the recipe (with a lever's overrides) in the profile's cache: the exact
+    run TRAIN=1 makes (reused when finished, resumed when interrupted). `make train-rl` runs
+    the recipe's seeds side by side."""
+    extra = LEVERS[lever] if lever else ()
+    app = recipe(RECIPE, f"seed={seed}", f"device={device}", *extra)
+    name = f"{RECIPE}-{lever}" if lever else RECIPE
+    return app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
+
+
+def lever_lines(runs: list[dict], levers: Path) -> list[str]:
+    """For each lever kept in `levers`/<name>/seed<s>/train_returns.json: its validation
+    curve beside the recipe's same seed at the same episodes (a lever stopped early shows
+    the points it reached)."""
+    recipe_curves = {r["config"]["seed"]: r.get("evals") or [] for r in runs}
+    lines = []
+    for folder in sorted(p for p in levers.glob("*/seed*") if (p / "train_returns.json").is_file()):
+        seed = int(folder.name.removeprefix("seed"))
+        curve = json.loads((folder / "train_returns.json").read_text())["evals"]
+        base = {e["episode"]: e["return"] for e in recipe_curves.get(seed, [])}
+        points = ", ".join(
+            f"{e['episode']}: {e['return']:.1f}"
+            + (f" ({base[e['episode']]:.1f})" if e["episode"] in base else "")
+            for e in curve
+        )
+        overrides = " ".join(LEVERS.get(folder.parent.name, ("?",)))
+        lines.append(f"- `{overrides}`, seed {seed}: episode: validation return (recipe) {points}")
+    return lines
 
 
 if __name__ == "__main__":
@@ -327,8 +359,9 @@ if __name__ == "__main__":
 
     parser = argparse.ArgumentParser(description="train one seed of the rl profile's recipe")
     parser.add_argument("--train-seed", type=int, required=True)
+    parser.add_argument("--lever", choices=sorted(LEVERS), default=None)
     parser.add_argument("--root", default="outputs/reproduce")
     args = parser.parse_args()
     torch.set_num_threads(1)  # one process a core: `make train-rl`
     with exit_codes():
-        print(train_seed(args.train_seed, root=args.root)["mean"])
+        print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])

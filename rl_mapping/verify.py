@@ -61,8 +61,9 @@ def planner_check(name: str, record: dict) -> Check:
     return Check(name, lambda: make_policy(name), EnvConfig(), record["returns"], record["seconds"])
 
 
-def checks(results: Path = RESULTS, models: Path = MODELS) -> list[Check]:
+def checks(results: Path | None = None, models: Path | None = None) -> list[Check]:
     """Table 1's approaches: the planners (fastest first) then the shipped agents."""
+    results, models = results or RESULTS, models or MODELS
     file = results / RETURNS_FILE
     if not file.is_file():
         raise SystemExit(f"{file} is missing: `make reproduce-table PUBLISH=1` writes it")

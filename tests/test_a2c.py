@@ -122,8 +122,8 @@ def test_resume_refuses_another_env(tmp_path):
 def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     """Passes only when learning works: 2000 episodes of an 8×8 map (about 15 s of CPU)."""
     from rl_mapping.acting import agent_policy
-    from rl_mapping.baselines import BASELINES
     from rl_mapping.evaluation import evaluate
+    from rl_mapping.policies import make_policy
 
     env = EnvConfig(size=8, episode_length=50)
     app = TrainApp(
@@ -144,7 +144,7 @@ def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     )
     net, _ = train(app, tmp_path)
     agent = evaluate(agent_policy(net), env, 500)
-    rand = evaluate(BASELINES["random"], env, 500)
+    rand = evaluate(make_policy("random"), env, 500)
     assert agent["ci95"][0] > rand["ci95"][1] + 3, (agent["mean"], rand["mean"])
     assert agent["mean"] > 1.3 * rand["mean"]
 

@@ -6,7 +6,6 @@ import torch
 
 from rl_mapping import belief
 from rl_mapping.baselines import (
-    BASELINES,
     infogain_scores,
     myopic,
     myopic_scores,
@@ -16,6 +15,7 @@ from rl_mapping.baselines import (
 from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
 from tests.helpers import set_belief
 
 FREE = -math.inf
@@ -150,11 +150,11 @@ def test_sample_inverts_the_cdf_by_hand():
 @pytest.mark.slow
 def test_evaluation_identical_in_one_batch_or_in_chunks():
     cfg = EnvConfig()
-    one = evaluate(BASELINES["random"], cfg, episodes=1000, seed=3, batch_size=1000)
-    chunks = evaluate(BASELINES["random"], cfg, episodes=1000, seed=3, batch_size=100)
+    one = evaluate(make_policy("random"), cfg, episodes=1000, seed=3, batch_size=1000)
+    chunks = evaluate(make_policy("random"), cfg, episodes=1000, seed=3, batch_size=100)
     assert one["returns"] == chunks["returns"]
-    one = evaluate(BASELINES["myopic"], cfg, episodes=1000, batch_size=1000)
-    chunks = evaluate(BASELINES["myopic"], cfg, episodes=1000, batch_size=100)
+    one = evaluate(make_policy("myopic"), cfg, episodes=1000, batch_size=1000)
+    chunks = evaluate(make_policy("myopic"), cfg, episodes=1000, batch_size=100)
     assert one["returns"] == chunks["returns"]
     assert len(one["entropy_curve"]) == cfg.episode_length + 1
     assert one["entropy_curve"][0] == pytest.approx(625 * math.log(2))

@@ -4,9 +4,9 @@ import pytest
 import torch
 
 from rl_mapping.a2c import act, make_net
-from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
 from rl_mapping.env import MappingEnv
+from rl_mapping.policies import make_policy
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 
@@ -27,7 +27,7 @@ def test_step_observe_and_policies_make_no_host_sync(cfg):
         with torch.no_grad():
             for _ in range(10):
                 for name in policies:
-                    env.step(BASELINES[name](env))
+                    env.step(make_policy(name)(env))
                 env.step(act(net, env.observe(out), env.action_noise()))
     finally:
         torch.cuda.set_sync_debug_mode(0)
@@ -39,8 +39,8 @@ def test_cuda_matches_cpu():
     cpu.reset(seed=4)
     gpu.reset(seed=4)
     for _ in range(50):
-        a = BASELINES["myopic"](cpu)
-        assert torch.equal(a, BASELINES["myopic"](gpu).cpu())
+        a = make_policy("myopic")(cpu)
+        assert torch.equal(a, make_policy("myopic")(gpu).cpu())
         r_cpu, _ = cpu.step(a)
         r_gpu, _ = gpu.step(a.cuda())
         assert torch.allclose(r_cpu, r_gpu.cpu(), atol=1e-4)

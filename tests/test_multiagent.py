@@ -6,10 +6,11 @@ import pytest
 import torch
 
 from rl_mapping.a2c import train
-from rl_mapping.baselines import BASELINES, one_target_each
+from rl_mapping.baselines import one_target_each
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
 from tests.helpers import tiny_app
 
 L4 = math.log(4.0)
@@ -102,7 +103,7 @@ def test_greedy_baselines_give_each_drone_its_own_target():
     assert one_target_each(env, scores).tolist() == [0, 1]  # drone 1's best is taken
     env.step(torch.tensor([0, 1]))
     for name in ("myopic", "infogain"):
-        actions = BASELINES[name](env)
+        actions = make_policy(name)(env)
         targets = env.cell + env.move_offsets[actions]
         assert targets[0] != targets[1], name
 
@@ -112,7 +113,7 @@ def test_more_drones_map_more_in_the_same_steps():
     for k in (1, 2, 4):
         cfg = EnvConfig(size=10, episode_length=40, num_agents=k)
         returns[k] = {
-            name: evaluate(BASELINES[name], cfg, episodes=30, batch_size=30)["mean"]
+            name: evaluate(make_policy(name), cfg, episodes=30, batch_size=30)["mean"]
             for name in ("myopic", "random")
         }
     for name in ("myopic", "random"):

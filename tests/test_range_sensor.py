@@ -6,7 +6,6 @@ import math
 import pytest
 import torch
 
-from rl_mapping.baselines import BASELINES
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
@@ -188,7 +187,7 @@ def test_baselines_with_the_range_sensor_beat_random():
     }
     assert returns["myopic"] > returns["random"] and returns["frontier"] > returns["random"]
     with pytest.raises(ValueError, match="infogain needs env.sensor=local"):
-        evaluate(BASELINES["infogain"], cfg, episodes=2, batch_size=2)
+        evaluate(make_policy("infogain"), cfg, episodes=2, batch_size=2)
 
 
 def test_a_reach_beyond_the_map_fits():

@@ -177,6 +177,18 @@ def test_a_refused_changed_settings_resume_leaves_no_events_file(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
+def test_a_full_disk_is_refused_before_the_run_dir_is_made(tmp_path, monkeypatch):
+    from collections import namedtuple
+
+    from rl_mapping import cli
+
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(cli.shutil, "disk_usage", lambda path: usage(1, 1, 2**20))
+    with pytest.raises(OSError, match="no space left") as err:
+        cli.check_disk([f"hydra.run.dir={tmp_path}/new/run"])
+    assert err.value.filename == str(tmp_path)
+
+
 def test_a_refused_runs_empty_hydra_dir_is_removed(tmp_path):
     (tmp_path / "run" / ".hydra").mkdir(parents=True)
     (tmp_path / "run" / "train.log").write_text("")

@@ -55,6 +55,7 @@ def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
         assert result["returns"] == pytest.approx(recorded["returns"][:20], abs=1e-4), record
 
 
+@pytest.mark.slow  # 6 ensembles of 3-5 members: the fast suite keeps the single agents
 @pytest.mark.parametrize(("K", "seed"), [(k, s) for k in (5, 3) for s in (0, 1, 2)])
 def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     """models/dart_ensemble*/seed<e> is students eK … eK + K − 1 of models/dart/ acting as

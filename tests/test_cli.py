@@ -1,0 +1,51 @@
+"""train.py and evaluate.py as a newcomer meets them: the budget and an estimate first, the
+run dir at the end, a GIF in the run dir before the evaluation, nothing left by a refusal."""
+
+import subprocess
+import sys
+
+import pytest
+
+from tests.helpers import ROOT, TINY
+
+pytestmark = pytest.mark.slow  # subprocess runs
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+
+
+def test_train_says_its_budget_an_estimate_and_where_it_went(tmp_path):
+    run_dir = tmp_path / "run"
+    proc = run(
+        "train.py", *TINY, "train.episodes=40", "train.eval_episodes=2", f"hydra.run.dir={run_dir}"
+    )
+    assert proc.returncode == 0, proc.stderr
+    out = proc.stdout
+    assert f"run dir {run_dir}" in out and "40 episodes × 8 env(s), 20 updates" in out
+    assert "estimate:" in out and f"done: {run_dir}" in out
+
+
+def test_evaluate_writes_its_gif_into_the_run_dir_and_names_it(tmp_path):
+    run_dir = tmp_path / "eval"
+    proc = run(
+        "evaluate.py",
+        "policy=myopic",
+        "eval.episodes=2",
+        "render.gif=m.gif",
+        f"hydra.run.dir={run_dir}",
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert (run_dir / "m.gif").stat().st_size > 0 and f"wrote {run_dir / 'm.gif'}" in proc.stdout
+    assert f"done: {run_dir / 'eval.json'}" in proc.stdout
+
+
+def test_a_refused_evaluation_leaves_no_run_dir(tmp_path):
+    run_dir = tmp_path / "eval"
+    proc = run(
+        "evaluate.py", "policy=checkpoint", "policy.path=nowhere", f"hydra.run.dir={run_dir}"
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert not run_dir.exists()

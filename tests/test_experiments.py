@@ -1,0 +1,29 @@
+"""conf/experiment/*.yaml: every recipe composes and validates, and the shipped agents were
+trained by the recipe that names them."""
+
+import json
+from dataclasses import asdict
+
+import pytest
+
+from rl_mapping.experiments import names, recipe
+from tests.helpers import ROOT
+
+SHIPPED = {"dart": "models/dart/seed0", "dagger_horizon": "models/dagger/seed0"}
+
+
+@pytest.mark.parametrize("name", names())
+def test_every_recipe_composes_into_a_valid_config(name):
+    app = recipe(name, "train.episodes=2", "seed=3")
+    assert app.train.episodes == 2 and app.seed == 3
+
+
+@pytest.mark.parametrize(("name", "folder"), SHIPPED.items())
+def test_a_shipped_agent_was_trained_by_its_recipe(name, folder):
+    trained = json.loads((ROOT / folder / "eval.json").read_text())["config"]
+    wanted = asdict(recipe(name, "seed=0"))
+    ignore = {"resume", "progress", "eval_seed"}  # how it ran, not what it computed
+    for group in ("env", "arch", "algo", "train"):
+        # keys added since it was trained are at their defaults there
+        same = {k: v for k, v in wanted[group].items() if k in trained[group] and k not in ignore}
+        assert {k: trained[group][k] for k in same} == same, group

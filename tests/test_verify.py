@@ -1,0 +1,57 @@
+"""make verify: fresh returns compared map for map with the committed ones."""
+
+import json
+
+import pytest
+
+from rl_mapping import verify
+from rl_mapping.config import EnvConfig
+from rl_mapping.evaluation import evaluate
+from rl_mapping.policies import make_policy
+
+
+def write_results(folder, learned: bool):
+    """A results dir whose table has the random policy (and the shipped MLP seeds)."""
+    returns = evaluate(make_policy("random"), EnvConfig(), 4)
+    record = {"returns": returns["returns"], "seconds": 1.0}
+    (folder / "returns.json").write_text(json.dumps({"returns": {"random": record}}))
+    rows = [{"approach": "random"}, {"approach": "resnet", "not_run": True}]
+    rows += [{"approach": "mlp"}] if learned else []
+    (folder / "table.json").write_text(json.dumps({"rows": rows}))
+    (folder / "table.md").write_text("| the committed table |\n")
+
+
+@pytest.fixture
+def results(tmp_path, monkeypatch):
+    write_results(tmp_path, learned=False)
+    monkeypatch.setattr(verify, "RESULTS", tmp_path)
+    return tmp_path
+
+
+def test_every_approach_of_the_table_is_checked(tmp_path):
+    write_results(tmp_path, learned=True)
+    labels = [c.label for c in verify.checks(tmp_path)]
+    assert labels[0] == "random" and all("mlp seed" in x for x in labels[1:]) and len(labels) == 4
+
+
+def test_matching_returns_pass_and_a_changed_one_fails(results, capsys):
+    assert verify.main(["--maps", "4"]) == 0
+    out = capsys.readouterr().out
+    assert "matches map for map" in out and "the committed table" in out and "estimate" in out
+    data = json.loads((results / "returns.json").read_text())
+    data["returns"]["random"]["returns"][2] += 0.5
+    (results / "returns.json").write_text(json.dumps(data))
+    assert verify.main(["--maps", "4"]) == 1
+    assert "DIFFERS (max Δ 0.5000)" in capsys.readouterr().out
+
+
+def test_a_shipped_agent_reproduces_its_committed_returns():
+    check = verify.agent_check(verify.MODELS / "mlp" / "seed0")
+    fresh = evaluate(check.policy(), check.env, 8)
+    assert verify.compare(fresh["returns"], check.committed) <= verify.TOLERANCE
+
+
+def test_maps_out_of_range_are_refused():
+    with pytest.raises(SystemExit) as stop:
+        verify.main(["--maps", "0"])
+    assert stop.value.code == 2
