@@ -21,7 +21,7 @@ from __future__ import annotations
 import torch
 from torch.distributions import Categorical
 
-from rl_mapping.a2c import Learner, Progress, Rollout, clipped_step
+from rl_mapping.learner import Learner, Progress, Rollout, clipped_step
 
 
 def gae(

@@ -21,6 +21,7 @@ BLOCKS = {
         "ablations": "results/ablations.md",
     },
     "docs/performance.md": {"bench": "results/bench.md"},
+    "results/rl/README.md": {"rl-levers": "results/rl/levers.md"},
     "results/README.md": {
         "quick-table": "results/quick/table.md",
         "maze-table": "results/maze_table.md",

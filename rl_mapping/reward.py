@@ -255,8 +255,7 @@ def table_markdown(table: dict) -> str:
         f"Reproduce a seed from its shipped weights: `{learned['evaluate']}` (add eval.seed=… "
         "for maps of your own).",
     ]
-    if table.get("levers"):
-        lines += ["", "Levers tried (validation maps, 100 a point):", "", *table["levers"]]
+
     return "\n".join(lines) + "\n"
 
 
@@ -315,7 +314,10 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     table = {"meta": meta, "rows": rows, "levers": lever_lines(runs, COMMITTED / "levers")}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
+    levers = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(table["levers"])
+    (out / "levers.md").write_text(levers + "\n")
     print(table_markdown(table))
+    print(levers)
 
 
 def train_seed(

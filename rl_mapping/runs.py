@@ -10,14 +10,16 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping import checkpoint, imitation, ppo, staggered
-from rl_mapping.a2c import NonFiniteError, init_weights, resume_state, train_many
+from rl_mapping import a2c, checkpoint, imitation, ppo, staggered
 from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
+from rl_mapping.learner import NonFiniteError
+from rl_mapping.onpolicy import train_many
 from rl_mapping.policies import ORACLES, make_policy
 from rl_mapping.render import episode_gif
+from rl_mapping.resuming import init_weights, resume_state
 from rl_mapping.runinfo import git_revision, run_lock, say, write_json
 from rl_mapping.seeding import eval_episode
 from rl_mapping.tb import Logger
@@ -56,22 +58,35 @@ def preflight(app: TrainApp, run_dir: Path, device: str) -> None:
         init_weights(app, device)
 
 
+def lockstep(apps, run_dirs, loggers, update):
+    """S learners in one lock-step batch (`onpolicy.train_many`); staggered envs one learner
+    at a time (`train.stagger`: each has its own envs)."""
+    if apps[0].train.stagger:
+        return [
+            staggered.train(a, d, log, update)
+            for a, d, log in zip(apps, run_dirs, loggers, strict=True)
+        ]
+    return train_many(apps, list(run_dirs), loggers, update_fn=update)
+
+
+def dagger(apps, run_dirs, loggers, update=None):
+    """Imitation runs one after another (each its own teacher and replay)."""
+    return [imitation.train(a, d, log) for a, d, log in zip(apps, run_dirs, loggers, strict=True)]
+
+
+# algo.name → (trainer, its update): one learner is one entry here and one file.
+LEARNERS = {
+    "a2c": (lockstep, a2c.update),
+    "ppo": (lockstep, ppo.update),
+    "dagger": (dagger, None),
+}
+
+
 def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
     loggers = [Logger(run_dir, asdict(app)) for app, run_dir in zip(apps, run_dirs, strict=True)]
     try:
-        update = ppo.update if apps[0].algo.name == "ppo" else None
-        if apps[0].algo.name == "dagger":
-            trained = [
-                imitation.train(a, d, log)
-                for a, d, log in zip(apps, run_dirs, loggers, strict=True)
-            ]
-        elif apps[0].train.stagger:  # one learner at a time: each has its own envs
-            trained = [
-                staggered.train(a, d, log, update)
-                for a, d, log in zip(apps, run_dirs, loggers, strict=True)
-            ]
-        else:
-            trained = train_many(apps, list(run_dirs), loggers, update_fn=update)
+        trainer, update = LEARNERS[apps[0].algo.name]
+        trained = trainer(apps, run_dirs, loggers, update)
         return [
             _evaluate(app, run_dir, logger, net, result)
             for app, run_dir, logger, (net, result) in zip(

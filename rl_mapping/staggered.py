@@ -22,22 +22,13 @@ from typing import Any
 import torch
 from tqdm import tqdm
 
-from rl_mapping.a2c import (
-    Every,
-    Learner,
-    Progress,
-    Rollout,
-    at_boundary,
-    finish,
-    learning_rate,
-    log_update,
-    make_learner,
-    update,
-)
+from rl_mapping.a2c import update
 from rl_mapping.acting import act
 from rl_mapping.config import ConfigError, TrainApp, resolve_device
 from rl_mapping.env import MappingEnv
+from rl_mapping.learner import Every, Learner, Progress, Rollout, learning_rate, make_learner
 from rl_mapping.nets import ActorCritic
+from rl_mapping.onpolicy import at_boundary, finish, log_update
 from rl_mapping.seeding import train_episode
 
 

@@ -98,18 +98,23 @@ def main(argv: list[str] | None = None) -> int:
         f"held-out maps, each map's return against the committed one (recorded evaluation "
         f"time {recorded / 60:.1f} min on the table's machine); nothing in the repo is written"
     )
-    start, worst, factor = time.perf_counter(), 0.0, None
+    start, worst, said = time.perf_counter(), 0.0, False
+    spent = expected_so_far = 0.0
     bar = tqdm(total=round(recorded, 1), unit="s", desc="verify", file=sys.stdout)
     for i, check in enumerate(todo):
         began = time.perf_counter()
         result = evaluate(check.policy(), check.env, args.maps, 0, device="cpu")
         took = time.perf_counter() - began
         expected = check.seconds * args.maps / 1000
-        if factor is None and expected > 0:
-            factor = took / expected
+        spent, expected_so_far = spent + took, expected_so_far + expected
+        # this machine's pace against the table's, over what ran so far (the first, fastest
+        # approaches are mostly overhead: the estimate waits for a few seconds of them)
+        factor = spent / expected_so_far if expected_so_far > 0 else 1.0
+        if not said and expected_so_far >= 2.0:
             estimate = recorded * factor
             tqdm.write(f"estimate on this machine: {estimate / 60:.1f} min in all")
-            bar.total = round(estimate, 1)
+            said = True
+        bar.total = round(recorded * factor, 1)
         delta = compare(result["returns"], check.committed)
         worst = max(worst, delta)
         verdict = "matches map for map" if delta <= TOLERANCE else f"DIFFERS (max Δ {delta:.4f})"
@@ -117,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
             f"[{i + 1}/{len(todo)}] {check.label:34s} {result['mean']:7.2f} "
             f"(committed {np.mean(check.committed[: args.maps]):7.2f}): {verdict}"
         )
-        bar.update(round(expected * (factor or 1.0), 1))
+        bar.update(round(expected * factor, 1))
     bar.close()
     wall = time.perf_counter() - start
     ok = worst <= TOLERANCE

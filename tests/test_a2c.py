@@ -6,8 +6,9 @@ import pytest
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import a2c_loss, learning_rate, make_net, nstep_returns, train
+from rl_mapping.a2c import a2c_loss, nstep_returns, train
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.learner import learning_rate, make_net
 from tests.helpers import tiny_app
 
 
@@ -228,7 +229,7 @@ def test_the_paper_profile_trains_what_the_paper_trained():
 
 
 def test_the_notebook_window_is_training_episodes_12400_to_12500():
-    from rl_mapping.a2c import notebook_window_mean
+    from rl_mapping.onpolicy import notebook_window_mean
     from rl_mapping.tables import notebook_window
 
     history = [0.0] * 12_400 + [1.0] * 100 + [5.0] * 7_500  # a released run's 20k episodes

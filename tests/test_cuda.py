@@ -3,9 +3,10 @@
 import pytest
 import torch
 
-from rl_mapping.a2c import act, make_net
+from rl_mapping.acting import act
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
 from rl_mapping.env import MappingEnv
+from rl_mapping.learner import make_net
 from rl_mapping.policies import make_policy
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")

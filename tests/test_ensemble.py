@@ -80,9 +80,9 @@ def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
     from dataclasses import replace
     from types import SimpleNamespace
 
-    from rl_mapping.a2c import start_from
     from rl_mapping.beyond import RECIPE
     from rl_mapping.config import AlgoConfig
+    from rl_mapping.resuming import start_from
 
     folder = write_ensemble(tmp_path / "ens", [MODELS / "dart" / "seed0"]).parent
     app = replace(RECIPE, algo=AlgoConfig(name="ppo", init=str(folder)))

@@ -100,9 +100,9 @@ class AlwaysRight:
 
 @pytest.mark.parametrize("noise", [0.0, 0.4])
 def test_dart_noise_moves_that_share_of_the_teachers_steps_and_keeps_its_labels(noise):
-    from rl_mapping.a2c import adam, make_net
     from rl_mapping.env import MappingEnv
     from rl_mapping.imitation import dagger_episodes
+    from rl_mapping.learner import adam, make_net
 
     app = tiny_app(EnvConfig(size=6, episode_length=50), num_envs=64)
     app.algo = AlgoConfig(name="dagger", teacher_noise=noise, buffer=64 * 50)

@@ -13,7 +13,7 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.errors import HydraException
 
-from rl_mapping import a2c, checkpoint
+from rl_mapping import a2c, checkpoint, learner, seeding
 from rl_mapping.config import ConfigError, EvalApp, TrainApp, validate
 from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
 from tests.helpers import ROOT, TINY, tiny_app
@@ -161,7 +161,7 @@ def test_nonfinite_loss_stops_training_and_keeps_the_last_good_checkpoint(tmp_pa
         return (loss * float("nan") if calls["n"] > 20 else loss), stats
 
     monkeypatch.setattr(a2c, "a2c_loss", poisoned)
-    with pytest.raises(a2c.NonFiniteError, match="update 20, episode 40"):
+    with pytest.raises(learner.NonFiniteError, match="update 20, episode 40"):
         a2c.train(tiny_app(episodes=64), tmp_path)
     path, state = checkpoint.load_latest(tmp_path)
     assert state["episode"] == 40 and not (tmp_path / "checkpoints" / "final.pt").exists()
@@ -250,4 +250,4 @@ def test_train_and_eval_seeds_come_from_disjoint_ranges():
     assert not train_seeds & eval_seeds
     assert all(seed < 2**31 for seed in train_seeds) and all(s >= 2**31 for s in eval_seeds)
     with pytest.raises(AssertionError):
-        a2c.train_episode(2**31)
+        seeding.train_episode(2**31)

@@ -12,7 +12,7 @@ from dataclasses import replace
 import pytest
 import torch
 
-from rl_mapping import a2c, checkpoint
+from rl_mapping import a2c, checkpoint, learner, resuming
 from rl_mapping.config import ConfigError, EnvConfig, TrainConfig, resolve_device
 from rl_mapping.evaluation import load_agent
 from rl_mapping.runinfo import atomic_write_bytes, run_lock
@@ -87,11 +87,11 @@ def test_nonfinite_values_are_refused_at_start_and_never_saved(tmp_path):
     with pytest.raises(ConfigError, match="train.gamma"):
         TrainConfig(gamma=math.nan)
     app = tiny_app(episodes=16)
-    learner = a2c.make_learner(app, tmp_path, slice(0, 8), torch.device("cpu"))
+    one = learner.make_learner(app, tmp_path, slice(0, 8), torch.device("cpu"))
     with torch.no_grad():
-        learner.net.policy.weight.fill_(math.nan)
-    with pytest.raises(a2c.NonFiniteError, match="not saved"):
-        a2c.save(learner, a2c.Progress(), tmp_path / "x.pt")
+        one.net.policy.weight.fill_(math.nan)
+    with pytest.raises(learner.NonFiniteError, match="not saved"):
+        resuming.save(one, learner.Progress(), tmp_path / "x.pt")
     assert not (tmp_path / "x.pt").exists()
     # a file with NaN weights written by other means is refused when loaded
     state = {"config": {}, "model": {"w": torch.tensor([math.nan])}, "episode": 0}

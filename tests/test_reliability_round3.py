@@ -81,6 +81,17 @@ def test_the_replay_estimate_is_the_replay_buffer_allocated():
     assert imitation.replay_bytes(app) == replay.obs.nbytes + replay.actions.nbytes
 
 
+def test_the_rollout_estimate_is_the_rollout_storage_allocated():
+    from rl_mapping.learner import Rollout
+    from rl_mapping.onpolicy import rollout_bytes
+
+    env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
+    app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
+    storage = Rollout.empty(4, MappingEnv(env, 2 * 3, "cpu"))  # two learners' rows
+    allocated = sum(t.nbytes for t in vars(storage).values())
+    assert rollout_bytes(app, learners=2) == allocated
+
+
 @pytest.mark.parametrize(
     "env",
     [
@@ -203,7 +214,7 @@ def test_a_refused_runs_empty_hydra_dir_is_removed(tmp_path):
 def test_an_init_of_another_env_names_every_key_and_no_evaluate_option(tmp_path):
     app = TrainApp(algo=AlgoConfig(name="ppo", init=str(ROOT / "models" / "dart" / "seed0")))
     app = replace(app, arch=replace(app.arch, name="egocentric"), device="cpu")
-    from rl_mapping.a2c import init_weights
+    from rl_mapping.resuming import init_weights
 
     with pytest.raises(checkpoint.CheckpointError) as err:
         init_weights(app, "cpu")

@@ -66,6 +66,6 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
     assert valid[0]["returns"] != tests[0]["returns"]  # other maps
     assert len(valid[0]["evals"]) == 2 and greedy["approach"] == "ppo_reward_greedy"
     assert myopic["validation_mean"] != myopic["mean"]
-    for name in ("table.md", "learning_curves.png", "rollout.gif"):
+    for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif"):
         assert (tmp_path / "results" / name).stat().st_size > 0
     assert "validation" in (tmp_path / "results" / "table.md").read_text()
