@@ -111,12 +111,35 @@ def tenth(returns: np.ndarray) -> float:
     return float(np.percentile(returns, 10))
 
 
-def learned_row(runs: list[dict], tests: list[dict], app: TrainApp, greedy: bool) -> dict:
+def greedy_validation(run: dict, env: EnvConfig, seed: int, device: str, maps: int) -> dict:
+    """`run`'s final weights acting greedily on `maps` validation maps (`seed`): the other
+    half of the sampled-or-greedy choice, made on these maps. Cached in a trained run's dir
+    and kept with the table's records (results/rl/runs/), which a shipped agent reads."""
+    name = "eval_validation_greedy.json"
+    path = Path(run["run_dir"]) / name
+    if run.get("shipped"):
+        path = COMMITTED / "runs" / f"seed{run['config']['seed']}" / name
+    if path.is_file():
+        cached = json.loads(path.read_text())
+        if cached["episodes"] == maps:
+            return cached
+    net, _, _ = load_agent(run["run_dir"], env, device)
+    desc = f"{RECIPE} seed {run['config']['seed']} (greedy, validation maps)"
+    result = evaluate(
+        agent_policy(net, greedy=True), env, maps, seed, device=device, progress=True, desc=desc
+    )
+    write_json(path, result)
+    return result
+
+
+def learned_row(
+    runs: list[dict], tests: list[dict], validation: list[float], app: TrainApp, greedy: bool
+) -> dict:
     """The recipe's row: test maps pooled over the seeds (and each seed's mean), the
-    validation maps beside them, the training time and time to score."""
+    validation maps beside them (`validation`: each seed's mean), the training time and time
+    to score."""
     returns = np.concatenate([np.asarray(t["returns"]) for t in tests])
     seed_means = [t["mean"] for t in tests]
-    validation = [r["mean"] for r in runs if r.get("eval_seed") == app.train.eval_seed]
     folder = f"models/{RECIPE}/seed0"
     return {
         "approach": RECIPE + ("_greedy" if greedy else ""),
@@ -131,8 +154,8 @@ def learned_row(runs: list[dict], tests: list[dict], app: TrainApp, greedy: bool
         "seeds": len(tests),
         "seed_means": seed_means,
         "seed_range": [min(seed_means), max(seed_means)],
-        "validation_mean": float(np.mean(validation)) if validation and not greedy else None,
-        "validation_seed_means": validation if not greedy else None,
+        "validation_mean": float(np.mean(validation)),
+        "validation_seed_means": validation,
         "coverage": float(np.mean([t["coverage"] for t in tests])),
         "train_seconds": float(sum(r["train_seconds"] for r in runs)),
         "episodes_trained": runs[0]["episodes_trained"],
@@ -227,8 +250,9 @@ def table_markdown(table: dict) -> str:
         )
         valid = f"{r['validation_mean']:.2f}" if r.get("validation_mean") is not None else "–"
         train = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
+        label = r["label"] + (" **(selected on validation)**" if r.get("selected") else "")
         lines.append(
-            f"| {r['label']} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
+            f"| {label} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
             f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {r['p10']:.1f} | {seeds} | {valid} | "
             f"{train} |"
         )
@@ -280,9 +304,18 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     else:
         runs = shipped_runs(args.seeds, device)
     rows: list[dict[str, Any]] = []
+    seed = app.train.eval_seed
     for greedy in (False, True):
+        if greedy:
+            validation = [greedy_validation(r, app.env, seed, device, maps)["mean"] for r in runs]
+        else:
+            validation = [r["mean"] for r in runs if r.get("eval_seed") == seed]
         tests = [test_result(run, app.env, device, greedy, maps) for run in runs]
-        rows.append(learned_row(runs, tests, app, greedy))
+        rows.append(learned_row(runs, tests, validation, app, greedy))
+    # the headline mode, sampled or greedy, is the one with the higher validation mean
+    best = max(rows[:2], key=lambda r: r["validation_mean"])
+    best["selected"] = True
+    rows[:2] = [best, *(r for r in rows[:2] if r is not best)]
     planners = [
         planner_row(name, policy, device, root, app.train.eval_seed, maps)
         for name, policy in PLANNERS.items()
@@ -303,7 +336,8 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         "train_seconds": rows[0]["train_seconds"],
     }
     if args.train:
-        keep_run_records(runs, out / "runs", ("eval.json", "eval_test*.json", "train_returns.json"))
+        kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
+        keep_run_records(runs, out / "runs", kept)
     if getattr(args, "ship", 0):
         ship(runs, RECIPE)
     plot_curves(runs, planners, out / "learning_curves.png")

@@ -55,7 +55,10 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
     monkeypatch.setattr(reward, "PLANNERS", {"myopic": reward.PLANNERS["myopic"]})
     reward.main(args, "cpu", overrides=TINY, maps=5)
     table = json.loads((tmp_path / "results" / "table.json").read_text())
-    learned, greedy, myopic = table["rows"]
+    rows = {r["approach"]: r for r in table["rows"]}
+    learned, greedy, myopic = rows["ppo_reward"], rows["ppo_reward_greedy"], rows["myopic"]
+    assert table["rows"][0].get("selected") and not table["rows"][1].get("selected")
+    assert table["rows"][0]["validation_mean"] >= table["rows"][1]["validation_mean"]
     assert learned["signal"] == "reward" and learned["seeds"] == 2 and learned["maps"] == 5
     assert learned["selected_on"] == table["meta"]["validation_seed"] != 0
     tests = [json.loads(open(f"{d}/eval_test.json").read()) for d in learned["run_dirs"]]
@@ -64,7 +67,11 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
     assert all(v["eval_seed"] == learned["selected_on"] for v in valid)
     assert learned["validation_mean"] == pytest.approx(np.mean([v["mean"] for v in valid]))
     assert valid[0]["returns"] != tests[0]["returns"]  # other maps
-    assert len(valid[0]["evals"]) == 2 and greedy["approach"] == "ppo_reward_greedy"
+    assert len(valid[0]["evals"]) == 2
+    greedy_valid = [
+        json.loads(open(f"{d}/eval_validation_greedy.json").read()) for d in learned["run_dirs"]
+    ]
+    assert greedy["validation_mean"] == pytest.approx(np.mean([v["mean"] for v in greedy_valid]))
     assert myopic["validation_mean"] != myopic["mean"]
     for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif"):
         assert (tmp_path / "results" / name).stat().st_size > 0

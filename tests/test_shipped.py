@@ -151,3 +151,21 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     assert rows[0]["approach"] == "dart_ensemble" and all(r["evals"] for r in runs)
     beyond.plot_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
+    """models/ppo_reward/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
+    its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
+    import json
+
+    from rl_mapping.experiments import recipe
+
+    app = recipe("ppo_reward", f"seed={seed}")
+    net, trained, _ = load_agent(str(MODELS / "ppo_reward" / f"seed{seed}"), app.env, "cpu")
+    assert trained.algo == app.algo and trained.arch == app.arch and trained.seed == seed
+    records = MODELS.parent / "results" / "rl" / "runs" / f"seed{seed}"
+    for file, map_seed in (("eval_test.json", 0), ("eval.json", app.train.eval_seed)):
+        result = evaluate(agent_policy(net), app.env, episodes=20, seed=map_seed, batch_size=20)
+        recorded = json.loads((records / file).read_text())["returns"][:20]
+        assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
