@@ -100,7 +100,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     start, worst, said = time.perf_counter(), 0.0, False
     spent = expected_so_far = 0.0
-    bar = tqdm(total=round(recorded, 1), unit="s", desc="verify", file=sys.stdout)
+    bar = tqdm(
+        total=round(recorded),
+        desc="verify",
+        file=sys.stdout,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of evaluation [{elapsed}<{remaining}]",
+    )
     for i, check in enumerate(todo):
         began = time.perf_counter()
         result = evaluate(check.policy(), check.env, args.maps, 0, device="cpu")
@@ -110,11 +115,11 @@ def main(argv: list[str] | None = None) -> int:
         # this machine's pace against the table's, over what ran so far (the first, fastest
         # approaches are mostly overhead: the estimate waits for a few seconds of them)
         factor = spent / expected_so_far if expected_so_far > 0 else 1.0
-        if not said and expected_so_far >= 2.0:
+        if not said and expected_so_far >= 10.0:
             estimate = recorded * factor
             tqdm.write(f"estimate on this machine: {estimate / 60:.1f} min in all")
             said = True
-        bar.total = round(recorded * factor, 1)
+        bar.total = round(recorded * factor)
         delta = compare(result["returns"], check.committed)
         worst = max(worst, delta)
         verdict = "matches map for map" if delta <= TOLERANCE else f"DIFFERS (max Δ {delta:.4f})"

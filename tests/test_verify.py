@@ -13,7 +13,7 @@ from rl_mapping.policies import make_policy
 def write_results(folder, learned: bool):
     """A results dir whose table has the random policy (and the shipped MLP seeds)."""
     returns = evaluate(make_policy("random"), EnvConfig(), 4)
-    record = {"returns": returns["returns"], "seconds": 1000.0}  # 4 s for 4 maps
+    record = {"returns": returns["returns"], "seconds": 5000.0}  # 20 s for 4 maps
     (folder / "returns.json").write_text(json.dumps({"returns": {"random": record}}))
     rows = [{"approach": "random"}, {"approach": "resnet", "not_run": True}]
     rows += [{"approach": "mlp"}] if learned else []
