@@ -16,7 +16,7 @@ def shipped(arch: str) -> list[Path]:
     return sorted((MODELS / arch).glob("seed*")) or [MODELS / arch]
 
 
-@pytest.mark.parametrize("arch", ["mlp", "cnn"])
+@pytest.mark.parametrize("arch", ["mlp", pytest.param("cnn", marks=pytest.mark.slow)])
 def test_shipped_checkpoints_evaluate_and_reproduce_their_runs(arch):
     """Every shipped seed loads and runs, far above random; one shipped with its run's
     eval.json gives, map for map, the returns that run recorded (its first 10 held-out maps)."""
@@ -33,6 +33,7 @@ def test_shipped_checkpoints_evaluate_and_reproduce_their_runs(arch):
             assert result["returns"] == pytest.approx(recorded, abs=1e-4), folder
 
 
+@pytest.mark.slow  # six agents; the fast suite keeps one shipped MLP and one reward agent
 @pytest.mark.parametrize(
     ("name", "recipe", "seed"),
     [(n, r, s) for n, r in (("dart", "RECIPE"), ("dagger", "HORIZON")) for s in (0, 1, 2)],
@@ -153,7 +154,7 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
 def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
     """models/ppo_reward/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
