@@ -11,7 +11,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_disk, check_overrides, remove_if_empty
+from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal
 from rl_mapping.config import EvalApp, register_schemas, validate
 from rl_mapping.runinfo import say
 from rl_mapping.runs import eval_run, exit_codes, set_threads
@@ -22,16 +22,11 @@ register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 @hydra.main(config_path="conf", config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    try:
-        with exit_codes():
-            app = validate(cfg, EvalApp)
-            set_threads(app.threads)
-            eval_run(app, run_dir)
-            say(f"done: {run_dir / 'eval.json'}")
-    except SystemExit as stop:
-        if stop.code == 2:  # refused at start-up: leave no empty run dir behind
-            remove_if_empty(run_dir)
-        raise
+    with no_dir_left_on_refusal(run_dir), exit_codes():
+        app = validate(cfg, EvalApp)
+        set_threads(app.threads)
+        eval_run(app, run_dir)
+        say(f"done: {run_dir / 'eval.json'}")
 
 
 if __name__ == "__main__":

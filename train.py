@@ -16,7 +16,7 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_disk, check_overrides, remove_if_empty
+from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal, remove_if_empty
 from rl_mapping.config import ConfigError, TrainApp, register_schemas, resolve_device, validate
 from rl_mapping.runinfo import say
 from rl_mapping.runs import exit_codes, set_threads, train_run
@@ -63,17 +63,12 @@ def announce(app: TrainApp, run_dir: Path) -> None:
 @hydra.main(config_path="conf", config_name="config", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     hydra_dir = Path(HydraConfig.get().runtime.output_dir)
-    try:
-        with exit_codes():
-            app, run_dir = run_dir_of(validate(cfg, TrainApp), hydra_dir)
-            set_threads(app.threads)
-            announce(app, run_dir)
-            train_run(app, run_dir)
-            say(f"done: {run_dir} (eval.json, checkpoints/; tensorboard --logdir {run_dir})")
-    except SystemExit as stop:
-        if stop.code == 2:  # refused at start-up: leave no empty run dir behind
-            remove_if_empty(hydra_dir)
-        raise
+    with no_dir_left_on_refusal(hydra_dir), exit_codes():
+        app, run_dir = run_dir_of(validate(cfg, TrainApp), hydra_dir)
+        set_threads(app.threads)
+        announce(app, run_dir)
+        train_run(app, run_dir)
+        say(f"done: {run_dir} (eval.json, checkpoints/; tensorboard --logdir {run_dir})")
     if run_dir != hydra_dir:  # a resume wrote into its own dir
         remove_if_empty(hydra_dir)
 

@@ -8,6 +8,8 @@ import dataclasses
 import difflib
 import shutil
 import typing
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from rl_mapping.config import ConfigError
@@ -97,3 +99,14 @@ def remove_if_empty(run_dir: Path) -> None:
     left = [p for p in run_dir.iterdir() if p.name != ".hydra" and not p.name.endswith(".log")]
     if not left:
         shutil.rmtree(run_dir, ignore_errors=True)
+
+
+@contextmanager
+def no_dir_left_on_refusal(run_dir: Path) -> Iterator[None]:
+    """Around `runs.exit_codes()`: a run refused at start-up (exit 2) leaves no empty run dir."""
+    try:
+        yield
+    except SystemExit as stop:
+        if stop.code == 2:
+            remove_if_empty(run_dir)
+        raise
