@@ -71,6 +71,13 @@ def batch_bytes(app: TrainApp) -> int:
     return app.algo.batch_size * observation_channels(app.env) * W * W * (2 + 12)
 
 
+def check_buffers(app: TrainApp) -> None:
+    """Refuse, before anything is allocated or written, a replay or batch that cannot fit."""
+    algo = app.algo
+    check_memory(replay_bytes(app), "algo.buffer", f"the replay of {algo.buffer:,} samples")
+    check_memory(batch_bytes(app), "algo.batch_size", f"a batch of {algo.batch_size:,} samples")
+
+
 class Replay:
     """The most recent `capacity` (observation, teacher action) pairs; observations kept in
     bfloat16 (their values are in [−1, 1]) to halve the memory. Sampled uniformly."""
@@ -159,8 +166,7 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
         )
     device = torch.device(resolve_device(app.device))
     W = app.env.window
-    check_memory(replay_bytes(app), "algo.buffer", f"the replay of {algo.buffer:,} samples")
-    check_memory(batch_bytes(app), "algo.batch_size", f"a batch of {algo.batch_size:,} samples")
+    check_buffers(app)
     env = MappingEnv(app.env, cfg.num_envs, device)
     teacher = make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
     net = make_net(app, device)

@@ -12,11 +12,11 @@ from typing import Any
 
 from rl_mapping import a2c, checkpoint, imitation, ppo, staggered
 from rl_mapping.acting import agent_policy
-from rl_mapping.config import ConfigError, EvalApp, TrainApp, resolve_device
+from rl_mapping.config import ConfigError, EvalApp, TrainApp, check_memory, resolve_device
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
 from rl_mapping.learner import NonFiniteError
-from rl_mapping.onpolicy import train_many
+from rl_mapping.onpolicy import rollout_bytes, train_many
 from rl_mapping.policies import ORACLES, make_policy
 from rl_mapping.render import episode_gif
 from rl_mapping.resuming import init_weights, resume_state
@@ -52,6 +52,10 @@ def preflight(app: TrainApp, run_dir: Path, device: str) -> None:
             f"run dir {run_dir} already has checkpoints: pass train.resume=true to "
             "continue it, or hydra.run.dir=<another dir> for a new run"
         )
+    if app.algo.name == "dagger":
+        imitation.check_buffers(app)
+    else:
+        check_memory(rollout_bytes(app), "train.num_envs / train.n_steps / env.size", "the rollout")
     if app.train.resume and app.algo.name != "dagger":
         resume_state(app, Path(run_dir), device)
     if app.algo.init:

@@ -178,6 +178,13 @@ def test_a_refused_resume_writes_nothing_into_its_target(tmp_path):
     assert sorted(p.relative_to(target) for p in target.rglob("*")) == before
 
 
+def test_a_replay_too_large_is_refused_before_the_run_dir_is_written(tmp_path):
+    app = replace(tiny_app(), algo=AlgoConfig(name="dagger", teacher="frontier", batch_size=10**11))
+    with pytest.raises(ConfigError, match="algo.batch_size"):
+        train_run(app, tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+
+
 def test_a_refused_changed_settings_resume_leaves_no_events_file(tmp_path):
     app = tiny_app(episodes=8)
     train(app, tmp_path)
