@@ -345,10 +345,11 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     net, _, _ = load_agent(best["run_dir"], app.env, device)
     save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
-    table = {"meta": meta, "rows": rows, "levers": lever_lines(runs, COMMITTED / "levers")}
+    tried = lever_lines(runs, COMMITTED / "levers")
+    table = {"meta": meta, "rows": rows, "levers": tried}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
-    levers = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(table["levers"])
+    levers = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
     (out / "levers.md").write_text(levers + "\n")
     print(table_markdown(table))
     print(levers)
