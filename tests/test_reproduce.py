@@ -73,7 +73,13 @@ def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     rows = {r["approach"]: r for r in json.loads((out / "table.json").read_text())["rows"]}
     assert rows["mlp"]["episodes_trained"] == 10_000 and rows["mlp"]["maps"] == 20
     assert "shipped checkpoint" in rows["cnn"]["budget"]
-    assert rows["resnet"]["not_run"] and "models/resnet" in rows["resnet"]["note"]
+    # a budget this device cannot run says why, as TRAIN=1 would (the paper's: "needs a GPU"),
+    # not "train it (TRAIN=1)"
+    from rl_mapping.reproduce import profile_budgets
+
+    assert rows["resnet"]["not_run"]
+    assert rows["resnet"]["note"] == profile_budgets("smoke", "cpu")["resnet"].note
+    assert "needs a GPU" in profile_budgets("paper", "cpu")["resnet"].note
 
 
 def test_cache_keys_name_only_what_differs_from_the_defaults():
