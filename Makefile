@@ -13,7 +13,7 @@ EPISODES ?= 4000
 # build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench verify reproduce-table train-paper train-rl ablations multiagent clean
+.PHONY: install test test-all lint format bench verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -71,6 +71,12 @@ train-paper: install  # fails if either process fails (e.g. stopped: resumable)
 # thread each; resumable, and `make reproduce-table PROFILE=rl` reuses what they finished.
 train-rl: install
 	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reward --train-seed {}
+
+# The settings profile's seeds (conf/experiment/ppo_maze.yaml, ppo_range.yaml), two processes
+# at a time with one thread each.
+train-settings: install
+	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do echo "maze $$i"; echo "range $$i"; done | \
+	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) -m rl_mapping.settings --setting $$0 --train-seed $$1'
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
 	$(PY) -m rl_mapping.ablations

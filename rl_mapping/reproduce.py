@@ -46,8 +46,8 @@ BASELINE_NAMES = (
 )
 # Planners for one drone with the local sensor only (rl_mapping.planners).
 SINGLE_DRONE = {"sweep", "horizon", "oracle_sweep"}
-PROFILES = ["paper", "quick", "smoke", "beyond", "rl"]
-DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3}
+PROFILES = ["paper", "quick", "smoke", "beyond", "rl", "settings"]
+DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3, "settings": 3}
 
 
 @dataclass(frozen=True)
@@ -214,11 +214,11 @@ def parse_args() -> argparse.Namespace:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
-    if args.ship and (args.profile not in ("paper", "beyond", "rl") or not args.train):
+    if args.ship and (args.profile not in ("paper", "beyond", "rl", "settings") or not args.train):
         raise SystemExit(
             f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
-            "models/ ships the paper, beyond and rl profiles' trained runs "
-            "(PROFILE=paper|beyond|rl TRAIN=1)"
+            "models/ ships the paper, beyond, rl and settings profiles' trained runs "
+            "(PROFILE=paper|beyond|rl|settings TRAIN=1)"
         )
     return args
 
@@ -303,6 +303,11 @@ def main() -> None:
         from rl_mapping import reward
 
         reward.main(args, device)
+        return
+    if args.profile == "settings":
+        from rl_mapping import settings
+
+        settings.main(args, device)
         return
     root = Path(args.root) / args.profile
     if args.train_only:

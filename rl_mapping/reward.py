@@ -18,28 +18,34 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any
-
-import numpy as np
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
-from rl_mapping.cache import app_run, baseline_run
-from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp
-from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.cache import app_run
+from rl_mapping.config import EnvConfig, PolicyConfig
+from rl_mapping.evaluation import load_agent
 from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
-from rl_mapping.shipping import SHIPPED, keep_run_records, ship
-from rl_mapping.tables import LABELS
+from rl_mapping.shipping import keep_run_records, ship
+from rl_mapping.study import (
+    MAPS,
+    RESULTS,
+    TEST_SEED,
+    Study,
+    best_planner,
+    learned_rows,
+    planner_row,
+    plot_curves,
+    rows_markdown,
+    shipped_runs,
+    time_to_line,
+)
 
 RECIPE = "ppo_reward"
-COMMITTED = Path(__file__).resolve().parent.parent / "results" / "rl"  # the levers' records
-TEST_SEED = 0  # Table 1's maps
-MAPS = 1000
+COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
 # Hand-made policies compared on both map sets; the carry-on sweep is a configured sweep.
 PLANNERS = {
     "oracle_sweep": PolicyConfig(name="oracle_sweep"),
@@ -61,176 +67,20 @@ LEVERS = {"lr3e-4": ("train.lr=3e-4",)}
 MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
 
 
-def env_overrides(env: EnvConfig) -> list[str]:
-    """The `env.<key>=<value>` overrides that make the paper's env into `env`."""
-    default = asdict(EnvConfig())
-    return [
-        f"env.{key}={str(value).lower() if isinstance(value, bool) else value}"
-        for key, value in asdict(env).items()
-        if default[key] != value
-    ]
-
-
-def evaluate_command(folder: str, env: EnvConfig, greedy: bool = False) -> str:
-    """The evaluate.py command line that reproduces a shipped agent's row."""
-    parts = ["python evaluate.py policy=checkpoint", f"policy.path={folder}", *env_overrides(env)]
-    return " ".join(parts + (["policy.greedy=true"] if greedy else []))
-
-
-def test_result(run: dict, env: EnvConfig, device: str, greedy: bool, maps: int = MAPS) -> dict:
-    """`run`'s final weights on `maps` test maps; cached in a trained run's dir (a shipped
-    agent is evaluated anew each time: that is what TRAIN=0 checks)."""
-    path = Path(run["run_dir"]) / f"eval_test{'_greedy' if greedy else ''}.json"
-    if path.is_file() and not run.get("shipped"):
-        cached = json.loads(path.read_text())
-        if cached["episodes"] == maps:
-            return cached
-    net, _, _ = load_agent(run["run_dir"], env, device)
-    mode = "greedy" if greedy else "sampled"
-    desc = f"{RECIPE} seed {run['config']['seed']} ({mode}, test maps)"
-    result = evaluate(
-        agent_policy(net, greedy=greedy),
-        env,
-        maps,
-        TEST_SEED,
-        device=device,
-        progress=True,
-        desc=desc,
+def study() -> Study:
+    return Study(
+        recipe=RECIPE,
+        label="PPO from reward alone, egocentric net + failed-move, time and visited "
+        "channels (ours)",
+        committed=COMMITTED,
+        planners=PLANNERS,
+        marks=MARKS,
     )
-    if not run.get("shipped"):
-        write_json(path, result)
-    return result
-
-
-def time_to(evals: list[dict], mark: float) -> float | None:
-    """Training seconds until the validation curve first reaches `mark` (None: never)."""
-    return next((e["train_seconds"] for e in evals if e["return"] >= mark), None)
-
-
-def tenth(returns: np.ndarray) -> float:
-    return float(np.percentile(returns, 10))
-
-
-def greedy_validation(run: dict, env: EnvConfig, seed: int, device: str, maps: int) -> dict:
-    """`run`'s final weights acting greedily on `maps` validation maps (`seed`): the other
-    half of the sampled-or-greedy choice, made on these maps. Cached in a trained run's dir
-    and kept with the table's records (results/rl/runs/), which a shipped agent reads."""
-    name = "eval_validation_greedy.json"
-    path = Path(run["run_dir"]) / name
-    if run.get("shipped"):
-        path = COMMITTED / "runs" / f"seed{run['config']['seed']}" / name
-    if path.is_file():
-        cached = json.loads(path.read_text())
-        if cached["episodes"] == maps:
-            return cached
-    net, _, _ = load_agent(run["run_dir"], env, device)
-    desc = f"{RECIPE} seed {run['config']['seed']} (greedy, validation maps)"
-    result = evaluate(
-        agent_policy(net, greedy=True), env, maps, seed, device=device, progress=True, desc=desc
-    )
-    write_json(path, result)
-    return result
-
-
-def learned_row(
-    runs: list[dict], tests: list[dict], validation: list[float], app: TrainApp, greedy: bool
-) -> dict:
-    """The recipe's row: test maps pooled over the seeds (and each seed's mean), the
-    validation maps beside them (`validation`: each seed's mean), the training time and time
-    to score."""
-    returns = np.concatenate([np.asarray(t["returns"]) for t in tests])
-    seed_means = [t["mean"] for t in tests]
-    folder = f"models/{RECIPE}/seed0"
-    return {
-        "approach": RECIPE + ("_greedy" if greedy else ""),
-        "label": "PPO from reward alone, egocentric net + failed-move, time and visited "
-        "channels (ours)" + (" — greedy" if greedy else ""),
-        "signal": "reward",
-        "selected_on": app.train.eval_seed,
-        "eval_seed": TEST_SEED,
-        **summarize(returns),
-        "p10": tenth(returns),
-        "maps": len(tests[0]["returns"]),
-        "seeds": len(tests),
-        "seed_means": seed_means,
-        "seed_range": [min(seed_means), max(seed_means)],
-        "validation_mean": float(np.mean(validation)),
-        "validation_seed_means": validation,
-        "coverage": float(np.mean([t["coverage"] for t in tests])),
-        "train_seconds": float(sum(r["train_seconds"] for r in runs)),
-        "episodes_trained": runs[0]["episodes_trained"],
-        "time_to": {
-            name: [time_to(r.get("evals") or [], mark) for r in runs]
-            for name, mark in MARKS.items()
-        },
-        "evaluate": evaluate_command(folder, app.env, greedy),
-        "run_dirs": [r["run_dir"] for r in runs],
-    }
-
-
-def planner_row(
-    name: str, policy: PolicyConfig, device: str, root: Path, validation_seed: int, maps: int = MAPS
-) -> dict:
-    """A hand-made policy on the test maps and on the validation maps (both cached)."""
-    from rl_mapping.policies import ORACLES
-
-    test = baseline_run(policy.name, device, root, maps, policy=policy)
-    valid = baseline_run(policy.name, device, root, maps, policy=policy, seed=validation_seed)
-    returns = np.asarray(test["returns"])
-    return {
-        "approach": name,
-        "label": LABELS.get(name, name) + (" (oracle)" if policy.name in ORACLES else ""),
-        "signal": "hand-made",
-        "eval_seed": TEST_SEED,
-        **summarize(returns),
-        "p10": tenth(returns),
-        "maps": maps,
-        "validation_mean": valid["mean"],
-        "coverage": test["coverage"],
-    }
-
-
-def shipped_runs(seeds: int, device: str) -> list[dict]:
-    """models/ppo_reward/seed<s>/: the training record (validation result and curve) of
-    each shipped agent, for TRAIN=0 (its test maps are evaluated anew)."""
-    runs = []
-    for s in range(seeds):
-        folder = SHIPPED / RECIPE / f"seed{s}"
-        record = folder / "eval.json"
-        if not record.is_file():
-            raise SystemExit(f"no shipped agent in {folder}: train it (TRAIN=1 SHIP=1)")
-        runs.append({**json.loads(record.read_text()), "run_dir": str(folder), "shipped": True})
-    return runs
-
-
-def plot_curves(runs: list[dict], planners: list[dict], path: Path) -> None:
-    """Each seed's validation curve against training wall-clock, with the planners'
-    validation means as levels."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for i, run in enumerate(runs):
-        evals = run.get("evals") or []
-        x = [e["train_seconds"] / 60 for e in evals]
-        ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"PPO seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))
-    for row, style in zip([p for p in planners if p["approach"] != "random"], styles, strict=False):
-        ax.axhline(row["validation_mean"], color="k", ls=style, lw=0.8, label=row["label"])
-    ax.set_xlabel("training wall-clock (min, evaluations excluded)")
-    ax.set_ylabel("validation return (nats)")
-    ax.set_title("PPO from reward alone: return on validation maps during training", fontsize=9)
-    ax.legend(fontsize=5.5, loc="lower right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def table_markdown(table: dict) -> str:
     meta, rows = table["meta"], table["rows"]
+    learned, hand = rows[0], best_planner(rows)
     lines = [
         f"Test maps: the {meta['maps']} of Table 1 (eval.seed {meta['test_seed']}); every "
         f"choice made on the validation maps (eval.seed {meta['validation_seed']}, "
@@ -238,48 +88,17 @@ def table_markdown(table: dict) -> str:
         f"from π unless greedy. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}"
         f"; agents {'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
         "",
-        "| Approach | signal | test: mean ± std | 95% CI | 10th pct | across seeds (min–max) | "
-        "validation mean | training s |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
-    ]
-    for r in rows:
-        seeds = (
-            f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
-            if r.get("seed_means")
-            else "–"
-        )
-        valid = f"{r['validation_mean']:.2f}" if r.get("validation_mean") is not None else "–"
-        train = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
-        label = r["label"] + (" **(selected on validation)**" if r.get("selected") else "")
-        lines.append(
-            f"| {label} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
-            f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {r['p10']:.1f} | {seeds} | {valid} | "
-            f"{train} |"
-        )
-    learned = rows[0]
-    hand = max(
-        (r for r in rows if r["signal"] == "hand-made" and "oracle" not in r["approach"]),
-        key=lambda r: r["mean"],
-    )
-    lines += [
+        *rows_markdown(rows),
         "",
         f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f}; "
         f"the reward-trained agent is {learned['mean'] - hand['mean']:+.2f} from it on the test "
         f"maps. Ceiling {meta['bound']:.2f} (`python -m rl_mapping.bound`).",
         "",
-        "Time to score (training wall-clock until the validation curve first reaches it, per "
-        "seed): "
-        + "; ".join(
-            f"{name} ({MARKS[name]:.1f}): "
-            + ", ".join("never" if t is None else f"{t / 60:.1f} min" for t in times)
-            for name, times in learned["time_to"].items()
-        )
-        + ".",
+        time_to_line(study(), learned),
         "",
         f"Reproduce a seed from its shipped weights: `{learned['evaluate']}` (add eval.seed=… "
         "for maps of your own).",
     ]
-
     return "\n".join(lines) + "\n"
 
 
@@ -292,6 +111,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root)
     app = recipe(RECIPE, f"device={device}", *overrides)
+    the = study()
     if args.train:
         runs = [
             app_run(
@@ -302,22 +122,10 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
             for s in range(args.seeds)
         ]
     else:
-        runs = shipped_runs(args.seeds, device)
-    rows: list[dict[str, Any]] = []
-    seed = app.train.eval_seed
-    for greedy in (False, True):
-        if greedy:
-            validation = [greedy_validation(r, app.env, seed, device, maps)["mean"] for r in runs]
-        else:
-            validation = [r["mean"] for r in runs if r.get("eval_seed") == seed]
-        tests = [test_result(run, app.env, device, greedy, maps) for run in runs]
-        rows.append(learned_row(runs, tests, validation, app, greedy))
-    # the headline mode, sampled or greedy, is the one with the higher validation mean
-    best = max(rows[:2], key=lambda r: r["validation_mean"])
-    best["selected"] = True
-    rows[:2] = [best, *(r for r in rows[:2] if r is not best)]
+        runs = shipped_runs(the, args.seeds)
+    rows = learned_rows(the, runs, app, device, maps)
     planners = [
-        planner_row(name, policy, device, root, app.train.eval_seed, maps)
+        planner_row(the, name, policy, app.env, device, root, app.train.eval_seed, maps)
         for name, policy in PLANNERS.items()
     ]
     rows += planners
@@ -340,7 +148,8 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         keep_run_records(runs, out / "runs", kept)
     if getattr(args, "ship", 0):
         ship(runs, RECIPE)
-    plot_curves(runs, planners, out / "learning_curves.png")
+    title = "PPO from reward alone: return on validation maps during training"
+    plot_curves(runs, planners, out / "learning_curves.png", title)
     best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
     net, _, _ = load_agent(best["run_dir"], app.env, device)
     save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")

@@ -7,7 +7,7 @@ from argparse import Namespace
 import numpy as np
 import pytest
 
-from rl_mapping import reward
+from rl_mapping import reward, study
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.experiments import names, recipe
 
@@ -37,7 +37,7 @@ def test_recipe_is_the_experiment_file():
 
 def test_evaluate_command_names_every_changed_env_key():
     env = EnvConfig(time_channel=True, bump_channel=True)
-    cmd = reward.evaluate_command("models/x/seed0", env, greedy=True)
+    cmd = study.evaluate_command("models/x/seed0", env, greedy=True)
     assert cmd == (
         "python evaluate.py policy=checkpoint policy.path=models/x/seed0 "
         "env.time_channel=true env.bump_channel=true policy.greedy=true"
@@ -46,7 +46,7 @@ def test_evaluate_command_names_every_changed_env_key():
 
 def test_time_to_reads_the_first_point_at_the_mark():
     evals = [{"return": 200, "train_seconds": 1}, {"return": 320, "train_seconds": 5}]
-    assert reward.time_to(evals, 317.06) == 5 and reward.time_to(evals, 400) is None
+    assert study.time_to(evals, 317.06) == 5 and study.time_to(evals, 400) is None
 
 
 @pytest.mark.slow

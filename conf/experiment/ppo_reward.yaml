@@ -15,7 +15,7 @@ env:
   bump_channel: true
   visited_channel: true
 train:
-  episodes: 6400
+  episodes: 8960
   num_envs: 32
   reward_scale: 0.1
   bootstrap_at_time_limit: true

@@ -1,0 +1,17 @@
+# @package _global_
+# Learning from reward alone where hand-design is hard (ours): the reward-only recipe
+# (conf/experiment/ppo_reward.yaml: PPO + GAE, the egocentric net, the failed-move / time /
+# visited channels) trained on Prim's mazes. Choices made on the validation mazes of
+# train.eval_seed (results/settings/README.md); the test mazes (eval.seed=0) only for the
+# final row.
+#   python train.py +experiment=ppo_maze seed=0
+defaults:
+  - ppo_reward
+
+env:
+  map: prims
+train:
+  episodes: 4480
+  # halved at 3200 (not 5000): the reward-only seeds' validation curves rose after the
+  # halving, and a 4480-episode run would never reach 5000
+  lr_decay_every: 3200

@@ -1,0 +1,19 @@
+# @package _global_
+# Learning from reward alone with the range sensor (ours): the reward-only recipe
+# (conf/experiment/ppo_reward.yaml) with the occluded 5-cell, 90° range sensor that turns
+# (6 actions: 4 moves, turn left / right by 30°), on the paper's prior; the egocentric net
+# gets the footprint channel of the current heading. Choices made on the validation maps of
+# train.eval_seed (results/settings/README.md); the test maps (eval.seed=0) only for the
+# final row.
+#   python train.py +experiment=ppo_range seed=0
+defaults:
+  - ppo_reward
+
+env:
+  sensor: range
+  num_actions: 6
+train:
+  episodes: 4480
+  # halved at 3200 (not 5000): the reward-only seeds' validation curves rose after the
+  # halving, and a 4480-episode run would never reach 5000
+  lr_decay_every: 3200

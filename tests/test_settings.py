@@ -1,0 +1,56 @@
+"""PROFILE=settings (rl_mapping.settings): each setting's recipe is its env, its rows its
+runs' own, and a planner that cannot run in a setting says why in its row."""
+
+import json
+from argparse import Namespace
+
+import pytest
+
+from rl_mapping import settings
+from rl_mapping.config import PolicyConfig
+from rl_mapping.experiments import recipe
+
+from .test_reward import TINY
+
+
+def test_each_setting_recipe_is_the_reward_recipe_moved_into_its_setting():
+    base = recipe("ppo_reward")
+    maze, ranged = recipe("ppo_maze"), recipe("ppo_range")
+    assert maze.env.map == "prims" and maze.env.sensor == "local"
+    assert ranged.env.sensor == "range" and ranged.env.num_actions == 6
+    for app in (maze, ranged):
+        assert app.algo == base.algo and app.arch == base.arch
+        assert app.train.eval_seed == base.train.eval_seed != settings.TEST_SEED
+        assert app.env.visited_channel and app.env.bump_channel and app.env.time_channel
+
+
+def test_marks_are_the_settings_own_planners():
+    planners = [
+        {"approach": "oracle_sweep", "signal": "hand-made", "mean": 9.0, "validation_mean": 9.0},
+        {"approach": "myopic", "signal": "hand-made", "mean": 2.0, "validation_mean": 2.5},
+        {"approach": "frontier", "signal": "hand-made", "mean": 3.0, "validation_mean": 3.5},
+        {"approach": "sweep", "signal": "hand-made", "cannot_run": "local sensor only"},
+    ]
+    study = settings.with_marks(settings.SETTINGS["range"], planners)
+    assert study.marks == {"myopic": 2.5, "frontier": 3.5}  # the oracle is not a mark
+
+
+@pytest.mark.slow
+def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
+    planners = {"myopic": PolicyConfig(name="myopic"), "sweep": PolicyConfig(name="sweep")}
+    for name, study in settings.SETTINGS.items():
+        monkeypatch.setitem(settings.SETTINGS, name, settings.replace(study, planners=planners))
+    args = Namespace(train=1, seeds=1, out=str(tmp_path / "r"), root=str(tmp_path / "o"))
+    settings.main(args, "cpu", overrides=TINY, maps=4)
+    table = json.loads((tmp_path / "r" / "table.json").read_text())
+    by = {(r["setting"], r["approach"]): r for r in table["rows"]}
+    assert "local sensor" in by["range", "sweep"]["cannot_run"]
+    assert "mean" in by["maze", "sweep"]  # the sweep runs in a maze
+    for name in ("maze", "range"):
+        learned = [r for r in table["rows"] if r["setting"] == name][0]
+        assert learned["selected"] and learned["signal"] == "reward" and learned["maps"] == 4
+        assert learned["selected_on"] == table["meta"]["validation_seed"] != 0
+        assert (tmp_path / "r" / f"learning_curves_{name}.png").stat().st_size > 0
+        assert (tmp_path / "r" / f"rollout_{name}.gif").stat().st_size > 0
+        assert (tmp_path / "r" / name / "runs" / "seed0" / "eval.json").is_file()
+    assert "cannot run" in (tmp_path / "r" / "table.md").read_text()
