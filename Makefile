@@ -34,8 +34,8 @@ install: .venv/.torch-$(TORCH)
 test: install      # the edit-test loop: everything but the tests marked slow (~1 min)
 	$(PY) -m pytest -m "not slow"
 
-test-all: install  # the full suite, as CI runs it
-	$(PY) -m pytest
+test-all: install  # the full suite, as CI runs it (the 15 slowest tests named at the end)
+	$(PY) -m pytest --durations=15
 
 lint: install
 	$(PY) -m ruff check .

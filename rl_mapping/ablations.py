@@ -20,8 +20,9 @@ from typing import Any
 import numpy as np
 
 from rl_mapping.cache import baseline_run, batch_runs
-from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import summarize
+from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.tables import train_seconds
 

@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp, resolve_device
+from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp
 from rl_mapping.evaluation import evaluate
+from rl_mapping.hardware import resolve_device
 from rl_mapping.policies import make_policy
 from rl_mapping.runinfo import git_revision, write_json
 from rl_mapping.runs import train_run, train_runs

@@ -26,21 +26,38 @@ def check(ok: bool, key: str, value: Any, allowed: str) -> None:
         raise ConfigError(f"{key}={value!r} is not allowed: {allowed}")
 
 
-def check_choice(key: str, value: str, choices: dict | list) -> None:
-    check(value in choices, key, value, f"choose one of {sorted(choices)}")
+# The registries' names. They live here, at the bottom layer, so that config.py imports
+# nothing of the package; each registry checks at import that its keys are exactly these
+# (`check_registry`): a new map prior, sensor, net or policy is added there and named here.
+PRIOR_NAMES = ("bernoulli", "prims")  # maps.PRIORS
+SENSOR_NAMES = ("local", "range")  # sensors.SENSORS
+TURNING_SENSORS = ("range",)  # sensors with a heading (they need the turn actions)
+ARCH_NAMES = ("egocentric", "cnn_released", "mlp", "cnn", "resnet", "resnet32")  # nets.ARCHS
+POLICY_NAMES = (  # policies.POLICIES
+    "myopic",
+    "infogain",
+    "random",
+    "frontier_classic",
+    "frontier",
+    "sweep",
+    "horizon",
+    "oracle_sweep",
+    "sweep_replan",
+    "oracle_sweep_replan",
+)
 
 
-def check_memory(nbytes: float, key: str, what: str) -> None:
-    """Refuse, before allocating, a run whose largest buffers would not fit in this machine's
-    memory (on the CPU; a GPU's own limit is met with torch's error)."""
-    import os
-
-    total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    if nbytes > 0.8 * total:
-        raise ConfigError(
-            f"{key}: {what} would need {nbytes / 2**30:.1f} GiB, more than this machine's "
-            f"{total / 2**30:.1f} GiB allows; lower it"
+def check_registry(registry: str, keys, names: tuple[str, ...]) -> None:
+    """Refuse, at import, a registry whose keys are not the names config.py checks against."""
+    if tuple(keys) != names:
+        raise RuntimeError(
+            f"{registry} has {sorted(keys)} but rl_mapping/config.py names {sorted(names)}: "
+            "add the new entry's name there too"
         )
+
+
+def check_choice(key: str, value: str, choices: dict | list | tuple) -> None:
+    check(value in choices, key, value, f"choose one of {sorted(choices)}")
 
 
 @dataclass
@@ -75,9 +92,6 @@ class EnvConfig:
     coord_channels: bool = False
 
     def __post_init__(self) -> None:
-        from rl_mapping.maps import PRIORS
-        from rl_mapping.sensors import SENSORS, TURNING
-
         check(2 <= self.size <= MAX_SIZE, "env.size", self.size, f"an integer in [2, {MAX_SIZE}]")
         check(0.0 <= self.prior <= 1.0, "env.prior", self.prior, "a probability in [0, 1]")
         check(
@@ -112,10 +126,10 @@ class EnvConfig:
             self.num_agents,
             f"an integer in [1, env.size² = {self.size**2}]",
         )
-        check_choice("env.map", self.map, PRIORS)
-        check_choice("env.sensor", self.sensor, SENSORS)
+        check_choice("env.map", self.map, PRIOR_NAMES)
+        check_choice("env.sensor", self.sensor, SENSOR_NAMES)
         check(
-            self.sensor not in TURNING or self.num_actions == 6,
+            self.sensor not in TURNING_SENSORS or self.num_actions == 6,
             "env.num_actions",
             self.num_actions,
             f"6 with env.sensor={self.sensor} (a sensor with a heading needs the turn actions)",
@@ -133,9 +147,7 @@ class ArchConfig:
     hidden: int = 256  # width of the shared feature vector (paper: 256)
 
     def __post_init__(self) -> None:
-        from rl_mapping.nets import ARCHS
-
-        check_choice("arch.name", self.name, ARCHS)
+        check_choice("arch.name", self.name, ARCH_NAMES)
         check(self.hidden >= 1, "arch.hidden", self.hidden, "an integer >= 1")
 
 
@@ -255,10 +267,8 @@ class AlgoConfig:
     init: str | None = None
 
     def __post_init__(self) -> None:
-        from rl_mapping.policies import POLICIES
-
         check_choice("algo.name", self.name, ["a2c", "dagger", "ppo"])
-        check_choice("algo.teacher", self.teacher, POLICIES)
+        check_choice("algo.teacher", self.teacher, POLICY_NAMES)
         check(self.lr > 0 and self.lr < float("inf"), "algo.lr", self.lr, "a finite number > 0")
         for key in ("batch_size", "buffer", "replay", "epochs", "minibatches"):
             value = getattr(self, key)
@@ -302,9 +312,7 @@ class PolicyConfig:
     mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
 
     def __post_init__(self) -> None:
-        from rl_mapping.policies import POLICIES
-
-        check_choice("policy.name", self.name, [*POLICIES, "checkpoint"])
+        check_choice("policy.name", self.name, [*POLICY_NAMES, "checkpoint"])
         check_choice("policy.utility", self.utility, ["nearest", "gain"])
         check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
         check(
@@ -481,23 +489,3 @@ def check_keys(cfg: DictConfig | dict, schema: type, prefix: str = "") -> None:
         kind = hints.get(key)
         if isinstance(kind, type) and dataclasses.is_dataclass(kind):
             check_keys(cfg[key], kind, f"{prefix}{key}.")
-
-
-def resolve_device(device: str) -> str:
-    """`auto` picks CUDA when present."""
-    import torch
-
-    if device == "auto":
-        return "cuda" if torch.cuda.is_available() else "cpu"
-    if device.startswith("cuda"):
-        if not torch.cuda.is_available():
-            raise ConfigError(
-                f"device={device!r}: this torch ({torch.__version__}) sees no CUDA GPU; use "
-                "device=cpu, or install a CUDA build (`make install TORCH=cuda`, README)"
-            )
-        index = int(device.split(":")[1]) if ":" in device else 0
-        if index >= torch.cuda.device_count():
-            raise ConfigError(
-                f"device={device!r}: only {torch.cuda.device_count()} CUDA device(s) here"
-            )
-    return device

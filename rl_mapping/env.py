@@ -32,16 +32,13 @@ from __future__ import annotations
 
 import secrets
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import torch
 
 from rl_mapping import belief
+from rl_mapping.config import EnvConfig
 from rl_mapping.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.sensors import NUM_HEADINGS, SENSORS
-
-if TYPE_CHECKING:  # config imports the registries: no import of it at run time
-    from rl_mapping.config import EnvConfig
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.
@@ -92,10 +89,10 @@ class MappingEnv:
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
-        if type(cfg).__name__ != "EnvConfig":  # config.py is not imported here (no circle)
+        if not isinstance(cfg, EnvConfig):
             raise TypeError(f"cfg is a {type(cfg).__name__}: pass an EnvConfig(...)")
         # built anew, so checked again: a config changed after it was built skipped its checks
-        cfg = type(cfg)(**{f: getattr(cfg, f) for f in cfg.__dataclass_fields__})
+        cfg = EnvConfig(**{f: getattr(cfg, f) for f in cfg.__dataclass_fields__})
         self.cfg = cfg
         self.num_envs = num_envs
         self.num_agents = D = cfg.num_agents

@@ -61,7 +61,7 @@ def evaluate(
     of cells read at least once) and mean `map_accuracy` (cells whose most likely state is the
     true one) at the end, and `seconds`.
     """
-    from rl_mapping.config import check_memory
+    from rl_mapping.hardware import check_memory
 
     T = env_cfg.episode_length
     B = min(batch_size, episodes)

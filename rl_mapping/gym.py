@@ -151,7 +151,8 @@ class DisasterMappingVectorEnv(VectorEnv):
         as_torch: bool = False,
         **overrides,
     ):
-        from rl_mapping.config import check_device, resolve_device
+        from rl_mapping.config import check_device
+        from rl_mapping.hardware import resolve_device
 
         self.cfg = _config(cfg, overrides)
         if not isinstance(num_envs, int) or num_envs < 1:

@@ -30,9 +30,10 @@ from tqdm import tqdm
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import PolicyConfig, TrainApp, check_memory, resolve_device
+from rl_mapping.config import PolicyConfig, TrainApp
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import NonFiniteError, adam, make_net
 from rl_mapping.nets import ActorCritic
 from rl_mapping.policies import make_policy

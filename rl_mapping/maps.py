@@ -8,12 +8,10 @@ with that episode's own generator, so episode k's map depends only on (seed, k).
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import torch
 
-if TYPE_CHECKING:
-    from rl_mapping.config import EnvConfig
+from rl_mapping.config import PRIOR_NAMES, EnvConfig, check_registry
 
 Prior = Callable[["EnvConfig", torch.Generator], torch.Tensor]
 
@@ -58,6 +56,7 @@ def prims(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
 
 
 PRIORS: dict[str, Prior] = {"bernoulli": bernoulli, "prims": prims}
+check_registry("maps.PRIORS", PRIORS, PRIOR_NAMES)
 
 
 def occupancy_prior(cfg: EnvConfig) -> float:

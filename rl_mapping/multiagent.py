@@ -21,8 +21,9 @@ import torch
 from rl_mapping import checkpoint
 from rl_mapping.acting import agent_policy
 from rl_mapping.cache import baseline_run
-from rl_mapping.config import EnvConfig, resolve_device
+from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import evaluate, load_agent
+from rl_mapping.hardware import resolve_device
 from rl_mapping.reproduce import Budget, learned_run
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.tables import LABELS

@@ -9,13 +9,11 @@ Sizes are computed from the window, not hard-coded to N = 25.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-if TYPE_CHECKING:  # config imports the registries: no import of it at run time
-    from rl_mapping.config import ArchConfig
+from rl_mapping.config import ARCH_NAMES, ArchConfig, check_registry
 
 
 def conv_out(size: int, kernel: int, stride: int, padding: int = 0) -> int:
@@ -150,6 +148,7 @@ ARCHS: dict[str, Callable[[ArchConfig, int, int], nn.Module]] = {
     "resnet": resnet,
     "resnet32": resnet32,
 }
+check_registry("nets.ARCHS", ARCHS, ARCH_NAMES)
 
 
 class ActorCritic(nn.Module):

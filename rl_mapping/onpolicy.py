@@ -19,8 +19,9 @@ from tqdm import tqdm
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import TrainApp, check_memory, resolve_device
+from rl_mapping.config import TrainApp
 from rl_mapping.env import MappingEnv, observation_channels
+from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import (
     Every,
     Learner,

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING
 
 import torch
 import torch.nn.functional as F
@@ -39,12 +38,10 @@ from rl_mapping.baselines import (
     first_best,
     look_around,
 )
+from rl_mapping.config import EnvConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.maps import occupancy_prior
 from rl_mapping.sensors import LocalSensor
-
-if TYPE_CHECKING:  # config imports the registries: no import of it at run time
-    from rl_mapping.config import EnvConfig
 
 # A cell is still worth flying to while its entropy is above this (a cell read once has
 # 0.50 nats, twice the same way 0.23): the horizon planner's terminal value pulls towards them.

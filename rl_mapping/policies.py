@@ -13,6 +13,7 @@ from typing import Any
 import torch
 
 from rl_mapping import baselines
+from rl_mapping.config import POLICY_NAMES, check_registry
 from rl_mapping.planners import Frontier, Horizon, Sweep
 
 POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
@@ -27,6 +28,7 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "sweep_replan": lambda cfg: Sweep(replan=True),
     "oracle_sweep_replan": lambda cfg: Sweep(oracle=True, replan=True),
 }
+check_registry("policies.POLICIES", POLICIES, POLICY_NAMES)
 # Policies that read the true map: labelled as oracles wherever they appear.
 ORACLES = {"oracle_sweep", "oracle_sweep_replan"}
 

@@ -22,6 +22,7 @@ BLOCKS = {
     },
     "docs/performance.md": {"bench": "results/bench.md"},
     "results/rl/README.md": {"rl-levers": "results/rl/levers.md"},
+    "results/settings/README.md": {"settings-table": "results/settings/table.md"},
     "results/README.md": {
         "quick-table": "results/quick/table.md",
         "maze-table": "results/maze_table.md",

@@ -23,9 +23,10 @@ import torch
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run, baseline_run, batch_runs
-from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig, resolve_device
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.figures import plot_environment, plot_learning_curves
+from rl_mapping.hardware import resolve_device
 from rl_mapping.policies import make_policy
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json

@@ -12,9 +12,10 @@ from typing import Any
 
 from rl_mapping import a2c, checkpoint, imitation, ppo, staggered
 from rl_mapping.acting import agent_policy
-from rl_mapping.config import ConfigError, EvalApp, TrainApp, check_memory, resolve_device
+from rl_mapping.config import ConfigError, EvalApp, TrainApp
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
+from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import NonFiniteError
 from rl_mapping.onpolicy import rollout_bytes, train_many
 from rl_mapping.policies import ORACLES, make_policy

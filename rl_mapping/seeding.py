@@ -16,15 +16,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import torch
 
+from rl_mapping.config import EnvConfig
 from rl_mapping.maps import PRIORS, START_ON_FREE
 from rl_mapping.sensors import NUM_HEADINGS
-
-if TYPE_CHECKING:  # config imports the registries: no import of it at run time
-    from rl_mapping.config import EnvConfig
 
 TRAIN_EPISODES = range(0, 2**31)
 EVAL_EPISODES = range(2**31, 2**32)

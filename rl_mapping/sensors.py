@@ -14,12 +14,11 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Protocol
+from typing import Protocol
 
 import torch
 
-if TYPE_CHECKING:
-    from rl_mapping.config import EnvConfig
+from rl_mapping.config import SENSOR_NAMES, TURNING_SENSORS, EnvConfig, check_registry
 
 # Headings are multiples of 30° (the released code's turns), counter-clockwise from east
 # (+col); actions 4 and 5 turn by ±30°.
@@ -180,6 +179,7 @@ def range_sensor(cfg: EnvConfig) -> RangeSensor:
 
 
 SENSORS: dict[str, Callable[[EnvConfig], Sensor]] = {"local": local, "range": range_sensor}
+check_registry("sensors.SENSORS", SENSORS, SENSOR_NAMES)
 
 # Sensors whose reading depends on the heading: they need the turn actions (env.num_actions=6).
-TURNING = {"range"}
+TURNING = set(TURNING_SENSORS)

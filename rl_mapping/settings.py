@@ -44,6 +44,9 @@ from rl_mapping.study import (
 )
 
 COMMITTED = RESULTS / "settings"
+# The planners' validation maps are levels on the curves and time-to marks, not choices:
+# 200 of them keep their cost (every planner, two settings, two map sets) within reach.
+PLANNER_VALIDATION_MAPS = 200
 # Every hand-made policy of the project, in each setting (those that cannot run say why).
 PLANNERS = {
     "oracle_sweep": PolicyConfig(name="oracle_sweep"),
@@ -107,7 +110,17 @@ def setting_table(
     else:
         runs = shipped_runs(the, args.seeds)
     planners = [
-        planner_row(the, key, policy, app.env, device, root, app.train.eval_seed, maps)
+        planner_row(
+            the,
+            key,
+            policy,
+            app.env,
+            device,
+            root,
+            app.train.eval_seed,
+            maps,
+            min(maps, PLANNER_VALIDATION_MAPS),
+        )
         for key, policy in the.planners.items()
     ]
     the = with_marks(the, planners)
@@ -139,7 +152,8 @@ def table_markdown(table: dict) -> str:
     lines = [
         f"Test maps: {meta['maps']} per setting (eval.seed {meta['test_seed']} of that "
         f"setting); every choice made on the validation maps (eval.seed "
-        f"{meta['validation_seed']}, {meta['maps']} maps). Learned rows: {meta['seeds']} "
+        f"{meta['validation_seed']}: {meta['maps']} maps for the learned rows, "
+        f"{meta['planner_validation_maps']} for the planners'). Learned rows: {meta['seeds']} "
         f"training seeds pooled, sampling from π unless greedy. Device {meta['device']}, git "
         f"{meta['git'][:12]}, {meta['date']}; agents "
         f"{'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
@@ -178,6 +192,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         "test_seed": TEST_SEED,
         "validation_seed": next(iter(settings.values()))["validation_seed"],
         "seeds": args.seeds,
+        "planner_validation_maps": min(maps, PLANNER_VALIDATION_MAPS),
         "device": cpu_name(),
         "git": git_revision(),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),

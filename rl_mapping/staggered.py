@@ -24,8 +24,9 @@ from tqdm import tqdm
 
 from rl_mapping.a2c import update
 from rl_mapping.acting import act
-from rl_mapping.config import ConfigError, TrainApp, resolve_device
+from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.env import MappingEnv
+from rl_mapping.hardware import resolve_device
 from rl_mapping.learner import Every, Learner, Progress, Rollout, learning_rate, make_learner
 from rl_mapping.nets import ActorCritic
 from rl_mapping.onpolicy import at_boundary, finish, log_update

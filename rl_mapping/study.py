@@ -187,9 +187,11 @@ def planner_row(
     root: Path,
     validation_seed: int,
     maps: int = MAPS,
+    validation_maps: int | None = None,
 ) -> dict:
-    """A hand-made policy on the test maps and on the validation maps (both cached). One
-    that cannot run in `env` (a planner built for the local sensor) is a row that says why."""
+    """A hand-made policy on `maps` test maps and on `validation_maps` (default `maps`)
+    validation maps, both cached. One that cannot run in `env` (a planner built for the local
+    sensor) is a row that says why."""
     from rl_mapping.policies import ORACLES
 
     label = LABELS.get(name, name) + (" (oracle)" if policy.name in ORACLES else "")
@@ -206,7 +208,13 @@ def planner_row(
     except ValueError as err:  # refused for this env: the reason is the row
         return {**row, "cannot_run": str(err)}
     valid = baseline_run(
-        policy.name, device, root, maps, env=env, policy=policy, seed=validation_seed
+        policy.name,
+        device,
+        root,
+        validation_maps or maps,
+        env=env,
+        policy=policy,
+        seed=validation_seed,
     )
     returns = np.asarray(test["returns"])
     return {
@@ -215,6 +223,7 @@ def planner_row(
         "p10": tenth(returns),
         "maps": maps,
         "validation_mean": valid["mean"],
+        "validation_maps": valid["episodes"],
         "coverage": test["coverage"],
     }
 

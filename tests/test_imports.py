@@ -1,22 +1,19 @@
-"""The package's modules import each other without a circle (imports inside functions
-included; those under `if TYPE_CHECKING:` are for type checkers only)."""
+"""The package's modules import each other without a circle (imports inside functions and
+under `if TYPE_CHECKING:` included), and config.py, the bottom layer, imports nothing of the
+package but its errors."""
 
 import ast
 from pathlib import Path
+
+import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "rl_mapping"
 
 
 def imports_of(path: Path) -> set[str]:
     tree = ast.parse(path.read_text())
-    skipped = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
-            skipped |= {id(n) for n in ast.walk(node)}
     found = set()
     for node in ast.walk(tree):
-        if id(node) in skipped:
-            continue
         if (
             isinstance(node, ast.ImportFrom)
             and node.module
@@ -47,6 +44,24 @@ def test_no_import_circle_among_the_package_modules():
 
     for module in sorted(graph):
         visit(module, [])
+
+
+def test_config_imports_nothing_of_the_package_but_its_errors():
+    assert imports_of(PACKAGE / "config.py") <= {"errors"}
+
+
+def test_the_registries_are_the_names_config_checks_against():
+    from rl_mapping import config
+    from rl_mapping.maps import PRIORS
+    from rl_mapping.nets import ARCHS
+    from rl_mapping.policies import POLICIES
+    from rl_mapping.sensors import SENSORS, TURNING
+
+    assert tuple(PRIORS) == config.PRIOR_NAMES and tuple(SENSORS) == config.SENSOR_NAMES
+    assert tuple(ARCHS) == config.ARCH_NAMES and tuple(POLICIES) == config.POLICY_NAMES
+    assert TURNING == set(config.TURNING_SENSORS) <= set(SENSORS)
+    with pytest.raises(RuntimeError, match="add the new entry's name there too"):
+        config.check_registry("maps.PRIORS", {**PRIORS, "cave": None}, config.PRIOR_NAMES)
 
 
 def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():

@@ -13,8 +13,9 @@ import pytest
 import torch
 
 from rl_mapping import a2c, checkpoint, learner, resuming
-from rl_mapping.config import ConfigError, EnvConfig, TrainConfig, resolve_device
+from rl_mapping.config import ConfigError, EnvConfig, TrainConfig
 from rl_mapping.evaluation import load_agent
+from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import atomic_write_bytes, run_lock
 from tests.helpers import ROOT, TINY, tiny_app
 

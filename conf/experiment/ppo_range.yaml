@@ -13,7 +13,8 @@ env:
   sensor: range
   num_actions: 6
 train:
-  episodes: 4480
-  # halved at 3200 (not 5000): the reward-only seeds' validation curves rose after the
-  # halving, and a 4480-episode run would never reach 5000
-  lr_decay_every: 3200
+  # 3840 episodes, the learning rate halved at 2560 (not 5000): the reward-only seeds'
+  # validation curves rose after the halving, which a run this short would never reach;
+  # six runs (two settings × 3 seeds) share the 4-hour budget
+  episodes: 3840
+  lr_decay_every: 2560
