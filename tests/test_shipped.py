@@ -170,3 +170,30 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
         result = evaluate(agent_policy(net), app.env, episodes=20, seed=map_seed, batch_size=20)
         recorded = json.loads((records / file).read_text())["returns"][:20]
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
+
+
+@pytest.mark.parametrize(
+    ("setting", "seed"),
+    [
+        ("maze", 0),
+        ("range", 0),
+        *(pytest.param(s, n, marks=pytest.mark.slow) for s in ("maze", "range") for n in (1, 2)),
+    ],
+)
+def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting, seed):
+    """models/ppo_maze|ppo_range/seed<s> (PROFILE=settings) give, map for map, the returns
+    recorded when their rows were made: the first 10 test and validation maps of the setting."""
+    import json
+
+    from rl_mapping import settings
+    from rl_mapping.experiments import recipe
+
+    study = settings.SETTINGS[setting]
+    app = recipe(study.recipe, f"seed={seed}")
+    net, trained, _ = load_agent(str(MODELS / study.recipe / f"seed{seed}"), app.env, "cpu")
+    assert trained.env == app.env and trained.algo == app.algo and trained.seed == seed
+    records = MODELS.parent / "results" / "settings" / setting / "runs" / f"seed{seed}"
+    for file, map_seed in (("eval_test.json", 0), ("eval.json", app.train.eval_seed)):
+        result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
+        recorded = json.loads((records / file).read_text())["returns"][:10]
+        assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
