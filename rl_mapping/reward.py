@@ -24,7 +24,7 @@ from pathlib import Path
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run
-from rl_mapping.config import EnvConfig, PolicyConfig
+from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import load_agent
 from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
@@ -32,6 +32,7 @@ from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     MAPS,
+    PLANNERS,
     RESULTS,
     TEST_SEED,
     Study,
@@ -46,18 +47,6 @@ from rl_mapping.study import (
 
 RECIPE = "ppo_reward"
 COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
-# Hand-made policies compared on both map sets; the carry-on sweep is a configured sweep.
-PLANNERS = {
-    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
-    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
-    "sweep": PolicyConfig(name="sweep"),
-    "horizon": PolicyConfig(name="horizon"),
-    "frontier": PolicyConfig(name="frontier"),
-    "frontier_classic": PolicyConfig(name="frontier_classic"),
-    "myopic": PolicyConfig(name="myopic"),
-    "infogain": PolicyConfig(name="infogain"),
-    "random": PolicyConfig(name="random"),
-}
 # Levers tried against the recipe, each its overrides on top of it: trained by
 # `python -m rl_mapping.reward --train-seed S --lever NAME`, their validation curves kept in
 # results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same episodes.

@@ -23,7 +23,6 @@ from pathlib import Path
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.cache import app_run
-from rl_mapping.config import PolicyConfig
 from rl_mapping.evaluation import load_agent
 from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
@@ -31,6 +30,7 @@ from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     MAPS,
+    PLANNERS,
     RESULTS,
     TEST_SEED,
     Study,
@@ -47,18 +47,6 @@ COMMITTED = RESULTS / "settings"
 # The planners' validation maps are levels on the curves and time-to marks, not choices:
 # 200 of them keep their cost (every planner, two settings, two map sets) within reach.
 PLANNER_VALIDATION_MAPS = 200
-# Every hand-made policy of the project, in each setting (those that cannot run say why).
-PLANNERS = {
-    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
-    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
-    "sweep": PolicyConfig(name="sweep"),
-    "horizon": PolicyConfig(name="horizon"),
-    "frontier": PolicyConfig(name="frontier"),
-    "frontier_classic": PolicyConfig(name="frontier_classic"),
-    "myopic": PolicyConfig(name="myopic"),
-    "infogain": PolicyConfig(name="infogain"),
-    "random": PolicyConfig(name="random"),
-}
 SETTINGS = {
     "maze": Study(
         recipe="ppo_maze",

@@ -29,6 +29,19 @@ from rl_mapping.tables import LABELS, time_to
 TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
 MAPS = 1000
 RESULTS = Path(__file__).resolve().parent.parent / "results"
+# Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
+# in its row); the carry-on sweep is a configured sweep.
+PLANNERS = {
+    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
+    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
+    "sweep": PolicyConfig(name="sweep"),
+    "horizon": PolicyConfig(name="horizon"),
+    "frontier": PolicyConfig(name="frontier"),
+    "frontier_classic": PolicyConfig(name="frontier_classic"),
+    "myopic": PolicyConfig(name="myopic"),
+    "infogain": PolicyConfig(name="infogain"),
+    "random": PolicyConfig(name="random"),
+}
 
 
 @dataclass(frozen=True)
