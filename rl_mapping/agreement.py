@@ -18,7 +18,8 @@ import torch
 from omegaconf import OmegaConf
 
 from rl_mapping.acting import act
-from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig, validate
+from rl_mapping.compose import validate
+from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import load_agent
 from rl_mapping.policies import make_policy

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -31,56 +30,41 @@ from typing import Any
 import numpy as np
 
 from rl_mapping.acting import agent_policy
-from rl_mapping.bound import upper_bound
-from rl_mapping.cache import app_run, baseline_run, batch_runs
-from rl_mapping.config import (
-    AlgoConfig,
-    EnvConfig,
-    PolicyConfig,
-    TrainConfig,
+from rl_mapping.beyond_runs import (  # noqa: F401 (the recipes, read as beyond.<NAME> too)
+    COMMITTED,
+    DART,
+    ENSEMBLE,
+    ENSEMBLE_FOLDERS,
+    FINE_TUNE,
+    HORIZON,
+    RECIPE,
+    SMALL_ENSEMBLE,
+    TWO_CHANNELS,
+    ensemble_runs,
+    learned_runs,
+    recorded_runs,
+    ship_recipe,
+    shipped_agents,
 )
-from rl_mapping.evaluation import ENSEMBLE_FILE, evaluate, load_agent, summarize, write_ensemble
-from rl_mapping.experiments import recipe
+from rl_mapping.bound import upper_bound
+from rl_mapping.config import (
+    EnvConfig,
+)
+from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
-from rl_mapping.shipping import SHIPPED, keep_run_records, ship, shipped_run
-from rl_mapping.tables import LABELS, MARKS, time_to
-
-# The committed records of the lever rows without shipped weights (what TRAIN=0 reads).
-COMMITTED = Path(__file__).resolve().parent.parent / "results" / "beyond"
-# DART (Laskey et al. 2017) imitation of the carry-on sweep, the recipe: conf/experiment/dart.yaml.
-DART = recipe("dart")
-# DAgger(horizon), the recipe until DART's: conf/experiment/dagger_horizon.yaml.
-HORIZON = recipe("dagger_horizon")
-# A lever: the same with the paper's two observation channels only.
-TWO_CHANNELS = replace(HORIZON, env=EnvConfig())
-RECIPE = DART
-# The winning row: students of the recipe acting as one (nets.Ensemble, the mean of their
-# logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE. A lever
-# row: the first students in ensembles of SMALL_ENSEMBLE.
-ENSEMBLE = 5
-SMALL_ENSEMBLE = 3
-# models/<folder>/seed<e>/ensemble.json: the shipped ensembles of each size
-ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
-# A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
-# critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
-# episode).
-FINE_TUNE = replace(
-    HORIZON,
-    train=TrainConfig(
-        episodes=1024,
-        num_envs=32,
-        n_steps=60,
-        lr=1e-4,
-        lr_decay_every=10**9,
-        max_grad_norm=0.5,
-        value_coef=0.5,
-        reward_scale=0.1,
-        eval_every=256,
-        eval_maps=200,
-    ),
-    algo=AlgoConfig(name="ppo", warmup_updates=50),
+from rl_mapping.shipping import keep_run_records, ship
+from rl_mapping.study import (
+    PLANNERS,
+    TEST_SEED,
+    Study,
+    best_planner,
+    evaluate_command,
+    planner_row,
+    rows_markdown,
 )
+from rl_mapping.tables import MARKS, time_to
+
 LABELS_OF = {
     "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
     "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
@@ -89,7 +73,7 @@ LABELS_OF = {
     "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
     "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
 }
-ROWS = (
+ROWS = (  # the planner rows (study.PLANNERS' names)
     "oracle_sweep",
     "sweep_carry_on",
     "sweep",
@@ -99,15 +83,56 @@ ROWS = (
     "myopic",
     "random",
 )
-# Planner rows that are a registered policy with options (the others: its defaults).
-CONFIGURED = {"sweep_carry_on": PolicyConfig(name="sweep", carry_on=True)}
+
+
+# Where each row's records are kept (results/beyond/runs/<folder>/seed<s>/), its signal,
+# and its shipped weights (None: a lever whose weights were not shipped).
+RECORDS = {
+    "dart_ensemble": "dart_ensemble",
+    "dart_ensemble3": "dart_ensemble3",
+    "dart": "dart",
+    "dagger": "dagger",
+    "dagger_two_channels": "two_channels",
+    "dagger_ppo": "ppo",
+}
+SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
+WEIGHTS = {"dart_ensemble": "dart_ensemble", "dart_ensemble3": "dart_ensemble3"}
+WEIGHTS |= {"dart": "dart", "dagger": "dagger"}
+# The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
+# 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
+VALIDATION_SEED = 1
+STUDY = Study(
+    recipe="dart",
+    label=LABELS_OF["dart_ensemble"],
+    committed=COMMITTED,
+    planners={name: PLANNERS[name] for name in ROWS},
+    marks=MARKS,
+)
+
+
+def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict | None:
+    """`run` sampling from π on the 1000 validation maps (VALIDATION_SEED), cached in the
+    table's records (results/beyond/runs/<row>/seed<s>/eval_validation.json), which TRAIN=0
+    reads; None for a lever whose weights were not shipped and that has no record."""
+    path = COMMITTED / "runs" / RECORDS[name] / f"seed{run['config']['seed']}"
+    path = path / "eval_validation.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    if run.get("recorded"):
+        return None
+    net, _, _ = load_agent(run["run_dir"], env, device)
+    desc = f"{name} seed {run['config']['seed']} (validation maps)"
+    result = evaluate(agent_policy(net), env, 1000, VALIDATION_SEED, device=device, desc=desc)
+    write_json(path, result)
+    return result
 
 
 def learned_rows(
     runs: list[dict], device: str, name: str, env: EnvConfig, with_greedy: bool = True
 ) -> list[dict[str, Any]]:
     """A recipe's row (sampling from π, as every learned row) and, beside it, greedy (cached
-    in a trained run's dir; a shipped agent's is evaluated anew each time)."""
+    in a trained run's dir; a shipped agent's is evaluated anew each time). The sampled row
+    carries its validation mean (the re-check) where the weights or a record exist."""
     label = LABELS_OF[name]
     curves = all(r.get("evals") for r in runs)  # an ensemble has no curve of its own
     rows = []
@@ -128,23 +153,36 @@ def learned_rows(
             results.append(result)
         returns = np.concatenate([np.asarray(r["returns"]) for r in results])
         seed_means = [r["mean"] for r in results]
+        validation = [] if greedy else [validation_result(name, r, env, device) for r in runs]
+        valid = [v["mean"] for v in validation if v] if all(validation) else []
+        weights = WEIGHTS.get(name)
         rows.append(
             {
                 "approach": f"{name}_greedy" if greedy else name,
                 "label": label + (" — greedy" if greedy else ""),
+                "setting": "paper",
+                "signal": SIGNALS[name],
+                "selected_on": TEST_SEED,  # chosen on the test maps, before the protocol
+                "eval_seed": TEST_SEED,
                 **summarize(returns),
+                "p10": float(np.percentile(returns, 10)),
                 "maps": results[0]["episodes"],
                 "seeds": len(results),
                 "seed_means": seed_means,
                 "seed_mean": float(np.mean(seed_means)),
                 "seed_std": float(np.std(seed_means)),
                 "seed_range": [float(min(seed_means)), float(max(seed_means))],
+                "validation_mean": float(np.mean(valid)) if valid else None,
+                "validation_seed_means": valid or None,
                 "coverage": float(np.mean([r["coverage"] for r in results])),
                 "map_accuracy": float(np.mean([r["map_accuracy"] for r in results])),
                 "seconds": float(sum(r["seconds"] for r in results)),
                 "train_seconds": float(sum(r["train_seconds"] for r in runs)),
                 "episodes_trained": runs[0]["episodes_trained"],
                 "budget": f"{runs[0]['episodes_trained']} episodes × {len(runs)} seeds",
+                "evaluate": evaluate_command(f"models/{weights}/seed0", env, greedy)
+                if weights
+                else None,
                 "run_dirs": [r["run_dir"] for r in runs],
                 "time_to": {
                     name: [time_to(r["evals"], mark) for r in runs] for name, mark in MARKS.items()
@@ -159,36 +197,29 @@ def learned_rows(
 def table_markdown(table: dict) -> str:
     meta, rows = table["meta"], table["rows"]
     lines = [
-        f"Every approach on the same {meta['maps']} held-out maps (Table 1's), device "
-        f"{meta['device']}, git {meta['git'][:12]}, {meta['date']}. Every learned row: "
-        f"{meta['seeds']} training seeds, sampling from π (greedy beside some); the first "
-        f"row's training took {meta['train_seconds'] / 60:.1f} min in all "
+        f"Every approach on the same {meta['maps']} test maps (Table 1's, eval.seed "
+        f"{TEST_SEED}) and {meta['maps']} validation maps (eval.seed "
+        f"{meta['validation_seed']}), device {meta['device']}, git {meta['git'][:12]}, "
+        f"{meta['date']}. Every learned row: {meta['seeds']} training seeds, sampling from π "
+        "(greedy beside some). **Selected on the test maps:** these recipes (DART, 5 students, "
+        "noise 0.1, the channels) were chosen on eval.seed 0 before the validation protocol; "
+        "the validation column is the re-check. The first row's training took "
+        f"{meta['train_seconds'] / 60:.1f} min in all "
         f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}).",
         "",
-        "| Approach | mean ± std | 95% CI | across seeds (min–max) | coverage | "
-        "below the bound | training s |",
-        "|---|---:|---:|---:|---:|---:|---:|",
+        *rows_markdown(rows),
     ]
-    for r in rows:
-        seeds = (
-            f"{r['seed_mean']:.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
-            if "seeds" in r
-            else "–"
-        )
-        train_s = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
-        lines.append(
-            f"| {r['label']} | {r['mean']:.2f} ± {r['std']:.2f} | "
-            f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {seeds} | {r['coverage']:.3f} | "
-            f"{meta['bound'] - r['mean']:.1f} | {train_s} |"
-        )
     learned = rows[0]
     timed = next(r for r in rows if r.get("time_to"))
-    hand = max((r for r in rows if r["approach"] in ROWS[1:]), key=lambda r: r["mean"])
+    hand = best_planner(rows)
+    gap = f"{learned['mean'] - hand['mean']:+.2f} from it on the test maps"
+    if learned.get("validation_mean") is not None:
+        gap += f", {learned['validation_mean'] - hand['validation_mean']:+.2f} on validation"
     lines += [
         "",
         f"Ceiling: {meta['bound']:.2f} nats (`python -m rl_mapping.bound`). Best hand-made "
-        f"policy without the true map: {hand['label']} {hand['mean']:.2f}; the learned agent "
-        f"is {learned['mean'] - hand['mean']:+.2f} from it.",
+        f"policy without the true map: {hand['label']} {hand['mean']:.2f} (validation "
+        f"{hand['validation_mean']:.2f}); the learned agent is {gap}.",
         "",
         f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
         "curve first reaches it, per seed): "
@@ -236,153 +267,6 @@ def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
-    """FINE_TUNE from each recipe run's weights, the seeds in one batch (cached)."""
-    apps = [
-        replace(
-            FINE_TUNE,
-            seed=run["config"]["seed"],
-            device=device,
-            algo=replace(FINE_TUNE.algo, init=run["run_dir"]),
-        )
-        for run in runs
-    ]
-    tuned = batch_runs(apps, root, "ppo")
-    for run, start in zip(tuned, runs, strict=True):
-        run["train_seconds"] = run["train_seconds"] + start["train_seconds"]  # imitation too
-    return tuned
-
-
-def recorded_runs(folder: Path) -> list[dict]:
-    """A lever's runs as committed in `folder/seed<s>/` (eval.json, its held-out curve from
-    train_returns.json): what TRAIN=0 shows for the rows without shipped weights."""
-    runs = []
-    for seed_dir in sorted(folder.glob("seed*")):
-        run = json.loads((seed_dir / "eval.json").read_text())
-        curve = seed_dir / "train_returns.json"
-        if "evals" not in run and curve.is_file():
-            run["evals"] = json.loads(curve.read_text())["evals"]
-        runs.append({**run, "run_dir": str(seed_dir)})
-    if not runs:
-        raise SystemExit(f"no records in {folder}: run `make reproduce-table PROFILE=beyond`")
-    return runs
-
-
-def shipped_agents(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
-    """The shipped agents models/<name>/seed<s>/ (s < `seeds`) evaluated anew on the 1000 maps."""
-    folders = [SHIPPED / name / f"seed{s}" for s in range(seeds)]
-    missing = [str(f) for f in folders if not f.is_dir()]
-    if missing:
-        raise SystemExit(f"no shipped agent in {missing}: train them (TRAIN=1 SHIP=1)")
-    return [{**shipped_run(f, name, device, 1000, env), "shipped": True} for f in folders]
-
-
-def ensemble_runs(
-    students: list[dict],
-    folders: list[Path],
-    device: str,
-    shipped: bool = False,
-    size: int = ENSEMBLE,
-) -> list[dict]:
-    """Students eK … eK + K − 1 as ensemble e (K = `size`) in `folders[e]`, on the 1000
-    held-out maps. Trained here: the folder's ensemble.json is written from the students' run
-    dirs and its eval.json reused while it names the same students. `shipped` (TRAIN=0): the
-    folder's own ensemble.json must name these students; it is evaluated anew."""
-    runs = []
-    for e, folder in enumerate(folders):
-        members = students[e * size : (e + 1) * size]
-        seeds = [m["config"]["seed"] for m in members]
-        dirs = [Path(m["run_dir"]).resolve() for m in members]
-        file, record = folder / ENSEMBLE_FILE, folder / "eval.json"
-        if not shipped:
-            write_ensemble(folder, dirs)
-        elif (
-            not file.is_file()
-            or [(folder / m).resolve() for m in json.loads(file.read_text())["members"]] != dirs
-        ):
-            raise SystemExit(f"{file} does not name the students {dirs}: TRAIN=1 SHIP=1 ships it")
-        cached = json.loads(record.read_text()) if record.is_file() and not shipped else None
-        if cached is None or cached.get("members") != seeds:
-            net, _, _ = load_agent(str(folder), RECIPE.env, device)
-            desc = f"ensemble {e} of students {seeds}"
-            cached = evaluate(
-                agent_policy(net), RECIPE.env, 1000, device=device, progress=True, desc=desc
-            )
-            cached["members"] = seeds
-            if not shipped:
-                write_json(record, cached)
-        runs.append(
-            {
-                **cached,
-                "train_seconds": float(sum(m["train_seconds"] for m in members)),
-                "episodes_trained": sum(m["episodes_trained"] for m in members),
-                "config": {"seed": e, "members": seeds},
-                "run_dir": str(folder),
-                "shipped": shipped,
-            }
-        )
-    return runs
-
-
-def member_records(seeds: int) -> list[dict]:
-    """The shipped students' own records (models/dart/seed<s>/eval.json), for TRAIN=0's
-    ensembles: their weights are read by the ensembles, their figures by the rows."""
-    records = []
-    for s in range(seeds):
-        file = SHIPPED / "dart" / f"seed{s}" / "eval.json"
-        if not file.is_file():
-            raise SystemExit(f"no shipped student {file.parent}: train them (TRAIN=1 SHIP=1)")
-        records.append(
-            {**json.loads(file.read_text()), "run_dir": str(file.parent), "shipped": True}
-        )
-    return records
-
-
-def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
-    """Export the recipe's students to models/dart/seed<s>/ and each ensemble (an
-    ensemble.json naming those, and its evaluation) to models/<ENSEMBLE_FOLDERS[size]>/seed<e>/:
-    what TRAIN=0 evaluates."""
-    import shutil
-
-    ship(students, "dart")
-    for size, together in ensembles.items():
-        for run in together:
-            folder = SHIPPED / ENSEMBLE_FOLDERS[size] / f"seed{run['config']['seed']}"
-            members = [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]]
-            write_ensemble(folder, members)
-            shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
-
-
-def learned_runs(args, device: str, root: Path, out: Path):
-    """The runs behind the learned rows: trained (or reused from the cache in `root`) with
-    `args.train`, else the shipped agents evaluated anew and the committed lever records in
-    `out`/runs/. → (students, the first `args.seeds` students, each ensemble size's folders,
-    DAgger(horizon), its two-channel and its PPO runs)."""
-    seeds = range(args.seeds)
-    if args.train:
-        recipe, horizon = replace(RECIPE, device=device), replace(HORIZON, device=device)
-        students = [
-            app_run(replace(recipe, seed=s), root, f"dart-seed{s}")
-            for s in range(ENSEMBLE * args.seeds)
-        ]
-        runs = students[: args.seeds]
-        folders = {k: [root / f"dart-ensemble{k}-seed{e}" for e in seeds] for k in ENSEMBLE_FOLDERS}
-        dagger = [app_run(replace(horizon, seed=s), root, f"dagger-seed{s}") for s in seeds]
-        lever = replace(TWO_CHANNELS, device=device)
-        two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
-        tuned = fine_tuned(dagger, device, root)
-    else:
-        runs = shipped_agents("dart", RECIPE.env, device, args.seeds)
-        students = member_records(ENSEMBLE * args.seeds)
-        folders = {
-            k: [SHIPPED / f / f"seed{e}" for e in seeds] for k, f in ENSEMBLE_FOLDERS.items()
-        }
-        dagger = shipped_agents("dagger", HORIZON.env, device, args.seeds)
-        two = recorded_runs(COMMITTED / "runs" / "two_channels")
-        tuned = recorded_runs(COMMITTED / "runs" / "ppo")
-    return students, runs, folders, dagger, two, tuned
-
-
 def main(args, device: str) -> None:
     """Train the recipe and its levers for `args.seeds` seeds (cached runs reused), or with
     `args.train` 0 evaluate the shipped agents; evaluate them beside the planners, write
@@ -404,15 +288,16 @@ def main(args, device: str) -> None:
     rows += learned_rows(dagger, device, "dagger", HORIZON.env)
     rows += learned_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
     rows += learned_rows(tuned, device, "dagger_ppo", HORIZON.env, with_greedy=False)
-    for name in ROWS:
-        policy = CONFIGURED[name] if name in CONFIGURED else PolicyConfig(name=name)
-        result = baseline_run(policy.name, device, Path(args.root), 1000, policy=policy)
-        row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
-        rows.append({"approach": name, "label": LABELS.get(name, name), **row, "maps": 1000})
+    for name, policy in STUDY.planners.items():
+        rows.append(
+            planner_row(STUDY, name, policy, EnvConfig(), device, Path(args.root), VALIDATION_SEED)
+        )
     meta = {
         "profile": "beyond",
         "trained": bool(args.train),
         "maps": 1000,
+        "test_seed": TEST_SEED,
+        "validation_seed": VALIDATION_SEED,
         "seeds": args.seeds,
         "device": cpu_name(),
         "git": git_revision(),
@@ -425,6 +310,14 @@ def main(args, device: str) -> None:
         keep_run_records(row_runs, out / "runs" / name)
     for size, folder in ENSEMBLE_FOLDERS.items():
         keep_run_records(ensembles[size], out / "runs" / folder, ("eval.json",))
+    if out.resolve() != COMMITTED.resolve():  # the validation re-check travels with the table
+        import shutil
+
+        for folder in RECORDS.values():
+            for record in sorted((COMMITTED / "runs" / folder).glob("seed*/eval_validation.json")):
+                target = out / "runs" / folder / record.parent.name / record.name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(record, target)
     if args.train:  # TRAIN=0 read these records
         keep_run_records(two, out / "runs" / "two_channels")
         keep_run_records(tuned, out / "runs" / "ppo")

@@ -1,8 +1,9 @@
 """Typed configs: one dataclass per yaml group, validated at start-up.
 
-Hydra composes `conf/*.yaml`; `validate(cfg, Schema)` merges the result into the schema, so an
-unknown key or a wrong type fails with the key's full name, and each dataclass's
-`__post_init__` checks ranges, naming the key, the value and what is allowed.
+Hydra composes `conf/*.yaml`; `compose.validate(cfg, Schema)` merges the result into the schema,
+so an unknown key or a wrong type fails with the key's full name, and each dataclass's
+`__post_init__` checks ranges, naming the key, the value and what is allowed. The bottom layer:
+it imports nothing of the package, and every module may import it.
 """
 
 from __future__ import annotations
@@ -10,12 +11,12 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from typing import Any
 
-from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
 
-from rl_mapping.errors import ConfigError
+class ConfigError(ValueError):
+    """A config value that is not allowed; the message names the key."""
+
 
 MAX_SIZE = 512  # env.size: the observation alone is (2N − 1)² cells per drone
 MAX_SENSOR_RANGE = 32  # env.sensor_range of the range sensor
@@ -433,59 +434,3 @@ class EvalApp:
 
     def __post_init__(self) -> None:
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
-
-
-def register_schemas() -> None:
-    """One home per default: the dataclasses above. Hydra composes conf/*.yaml on top of these
-    schemas (`train_schema`, `eval_schema`, first in each defaults list), so a yaml file sets
-    only what differs from its dataclass and every key can be overridden from the command
-    line. Called by train.py and evaluate.py before Hydra composes."""
-    from hydra.core.config_store import ConfigStore
-
-    store = ConfigStore.instance()
-    store.store(name="train_schema", node=TrainApp)
-    store.store(name="eval_schema", node=EvalApp)
-
-
-T = TypeVar("T")
-
-
-def validate(cfg: DictConfig | dict, schema: type[T]) -> T:
-    """Merge a composed config into its schema and build the typed, range-checked object.
-
-    Raises ConfigError with one line naming the key for unknown keys, wrong types and values
-    out of range.
-    """
-    check_keys(cfg, schema)
-    try:
-        merged = OmegaConf.merge(OmegaConf.structured(schema), cfg)
-        return OmegaConf.to_object(merged)  # type: ignore[return-value]
-    except OmegaConfBaseException as err:
-        key = getattr(err, "full_key", None) or "config"
-        cause = err.__cause__
-        if isinstance(cause, ConfigError):
-            raise cause from None
-        msg = str(err).splitlines()[0]
-        raise ConfigError(f"{key}: {msg}") from None
-
-
-def check_keys(cfg: DictConfig | dict, schema: type, prefix: str = "") -> None:
-    """Every key of `cfg` must be a field of `schema` (recursively): a key added with Hydra's
-    `+` (e.g. `+train.typo=1`) is refused here, naming it and the keys allowed."""
-    import dataclasses
-    import typing
-
-    if not isinstance(cfg, DictConfig | dict) or not dataclasses.is_dataclass(schema):
-        return
-    fields = {f.name: f for f in dataclasses.fields(schema)}
-    hints = typing.get_type_hints(schema)
-    for key in map(str, cfg.keys()):
-        if key == "hydra":
-            continue
-        if key not in fields:
-            raise ConfigError(
-                f"{prefix}{key}: not a key of {schema.__name__}; choose from {sorted(fields)}"
-            )
-        kind = hints.get(key)
-        if isinstance(kind, type) and dataclasses.is_dataclass(kind):
-            check_keys(cfg[key], kind, f"{prefix}{key}.")

@@ -7,17 +7,10 @@ Policies see one row per drone, env-major (row b·D + d is drone d of episode b)
 The map is stored padded by a border of `pad` cells (at least the sensor's reach) that stand
 for the outside: occupied, and known occupied in the belief (log-odds +inf). A move into the
 border is blocked like a move into a building, and a reading of a border cell changes nothing
-(inf ± L = inf), so `step` needs no bounds checks. State (a plain record of tensors, grids of
-side P = N + 2·pad flattened to P² cells):
-    occupied  [B, P²] bool       the true maps
-    logodds   [B, P²] float32    the belief (paper eq. 1), -inf for known-free cells
-    features  [B, 2, P²]         scaled probability and entropy of each cell, kept in step
-                                 with `logodds`, so `observe` only has to centre them
-    was_read  [B, P²] bool       cells read at least once (coverage)
-    bumped    [B, P²] bool       cells a move of this episode failed to enter (buildings)
-    cell      [B·D] long         each drone's cell (flat padded index); `pose` gives (row, col)
-    heading   [B·D] long         each drone's heading, a multiple of 30° (turned by actions 4, 5)
-    t         int                steps taken this episode, the same for every env
+(inf ± L = inf), so `step` needs no bounds checks. The state is one record, `EnvState`
+(rl_mapping/state.py: the true maps, the belief and its features, coverage, failed moves, the
+drones' cells and headings, the noise streams, t), read as the env's own attributes
+(`env.logodds` is `env.state.logodds`); the observation is built by rl_mapping/observation.py.
 
 `step` touches only the cells the sensors read: the reward is the entropy those cells lost, so
 no pass over the whole grid is needed. With several drones (or a sensor whose footprint is
@@ -37,8 +30,11 @@ import torch
 
 from rl_mapping import belief
 from rl_mapping.config import EnvConfig
+from rl_mapping.hardware import checked_device
+from rl_mapping.observation import Observer
 from rl_mapping.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.sensors import NUM_HEADINGS, SENSORS
+from rl_mapping.state import EnvState, Grid
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.
@@ -46,46 +42,36 @@ MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0), (0, 0))
 TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwise
 
 
-def observation_channels(cfg: EnvConfig) -> int:
-    """C: scaled probability and entropy, + the sensor's footprint from the current heading
-    (sensors that turn), + the time left (env.time_channel), + the failed moves
-    (env.bump_channel), + the visited cells (env.visited_channel), + the row and column
-    coordinates (env.coord_channels), + the other drones' cells (num_agents > 1)."""
-    turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
-    extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
-    extra += int(cfg.visited_channel) + 2 * int(cfg.coord_channels)
-    return 2 + extra + int(cfg.num_agents > 1)
+class StateField:
+    """`env.<name>` reads and writes `env.state.<name>` (None before the first reset)."""
 
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
 
-def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:
-    """The map row and column of every cell of the centred window, scaled 2i/(N−1) − 1 (−1 .. 1;
-    outside the map, those of the nearest edge, so every channel stays in [−1, 1]): pose
-    `[B, 2]` long → `[B, 2, 2N−1, 2N−1]` float32."""
-    N = size
-    offsets = torch.arange(-(N - 1), N, device=pose.device)  # [W]: window index − centre
-    rows = (pose[:, 0, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
-    cols = (pose[:, 1, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
-    W = offsets.numel()
-    return torch.stack([rows[:, :, None].expand(-1, -1, W), cols[:, None, :].expand(-1, W, -1)], 1)
+    def __get__(self, env: MappingEnv | None, owner: type | None = None):
+        if env is None:
+            return self
+        return None if env.state is None else getattr(env.state, self.name)
 
-
-def checked_device(device: str | torch.device) -> torch.device:
-    """`device` as a torch.device this machine has: cpu, or cuda[:n] with a GPU there (mps,
-    meta or a typo are refused, naming what is allowed)."""
-    try:
-        found = torch.device(device)
-    except (RuntimeError, TypeError):
-        found = None
-    if found is None or found.type not in ("cpu", "cuda"):
-        raise ValueError(f"device={str(device)!r} is not allowed: cpu, cuda or cuda:<index>")
-    if found.type == "cuda" and (
-        not torch.cuda.is_available() or (found.index or 0) >= torch.cuda.device_count()
-    ):
-        raise ValueError(f"device={str(device)!r}: this torch sees no such CUDA GPU; use cpu")
-    return found
+    def __set__(self, env: MappingEnv, value) -> None:
+        setattr(env.state, self.name, value)
 
 
 class MappingEnv:
+    # The state's fields, read and written as the env's own (rl_mapping/state.py).
+    occupied = StateField()
+    logodds = StateField()
+    features = StateField()
+    was_read = StateField()
+    bumped = StateField()
+    sensor_noise = StateField()
+    policy_noise = StateField()
+    cell = StateField()
+    heading = StateField()
+    episodes = StateField()
+    seeds = StateField()
+    t = StateField()
+
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
@@ -119,29 +105,13 @@ class MappingEnv:
         self.padded_footprint = not bool(sensor.valid.all())
         # A cell may be read twice in a step: then readings are summed and entropy counted once.
         self.repeats = D > 1 or self.padded_footprint
-        self.channels = observation_channels(cfg)
-        W = cfg.window
-        centre = (N - 1) * W + (N - 1)
-        # The footprint channel from each heading: +1 on the cells the sensor reads, else −1.
-        # Cells beyond the window (a reach over N − 1) lie off the map anyway: left out.
-        shown = sensor.valid & (sensor.offsets.abs() <= N - 1).all(-1)  # [H, K]
-        window_offsets = sensor.offsets[..., 0] * W + sensor.offsets[..., 1]  # [H, K]
-        index = torch.where(shown, centre + window_offsets, centre)
-        self.footprints = torch.full((len(window_offsets), W * W), -1.0)
-        self.footprints.scatter_(1, index, torch.where(shown, 1.0, -1.0))
-        self.footprints[:, centre] = 1.0  # the own cell (padding wrote there too)
-        self.footprints = self.footprints.to(self.device)
-        # Other drones of the same episode: others[d] lists the D − 1 drones that are not d.
-        self.others = torch.tensor(
-            [[e for e in range(D) if e != d] for d in range(D)],
-            dtype=torch.long,
-            device=self.device,
-        ).view(D, D - 1)
+        self.grid = Grid(N, self.pad)
+        self.observer = Observer(cfg, sensor, self.grid, self.device)
+        self.channels = self.observer.channels
         rows = torch.arange(N, device=self.device) + self.pad
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices
         self.seed: int | Sequence[int] | None = None
-        self.episodes: torch.Tensor | None = None  # [B] episode ids of the current batch
-        self.t = 0
+        self.state: EnvState | None = None  # set by reset
 
     # ------------------------------------------------------------------ reset
     def reset(
@@ -197,70 +167,48 @@ class MappingEnv:
             maps.scatter_(1, start, False)  # every start cell is free
             poses = torch.stack([start // N, start % N], -1).view(B * D, 2)
 
-        self.occupied = torch.ones(B, self.side**2, dtype=torch.bool, device=self.device)
-        self.occupied[:, self.interior] = maps.to(self.device)
+        dev, cells = self.device, self.side**2
+        occupied = torch.ones(B, cells, dtype=torch.bool, device=dev)
+        occupied[:, self.interior] = maps.to(dev)
         # Belief 0.5 everywhere (log-odds 0) although the prior is 0.1; no reading at reset.
-        self.logodds = torch.full((B, self.side**2), torch.inf, device=self.device)
-        self.logodds[:, self.interior] = 0.0
-        self.features = belief.cell_features(self.logodds)
-        self.was_read = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
-        self.bumped = torch.zeros(B, self.side**2, dtype=torch.bool, device=self.device)
+        logodds = torch.full((B, cells), torch.inf, device=dev)
+        logodds[:, self.interior] = 0.0
         if self.repeats:  # scratch read counts, kept at 0 between steps
-            self._read_count = torch.zeros(B, self.side**2, device=self.device)
-        poses = poses.to(self.device, torch.long)
-        self.cell = (poses[:, 0] + self.pad) * self.side + poses[:, 1] + self.pad
-        self.heading = draws.headings.to(self.device)
-        self.sensor_noise = draws.sensor_noise.to(self.device)
-        self.policy_noise = draws.policy_noise.to(self.device)
-        self.seed, self.episodes, self.t = seed, episodes, 0
-        self.seeds = torch.tensor(seeds)
+            self._read_count = torch.zeros(B, cells, device=dev)
+        poses = poses.to(dev, torch.long)
+        self.seed = seed
+        self.state = EnvState(
+            occupied=occupied,
+            logodds=logodds,
+            features=belief.cell_features(logodds),
+            was_read=torch.zeros(B, cells, dtype=torch.bool, device=dev),
+            bumped=torch.zeros(B, cells, dtype=torch.bool, device=dev),
+            sensor_noise=draws.sensor_noise.to(dev),
+            policy_noise=draws.policy_noise.to(dev),
+            cell=(poses[:, 0] + self.pad) * self.side + poses[:, 1] + self.pad,
+            heading=draws.headings.to(dev),
+            episodes=episodes,
+            seeds=torch.tensor(seeds),
+            t=0,
+        )
 
     # ------------------------------------------------------------------ state
-    PER_ENV = (
-        "occupied",
-        "logodds",
-        "features",
-        "was_read",
-        "bumped",
-        "sensor_noise",
-        "policy_noise",
-    )
-
     def state_dict(self, envs: slice = slice(None)) -> dict:
         """The state of episodes `envs` mid-way (tensors on the CPU): saved with a checkpoint
         taken between episode boundaries, so that a resumed run continues exactly."""
-        D = self.num_agents
-        rows = slice(
-            None if envs.start is None else envs.start * D,
-            None if envs.stop is None else envs.stop * D,
-        )
-        state = {key: getattr(self, key)[envs].cpu() for key in self.PER_ENV}
-        assert self.episodes is not None
-        state.update(
-            episodes=self.episodes[envs].clone(),
-            seeds=self.seeds[envs].clone(),
-            cell=self.cell[rows].cpu(),
-            heading=self.heading[rows].cpu(),
-            t=self.t,
-        )
-        return state
+        if self.state is None:
+            raise RuntimeError("state_dict() before reset(): call reset() first")
+        return self.state.part(envs, self.num_agents)
 
     def load_state_dicts(self, parts: list[dict]) -> None:
         """Continue the episodes of `parts` (`state_dict` of consecutive env ranges, which
         together cover the batch) exactly where they were saved."""
-        if len({part["t"] for part in parts}) != 1:
-            raise ValueError("env states saved at different steps cannot be joined")
-        joined = {key: torch.cat([part[key] for part in parts]) for key in parts[0] if key != "t"}
-        if len(joined["episodes"]) != self.num_envs:
+        state = EnvState.joined(parts, self.device)
+        if len(state.episodes) != self.num_envs:
             raise ValueError(
-                f"saved env state has {len(joined['episodes'])} envs: expected {self.num_envs}"
+                f"saved env state has {len(state.episodes)} envs: expected {self.num_envs}"
             )
-        if "bumped" not in joined:  # saved before the failed-move memory existed
-            joined["bumped"] = torch.zeros_like(joined["was_read"])
-        for key in (*self.PER_ENV, "cell", "heading"):
-            setattr(self, key, joined[key].to(self.device))
-        self.episodes, self.seeds, self.t = joined["episodes"], joined["seeds"], parts[0]["t"]
-        self.seed = self.seeds.tolist()
+        self.state, self.seed = state, state.seeds.tolist()
         if self.repeats:
             self._read_count = torch.zeros(self.num_envs, self.side**2, device=self.device)
 
@@ -272,55 +220,55 @@ class MappingEnv:
         `done` marks the end of the T-step episode (a time limit, which the paper's A2C treats
         as terminal); every env ends together, after which `reset` starts the next batch.
         """
-        if self.episodes is None or self.t >= self.episode_length:
+        if self.state is None or self.t >= self.episode_length:
             raise RuntimeError("the episode is over (or never started): call reset() first")
         self._check_actions(actions)
-        B, D = self.num_envs, self.num_agents
+        B, D, st = self.num_envs, self.num_agents, self.state
 
         # Move unless the target is occupied or outside (the step still counts); turn.
-        target = self.cell + self.move_offsets[actions]
-        blocked = self.occupied.gather(1, target.view(B, D)).view(-1)
-        self.cell = torch.where(blocked, self.cell, target)
+        target = st.cell + self.move_offsets[actions]
+        blocked = st.occupied.gather(1, target.view(B, D)).view(-1)
+        st.cell = torch.where(blocked, st.cell, target)
         if self.cfg.bump_channel:  # a move that stays put (actions 4, 5) tries no cell
             failed = blocked & (self.move_offsets[actions] != 0)
             tried = target.view(B, D)
-            self.bumped.scatter_(1, tried, self.bumped.gather(1, tried) | failed.view(B, D))
+            st.bumped.scatter_(1, tried, st.bumped.gather(1, tried) | failed.view(B, D))
         if self.turning:
-            self.heading = (self.heading + self.turns[actions]) % NUM_HEADINGS
+            st.heading = (st.heading + self.turns[actions]) % NUM_HEADINGS
 
         # Cells each drone reads from its new pose `[B·D, K]`; those it cannot see (a building
         # on the line of sight) and padding are redirected to its own cell, read anyway.
         # The sensor's tables at each drone's heading; a heading-free sensor's one row broadcasts.
         tables = (self.sensor_offsets, self.sensor_blockers, self.sensor_valid)
-        offsets, blockers, valid = (x[self.heading] if self.turning else x[0] for x in tables)
-        own = self.cell[:, None]
+        offsets, blockers, valid = (x[st.heading] if self.turning else x[0] for x in tables)
+        own = st.cell[:, None]
         cells = own + offsets
         if blockers.shape[-1] > 0:
             between = (own[:, :, None] + blockers).expand(*cells.shape, -1).reshape(B, -1)
-            hidden = self.occupied.gather(1, between).view(*cells.shape, -1).any(-1)
+            hidden = st.occupied.gather(1, between).view(*cells.shape, -1).any(-1)
             cells = torch.where(hidden, own, cells)
         if self.padded_footprint:
             cells = torch.where(valid, cells, own)
         cells = cells.view(B, -1)  # [B, D·K]
         delta = self.sensor.read(
-            self.occupied.gather(1, cells), self.sensor_noise[:, self.t].reshape(B, -1)
+            st.occupied.gather(1, cells), st.sensor_noise[:, st.t].reshape(B, -1)
         )
 
         # Bayes filter l += Σ Δ over the readings of each cell. This sum never meets inf − inf:
         # a certain cell is certain of its true state, which every reading of a perfect sensor
         # confirms. Each drone's own cell is known free from now on.
-        old_entropy = belief.unscale_entropy(self.features[:, 1].gather(1, cells))
+        old_entropy = belief.unscale_entropy(st.features[:, 1].gather(1, cells))
         if self.repeats:
-            self.logodds.scatter_add_(1, cells, delta)
-            self.logodds.scatter_(1, self.cell.view(B, D), -torch.inf)
-            new = self.logodds.gather(1, cells)
+            st.logodds.scatter_add_(1, cells, delta)
+            st.logodds.scatter_(1, st.cell.view(B, D), -torch.inf)
+            new = st.logodds.gather(1, cells)
         else:  # each cell read once: the same sum, without the scatter-add
-            new = self.logodds.gather(1, cells) + delta
+            new = st.logodds.gather(1, cells) + delta
             new = torch.where(cells == own.view(B, -1), -torch.inf, new)
-            self.logodds.scatter_(1, cells, new)
+            st.logodds.scatter_(1, cells, new)
         new_features = belief.cell_features(new)  # [B, 2, D·K]
-        self.features.scatter_(2, cells[:, None, :].expand_as(new_features), new_features)
-        self.was_read.scatter_(1, cells, True)
+        st.features.scatter_(2, cells[:, None, :].expand_as(new_features), new_features)
+        st.was_read.scatter_(1, cells, True)
         drop = old_entropy - belief.unscale_entropy(new_features[:, 1])
         if self.repeats:  # count each cell's drop once: divide by how often it was read
             self._read_count.scatter_add_(1, cells, torch.ones_like(drop))
@@ -330,25 +278,17 @@ class MappingEnv:
         if D > 1:
             reward = reward.repeat_interleave(D)
 
-        self.t += 1
-        done = torch.full((self.rows,), self.t >= self.episode_length, device=self.device)
+        st.t += 1
+        done = torch.full((self.rows,), st.t >= self.episode_length, device=self.device)
         return reward, done
 
     # ------------------------------------------------------------------ observe
     def observe(self, out: torch.Tensor | None = None) -> torch.Tensor:
         """Each drone's s_t: `[B·D, C, 2N−1, 2N−1]` float32, centred on the drone (at index
-        (N−1, N−1)). Channels: [C_t, H(C_t)] scaled to [−1, 1], outside the map probability 1
-        and entropy 0 (the paper); for a sensor that turns, its footprint from the current
-        heading (+1, else −1); with env.time_channel, the time left 1 − 2t/T (+1 at the
-        start, −1 at the end); with env.bump_channel, the cells a move failed to enter (+1,
-        else −1; outside the map −1); with env.visited_channel, the cells a drone has stood on
-        after a step, i.e. the belief's known-free ones (+1, else −1; outside −1); with
-        env.coord_channels, each cell's map row and column, 2i/(N−1) − 1 (outside, the nearest
-        edge's); with D > 1, the other
-        drones' cells (+1, else −1).
-        `out` (e.g. a slot of rollout storage) is written in place if given."""
-        W, D = self.cfg.window, self.num_agents
-        if self.episodes is None:
+        (N−1, N−1)); the channels are listed in rl_mapping/observation.py. `out` (e.g. a slot of
+        rollout storage) is written in place if given."""
+        W = self.cfg.window
+        if self.state is None:
             raise RuntimeError("observe() before reset(): call reset() first")
         if out is None:
             out = torch.empty(self.rows, self.channels, W, W, device=self.device)
@@ -359,50 +299,17 @@ class MappingEnv:
             )
         elif out.device != self.device:
             raise ValueError(f"out is on {out.device}: expected {self.device}")
-        grid = self._interior(self.features)  # [B, 2, N, N], a strided view
-        if D > 1:
-            grid = grid.repeat_interleave(D, 0)
-        pose = self.pose
-        belief.centre(grid, pose, belief.OUTSIDE_FEATURES, out[:, :2])
-        if self.turning:
-            out[:, 2].view(self.rows, -1).copy_(self.footprints[self.heading])
-        extra = 2 + int(self.turning)  # the next channel to write
-        if self.cfg.time_channel:  # t is the same for every row (lock-step): no host sync
-            out[:, extra].fill_(1.0 - 2.0 * self.t / self.episode_length)
-            extra += 1
-        if self.cfg.bump_channel:
-            bumps = self._interior(self.bumped).float().mul_(2).sub_(1)[:, None]  # [B, 1, N, N]
-            if D > 1:
-                bumps = bumps.repeat_interleave(D, 0)
-            belief.centre(bumps, pose, (-1.0,), out[:, extra : extra + 1])
-            extra += 1
-        if self.cfg.visited_channel:
-            visited = self._interior(self.logodds).eq(-torch.inf).float().mul_(2).sub_(1)
-            visited = visited[:, None]  # [B, 1, N, N]
-            if D > 1:
-                visited = visited.repeat_interleave(D, 0)
-            belief.centre(visited, pose, (-1.0,), out[:, extra : extra + 1])
-            extra += 1
-        if self.cfg.coord_channels:
-            out[:, extra : extra + 2] = coordinates(pose, self.size)
-        if D > 1:
-            N = self.size
-            mates = pose.view(-1, D, 2)[:, self.others].view(self.rows, D - 1, 2)  # [B·D, D−1, 2]
-            rel = mates - pose[:, None, :] + (N - 1)
-            channel = out[:, -1].view(self.rows, -1)
-            channel.fill_(-1.0).scatter_(1, rel[..., 0] * W + rel[..., 1], 1.0)
-        return out
+        return self.observer(self.state, out)
 
     def _interior(self, grid: torch.Tensor) -> torch.Tensor:
         """`[B, ..., P²]` padded grid → `[B, ..., N, N]` view of the map's cells."""
-        P, p, N = self.side, self.pad, self.size
-        return grid.unflatten(-1, (P, P))[..., p : p + N, p : p + N]
+        return self.grid.interior(grid)
 
     # ------------------------------------------------------------------ read access
     @property
     def pose(self) -> torch.Tensor:
         """Drone poses (row, col) `[B·D, 2]` long."""
-        return torch.stack([self.cell // self.side, self.cell % self.side], -1) - self.pad
+        return self.grid.pose(self.cell)
 
     def cell_index(self) -> torch.Tensor:
         """Each drone's cell as a flat index of the N×N map, row·N + col `[B·D]` long."""

@@ -35,7 +35,7 @@ def evaluation_bytes(env_cfg: EnvConfig, batch: int) -> int:
     """The largest buffers of `batch` envs stepped together: the float32 observations
     `[B·D, C, W, W]` (every channel) and the episodes' sensor and policy noise
     `[B, T, D, K + 1]` (K cells read a step)."""
-    from rl_mapping.env import observation_channels
+    from rl_mapping.observation import observation_channels
     from rl_mapping.sensors import SENSORS
 
     W, D, T = env_cfg.window, env_cfg.num_agents, env_cfg.episode_length
@@ -199,9 +199,10 @@ def load_agent(
 
     if (Path(path) / ENSEMBLE_FILE).is_file():
         return load_ensemble(Path(path) / ENSEMBLE_FILE, env_cfg, device, transfer)
-    from rl_mapping.config import TrainApp, validate
-    from rl_mapping.env import observation_channels
+    from rl_mapping.compose import validate
+    from rl_mapping.config import TrainApp
     from rl_mapping.nets import build
+    from rl_mapping.observation import observation_channels
 
     file = checkpoint.resolve(path)
     state = checkpoint.load(file, device)

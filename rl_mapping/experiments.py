@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rl_mapping.config import ConfigError, TrainApp, register_schemas, validate
+from rl_mapping.compose import register_schemas, validate
+from rl_mapping.config import ConfigError, TrainApp
 
 CONF = Path(__file__).resolve().parent.parent / "conf"
 

@@ -24,7 +24,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env import MappingEnv, observation_channels
+from rl_mapping.env import MappingEnv
+from rl_mapping.observation import observation_channels
 from rl_mapping.seeding import SEED_RANGE, train_episode
 
 ENV_ID = "rl_mapping/DisasterMapping-v0"
@@ -39,7 +40,7 @@ def _config(cfg: EnvConfig | None, overrides: dict[str, Any]) -> EnvConfig:
     if cfg is not None and overrides:
         raise ValueError("pass either cfg or keyword overrides, not both")
     if cfg is None:  # typed and range-checked as a Hydra override is: size="5" is refused
-        from rl_mapping.config import validate
+        from rl_mapping.compose import validate
 
         cfg = validate(overrides, EnvConfig)
     if cfg.num_agents != 1:  # Gymnasium's single-agent API: one action per env

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import os
 
-from rl_mapping.errors import ConfigError
+import torch
+
+from rl_mapping.config import ConfigError
 
 
 def check_memory(nbytes: float, key: str, what: str) -> None:
@@ -21,7 +23,6 @@ def check_memory(nbytes: float, key: str, what: str) -> None:
 
 def resolve_device(device: str) -> str:
     """`auto` picks CUDA when present."""
-    import torch  # here, not at the top: config-only callers need no torch
 
     if device == "auto":
         return "cuda" if torch.cuda.is_available() else "cpu"
@@ -37,3 +38,19 @@ def resolve_device(device: str) -> str:
                 f"device={device!r}: only {torch.cuda.device_count()} CUDA device(s) here"
             )
     return device
+
+
+def checked_device(device: str | torch.device) -> torch.device:
+    """`device` as a torch.device this machine has: cpu, or cuda[:n] with a GPU there (mps,
+    meta or a typo are refused, naming what is allowed)."""
+    try:
+        found = torch.device(device)
+    except (RuntimeError, TypeError):
+        found = None
+    if found is None or found.type not in ("cpu", "cuda"):
+        raise ValueError(f"device={str(device)!r} is not allowed: cpu, cuda or cuda:<index>")
+    if found.type == "cuda" and (
+        not torch.cuda.is_available() or (found.index or 0) >= torch.cuda.device_count()
+    ):
+        raise ValueError(f"device={str(device)!r}: this torch sees no such CUDA GPU; use cpu")
+    return found

@@ -57,7 +57,7 @@ def beta(episodes_done: int, beta_episodes: int) -> float:
 def replay_bytes(app: TrainApp) -> int:
     """The replay buffer's bytes: `algo.buffer` observations `[C, W, W]` in bfloat16 (every
     channel the env gives: extra channels, drones) and their int64 actions."""
-    from rl_mapping.env import observation_channels
+    from rl_mapping.observation import observation_channels
 
     W = app.env.window
     return app.algo.buffer * (observation_channels(app.env) * W * W * 2 + 8)
@@ -66,7 +66,7 @@ def replay_bytes(app: TrainApp) -> int:
 def batch_bytes(app: TrainApp) -> int:
     """A replayed batch's bytes: its bfloat16 gather, the float32 copy the net reads and
     its gradient (3 × 4 bytes a value), a lower bound of one gradient step's memory."""
-    from rl_mapping.env import observation_channels
+    from rl_mapping.observation import observation_channels
 
     W = app.env.window
     return app.algo.batch_size * observation_channels(app.env) * W * W * (2 + 12)

@@ -17,8 +17,9 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.config import TrainApp
-from rl_mapping.env import MappingEnv, observation_channels
+from rl_mapping.env import MappingEnv
 from rl_mapping.nets import ActorCritic, build
+from rl_mapping.observation import observation_channels
 from rl_mapping.runinfo import say
 
 

@@ -96,7 +96,7 @@ def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}
+    styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}  # the rest: table only
     fig, ax = plt.subplots(figsize=(9.5, 4.2))
     for name, per_count in curves.items():
         if name not in styles:
@@ -136,7 +136,7 @@ def main() -> None:
     root, out = Path(args.root), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = SENSOR_ENVS[args.sensor]
-    names = ["mlp", "myopic", "infogain", "frontier", "random"]
+    names = ["mlp", "myopic", "infogain", "frontier_classic", "frontier", "random"]
     if args.sensor != "local":
         names.remove("infogain")  # closed form for the local sensor only
     if args.episodes == 0:

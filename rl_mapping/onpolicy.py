@@ -20,7 +20,7 @@ from tqdm import tqdm
 from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
 from rl_mapping.config import TrainApp
-from rl_mapping.env import MappingEnv, observation_channels
+from rl_mapping.env import MappingEnv
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import (
     Every,
@@ -32,6 +32,7 @@ from rl_mapping.learner import (
     make_learner,
 )
 from rl_mapping.nets import ActorCritic
+from rl_mapping.observation import observation_channels
 from rl_mapping.resuming import (
     continue_mid_episode,
     resume,

@@ -14,7 +14,8 @@ import torch
 
 from rl_mapping import baselines
 from rl_mapping.config import POLICY_NAMES, check_registry
-from rl_mapping.planners import Frontier, Horizon, Sweep
+from rl_mapping.horizon import Horizon
+from rl_mapping.planners import Frontier, Sweep
 
 POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "myopic": lambda cfg: baselines.myopic,  # cfg: a PolicyConfig, or None

@@ -193,7 +193,8 @@ def check_same_config(saved: dict, current: dict, path) -> None:
     """Refuse to resume a run whose env, arch, learner, seed or update settings differ (only
     RESUMABLE_CHANGES may). The saved config is completed with today's defaults (keys added
     since it was written)."""
-    from rl_mapping.config import ConfigError, validate
+    from rl_mapping.compose import validate
+    from rl_mapping.config import ConfigError
 
     try:
         saved = asdict(validate(saved, TrainApp))

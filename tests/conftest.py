@@ -1,3 +1,3 @@
-from rl_mapping.config import register_schemas
+from rl_mapping.compose import register_schemas
 
 register_schemas()  # the tests compose conf/ as train.py and evaluate.py do

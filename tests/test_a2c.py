@@ -204,7 +204,7 @@ def test_the_paper_profile_trains_what_the_paper_trained():
     """conf/train/paper.yaml resolved equals the paper's Training Details (docs/SPEC.md)."""
     from hydra import compose, initialize_config_dir
 
-    from rl_mapping.config import validate
+    from rl_mapping.compose import validate
     from rl_mapping.reproduce import profile_budgets
     from tests.helpers import ROOT
 

@@ -1,6 +1,6 @@
 """The package's modules import each other without a circle (imports inside functions and
-under `if TYPE_CHECKING:` included), and config.py, the bottom layer, imports nothing of the
-package but its errors."""
+under `if TYPE_CHECKING:` included), config.py, the bottom layer, imports nothing of the
+package, and no module outgrows a newcomer's reading (450 lines; a2c.py 250)."""
 
 import ast
 from pathlib import Path
@@ -46,8 +46,14 @@ def test_no_import_circle_among_the_package_modules():
         visit(module, [])
 
 
-def test_config_imports_nothing_of_the_package_but_its_errors():
-    assert imports_of(PACKAGE / "config.py") <= {"errors"}
+def test_config_imports_nothing_of_the_package():
+    assert imports_of(PACKAGE / "config.py") == set()
+
+
+def test_no_module_is_longer_than_450_lines_and_a2c_not_over_250():
+    lengths = {p.name: len(p.read_text().splitlines()) for p in PACKAGE.glob("*.py")}
+    assert lengths["a2c.py"] <= 250
+    assert not {name: n for name, n in lengths.items() if n > 450}
 
 
 def test_the_registries_are_the_names_config_checks_against():

@@ -68,7 +68,8 @@ def test_the_released_cnn_by_hand():
 def test_the_released_training_profile():
     from hydra import compose, initialize_config_dir
 
-    from rl_mapping.config import TrainApp, validate
+    from rl_mapping.compose import validate
+    from rl_mapping.config import TrainApp
     from tests.helpers import ROOT
 
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):

@@ -12,14 +12,13 @@ from rl_mapping.bound import read_drops, spread, upper_bound
 from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
+from rl_mapping.horizon import Horizon, move_sequences
 from rl_mapping.planners import (
     Bumps,
-    Horizon,
     Sweep,
     expected_drop,
     first_pattern,
     lanes,
-    move_sequences,
     passable,
     prior_logit,
     sweep_patterns,

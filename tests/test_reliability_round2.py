@@ -186,7 +186,8 @@ HUGE = [
 
 @pytest.mark.parametrize(("override", "key"), HUGE)
 def test_huge_sizes_are_refused_in_one_line_before_allocating(tmp_path, override, key):
-    from rl_mapping.config import TrainApp, validate
+    from rl_mapping.compose import validate
+    from rl_mapping.config import TrainApp
 
     with pytest.raises(ConfigError, match=key.replace(".", r"\.")) as err:
         a2c.train(validate(override, TrainApp), tmp_path)

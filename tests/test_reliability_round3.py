@@ -15,6 +15,7 @@ import torch
 from rl_mapping import checkpoint, imitation
 from rl_mapping.a2c import train
 from rl_mapping.cli import check_overrides, remove_if_empty
+from rl_mapping.compose import validate
 from rl_mapping.config import (
     AlgoConfig,
     ConfigError,
@@ -22,7 +23,6 @@ from rl_mapping.config import (
     PolicyConfig,
     TrainApp,
     TrainConfig,
-    validate,
 )
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluation_bytes, load_agent, write_ensemble

@@ -105,7 +105,7 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
     """Students eK … eK + K − 1 make ensemble e; its 1000-map evaluation is cached in its
     folder while the folder names the same students; a shipped folder naming others is
     refused."""
-    from rl_mapping import beyond
+    from rl_mapping import beyond, beyond_runs
 
     calls = []
 
@@ -113,7 +113,7 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
         calls.append(episodes)
         return {"mean": 1.0, "returns": [1.0] * episodes}
 
-    monkeypatch.setattr(beyond, "evaluate", fake_evaluate)
+    monkeypatch.setattr(beyond_runs, "evaluate", fake_evaluate)
     K = beyond.ENSEMBLE
     students = [
         {

@@ -1,0 +1,112 @@
+"""What a policy sees: each drone's centred window of the belief, plus optional channels.
+
+Channels, in order: [C_t, H(C_t)] scaled to [−1, 1] (outside the map probability 1 and
+entropy 0: the paper); for a sensor that turns, its footprint from the current heading (+1,
+else −1); with env.time_channel, the time left 1 − 2t/T (+1 at the start, −1 at the end);
+with env.bump_channel, the cells a move failed to enter (+1, else −1; outside −1); with
+env.visited_channel, the cells a drone has stood on after a step, i.e. the belief's
+known-free ones (+1, else −1; outside −1); with env.coord_channels, each cell's map row and
+column, 2i/(N−1) − 1 (outside, the nearest edge's); with D > 1, the other drones' cells (+1,
+else −1). A new channel is a flag of EnvConfig, a count in `observation_channels` and a few
+lines in `Observer.__call__`.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from rl_mapping import belief
+from rl_mapping.config import EnvConfig
+from rl_mapping.sensors import SENSORS, Sensor
+from rl_mapping.state import EnvState, Grid
+
+
+def observation_channels(cfg: EnvConfig) -> int:
+    """C: scaled probability and entropy, + the sensor's footprint from the current heading
+    (sensors that turn), + the time left (env.time_channel), + the failed moves
+    (env.bump_channel), + the visited cells (env.visited_channel), + the row and column
+    coordinates (env.coord_channels), + the other drones' cells (num_agents > 1)."""
+    turning = SENSORS[cfg.sensor](cfg).offsets.shape[0] > 1
+    extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
+    extra += int(cfg.visited_channel) + 2 * int(cfg.coord_channels)
+    return 2 + extra + int(cfg.num_agents > 1)
+
+
+def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:
+    """The map row and column of every cell of the centred window, scaled 2i/(N−1) − 1 (−1 .. 1;
+    outside the map, those of the nearest edge, so every channel stays in [−1, 1]): pose
+    `[B, 2]` long → `[B, 2, 2N−1, 2N−1]` float32."""
+    N = size
+    offsets = torch.arange(-(N - 1), N, device=pose.device)  # [W]: window index − centre
+    rows = (pose[:, 0, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
+    cols = (pose[:, 1, None] + offsets).clamp_(0, N - 1).float().mul_(2 / (N - 1)).sub_(1)
+    W = offsets.numel()
+    return torch.stack([rows[:, :, None].expand(-1, -1, W), cols[:, None, :].expand(-1, W, -1)], 1)
+
+
+def footprint_table(sensor: Sensor, size: int) -> torch.Tensor:
+    """The footprint channel from each heading: +1 on the cells the sensor reads, else −1,
+    `[H, W²]` float32. Cells beyond the window (a reach over N − 1) lie off the map anyway."""
+    N, W = size, 2 * size - 1
+    centre = (N - 1) * W + (N - 1)
+    shown = sensor.valid & (sensor.offsets.abs() <= N - 1).all(-1)  # [H, K]
+    window_offsets = sensor.offsets[..., 0] * W + sensor.offsets[..., 1]  # [H, K]
+    index = torch.where(shown, centre + window_offsets, centre)
+    table = torch.full((len(window_offsets), W * W), -1.0)
+    table.scatter_(1, index, torch.where(shown, 1.0, -1.0))
+    table[:, centre] = 1.0  # the own cell (padding wrote there too)
+    return table
+
+
+class Observer:
+    """Writes the observation `[B·D, C, 2N−1, 2N−1]` of an EnvState (built once per env)."""
+
+    def __init__(self, cfg: EnvConfig, sensor: Sensor, grid: Grid, device: torch.device):
+        D = cfg.num_agents
+        self.cfg, self.grid, self.num_agents = cfg, grid, D
+        self.channels = observation_channels(cfg)
+        self.turning = sensor.offsets.shape[0] > 1
+        self.footprints = footprint_table(sensor, cfg.size).to(device)
+        # Other drones of the same episode: others[d] lists the D − 1 drones that are not d.
+        self.others = torch.tensor(
+            [[e for e in range(D) if e != d] for d in range(D)], dtype=torch.long, device=device
+        ).view(D, D - 1)
+
+    def __call__(self, state: EnvState, out: torch.Tensor) -> torch.Tensor:
+        """Fill `out` `[B·D, C, W, W]` (W = 2N − 1), each drone's window centred on it."""
+        cfg, grid, D = self.cfg, self.grid, self.num_agents
+        rows, W = out.shape[0], out.shape[-1]
+        view = grid.interior(state.features)  # [B, 2, N, N], a strided view
+        if D > 1:
+            view = view.repeat_interleave(D, 0)
+        pose = grid.pose(state.cell)
+        belief.centre(view, pose, belief.OUTSIDE_FEATURES, out[:, :2])
+        if self.turning:
+            out[:, 2].view(rows, -1).copy_(self.footprints[state.heading])
+        extra = 2 + int(self.turning)  # the next channel to write
+        if cfg.time_channel:  # t is the same for every row (lock-step): no host sync
+            out[:, extra].fill_(1.0 - 2.0 * state.t / cfg.episode_length)
+            extra += 1
+        if cfg.bump_channel:
+            bumps = grid.interior(state.bumped).float().mul_(2).sub_(1)[:, None]  # [B, 1, N, N]
+            self._centre(bumps, pose, out[:, extra : extra + 1])
+            extra += 1
+        if cfg.visited_channel:
+            visited = grid.interior(state.logodds).eq(-torch.inf).float().mul_(2).sub_(1)
+            self._centre(visited[:, None], pose, out[:, extra : extra + 1])
+            extra += 1
+        if cfg.coord_channels:
+            out[:, extra : extra + 2] = coordinates(pose, cfg.size)
+        if D > 1:
+            N = cfg.size
+            mates = pose.view(-1, D, 2)[:, self.others].view(rows, D - 1, 2)  # [B·D, D−1, 2]
+            rel = mates - pose[:, None, :] + (N - 1)
+            channel = out[:, -1].view(rows, -1)
+            channel.fill_(-1.0).scatter_(1, rel[..., 0] * W + rel[..., 1], 1.0)
+        return out
+
+    def _centre(self, grid: torch.Tensor, pose: torch.Tensor, out: torch.Tensor) -> None:
+        """A ±1 map `[B, 1, N, N]` centred on each drone into `out` `[B·D, 1, W, W]`."""
+        if self.num_agents > 1:
+            grid = grid.repeat_interleave(self.num_agents, 0)
+        belief.centre(grid, pose, (-1.0,), out)

@@ -1,0 +1,84 @@
+"""The env's state as one record, and the padded grid it lives on.
+
+`MappingEnv` holds an `EnvState`: every per-episode tensor of the batch, set in one place
+(`reset`), saved and restored as one (`state_dict` / `load_state_dicts`, for exact resume).
+Grids are padded by `pad` cells on each side (side P = N + 2·pad) and flattened to P² cells.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import torch
+
+
+@dataclass(frozen=True)
+class Grid:
+    """An N×N map padded by `pad` cells on each side, stored flat: P² cells, P = N + 2·pad."""
+
+    size: int
+    pad: int
+
+    @property
+    def side(self) -> int:
+        return self.size + 2 * self.pad
+
+    def interior(self, grid: torch.Tensor) -> torch.Tensor:
+        """`[B, ..., P²]` padded grid → `[B, ..., N, N]` view of the map's cells."""
+        P, p, N = self.side, self.pad, self.size
+        return grid.unflatten(-1, (P, P))[..., p : p + N, p : p + N]
+
+    def pose(self, cell: torch.Tensor) -> torch.Tensor:
+        """Flat padded cells `[R]` long → map (row, col) `[R, 2]` long."""
+        return torch.stack([cell // self.side, cell % self.side], -1) - self.pad
+
+
+@dataclass
+class EnvState:
+    """B episodes mid-way. Per episode `[B, …]`, per drone `[B·D]`; `t` is shared (lock-step)."""
+
+    occupied: torch.Tensor  # [B, P²] bool: the true maps (the border occupied)
+    logodds: torch.Tensor  # [B, P²] float32: the belief (paper eq. 1), −inf known free
+    features: torch.Tensor  # [B, 2, P²]: scaled probability and entropy, kept with logodds
+    was_read: torch.Tensor  # [B, P²] bool: cells read at least once (coverage)
+    bumped: torch.Tensor  # [B, P²] bool: cells a move of this episode failed to enter
+    sensor_noise: torch.Tensor  # [B, T, D, K]: each reading's uniform draw
+    policy_noise: torch.Tensor  # [B, T, D]: each step's draw for a stochastic policy
+    cell: torch.Tensor  # [B·D] long: each drone's flat padded cell
+    heading: torch.Tensor  # [B·D] long: each drone's heading, a multiple of 30°
+    episodes: torch.Tensor  # [B] long, on the CPU: the episode ids
+    seeds: torch.Tensor  # [B] long, on the CPU: each episode's run seed
+    t: int  # steps taken this episode
+
+    PER_DRONE = ("cell", "heading")
+    ON_CPU = ("episodes", "seeds")
+
+    def part(self, envs: slice, drones: int) -> dict:
+        """Episodes `envs` as a dict of CPU tensors (a checkpoint's "env" entry)."""
+        rows = slice(
+            None if envs.start is None else envs.start * drones,
+            None if envs.stop is None else envs.stop * drones,
+        )
+        part: dict = {"t": self.t}
+        for f in dataclasses.fields(self):
+            if f.name != "t":
+                value = getattr(self, f.name)
+                part[f.name] = value[rows if f.name in self.PER_DRONE else envs].cpu().clone()
+        return part
+
+    @classmethod
+    def joined(cls, parts: list[dict], device: torch.device) -> EnvState:
+        """The batch made of `part`s of consecutive env ranges, on `device`."""
+        if len({part["t"] for part in parts}) != 1:
+            raise ValueError("env states saved at different steps cannot be joined")
+        names = [f.name for f in dataclasses.fields(cls) if f.name != "t"]
+        values = {}
+        for name in names:
+            if name == "bumped" and "bumped" not in parts[0]:  # saved before it existed
+                values[name] = torch.zeros_like(torch.cat([p["was_read"] for p in parts]))
+            else:
+                values[name] = torch.cat([part[name] for part in parts])
+            if name not in cls.ON_CPU:
+                values[name] = values[name].to(device)
+        return cls(**values, t=parts[0]["t"])
