@@ -45,8 +45,6 @@ BASELINE_NAMES = (
     "infogain",
     "random",
 )
-# Planners for one drone with the local sensor only (rl_mapping.planners).
-SINGLE_DRONE = {"sweep", "horizon", "oracle_sweep"}
 PROFILES = ["paper", "quick", "smoke", "beyond", "rl", "settings"]
 DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3, "settings": 3}
 

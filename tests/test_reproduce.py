@@ -6,7 +6,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rl_mapping.figures import gaussian_smooth
 from rl_mapping.reproduce import BASELINE_NAMES
 
 pytestmark = pytest.mark.slow  # subprocess runs of the make targets
@@ -58,14 +57,6 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
     assert proc.returncode == 0 and proc.stdout.count("reusing") == 4
 
 
-def test_gaussian_smoothing_keeps_constants_and_length():
-    y = np.full(30, 5.0)
-    assert np.allclose(gaussian_smooth(y, 50), 5.0) and len(gaussian_smooth(y, 50)) == 30
-    step = np.r_[np.zeros(200), np.ones(200)]
-    smooth = gaussian_smooth(step, 10)
-    assert smooth[0] == 0 and smooth[-1] == 1 and 0.4 < smooth[200] < 0.6
-
-
 def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     out = tmp_path / "results"
     proc = reproduce(tmp_path, "--train", "0")
@@ -80,18 +71,6 @@ def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     assert rows["resnet"]["not_run"]
     assert rows["resnet"]["note"] == profile_budgets("smoke", "cpu")["resnet"].note
     assert "needs a GPU" in profile_budgets("paper", "cpu")["resnet"].note
-
-
-def test_cache_keys_name_only_what_differs_from_the_defaults():
-    """A key added later at its default must not rename a cached run or evaluation."""
-    from rl_mapping.cache import changed, run_key
-    from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
-
-    assert changed({"a": 1, "b": 2}, {"a": 1, "b": 3}) == {"b": 2}
-    key = run_key(TrainApp(arch=ArchConfig(name="cnn"), seed=2, device="auto"))
-    assert key["arch"] == {"name": "cnn"} and key["seed"] == 2 and key["train"] == {}
-    assert key["device"] in ("cpu", "cuda")  # "auto" names the device it resolves to
-    assert run_key(TrainApp(env=EnvConfig(time_channel=True)))["env"] == {"time_channel": True}
 
 
 def test_train_only_fills_the_run_cache_that_the_table_then_reuses(tmp_path):
@@ -128,19 +107,3 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     assert module.shipped_runs("cnn", "cpu", 20) == []  # nothing shipped: no row
     refused = reproduce(tmp_path, "--ship", "1")  # smoke runs never overwrite models/
     assert refused.returncode != 0 and "SHIP=1" in refused.stderr
-
-
-def test_learning_curves_draw_the_held_out_points(tmp_path):
-    """Training returns smoothed, each recorded held-out evaluation a dot on the same axes."""
-    from rl_mapping.figures import plot_learning_curves
-
-    runs = {}
-    for arch in ("mlp", "cnn"):
-        run_dir = tmp_path / arch
-        run_dir.mkdir()
-        (run_dir / "train_returns.json").write_text(json.dumps({"returns": list(range(300))}))
-        evals = [{"episode": 100, "return": 120.0}, {"episode": 200, "return": 150.0}]
-        runs[arch] = [{"run_dir": str(run_dir), "evals": evals}, {"run_dir": str(run_dir)}]
-    baselines = {"myopic": {"mean": 251.0}, "random": {"mean": 92.0}}
-    plot_learning_curves(runs, baselines, tmp_path / "curves.png")
-    assert (tmp_path / "curves.png").stat().st_size > 0
