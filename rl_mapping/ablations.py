@@ -20,46 +20,39 @@ from typing import Any
 import numpy as np
 
 from rl_mapping.cache import baseline_run, batch_runs
-from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.config import TrainApp
 from rl_mapping.evaluation import summarize
+from rl_mapping.experiments import recipe
 from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.tables import train_seconds
 
-BASE = TrainApp(
-    env=EnvConfig(),
-    arch=ArchConfig(name="mlp"),
-    train=TrainConfig(num_envs=16, eval_episodes=1000, lr_decay_every=10**9),
-)
-# name → (what changes, in the train.py override syntax; the change as (group, key, value)s)
-VARIANTS: dict[str, tuple[str, list[tuple[str, str, Any]]]] = {
+# The base recipe: conf/experiment/ablation_base.yaml.
+BASE = "ablation_base"
+# name → (what changes, for the table; the change: train.py overrides of the base)
+VARIANTS: dict[str, tuple[str, list[str]]] = {
     "base": ("16 lock-step envs, the paper's hyper-parameters", []),
-    "lr_x16": ("train.lr=1.6e-3 (16 envs, lr scaled with the batch)", [("train", "lr", 1.6e-3)]),
-    "reward_x0.1": ("train.reward_scale=0.1", [("train", "reward_scale", 0.1)]),
-    "value_coef_0.25": ("train.value_coef=0.25", [("train", "value_coef", 0.25)]),
-    "bootstrap": (
-        "train.bootstrap_at_time_limit=true",
-        [("train", "bootstrap_at_time_limit", True)],
-    ),
-    "time_channel": ("env.time_channel=true", [("env", "time_channel", True)]),
-    "entropy_0.01": ("train.entropy_coef=0.01", [("train", "entropy_coef", 0.01)]),
+    "lr_x16": ("train.lr=1.6e-3 (16 envs, lr scaled with the batch)", ["train.lr=1.6e-3"]),
+    "reward_x0.1": ("train.reward_scale=0.1", ["train.reward_scale=0.1"]),
+    "value_coef_0.25": ("train.value_coef=0.25", ["train.value_coef=0.25"]),
+    "bootstrap": ("train.bootstrap_at_time_limit=true", ["train.bootstrap_at_time_limit=true"]),
+    "time_channel": ("env.time_channel=true", ["env.time_channel=true"]),
+    "entropy_0.01": ("train.entropy_coef=0.01", ["train.entropy_coef=0.01"]),
     "stagger": (
         "train.stagger=true (env i starts i·T/16 steps ahead; seeds one after another)",
-        [("train", "stagger", True)],
+        ["train.stagger=true"],
     ),
     "one_env": (  # last: the slowest (16× the updates)
         "train.num_envs=1 (the paper's single env: 16× the updates)",
-        [("train", "num_envs", 1)],
+        ["train.num_envs=1"],
     ),
 }
 
 
 def variant_app(name: str, episodes: int, seed: int, device: str) -> TrainApp:
-    """BASE for `episodes` episodes with the variant's changes."""
-    app = replace(BASE, train=replace(BASE.train, episodes=episodes), seed=seed, device=device)
-    for group, key, value in VARIANTS[name][1]:
-        app = replace(app, **{group: replace(getattr(app, group), **{key: value})})
-    return app
+    """The base recipe for `episodes` episodes with the variant's overrides."""
+    app = recipe(BASE, f"train.episodes={episodes}", f"seed={seed}", *VARIANTS[name][1])
+    return replace(app, device=device)
 
 
 def variant_row(name: str, runs: list[dict], base_mean: float | None) -> dict[str, Any]:
@@ -181,7 +174,7 @@ def main() -> None:
         "device": cpu_name(),
         "git": git_revision(),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
-        "base": asdict(BASE),
+        "base": asdict(variant_app("base", args.episodes, 0, device)),
         "myopic": myopic,
         "wall_seconds": time.perf_counter() - start,
     }

@@ -25,6 +25,7 @@ from rl_mapping.bound import upper_bound
 from rl_mapping.cache import app_run, baseline_run, batch_runs
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.evaluation import evaluate, load_agent
+from rl_mapping.experiments import recipe
 from rl_mapping.figures import plot_environment, plot_learning_curves
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies import make_policy
@@ -60,16 +61,11 @@ class Budget:
 
 def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
     gpu = device.startswith("cuda")
-    if profile == "paper":
-        resnet = (
-            Budget(10_000, 1000)
-            if gpu
-            else Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
-        )
-        # held-out evaluations every 500 episodes: the curve and time-to-score of the paper's
-        # A2C (they read the env and the net only: training is the same with or without them)
-        paper = Budget(10_000, 1000, eval_every=500)
-        return {"mlp": paper, "cnn": paper, "resnet": resnet}
+    if profile == "paper":  # the recipes conf/experiment/paper_<arch>.yaml
+        budgets = {arch: recipe_budget(recipe(f"paper_{arch}")) for arch in ("mlp", "cnn")}
+        resnet = recipe_budget(recipe("paper_resnet"))
+        no_gpu = Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
+        return {**budgets, "resnet": resnet if gpu else no_gpu}
     if profile == "quick":  # ours: 16 lock-step envs, 16× fewer updates than the paper's
         resnet = Budget(500, 1000, "", 16) if gpu else Budget(16, 20, "a CPU-sized smoke run", 16)
         return {
@@ -84,6 +80,12 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
             "resnet": Budget(0, 0, "smoke"),
         }
     raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+
+
+def recipe_budget(app: TrainApp) -> Budget:
+    """A recipe's training budget (what a profile varies; the rest is the paper's)."""
+    train = app.train
+    return Budget(train.episodes, train.eval_episodes, "", train.num_envs, train.eval_every)
 
 
 def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig | None = None):

@@ -12,11 +12,11 @@ def changed_keys(app) -> list[str]:
 
 @pytest.mark.parametrize("name", [n for n in VARIANTS if n != "base"])
 def test_each_variant_changes_one_key_of_the_base(name):
-    (group, key, value), *rest = VARIANTS[name][1]
-    assert not rest
+    (override,) = VARIANTS[name][1]  # one train.py override of the base recipe
+    key = override.split("=")[0]
     app = variant_app(name, 1000, 2, "cpu")
-    assert changed_keys(app) == [f"{group}.{key}"] and app.seed == 2
-    assert f"{group}.{key}" in VARIANTS[name][0]  # the label names the key it changes
+    assert changed_keys(app) == [key] and app.seed == 2
+    assert key in VARIANTS[name][0]  # the label names the key it changes
 
 
 def test_the_base_is_the_lockstep_setting_with_the_papers_hyper_parameters():

@@ -9,7 +9,15 @@ import pytest
 from rl_mapping.experiments import names, recipe
 from tests.helpers import ROOT
 
-SHIPPED = {"dart": "models/dart/seed0", "dagger_horizon": "models/dagger/seed0"}
+SHIPPED = {
+    "dart": "models/dart/seed0",
+    "dagger_horizon": "models/dagger/seed0",
+    "paper_mlp": "models/mlp/seed0",
+    "paper_cnn": "models/cnn/seed0",
+    "ppo_reward": "models/ppo_reward/seed0",
+    "ppo_maze": "models/ppo_maze/seed0",
+    "ppo_range": "models/ppo_range/seed0",
+}
 
 
 @pytest.mark.parametrize("name", names())
@@ -27,3 +35,18 @@ def test_a_shipped_agent_was_trained_by_its_recipe(name, folder):
         # keys added since it was trained are at their defaults there
         same = {k: v for k, v in wanted[group].items() if k in trained[group] and k not in ignore}
         assert {k: trained[group][k] for k in same} == same, group
+
+
+@pytest.mark.parametrize("arch", ["mlp", "cnn", "resnet"])
+def test_the_paper_profile_trains_its_recipes_unchanged(arch):
+    """PROFILE=paper reads its budgets from conf/experiment/paper_<arch>.yaml, and the run it
+    trains is the recipe's own config (so its cache key, and the shipped agents, stay)."""
+    from dataclasses import replace
+
+    from rl_mapping.reproduce import budget_app, profile_budgets
+
+    budget = profile_budgets("paper", "cuda")[arch]
+    assert budget_app(arch, 2, budget, "cpu") == replace(
+        recipe(f"paper_{arch}", "seed=2"), device="cpu"
+    )
+    assert profile_budgets("paper", "cpu")["mlp"] == profile_budgets("paper", "cuda")["mlp"]
