@@ -19,8 +19,9 @@ from omegaconf import OmegaConf
 
 from rl_mapping.acting import act
 from rl_mapping.compose import validate
-from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
+from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import load_agent
 from rl_mapping.policies import make_policy
 from rl_mapping.seeding import eval_episode

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.cache import app_run, batch_runs
-from rl_mapping.config import AlgoConfig, EnvConfig, TrainConfig
+from rl_mapping.config import EnvConfig, PPOConfig, TrainConfig
 from rl_mapping.evaluation import ENSEMBLE_FILE, evaluate, load_agent, write_ensemble
 from rl_mapping.experiments import recipe
 from rl_mapping.runinfo import write_json
@@ -50,7 +50,7 @@ FINE_TUNE = replace(
         eval_every=256,
         eval_maps=200,
     ),
-    algo=AlgoConfig(name="ppo", warmup_updates=50),
+    algo=PPOConfig(warmup_updates=50),
 )
 
 

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp
+from rl_mapping.config import ALL_ALGO_DEFAULTS, EnvConfig, TrainApp
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluate
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies import make_policy
@@ -35,12 +36,15 @@ def run_key(app: TrainApp) -> dict:
     key added later, at its default, does not rename every cached run), without those that do
     not change its result."""
     key, default = asdict(app), asdict(TrainApp())
+    default["algo"] = ALL_ALGO_DEFAULTS  # as when one AlgoConfig held every algorithm's keys
     for group in ("train",):
         for name in ("progress", "resume", "keep_checkpoints"):
             key[group].pop(name, None)
     key.pop("threads", None)
     if "device" in key:  # "auto" names the device it resolves to (cpu here)
         key["device"] = resolve_device(key["device"])
+    algo = {k: v for k, v in key["algo"].items() if ALL_ALGO_DEFAULTS.get(k) != v}
+    key["algo"] = {**ALL_ALGO_DEFAULTS, **algo}  # compared as a whole, as then
     return {
         group: {k: v for k, v in value.items() if default[group].get(k) != v}
         if isinstance(value, dict)

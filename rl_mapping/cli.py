@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from rl_mapping.config import ConfigError
+from rl_mapping.config import ALGOS, ConfigError
 
 CONF = Path(__file__).resolve().parent.parent / "conf"
 
@@ -27,10 +27,20 @@ def near(word: str, choices: list[str]) -> str:
     return f"did you mean {close[0]!r}? " if close else ""
 
 
-def check_key(key: str, schema: type) -> None:
-    """`key` ("train.episodes") must name a field of `schema`, level by level."""
+def check_key(key: str, schema: type, algo: str | None = None) -> None:
+    """`key` ("train.episodes") must name a field of `schema`, level by level; an `algo.*`
+    key one of algorithm `algo`'s (None: of any algorithm, e.g. when a recipe picks it)."""
     kind: typing.Any = schema
     parts = key.split(".")
+    if parts[0] == "algo" and len(parts) > 1 and "algo" in typing.get_type_hints(schema):
+        kinds = [ALGOS[algo]] if algo in ALGOS else list(ALGOS.values())
+        fields = sorted({f.name for kind in kinds for f in dataclasses.fields(kind)})
+        if parts[1] not in fields:
+            hint = near(parts[1], fields)
+            where = f"algo={algo} ({kinds[0].__name__})" if algo in ALGOS else "algo"
+            allowed = [f"algo.{f}" for f in fields]
+            raise ConfigError(f"{key}: not a key of {where}; {hint}choose from {allowed}")
+        return
     for depth, part in enumerate(parts):
         if not (isinstance(kind, type) and dataclasses.is_dataclass(kind)):
             return  # below a plain field (e.g. a dict): Hydra's own checks apply
@@ -44,10 +54,20 @@ def check_key(key: str, schema: type) -> None:
         kind = typing.get_type_hints(kind)[part]
 
 
+def schema_has_algo(schema: type) -> bool:
+    return dataclasses.is_dataclass(schema) and "algo" in {
+        f.name for f in dataclasses.fields(schema)
+    }
+
+
 def check_overrides(argv: list[str], schema: type, conf: Path = CONF) -> None:
     """Every `key=value` of `argv` names a key of `schema`, and every `group=option` (also
     `+experiment=<name>`) an option in conf/<group>/; Hydra's flags and `hydra.*` keys pass.
     Raises ConfigError with one line naming the key and what is allowed."""
+    groups = dict(arg.lstrip("+~").split("=", 1) for arg in argv if "=" in arg)
+    # the algorithm whose keys algo.* may set: the chosen one, a2c by default (unknown when
+    # a recipe may choose it; then Hydra checks against the recipe's algorithm)
+    algo = None if "experiment" in groups else groups.get("algo", "a2c")
     for arg in argv:
         if arg.startswith("-") or "=" not in arg:
             continue
@@ -64,7 +84,7 @@ def check_overrides(argv: list[str], schema: type, conf: Path = CONF) -> None:
                         f"{key}={choice!r} is not allowed: {hint}choose one of {options}"
                     )
             continue
-        check_key(key, schema)
+        check_key(key, schema, algo)
 
 
 MIN_FREE_BYTES = 50 * 2**20  # below this a run could not write its first checkpoint

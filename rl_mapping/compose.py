@@ -13,7 +13,8 @@ from typing import TypeVar
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from rl_mapping.config import ConfigError, EvalApp, TrainApp
+from rl_mapping.config import ALGOS, ConfigError, TrainApp
+from rl_mapping.eval_config import EvalApp
 
 
 def register_schemas() -> None:
@@ -26,6 +27,8 @@ def register_schemas() -> None:
     store = ConfigStore.instance()
     store.store(name="train_schema", node=TrainApp)
     store.store(name="eval_schema", node=EvalApp)
+    for name, kind in ALGOS.items():  # conf/algo/<name>.yaml: `defaults: [<name>_schema]`
+        store.store(group="algo", name=f"{name}_schema", node=kind)
 
 
 T = TypeVar("T")

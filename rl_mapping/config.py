@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 
@@ -240,16 +240,55 @@ class TrainConfig:
 
 
 @dataclass
-class AlgoConfig:
-    """The learner. a2c: the paper's (rl_mapping.a2c, with `train.*`); ppo: clipped
-    multi-epoch updates with GAE(λ) on the same rollouts (rl_mapping.ppo; ours, with
-    `train.*` for the rest); dagger: imitate a planner, then act alone (rl_mapping.imitation;
-    ours). Each key says whose it is."""
+class A2CConfig:
+    """The paper's learner (rl_mapping.a2c). Its hyper-parameters are the train group's
+    (`train.lr`, `train.n_steps`, ...): the paper's Training Details."""
 
     name: str = "a2c"
-    # dagger
+    # start from these weights (a checkpoint or run dir, e.g. seed${seed} in it)
+    init: str | None = None
+
+    def __post_init__(self) -> None:
+        own = type(self).name  # the class's default: algo=<name> picks the class
+        check(self.name == own, "algo.name", self.name, f"{own} in {type(self).__name__}")
+        check(
+            self.init is None or bool(str(self.init).strip()),
+            "algo.init",
+            self.init,
+            "null or the path of a checkpoint file or run dir (an empty path names nothing)",
+        )
+
+
+@dataclass
+class PPOConfig(A2CConfig):
+    """Clipped multi-epoch updates with GAE(λ) on A2C's rollouts (rl_mapping.ppo; ours); the
+    rest (rollout length, envs, γ, lr and its schedule, clipping, loss weights) is `train.*`."""
+
+    name: str = "ppo"
+    clip: float = 0.2  # ε of the clipped ratio
+    epochs: int = 4  # passes over each rollout
+    minibatches: int = 4  # per pass
+    gae_lambda: float = 0.95
+    warmup_updates: int = 0  # first updates that train the value head only
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for key in ("epochs", "minibatches"):
+            value = getattr(self, key)
+            check(value >= 1, f"algo.{key}", value, "an integer >= 1")
+        check(0 < self.clip < 1, "algo.clip", self.clip, "a number in (0, 1)")
+        check(0 <= self.gae_lambda <= 1, "algo.gae_lambda", self.gae_lambda, "a number in [0, 1]")
+        check(self.warmup_updates >= 0, "algo.warmup_updates", self.warmup_updates, ">= 0")
+
+
+@dataclass
+class DaggerConfig:
+    """Imitate a planner, then act alone (rl_mapping.imitation; ours). Episodes, envs and
+    evaluations are `train.*`; the learning rate is this group's (Adam, constant)."""
+
+    name: str = "dagger"
     teacher: str = "sweep"  # the planner imitated (a policy name of rl_mapping.policies)
-    lr: float = 1e-3  # Adam, constant
+    lr: float = 1e-3
     batch_size: int = 256  # samples per gradient step, drawn from the replay buffer
     buffer: int = 200_000  # most recent (observation, teacher action) pairs kept
     replay: int = 1  # gradient steps per lock-step env step
@@ -258,20 +297,12 @@ class AlgoConfig:
     # its labels kept, so that it shows how to recover from mistakes it still plans for
     teacher_noise: float = 0.0
     teacher_carry_on: bool = False  # a sweep teacher with policy.carry_on (planners.Sweep)
-    # ppo
-    clip: float = 0.2  # ε of the clipped ratio
-    epochs: int = 4  # passes over each rollout
-    minibatches: int = 4  # per pass
-    gae_lambda: float = 0.95
-    warmup_updates: int = 0  # first updates that train the value head only
-    # a2c, ppo: start from these weights (a checkpoint or run dir, e.g. seed${seed} in it)
-    init: str | None = None
 
     def __post_init__(self) -> None:
-        check_choice("algo.name", self.name, ["a2c", "dagger", "ppo"])
+        check(self.name == "dagger", "algo.name", self.name, "dagger in DaggerConfig")
         check_choice("algo.teacher", self.teacher, POLICY_NAMES)
         check(self.lr > 0 and self.lr < float("inf"), "algo.lr", self.lr, "a finite number > 0")
-        for key in ("batch_size", "buffer", "replay", "epochs", "minibatches"):
+        for key in ("batch_size", "buffer", "replay"):
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")
         check(self.beta_episodes >= 0, "algo.beta_episodes", self.beta_episodes, ">= 0")
@@ -283,77 +314,31 @@ class AlgoConfig:
             self.teacher_carry_on,
             "false unless algo.teacher is sweep or oracle_sweep",
         )
-        check(0 < self.clip < 1, "algo.clip", self.clip, "a number in (0, 1)")
-        check(0 <= self.gae_lambda <= 1, "algo.gae_lambda", self.gae_lambda, "a number in [0, 1]")
-        check(self.warmup_updates >= 0, "algo.warmup_updates", self.warmup_updates, ">= 0")
-        check(
-            self.init is None or self.name != "dagger",
-            "algo.init",
-            self.init,
-            "null with algo=dagger (it starts from scratch)",
-        )
-        check(
-            self.init is None or bool(str(self.init).strip()),
-            "algo.init",
-            self.init,
-            "null or the path of a checkpoint file or run dir (an empty path names nothing)",
-        )
 
 
-@dataclass
-class PolicyConfig:
-    name: str = "myopic"  # a policy of rl_mapping.policies.POLICIES, or "checkpoint"
-    path: str | None = None  # checkpoint file or run dir, for name=checkpoint
-    greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
-    transfer: bool = False  # agents: allow an env other than the training one (same shapes)
-    utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
-    horizon: int = 3  # horizon: length of the move sequences scored
-    distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
-    carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
-    mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
-
-    def __post_init__(self) -> None:
-        check_choice("policy.name", self.name, [*POLICY_NAMES, "checkpoint"])
-        check_choice("policy.utility", self.utility, ["nearest", "gain"])
-        check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
-        check(
-            0 <= self.distance_cost < math.inf,
-            "policy.distance_cost",
-            self.distance_cost,
-            "a finite number >= 0",
-        )
-        check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
-        check(
-            not self.carry_on or self.name in ("sweep", "oracle_sweep"),
-            "policy.carry_on",
-            self.carry_on,
-            "false except with policy=sweep or oracle_sweep (replanning sweeps keep no pointer)",
-        )
-        check(
-            self.mistakes == 0 or self.name != "checkpoint",
-            "policy.mistakes",
-            self.mistakes,
-            "0 with policy=checkpoint (a hand-made policy's option)",
-        )
-        if self.name == "checkpoint":
-            check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
+# algo.name → its config class (conf/algo/<name>.yaml names its schema, <name>_schema)
+ALGOS = {"a2c": A2CConfig, "ppo": PPOConfig, "dagger": DaggerConfig}
+ALGO_NAMES = tuple(ALGOS)
+AlgoConfig = A2CConfig | PPOConfig | DaggerConfig
+# Every algorithm's defaults in one dict (what the single AlgoConfig of earlier runs held):
+# configs saved then carry them all, and cache keys compare against them.
+ALL_ALGO_DEFAULTS = {**asdict(DaggerConfig()), **asdict(PPOConfig()), **asdict(A2CConfig())}
 
 
-@dataclass
-class EvalConfig:
-    episodes: int = 1_000  # held-out maps
-    seed: int = 0
-    batch_size: int = 1_000  # envs stepped together; results do not depend on it
-    device: str = "auto"  # auto: CUDA when present
-    progress: bool = True
-
-    def __post_init__(self) -> None:
-        check_device(self.device, "eval.device")
-        check(
-            1 <= self.episodes <= 2**31, "eval.episodes", self.episodes, "an integer in [1, 2**31]"
-        )
-        check(self.batch_size >= 1, "eval.batch_size", self.batch_size, "an integer >= 1")
-        check(0 <= self.seed < 2**30, "eval.seed", self.seed, "an integer in [0, 2**30)")
+def algo_config(values: dict) -> AlgoConfig:
+    """`algo.*` values → the config of `values["name"]` (default a2c). Keys of another
+    algorithm at their defaults (an earlier run's saved config holds them all) are dropped;
+    any other key is refused, naming the keys allowed."""
+    name = values.get("name", "a2c")
+    check_choice("algo.name", name, ALGO_NAMES)
+    kind = ALGOS[name]
+    own = {f.name for f in fields(kind)}
+    for key, value in values.items():
+        if key not in own and not (key in ALL_ALGO_DEFAULTS and ALL_ALGO_DEFAULTS[key] == value):
+            raise ConfigError(
+                f"algo.{key}: not a key of algo={name} ({kind.__name__}); choose from {sorted(own)}"
+            )
+    return kind(**{k: v for k, v in values.items() if k in own})
 
 
 def check_device(device: str, key: str = "device") -> None:
@@ -366,12 +351,20 @@ class TrainApp:
     env: EnvConfig = field(default_factory=EnvConfig)
     arch: ArchConfig = field(default_factory=ArchConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
-    algo: AlgoConfig = field(default_factory=AlgoConfig)
+    # A2CConfig, PPOConfig or DaggerConfig (conf/algo/<name>.yaml); a dict of algo.* values
+    # is built into its algorithm's class; None: the paper's A2C.
+    algo: Any = None
     seed: int = 0
     device: str = "auto"
     threads: int = 0  # torch CPU threads (0: torch's default, one per core)
 
     def __post_init__(self) -> None:
+        if self.algo is None:
+            self.algo = A2CConfig()
+        elif isinstance(self.algo, dict):
+            self.algo = algo_config(self.algo)
+        elif not isinstance(self.algo, A2CConfig | DaggerConfig):
+            raise ConfigError(f"algo is a {type(self.algo).__name__}: one of {ALGO_NAMES}")
         check(0 <= self.seed < 2**30, "seed", self.seed, "an integer in [0, 2**30)")
 
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
@@ -385,52 +378,27 @@ class TrainApp:
                 "false with algo=dagger (its episodes run in lock-step, behind the teacher)",
             )
             check(
-                algo.init is None,
+                getattr(algo, "init", None) is None,
                 "train.stagger",
                 True,
                 "false with algo.init (the staggered trainer starts from scratch)",
             )
         samples = train.num_envs * train.n_steps * env.num_agents
-        check(
-            algo.name != "ppo" or algo.minibatches <= samples,
-            "algo.minibatches",
-            algo.minibatches,
-            f"at most the rollout's samples, train.num_envs × train.n_steps × env.num_agents = "
-            f"{samples}",
-        )
+        if isinstance(algo, PPOConfig):
+            check(
+                algo.minibatches <= samples,
+                "algo.minibatches",
+                algo.minibatches,
+                f"at most the rollout's samples, train.num_envs × train.n_steps × "
+                f"env.num_agents = {samples}",
+            )
         single = ("sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan")
-        check(
-            algo.name != "dagger"
-            or algo.teacher not in single
-            or (env.num_agents == 1 and env.sensor == "local"),
-            "algo.teacher",
-            algo.teacher,
-            f"a teacher that runs with env.num_agents={env.num_agents}, env.sensor={env.sensor}: "
-            f"{algo.teacher} plans for one drone with the local sensor (frontier, myopic, "
-            "infogain and random run with any)",
-        )
-
-
-@dataclass
-class RenderConfig:
-    """evaluate.py render.gif=<path>: an annotated GIF of held-out map `render.episode`."""
-
-    gif: str | None = None
-    episode: int = 0  # index of the held-out map (as in eval.json's returns)
-
-    def __post_init__(self) -> None:
-        check(0 <= self.episode < 2**31, "render.episode", self.episode, "an integer in [0, 2**31)")
-        if self.gif is not None:
-            check(self.gif.endswith(".gif"), "render.gif", self.gif, "a path ending in .gif")
-
-
-@dataclass
-class EvalApp:
-    env: EnvConfig = field(default_factory=EnvConfig)
-    policy: PolicyConfig = field(default_factory=PolicyConfig)
-    eval: EvalConfig = field(default_factory=EvalConfig)
-    render: RenderConfig = field(default_factory=RenderConfig)
-    threads: int = 0  # torch CPU threads (0: torch's default, one per core)
-
-    def __post_init__(self) -> None:
-        check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
+        if isinstance(algo, DaggerConfig):
+            check(
+                algo.teacher not in single or (env.num_agents == 1 and env.sensor == "local"),
+                "algo.teacher",
+                algo.teacher,
+                f"a teacher that runs with env.num_agents={env.num_agents}, "
+                f"env.sensor={env.sensor}: {algo.teacher} plans for one drone with the local "
+                "sensor (frontier, myopic, infogain and random run with any)",
+            )

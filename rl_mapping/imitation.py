@@ -30,8 +30,9 @@ from tqdm import tqdm
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import act, agent_policy
-from rl_mapping.config import PolicyConfig, TrainApp
+from rl_mapping.config import TrainApp
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluate
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import NonFiniteError, adam, make_net

@@ -12,8 +12,9 @@ from typing import Any
 
 from rl_mapping import a2c, checkpoint, imitation, ppo, staggered
 from rl_mapping.acting import agent_policy
-from rl_mapping.config import ConfigError, EvalApp, TrainApp
+from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import EvalApp
 from rl_mapping.evaluation import evaluate, format_summary, load_agent
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learner import NonFiniteError
@@ -59,7 +60,7 @@ def preflight(app: TrainApp, run_dir: Path, device: str) -> None:
         check_memory(rollout_bytes(app), "train.num_envs / train.n_steps / env.size", "the rollout")
     if app.train.resume and app.algo.name != "dagger":
         resume_state(app, Path(run_dir), device)
-    if app.algo.init:
+    if getattr(app.algo, "init", None):
         init_weights(app, device)
 
 

@@ -20,7 +20,8 @@ import numpy as np
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.cache import baseline_run
-from rl_mapping.config import EnvConfig, PolicyConfig, TrainApp
+from rl_mapping.config import EnvConfig, TrainApp
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluate, load_agent, summarize
 from rl_mapping.runinfo import write_json
 from rl_mapping.shipping import SHIPPED

@@ -12,8 +12,9 @@ from rl_mapping.baselines import (
     random,
     sample,
 )
-from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
+from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluate
 from rl_mapping.policies import make_policy
 from tests.helpers import set_belief

@@ -49,3 +49,18 @@ def test_a_refused_evaluation_leaves_no_run_dir(tmp_path):
     )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert not run_dir.exists()
+
+
+def test_an_algo_key_is_checked_against_the_chosen_algorithm():
+    from rl_mapping.cli import check_overrides
+    from rl_mapping.config import ConfigError, TrainApp
+    from rl_mapping.eval_config import EvalApp
+
+    check_overrides(["algo=ppo", "algo.clip=0.3"], TrainApp)
+    check_overrides(["+experiment=dart", "algo.teacher=frontier"], TrainApp)  # Hydra checks it
+    with pytest.raises(ConfigError, match=r"algo.teacher: not a key of algo=ppo \(PPOConfig\)"):
+        check_overrides(["algo=ppo", "algo.teacher=frontier"], TrainApp)
+    with pytest.raises(ConfigError, match=r"algo.clip: not a key of algo=a2c"):
+        check_overrides(["algo.clip=0.3"], TrainApp)  # a2c by default
+    with pytest.raises(ConfigError, match="not a key of the config"):
+        check_overrides(["algo.clip=0.3"], EvalApp)

@@ -81,10 +81,10 @@ def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
     from types import SimpleNamespace
 
     from rl_mapping.beyond import RECIPE
-    from rl_mapping.config import AlgoConfig
+    from rl_mapping.config import PPOConfig
     from rl_mapping.resuming import start_from
 
     folder = write_ensemble(tmp_path / "ens", [MODELS / "dart" / "seed0"]).parent
-    app = replace(RECIPE, algo=AlgoConfig(name="ppo", init=str(folder)))
+    app = replace(RECIPE, algo=PPOConfig(init=str(folder)))
     with pytest.raises(CheckpointError, match="is an ensemble: start from one of its members"):
         start_from(SimpleNamespace(app=app, net=None), "cpu")

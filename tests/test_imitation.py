@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from rl_mapping.acting import agent_policy
-from rl_mapping.config import AlgoConfig, ConfigError, EnvConfig
+from rl_mapping.config import ConfigError, DaggerConfig, EnvConfig, algo_config
 from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.imitation import Replay, beta, imitation_loss, train
 from rl_mapping.policies import make_policy
@@ -43,7 +43,7 @@ def test_dagger_imitating_the_sweep_beats_random_in_a_small_env(tmp_path):
     env = EnvConfig(size=8, episode_length=30)
     app = tiny_app(env, episodes=96, num_envs=16, eval_every=48, eval_maps=20)
     app.arch.name = "egocentric"
-    app.algo = AlgoConfig(name="dagger", beta_episodes=48, lr=3e-3)
+    app.algo = DaggerConfig(beta_episodes=48, lr=3e-3)
     net, summary = train(app, tmp_path)
     assert [e["episode"] for e in summary["evals"]] == [48, 96]
     net.eval()
@@ -59,11 +59,11 @@ def test_dagger_imitating_the_sweep_beats_random_in_a_small_env(tmp_path):
 
 def test_dagger_config_errors_name_the_key():
     with pytest.raises(ConfigError, match="algo.teacher"):
-        AlgoConfig(name="dagger", teacher="oracle")
+        DaggerConfig(teacher="oracle")
     with pytest.raises(ConfigError, match="algo.name"):
-        AlgoConfig(name="ppo2")
+        algo_config({"name": "ppo2"})
     with pytest.raises(ConfigError, match="algo.lr"):
-        AlgoConfig(lr=float("inf"))
+        DaggerConfig(lr=float("inf"))
 
 
 @pytest.mark.slow
@@ -105,7 +105,7 @@ def test_dart_noise_moves_that_share_of_the_teachers_steps_and_keeps_its_labels(
     from rl_mapping.learner import adam, make_net
 
     app = tiny_app(EnvConfig(size=6, episode_length=50), num_envs=64)
-    app.algo = AlgoConfig(name="dagger", teacher_noise=noise, buffer=64 * 50)
+    app.algo = DaggerConfig(teacher_noise=noise, buffer=64 * 50)
     env = MappingEnv(app.env, 64)
     env.reset(0)
     net = make_net(app, "cpu")
@@ -120,10 +120,10 @@ def test_dart_noise_moves_that_share_of_the_teachers_steps_and_keeps_its_labels(
 
 def test_dart_noise_outside_zero_to_one_names_the_key():
     with pytest.raises(ConfigError, match=r"algo\.teacher_noise"):
-        AlgoConfig(name="dagger", teacher_noise=1.0)
+        DaggerConfig(teacher_noise=1.0)
 
 
 def test_teacher_carry_on_is_refused_for_a_teacher_without_a_pointer():
     with pytest.raises(ConfigError, match=r"algo\.teacher_carry_on.*sweep or oracle_sweep"):
-        AlgoConfig(name="dagger", teacher="horizon", teacher_carry_on=True)
-    assert AlgoConfig(name="dagger", teacher="sweep", teacher_carry_on=True).teacher_carry_on
+        DaggerConfig(teacher="horizon", teacher_carry_on=True)
+    assert DaggerConfig(teacher="sweep", teacher_carry_on=True).teacher_carry_on

@@ -9,8 +9,9 @@ import torch
 from rl_mapping import belief
 from rl_mapping.baselines import expected_cell_gain, frontier, frontier_distance
 from rl_mapping.bound import read_drops, spread, upper_bound
-from rl_mapping.config import ConfigError, EnvConfig, PolicyConfig
+from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluate
 from rl_mapping.horizon import Horizon, move_sequences
 from rl_mapping.planners import (

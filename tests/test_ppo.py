@@ -6,7 +6,7 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.a2c import nstep_returns, train, train_many
-from rl_mapping.config import AlgoConfig, ConfigError, TrainApp
+from rl_mapping.config import ConfigError, PPOConfig, TrainApp, algo_config
 from rl_mapping.ppo import gae, ppo_loss, update
 from tests.helpers import tiny_app
 
@@ -70,7 +70,7 @@ def test_ppo_loss_at_ratio_one_is_the_policy_gradient_loss():
 
 def ppo_app(**algo) -> TrainApp:
     app = tiny_app()
-    return replace(app, algo=AlgoConfig(name="ppo", **algo))
+    return replace(app, algo=PPOConfig(**algo))
 
 
 def test_ppo_trains_checkpoints_and_resumes_exactly(tmp_path):
@@ -113,10 +113,10 @@ def test_init_refuses_another_arch(tmp_path):
 
 def test_ppo_config_errors_name_the_key():
     with pytest.raises(ConfigError, match="algo.clip"):
-        AlgoConfig(name="ppo", clip=1.5)
+        PPOConfig(clip=1.5)
     with pytest.raises(ConfigError, match="algo.gae_lambda"):
-        AlgoConfig(name="ppo", gae_lambda=-0.1)
+        PPOConfig(gae_lambda=-0.1)
     with pytest.raises(ConfigError, match="algo.init"):
-        AlgoConfig(name="dagger", init="x")
+        algo_config({"name": "dagger", "init": "x"})
     with pytest.raises(ConfigError, match="train.reward_scale"):
         tiny_app(reward_scale=0.0)

@@ -15,7 +15,8 @@ from hydra.errors import HydraException
 
 from rl_mapping import a2c, checkpoint, learner, seeding
 from rl_mapping.compose import validate
-from rl_mapping.config import ConfigError, EvalApp, TrainApp
+from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.eval_config import EvalApp
 from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
 from tests.helpers import ROOT, TINY, tiny_app
 

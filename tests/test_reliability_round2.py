@@ -196,7 +196,7 @@ def test_huge_sizes_are_refused_in_one_line_before_allocating(tmp_path, override
 
 
 def test_odd_budgets_say_what_they_train_and_held_out_range_is_bounded(tmp_path, capsys):
-    from rl_mapping.config import EvalConfig
+    from rl_mapping.eval_config import EvalConfig
 
     a2c.train(tiny_app(episodes=10, num_envs=4), tmp_path)
     assert "training 12 episodes" in capsys.readouterr().out

@@ -16,15 +16,9 @@ from rl_mapping import checkpoint, imitation
 from rl_mapping.a2c import train
 from rl_mapping.cli import check_overrides, remove_if_empty
 from rl_mapping.compose import validate
-from rl_mapping.config import (
-    AlgoConfig,
-    ConfigError,
-    EnvConfig,
-    PolicyConfig,
-    TrainApp,
-    TrainConfig,
-)
+from rl_mapping.config import ConfigError, DaggerConfig, EnvConfig, PPOConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.evaluation import evaluation_bytes, load_agent, write_ensemble
 from rl_mapping.runinfo import atomic_write_bytes
 from rl_mapping.runs import train_run
@@ -49,11 +43,11 @@ def one_line_refusal(proc, key):
 @pytest.mark.parametrize(
     ("kwargs", "key"),
     [
-        (dict(train=TrainConfig(stagger=True), algo=AlgoConfig(name="ppo", init="x")), "stagger"),
-        (dict(train=TrainConfig(stagger=True), algo=AlgoConfig(name="dagger")), "stagger"),
-        (dict(algo=AlgoConfig(name="ppo", minibatches=1000)), "algo.minibatches"),
+        (dict(train=TrainConfig(stagger=True), algo=PPOConfig(init="x")), "stagger"),
+        (dict(train=TrainConfig(stagger=True), algo=DaggerConfig()), "stagger"),
+        (dict(algo=PPOConfig(minibatches=1000)), "algo.minibatches"),
         (
-            dict(env=EnvConfig(num_agents=2), algo=AlgoConfig(name="dagger", teacher="sweep")),
+            dict(env=EnvConfig(num_agents=2), algo=DaggerConfig(teacher="sweep")),
             "algo.teacher",
         ),
     ],
@@ -65,7 +59,7 @@ def test_combinations_that_would_train_something_else_are_refused(kwargs, key):
 
 def test_empty_init_and_infinite_distance_cost_are_refused():
     with pytest.raises(ConfigError, match="algo.init"):
-        AlgoConfig(name="ppo", init="")
+        PPOConfig(init="")
     with pytest.raises(ConfigError, match="policy.distance_cost"):
         PolicyConfig(name="frontier", distance_cost=float("inf"))
     with pytest.raises(ConfigError, match="train.resume"):
@@ -75,7 +69,7 @@ def test_empty_init_and_infinite_distance_cost_are_refused():
 # 2. memory estimates are the buffers' real sizes
 def test_the_replay_estimate_is_the_replay_buffer_allocated():
     env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
-    app = TrainApp(env=env, algo=AlgoConfig(name="dagger", teacher="frontier", buffer=100))
+    app = TrainApp(env=env, algo=DaggerConfig(teacher="frontier", buffer=100))
     built = MappingEnv(env, 1, "cpu")
     replay = imitation.Replay(100, (built.channels, env.window, env.window), torch.device("cpu"))
     assert imitation.replay_bytes(app) == replay.obs.nbytes + replay.actions.nbytes
@@ -109,8 +103,8 @@ def test_the_evaluation_estimate_is_the_envs_buffers(env):
 def test_a_replay_or_batch_that_cannot_fit_is_refused_before_training(tmp_path):
     app = tiny_app()
     for algo in (
-        AlgoConfig(name="dagger", teacher="frontier", buffer=10**12),
-        AlgoConfig(name="dagger", teacher="frontier", batch_size=10**11),
+        DaggerConfig(teacher="frontier", buffer=10**12),
+        DaggerConfig(teacher="frontier", batch_size=10**11),
     ):
         with pytest.raises(ConfigError, match="algo.buffer|algo.batch_size"):
             imitation.train(replace(app, algo=algo), tmp_path)
@@ -179,7 +173,7 @@ def test_a_refused_resume_writes_nothing_into_its_target(tmp_path):
 
 
 def test_a_replay_too_large_is_refused_before_the_run_dir_is_written(tmp_path):
-    app = replace(tiny_app(), algo=AlgoConfig(name="dagger", teacher="frontier", batch_size=10**11))
+    app = replace(tiny_app(), algo=DaggerConfig(teacher="frontier", batch_size=10**11))
     with pytest.raises(ConfigError, match="algo.batch_size"):
         train_run(app, tmp_path / "run")
     assert not (tmp_path / "run").exists()
@@ -219,7 +213,7 @@ def test_a_refused_runs_empty_hydra_dir_is_removed(tmp_path):
 
 # 7. messages that name the right thing
 def test_an_init_of_another_env_names_every_key_and_no_evaluate_option(tmp_path):
-    app = TrainApp(algo=AlgoConfig(name="ppo", init=str(ROOT / "models" / "dart" / "seed0")))
+    app = TrainApp(algo=PPOConfig(init=str(ROOT / "models" / "dart" / "seed0")))
     app = replace(app, arch=replace(app.arch, name="egocentric"), device="cpu")
     from rl_mapping.resuming import init_weights
 

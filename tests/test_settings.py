@@ -7,7 +7,7 @@ from argparse import Namespace
 import pytest
 
 from rl_mapping import settings
-from rl_mapping.config import PolicyConfig
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments import recipe
 
 from .test_reward import TINY

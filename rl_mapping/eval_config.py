@@ -1,0 +1,93 @@
+"""Typed configs of evaluate.py: the policy evaluated, the held-out maps, the GIF.
+
+Validated like config.py's (each `__post_init__` names the key, the value and what is allowed);
+the env is config.py's EnvConfig, the same as training's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from rl_mapping.config import POLICY_NAMES, EnvConfig, check, check_choice, check_device
+
+
+@dataclass
+class PolicyConfig:
+    name: str = "myopic"  # a policy of rl_mapping.policies.POLICIES, or "checkpoint"
+    path: str | None = None  # checkpoint file or run dir, for name=checkpoint
+    greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
+    transfer: bool = False  # agents: allow an env other than the training one (same shapes)
+    utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
+    horizon: int = 3  # horizon: length of the move sequences scored
+    distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
+    carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
+    mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
+
+    def __post_init__(self) -> None:
+        check_choice("policy.name", self.name, [*POLICY_NAMES, "checkpoint"])
+        check_choice("policy.utility", self.utility, ["nearest", "gain"])
+        check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
+        check(
+            0 <= self.distance_cost < math.inf,
+            "policy.distance_cost",
+            self.distance_cost,
+            "a finite number >= 0",
+        )
+        check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
+        check(
+            not self.carry_on or self.name in ("sweep", "oracle_sweep"),
+            "policy.carry_on",
+            self.carry_on,
+            "false except with policy=sweep or oracle_sweep (replanning sweeps keep no pointer)",
+        )
+        check(
+            self.mistakes == 0 or self.name != "checkpoint",
+            "policy.mistakes",
+            self.mistakes,
+            "0 with policy=checkpoint (a hand-made policy's option)",
+        )
+        if self.name == "checkpoint":
+            check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
+
+
+@dataclass
+class EvalConfig:
+    episodes: int = 1_000  # held-out maps
+    seed: int = 0
+    batch_size: int = 1_000  # envs stepped together; results do not depend on it
+    device: str = "auto"  # auto: CUDA when present
+    progress: bool = True
+
+    def __post_init__(self) -> None:
+        check_device(self.device, "eval.device")
+        check(
+            1 <= self.episodes <= 2**31, "eval.episodes", self.episodes, "an integer in [1, 2**31]"
+        )
+        check(self.batch_size >= 1, "eval.batch_size", self.batch_size, "an integer >= 1")
+        check(0 <= self.seed < 2**30, "eval.seed", self.seed, "an integer in [0, 2**30)")
+
+
+@dataclass
+class RenderConfig:
+    """evaluate.py render.gif=<path>: an annotated GIF of held-out map `render.episode`."""
+
+    gif: str | None = None
+    episode: int = 0  # index of the held-out map (as in eval.json's returns)
+
+    def __post_init__(self) -> None:
+        check(0 <= self.episode < 2**31, "render.episode", self.episode, "an integer in [0, 2**31)")
+        if self.gif is not None:
+            check(self.gif.endswith(".gif"), "render.gif", self.gif, "a path ending in .gif")
+
+
+@dataclass
+class EvalApp:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)
+    render: RenderConfig = field(default_factory=RenderConfig)
+    threads: int = 0  # torch CPU threads (0: torch's default, one per core)
+
+    def __post_init__(self) -> None:
+        check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
