@@ -55,6 +55,7 @@ from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
+    PAPER_MARKS,
     PLANNERS,
     TEST_SEED,
     Study,
@@ -63,7 +64,7 @@ from rl_mapping.study import (
     planner_row,
     rows_markdown,
 )
-from rl_mapping.tables import MARKS, time_to
+from rl_mapping.tables import time_to
 
 LABELS_OF = {
     "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
@@ -106,7 +107,7 @@ STUDY = Study(
     label=LABELS_OF["dart_ensemble"],
     committed=COMMITTED,
     planners={name: PLANNERS[name] for name in ROWS},
-    marks=MARKS,
+    marks=PAPER_MARKS,
 )
 
 
@@ -185,7 +186,8 @@ def learned_rows(
                 else None,
                 "run_dirs": [r["run_dir"] for r in runs],
                 "time_to": {
-                    name: [time_to(r["evals"], mark) for r in runs] for name, mark in MARKS.items()
+                    name: [time_to(r["evals"], mark) for r in runs]
+                    for name, mark in PAPER_MARKS.items()
                 }
                 if curves
                 else None,
@@ -224,7 +226,7 @@ def table_markdown(table: dict) -> str:
         f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
         "curve first reaches it, per seed): "
         + "; ".join(
-            f"{name} ({MARKS[name]:.0f}): "
+            f"{name} ({PAPER_MARKS[name]:.1f}): "
             + ", ".join("never" if t is None else f"{t:.0f} s" for t in times)
             for name, times in timed["time_to"].items()
         )

@@ -223,7 +223,16 @@ class MappingEnv:
         if self.state is None or self.t >= self.episode_length:
             raise RuntimeError("the episode is over (or never started): call reset() first")
         self._check_actions(actions)
-        B, D, st = self.num_envs, self.num_agents, self.state
+        st = self.state
+        reward = self._advance(st, actions, st.sensor_noise[:, st.t].reshape(self.num_envs, -1))
+        st.t += 1
+        done = torch.full((self.rows,), st.t >= self.episode_length, device=self.device)
+        return reward, done
+
+    def _advance(self, st: EnvState, actions: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
+        """The step's tensor maths on `st` in place: actions `[B·D]`, this step's sensor noise
+        `[B, D·K]` → reward `[B·D]`."""
+        B, D = self.num_envs, self.num_agents
 
         # Move unless the target is occupied or outside (the step still counts); turn.
         target = st.cell + self.move_offsets[actions]
@@ -250,9 +259,7 @@ class MappingEnv:
         if self.padded_footprint:
             cells = torch.where(valid, cells, own)
         cells = cells.view(B, -1)  # [B, D·K]
-        delta = self.sensor.read(
-            st.occupied.gather(1, cells), st.sensor_noise[:, st.t].reshape(B, -1)
-        )
+        delta = self.sensor.read(st.occupied.gather(1, cells), noise)
 
         # Bayes filter l += Σ Δ over the readings of each cell. This sum never meets inf − inf:
         # a certain cell is certain of its true state, which every reading of a perfect sensor
@@ -275,12 +282,7 @@ class MappingEnv:
             drop = drop / self._read_count.gather(1, cells)
             self._read_count.scatter_(1, cells, 0.0)
         reward = drop.sum(1)
-        if D > 1:
-            reward = reward.repeat_interleave(D)
-
-        st.t += 1
-        done = torch.full((self.rows,), st.t >= self.episode_length, device=self.device)
-        return reward, done
+        return reward.repeat_interleave(D) if D > 1 else reward
 
     # ------------------------------------------------------------------ observe
     def observe(self, out: torch.Tensor | None = None) -> torch.Tensor:

@@ -32,6 +32,7 @@ from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     MAPS,
+    PAPER_MARKS,
     PLANNERS,
     RESULTS,
     TEST_SEED,
@@ -53,7 +54,7 @@ COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
 LEVERS = {"lr3e-4": ("train.lr=3e-4",)}
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
-MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
+MARKS = PAPER_MARKS
 
 
 def study() -> Study:

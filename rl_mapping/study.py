@@ -28,6 +28,9 @@ from rl_mapping.shipping import SHIPPED
 from rl_mapping.tables import LABELS, time_to
 
 TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
+# The paper env's planners on the test maps (myopic, the frontier planner, the carry-on sweep):
+# the returns a learned agent's curve is timed to there.
+PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
 MAPS = 1000
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 # Every hand-made policy, compared on both map sets (one that cannot run in a setting says why

@@ -33,8 +33,9 @@ LABELS = {
 }
 
 
-# Held-out returns a learned agent is timed to (the first table's myopic and frontier rows).
-MARKS = {"myopic": 251.0, "frontier": 274.0}
+# Held-out returns Table 1's agents are timed to (its myopic and first-rule frontier rows).
+MARKS = {"myopic": 251.0, "frontier_classic": 274.0}
+MARK_NAMES = {"myopic": "myopic", "frontier_classic": "the first-rule frontier"}
 
 
 def time_to(evals: list[dict], mark: float) -> float | None:
@@ -51,7 +52,7 @@ def curve_line(row: dict) -> str | None:
     if not row.get("time_to"):
         return None
     marks = "; ".join(
-        f"{name} ({MARKS[name]:.0f}): "
+        f"{MARK_NAMES[name]} ({MARKS[name]:.0f}): "
         + ", ".join("never" if t is None else f"{t / 60:.0f} min" for t in times)
         for name, times in row["time_to"].items()
     )

@@ -266,7 +266,7 @@ def test_a_learned_row_times_its_held_out_curve_to_the_marks():
 
     evals = [{"return": 200.0, "train_seconds": 60.0}, {"return": 260.0, "train_seconds": 120.0}]
     got = curve([{"evals": evals}, {"evals": evals[:1]}])
-    assert got["time_to"] == {"myopic": [120.0, None], "frontier": [None, None]}
+    assert got["time_to"] == {"myopic": [120.0, None], "frontier_classic": [None, None]}
     assert got["best_eval"] == [260.0, 200.0]
     line = curve_line({"approach": "mlp", **got})
     assert line is not None and "myopic (251): 2 min, never" in line and "best point 260.0" in line
