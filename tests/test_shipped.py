@@ -172,6 +172,22 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
 
+def test_the_shipped_reward_ensemble_reproduces_its_records():
+    """models/ppo_reward_ensemble (the three PPO seeds acting as one, results/rl/README.md)
+    gives, map for map, its recorded returns on the first 10 test and validation maps."""
+    import json
+
+    from rl_mapping.experiments import recipe
+
+    app = recipe("ppo_reward")
+    net, _, _ = load_agent(str(MODELS / "ppo_reward_ensemble"), app.env, "cpu")
+    records = MODELS.parent / "results" / "rl" / "ensemble"
+    for file, map_seed in (("eval_test.json", 0), ("eval_validation.json", app.train.eval_seed)):
+        result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
+        recorded = json.loads((records / file).read_text())["returns"][:10]
+        assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
+
+
 @pytest.mark.parametrize(
     ("setting", "seed"),
     [
