@@ -56,7 +56,8 @@ def table_markdown(table: dict) -> str:
         f"{meta['sensor_note']} {meta['maps']} held-out maps per cell, the same for every "
         f"approach and D; each drone takes {meta['steps']} steps; team return = entropy drop "
         f"of the shared belief (nats). Learned: an MLP per D, trained {meta['episodes']} "
-        f"episodes with D drones (parameter sharing). {meta['device']}, git "
+        f"episodes with D drones (parameter sharing, A2C, {meta.get('num_envs', 1)} lock-step "
+        f"envs). {meta['device']}, git "
         f"{short_revision(meta['git'])}, {meta['date']}.",
         "",
         "| Approach | " + " | ".join(f"D = {d}" for d in counts) + " |",
@@ -121,6 +122,7 @@ def main() -> None:
     parser.add_argument("--sensor", default="local", choices=sorted(SENSOR_ENVS))
     parser.add_argument("--agents", type=int, nargs="+", default=[1, 2, 4])
     parser.add_argument("--episodes", type=int, default=4000, help="training budget per D")
+    parser.add_argument("--num-envs", type=int, default=16, help="lock-step envs of the MLPs")
     parser.add_argument("--maps", type=int, default=1000, help="held-out maps per evaluation")
     parser.add_argument(
         "--snapshot-maps", type=int, default=200, help="held-out maps for each checkpoint"
@@ -149,7 +151,7 @@ def main() -> None:
         env = replace(base, num_agents=d)
         for name in names:
             if name == "mlp":
-                budget = Budget(args.episodes, args.maps)
+                budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
                 # run dirs keep their first names (k: drones), so cached runs are reused
                 result = learned_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
                 train_seconds.append(result.get("train_seconds", 0.0))
@@ -181,6 +183,7 @@ def main() -> None:
         "snapshot_maps": args.snapshot_maps,
         "steps": base.episode_length,
         "episodes": args.episodes,
+        "num_envs": args.num_envs,
         "train_seconds": train_seconds,
         "device": torch.cuda.get_device_name() if device.startswith("cuda") else cpu_name(),
         "git": git_revision(),
