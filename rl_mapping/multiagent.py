@@ -52,12 +52,16 @@ def checkpoint_returns(run_dir: Path, env: EnvConfig, maps: int, device: str) ->
 
 def table_markdown(table: dict) -> str:
     meta, counts = table["meta"], table["meta"]["agents"]
+    learned = (
+        f"Learned: an MLP per D, trained {meta['episodes']} episodes with D drones (parameter "
+        f"sharing, A2C, {meta.get('num_envs', 1)} lock-step envs)."
+        if meta["episodes"]
+        else "No learned rows (--episodes 0)."
+    )
     lines = [
         f"{meta['sensor_note']} {meta['maps']} held-out maps per cell, the same for every "
         f"approach and D; each drone takes {meta['steps']} steps; team return = entropy drop "
-        f"of the shared belief (nats). Learned: an MLP per D, trained {meta['episodes']} "
-        f"episodes with D drones (parameter sharing, A2C, {meta.get('num_envs', 1)} lock-step "
-        f"envs). {meta['device']}, git "
+        f"of the shared belief (nats). {learned} {meta['device']}, git "
         f"{short_revision(meta['git'])}, {meta['date']}.",
         "",
         "| Approach | " + " | ".join(f"D = {d}" for d in counts) + " |",
@@ -86,8 +90,9 @@ def table_markdown(table: dict) -> str:
         for d, by_episode in snapshots.items():
             listed = ", ".join(f"{int(e)}: {r:.1f}" for e, r in by_episode.items())
             lines.append(f"- D = {d}: {listed}")
-    train = [f"D = {d}: {s:.0f} s" for d, s in zip(counts, meta["train_seconds"], strict=True)]
-    lines += ["", "Training time of the MLPs: " + ", ".join(train) + "."]
+    if meta["episodes"]:
+        train = [f"D = {d}: {s:.0f} s" for d, s in zip(counts, meta["train_seconds"], strict=True)]
+        lines += ["", "Training time of the MLPs: " + ", ".join(train) + "."]
     return "\n".join(lines) + "\n"
 
 

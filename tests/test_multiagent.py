@@ -134,3 +134,13 @@ def test_bad_num_agents_and_gym_refuses_several():
 
     with pytest.raises(ValueError, match="num_agents=2 is not allowed"):
         DisasterMappingEnv(num_agents=2)
+
+
+def test_a_planners_only_table_says_it_has_no_learned_rows():
+    from rl_mapping.multiagent import table_markdown
+
+    meta = {"sensor_note": "Range sensor.", "maps": 10, "steps": 300, "episodes": 0}
+    meta |= {"device": "cpu", "git": "0" * 40, "date": "today", "agents": [1, 2]}
+    cell = {"mean": 250.0, "std": 1.0, "coverage": 0.5}
+    md = table_markdown({"meta": meta, "rows": {"myopic": [cell, cell]}, "snapshots": {}})
+    assert "No learned rows" in md and "Training time" not in md and "| Myopic |" in md
