@@ -172,6 +172,7 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
 
+@pytest.mark.slow  # its members are checked in the fast suite (seed 0) and here (1, 2)
 def test_the_shipped_reward_ensemble_reproduces_its_records():
     """models/ppo_reward_ensemble (the three PPO seeds acting as one, results/rl/README.md)
     gives, map for map, its recorded returns on the first 10 test and validation maps."""
