@@ -43,8 +43,7 @@ def run_key(app: TrainApp) -> dict:
     key.pop("threads", None)
     if "device" in key:  # "auto" names the device it resolves to (cpu here)
         key["device"] = resolve_device(key["device"])
-    algo = {k: v for k, v in key["algo"].items() if ALL_ALGO_DEFAULTS.get(k) != v}
-    key["algo"] = {**ALL_ALGO_DEFAULTS, **algo}  # compared as a whole, as then
+    key["algo"] = {**ALL_ALGO_DEFAULTS, **key["algo"]}  # compared as a whole, as then
     return {
         group: {k: v for k, v in value.items() if default[group].get(k) != v}
         if isinstance(value, dict)

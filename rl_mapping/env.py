@@ -23,6 +23,7 @@ sync, so it runs unchanged on a GPU.
 
 from __future__ import annotations
 
+import dataclasses
 import secrets
 from collections.abc import Sequence
 
@@ -45,7 +46,7 @@ TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwis
 class StateField:
     """`env.<name>` reads and writes `env.state.<name>` (None before the first reset)."""
 
-    def __set_name__(self, owner: type, name: str) -> None:
+    def __init__(self, name: str):
         self.name = name
 
     def __get__(self, env: MappingEnv | None, owner: type | None = None):
@@ -58,20 +59,6 @@ class StateField:
 
 
 class MappingEnv:
-    # The state's fields, read and written as the env's own (rl_mapping/state.py).
-    occupied = StateField()
-    logodds = StateField()
-    features = StateField()
-    was_read = StateField()
-    bumped = StateField()
-    sensor_noise = StateField()
-    policy_noise = StateField()
-    cell = StateField()
-    heading = StateField()
-    episodes = StateField()
-    seeds = StateField()
-    t = StateField()
-
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
@@ -436,3 +423,9 @@ class MappingEnv:
             b = int(on_occupied.nonzero()[0, 0])
             raise ValueError(f"poses[{b}]={poses[b].tolist()} is on an occupied cell")
         return poses
+
+
+# EnvState's fields read and written as the env's own (env.logodds is env.state.logodds),
+# derived from the record so that a new field needs no second list.
+for _field in dataclasses.fields(EnvState):
+    setattr(MappingEnv, _field.name, StateField(_field.name))
