@@ -23,7 +23,6 @@ sync, so it runs unchanged on a GPU.
 
 from __future__ import annotations
 
-import dataclasses
 import secrets
 from collections.abc import Sequence
 
@@ -35,7 +34,7 @@ from rl_mapping.hardware import checked_device
 from rl_mapping.observation import Observer
 from rl_mapping.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.sensors import NUM_HEADINGS, SENSORS
-from rl_mapping.state import EnvState, Grid
+from rl_mapping.state import EnvState, Grid, StateField
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.
@@ -43,22 +42,22 @@ MOVES = ((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0), (0, 0))
 TURNS = (0, 0, 0, 0, 1, -1)  # heading change in steps of 30°, counter-clockwise
 
 
-class StateField:
-    """`env.<name>` reads and writes `env.state.<name>` (None before the first reset)."""
-
-    def __init__(self, name: str):
-        self.name = name
-
-    def __get__(self, env: MappingEnv | None, owner: type | None = None):
-        if env is None:
-            return self
-        return None if env.state is None else getattr(env.state, self.name)
-
-    def __set__(self, env: MappingEnv, value) -> None:
-        setattr(env.state, self.name, value)
-
-
 class MappingEnv:
+    # EnvState's fields, read and written as the env's own (env.logodds is env.state.logodds);
+    # the check below the class keeps this list equal to EnvState's.
+    occupied = StateField[torch.Tensor]()
+    logodds = StateField[torch.Tensor]()
+    features = StateField[torch.Tensor]()
+    was_read = StateField[torch.Tensor]()
+    bumped = StateField[torch.Tensor]()
+    sensor_noise = StateField[torch.Tensor]()
+    policy_noise = StateField[torch.Tensor]()
+    cell = StateField[torch.Tensor]()
+    heading = StateField[torch.Tensor]()
+    episodes = StateField[torch.Tensor]()
+    seeds = StateField[torch.Tensor]()
+    t = StateField[int]()
+
     def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
@@ -425,7 +424,4 @@ class MappingEnv:
         return poses
 
 
-# EnvState's fields read and written as the env's own (env.logodds is env.state.logodds),
-# derived from the record so that a new field needs no second list.
-for _field in dataclasses.fields(EnvState):
-    setattr(MappingEnv, _field.name, StateField(_field.name))
+EnvState.check_fields(MappingEnv)

@@ -42,4 +42,6 @@ def _compose(name: str, overrides: tuple[str, ...]) -> str:
 def composed(name: str, overrides: tuple[str, ...] = ()) -> dict:
     """Hydra's composition of the recipe (a fresh dict each call; Hydra runs once per
     recipe and overrides: it takes ~0.5 s, and the tables and tests ask many times)."""
-    return OmegaConf.to_container(OmegaConf.create(_compose(name, tuple(overrides))))
+    container = OmegaConf.to_container(OmegaConf.create(_compose(name, tuple(overrides))))
+    assert isinstance(container, dict)
+    return container

@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any, Generic, TypeVar, overload
 
 import torch
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -34,6 +37,27 @@ class Grid:
         return torch.stack([cell // self.side, cell % self.side], -1) - self.pad
 
 
+class StateField(Generic[T]):
+    """`env.<name>` reads and writes `env.state.<name>` (None before the first reset).
+
+    Declared once per EnvState field in the env's class body, so type checkers see them."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, env: None, owner: type) -> StateField[T]: ...
+    @overload
+    def __get__(self, env: Any, owner: type) -> T: ...
+    def __get__(self, env, owner=None):
+        if env is None:
+            return self
+        return None if env.state is None else getattr(env.state, self.name)
+
+    def __set__(self, env: Any, value: T) -> None:
+        setattr(env.state, self.name, value)
+
+
 @dataclass
 class EnvState:
     """B episodes mid-way. Per episode `[B, …]`, per drone `[B·D]`; `t` is shared (lock-step)."""
@@ -53,6 +77,13 @@ class EnvState:
 
     PER_DRONE = ("cell", "heading")
     ON_CPU = ("episodes", "seeds")
+
+    @classmethod
+    def check_fields(cls, owner: type) -> None:
+        """`owner` declares a StateField for each field, in order (a new field, or a typo)."""
+        declared = [n for n, v in vars(owner).items() if isinstance(v, StateField)]
+        if declared != [f.name for f in dataclasses.fields(cls)]:
+            raise TypeError(f"{owner.__name__}'s state fields {declared} differ from EnvState's")
 
     def part(self, envs: slice, drones: int) -> dict:
         """Episodes `envs` as a dict of CPU tensors (a checkpoint's "env" entry)."""

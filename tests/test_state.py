@@ -5,7 +5,7 @@ import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env import MappingEnv
-from rl_mapping.state import EnvState, Grid
+from rl_mapping.state import EnvState, Grid, StateField
 
 CFG = EnvConfig(size=8, episode_length=12, bump_channel=True, visited_channel=True)
 
@@ -23,6 +23,16 @@ def test_the_state_fields_read_and_write_as_the_env_s_own():
     assert env.state.t == 1
     env.cell = env.cell.clone()
     assert env.state.cell is env.cell
+
+
+def test_an_owner_missing_a_state_field_is_refused_by_name():
+    class Partial:
+        occupied = StateField()
+        logodds = StateField()
+
+    with pytest.raises(TypeError, match="Partial's state fields"):
+        EnvState.check_fields(Partial)
+    EnvState.check_fields(MappingEnv)  # the env declares every field, in order
 
 
 def test_a_batch_saved_in_two_parts_continues_bit_for_bit():
