@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ from rl_mapping.runinfo import atomic_write_bytes
 FORMAT = "rl-mapping/checkpoint-v1"
 CHECKPOINT_DIR = "checkpoints"
 FINAL = "final.pt"
+AVERAGED = "averaged.pt"  # train.average_last: the agent of a run, when it has one
 
 
 class CheckpointError(ValueError):
@@ -138,6 +140,8 @@ def load_latest(run_dir: str | Path, map_location: str | torch.device = "cpu"):
 def resolve(path: str | Path) -> Path:
     """A checkpoint file, or a run dir → its newest checkpoint (`candidates`)."""
     path = Path(path)
+    if (path / CHECKPOINT_DIR / AVERAGED).is_file():
+        return path / CHECKPOINT_DIR / AVERAGED
     if path.is_dir():
         found = candidates(path)
         if not found:
@@ -146,7 +150,7 @@ def resolve(path: str | Path) -> Path:
     return path
 
 
-SHIPPED_KEYS = ("config", "git", "model", "episode", "update", "history")
+SHIPPED_KEYS = ("config", "git", "model", "episode", "update", "history", "averaged")
 
 
 def export(run_dir: str | Path, dest: str | Path) -> Path:
@@ -154,8 +158,66 @@ def export(run_dir: str | Path, dest: str | Path) -> Path:
     ship in git: `python -m rl_mapping.checkpoint RUN_DIR models/mlp`."""
     state = load(resolve(run_dir))
     out = Path(dest) / CHECKPOINT_DIR / FINAL
-    save(out, {key: state[key] for key in SHIPPED_KEYS})
+    save(out, {key: state[key] for key in SHIPPED_KEYS if key in state})
     return out
+
+
+def average_run(run_dir: str | Path, last: int) -> Path:
+    """`train.average_last`: the newest `last` saves of a run averaged into its
+    checkpoints/averaged.pt (0: none, and a stale one from an earlier end is removed)."""
+    out = Path(run_dir) / CHECKPOINT_DIR / AVERAGED
+    out.unlink(missing_ok=True)
+    if not last:
+        return out
+    saves = candidates(run_dir)[:last]
+    if len(saves) < last:
+        raise CheckpointError(
+            f"train.average_last={last}: run {run_dir} has {len(saves)} saves; lower it or "
+            "save more (train.checkpoint_every, train.keep_checkpoints)"
+        )
+    return average(saves[::-1], out)
+
+
+def average(files: Sequence[str | Path], out: str | Path) -> Path:
+    """One run's saved nets averaged weight by weight (tail averaging: the last saves of a
+    run sit in one basin, and their mean acts like their ensemble at one net's cost), written
+    to `out` with the last file's config and record and the episodes averaged. Files of other
+    configs, or integer buffers that differ, are refused."""
+    states = [load(file) for file in files]
+    if len(states) < 2:
+        raise CheckpointError(f"average needs two checkpoints or more, got {len(states)}")
+    last = states[-1]
+
+    from dataclasses import asdict
+
+    from rl_mapping.compose import validate
+    from rl_mapping.config import RESUMABLE_CHANGES, ConfigError, TrainApp
+
+    def recipe(config: dict) -> dict:  # a run resumed, or carried on, is the same run
+        try:  # completed with today's defaults, as a resume reads it
+            config = asdict(validate(config, TrainApp))
+        except ConfigError:
+            pass
+        train = {k: v for k, v in config["train"].items() if k not in RESUMABLE_CHANGES}
+        return {**{k: v for k, v in config.items() if k != "device"}, "train": train}
+
+    for file, state in zip(files, states, strict=True):
+        if recipe(state["config"]) != recipe(last["config"]) or state["model"].keys() != (
+            last["model"].keys()
+        ):
+            raise CheckpointError(f"checkpoint {file} is of another config than {files[-1]}")
+    model = {}
+    for key, value in last["model"].items():
+        values = [state["model"][key] for state in states]
+        if value.is_floating_point():
+            model[key] = torch.stack(values).mean(0)
+        elif all(torch.equal(v, value) for v in values):
+            model[key] = value
+        else:
+            raise CheckpointError(f"checkpoints differ in {key}, which cannot be averaged")
+    shipped = {key: last[key] for key in SHIPPED_KEYS if key in last}
+    save(out, {**shipped, "model": model, "averaged": [int(s["episode"]) for s in states]})
+    return Path(out)
 
 
 if __name__ == "__main__":

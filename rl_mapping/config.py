@@ -152,6 +152,23 @@ class ArchConfig:
         check(self.hidden >= 1, "arch.hidden", self.hidden, "an integer >= 1")
 
 
+# Train keys a resumed run may change: how long it runs and what it records, never what
+# an update computes (a resumed run with another lr or γ would misreport its own history).
+RESUMABLE_CHANGES = {
+    "episodes",
+    "resume",
+    "progress",
+    "checkpoint_every",
+    "keep_checkpoints",
+    "average_last",
+    "image_every",
+    "eval_episodes",
+    "eval_every",
+    "eval_maps",
+    "eval_seed",
+}
+
+
 @dataclass
 class TrainConfig:
     """A2C hyper-parameters; defaults are the paper's Training Details."""
@@ -175,6 +192,10 @@ class TrainConfig:
     stagger: bool = False
     checkpoint_every: int = 1_000  # episodes between checkpoints (a final one is always kept)
     keep_checkpoints: int = 3  # newest episode_*.pt kept beside final.pt (0: keep all)
+    # Ours: the run's agent is the weight mean of its last `average_last` saves (final.pt and
+    # the newest episode checkpoints; checkpoints/averaged.pt), what the final evaluation and
+    # every later load of the run use; 0: its final weights.
+    average_last: int = 0
     image_every: int = 1_000  # episodes between map/belief images in TensorBoard
     eval_episodes: int = 1_000  # held-out maps evaluated at the end (0: skip)
     eval_every: int = 0  # episodes between held-out evaluations during training (0: none)
@@ -199,6 +220,18 @@ class TrainConfig:
             check(value >= 1, f"train.{key}", value, "an integer >= 1")
         check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
         check(self.keep_checkpoints >= 0, "train.keep_checkpoints", self.keep_checkpoints, ">= 0")
+        check(
+            self.average_last == 0 or self.average_last >= 2,
+            "train.average_last",
+            self.average_last,
+            "0 (the final weights) or an integer >= 2 (saves averaged)",
+        )
+        check(
+            self.keep_checkpoints == 0 or self.average_last <= self.keep_checkpoints + 1,
+            "train.average_last",
+            self.average_last,
+            f"at most train.keep_checkpoints + 1 = {self.keep_checkpoints + 1} (the saves kept)",
+        )
         check(self.eval_every >= 0, "train.eval_every", self.eval_every, "an integer >= 0")
         maps = self.eval_maps
         check(1 <= maps <= 2**31, "train.eval_maps", maps, "an integer in [1, 2**31]")

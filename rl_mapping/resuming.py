@@ -11,7 +11,7 @@ from pathlib import Path
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.config import TrainApp
+from rl_mapping.config import RESUMABLE_CHANGES, TrainApp
 from rl_mapping.env import MappingEnv
 from rl_mapping.learner import (
     Learner,
@@ -171,22 +171,6 @@ def stop_after_update(env, learners, progress, episode_return, signum) -> None:
         f"train.resume={learners[0].run_dir} (or train.resume=true with the same hydra.run.dir)",
         signum,
     )
-
-
-# Train keys a resumed run may change: how long it runs and what it records, never what
-# an update computes (a resumed run with another lr or γ would misreport its own history).
-RESUMABLE_CHANGES = {
-    "episodes",
-    "resume",
-    "progress",
-    "checkpoint_every",
-    "keep_checkpoints",
-    "image_every",
-    "eval_episodes",
-    "eval_every",
-    "eval_maps",
-    "eval_seed",
-}
 
 
 def check_same_config(saved: dict, current: dict, path) -> None:

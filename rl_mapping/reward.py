@@ -58,10 +58,12 @@ MARKS = PAPER_MARKS
 
 
 def study() -> Study:
+    averaged = recipe(RECIPE).train.average_last
     return Study(
         recipe=RECIPE,
-        label="PPO from reward alone, egocentric net + failed-move, time and visited "
-        "channels (ours)",
+        label="PPO from reward alone, egocentric net + failed-move, time and visited channels"
+        + (f", its last {averaged} saves averaged" if averaged else "")
+        + " (ours)",
         committed=COMMITTED,
         planners=PLANNERS,
         marks=MARKS,

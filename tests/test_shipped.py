@@ -154,8 +154,20 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
 
+@pytest.fixture
+def one_thread():
+    """One intra-op thread: a sampled agent's map can hinge on a near-tie of two actions, and
+    two threads split a matmul's sums differently (seed 1's validation map 11 flips)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
-def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
+def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed, one_thread):
     """models/ppo_reward/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
     import json
@@ -172,10 +184,11 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed):
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
 
-@pytest.mark.slow  # its members are checked in the fast suite (seed 0) and here (1, 2)
+@pytest.mark.slow  # three nets a step; the shipped seeds (averaged) are checked above
 def test_the_shipped_reward_ensemble_reproduces_its_records():
-    """models/ppo_reward_ensemble (the three PPO seeds acting as one, results/rl/README.md)
-    gives, map for map, its recorded returns on the first 10 test and validation maps."""
+    """models/ppo_reward_ensemble (the three PPO seeds' final nets acting as one,
+    results/rl/README.md) gives, map for map, its recorded returns on the first 10 test and
+    validation maps."""
     import json
 
     from rl_mapping.experiments import recipe

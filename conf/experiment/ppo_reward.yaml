@@ -2,7 +2,8 @@
 # Learning from reward alone (ours): PPO + GAE on A2C's lock-step rollouts, the egocentric
 # net, the failed-move / time / visited channels, the 300-step limit a truncation (so the
 # time channel tells the critic how much is left), rewards scaled by 0.1. No teacher, no
-# planner, no imitation weights. Every choice was made on the validation maps of
+# planner, no imitation weights. The agent is the weight mean of the run's last two saves
+# (episodes 8000 and 8960: train.average_last). Every choice was made on the validation maps of
 # train.eval_seed (results/rl/README.md); Table 1's maps (eval.seed=0) only for the final row.
 #   python train.py +experiment=ppo_reward seed=0
 defaults:
@@ -23,3 +24,4 @@ train:
   eval_maps: 100
   eval_seed: 1
   eval_episodes: 1000
+  average_last: 2
