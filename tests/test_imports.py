@@ -56,6 +56,11 @@ def test_no_module_is_longer_than_450_lines_and_a2c_not_over_250():
     assert not {name: n for name, n in lengths.items() if n > 450}
 
 
+def test_the_readme_is_a_front_door_of_at_most_200_lines():
+    lines = (PACKAGE.parent / "README.md").read_text().splitlines()
+    assert len(lines) <= 200, f"README.md has {len(lines)} lines: move findings to docs/"
+
+
 def test_the_registries_are_the_names_config_checks_against():
     from rl_mapping import config
     from rl_mapping.maps import PRIORS
