@@ -17,11 +17,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from rl_mapping.cache import baseline_run, batch_runs
 from rl_mapping.config import TrainApp
-from rl_mapping.evaluation import summarize
+from rl_mapping.evaluation import pooled
 from rl_mapping.experiments import recipe
 from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
@@ -56,20 +54,12 @@ def variant_app(name: str, episodes: int, seed: int, device: str) -> TrainApp:
 
 
 def variant_row(name: str, runs: list[dict], base_mean: float | None) -> dict[str, Any]:
-    seed_means = [r["mean"] for r in runs]
-    returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
-    mean = float(np.mean(seed_means))
+    stats = pooled(runs)
     return {
         "variant": name,
         "change": VARIANTS[name][0],
-        **summarize(returns),
-        "maps": runs[0]["episodes"],
-        "seeds": len(runs),
-        "seed_means": seed_means,
-        "seed_mean": mean,
-        "seed_std": float(np.std(seed_means)),
-        "seed_range": [float(min(seed_means)), float(max(seed_means))],
-        "vs_base": None if base_mean is None else mean - base_mean,
+        **stats,
+        "vs_base": None if base_mean is None else stats["seed_mean"] - base_mean,
         "updates": runs[0]["updates"],
         "train_seconds": train_seconds(runs),  # a batch's wall time counted once
         "run_dirs": [r["run_dir"] for r in runs],

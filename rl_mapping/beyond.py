@@ -50,7 +50,7 @@ from rl_mapping.bound import upper_bound
 from rl_mapping.config import (
     EnvConfig,
 )
-from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.evaluation import evaluate, load_agent, pooled
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import keep_run_records, ship
@@ -152,8 +152,6 @@ def learned_rows(
             if not run.get("shipped"):
                 write_json(path, result)
             results.append(result)
-        returns = np.concatenate([np.asarray(r["returns"]) for r in results])
-        seed_means = [r["mean"] for r in results]
         validation = [] if greedy else [validation_result(name, r, env, device) for r in runs]
         valid = [v["mean"] for v in validation if v] if all(validation) else []
         weights = WEIGHTS.get(name)
@@ -165,19 +163,9 @@ def learned_rows(
                 "signal": SIGNALS[name],
                 "selected_on": TEST_SEED,  # chosen on the test maps, before the protocol
                 "eval_seed": TEST_SEED,
-                **summarize(returns),
-                "p10": float(np.percentile(returns, 10)),
-                "maps": results[0]["episodes"],
-                "seeds": len(results),
-                "seed_means": seed_means,
-                "seed_mean": float(np.mean(seed_means)),
-                "seed_std": float(np.std(seed_means)),
-                "seed_range": [float(min(seed_means)), float(max(seed_means))],
+                **pooled(results),
                 "validation_mean": float(np.mean(valid)) if valid else None,
                 "validation_seed_means": valid or None,
-                "coverage": float(np.mean([r["coverage"] for r in results])),
-                "map_accuracy": float(np.mean([r["map_accuracy"] for r in results])),
-                "seconds": float(sum(r["seconds"] for r in results)),
                 "train_seconds": float(sum(r["train_seconds"] for r in runs)),
                 "episodes_trained": runs[0]["episodes_trained"],
                 "budget": f"{runs[0]['episodes_trained']} episodes × {len(runs)} seeds",

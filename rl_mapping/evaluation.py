@@ -31,6 +31,31 @@ def summarize(returns: np.ndarray) -> dict[str, Any]:
     return {"mean": mean, "std": std, "sem": sem, "ci95": [mean - 1.96 * sem, mean + 1.96 * sem]}
 
 
+def pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
+    """The seeds-to-row statistics every table shares: `results` (one evaluation per training
+    seed, each with its `returns` on the same maps) pooled map by map (`summarize`, the 10th
+    percentile) beside the spread of the seeds' means, and their mean coverage, map accuracy
+    and evaluation seconds where every result has them."""
+    returns = np.concatenate([np.asarray(r["returns"]) for r in results])
+    seed_means = [float(r["mean"]) for r in results]
+    row = {
+        **summarize(returns),
+        "p10": float(np.percentile(returns, 10)),
+        "maps": len(results[0]["returns"]),
+        "seeds": len(results),
+        "seed_means": seed_means,
+        "seed_mean": float(np.mean(seed_means)),
+        "seed_std": float(np.std(seed_means)),
+        "seed_range": [min(seed_means), max(seed_means)],
+    }
+    for key in ("coverage", "map_accuracy"):
+        if all(key in r for r in results):
+            row[key] = float(np.mean([r[key] for r in results]))
+    if all("seconds" in r for r in results):
+        row["seconds"] = float(sum(r["seconds"] for r in results))
+    return row
+
+
 def evaluation_bytes(env_cfg: EnvConfig, batch: int) -> int:
     """The largest buffers of `batch` envs stepped together: the float32 observations
     `[B·D, C, W, W]` (every channel) and the episodes' sensor and policy noise

@@ -22,7 +22,7 @@ from rl_mapping.acting import agent_policy
 from rl_mapping.cache import baseline_run
 from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.evaluation import evaluate, load_agent, summarize
+from rl_mapping.evaluation import evaluate, load_agent, pooled, summarize
 from rl_mapping.runinfo import write_json
 from rl_mapping.shipping import SHIPPED
 from rl_mapping.tables import LABELS, time_to
@@ -165,8 +165,6 @@ def learned_row(
     """A recipe's row: test maps pooled over the seeds (and each seed's mean), the
     validation maps beside them (`validation`: each seed's mean), the training time and time
     to score."""
-    returns = np.concatenate([np.asarray(t["returns"]) for t in tests])
-    seed_means = [t["mean"] for t in tests]
     folder = f"models/{study.recipe}/seed0"
     return {
         "approach": study.recipe + ("_greedy" if greedy else ""),
@@ -175,15 +173,9 @@ def learned_row(
         "signal": "reward",
         "selected_on": app.train.eval_seed,
         "eval_seed": TEST_SEED,
-        **summarize(returns),
-        "p10": tenth(returns),
-        "maps": len(tests[0]["returns"]),
-        "seeds": len(tests),
-        "seed_means": seed_means,
-        "seed_range": [min(seed_means), max(seed_means)],
+        **pooled(tests),
         "validation_mean": float(np.mean(validation)),
         "validation_seed_means": validation,
-        "coverage": float(np.mean([t["coverage"] for t in tests])),
         "train_seconds": float(sum(r["train_seconds"] for r in runs)),
         "episodes_trained": runs[0]["episodes_trained"],
         "time_to": {

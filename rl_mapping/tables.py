@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rl_mapping.evaluation import summarize
+from rl_mapping.evaluation import pooled
 from rl_mapping.policies import ORACLES
 from rl_mapping.runinfo import short_revision
 
@@ -66,23 +66,17 @@ def curve_line(row: dict) -> str | None:
 def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
     """A learned row of Table 1 from its seeds' runs: pooled returns, the spread of the seed
     means, and the training setting (envs, rollout length, updates)."""
-    returns = np.concatenate([np.asarray(r["returns"]) for r in runs])
-    seed_means = [r["mean"] for r in runs]
+    stats = pooled(runs)
     window = notebook_window(runs)
     train = runs[0].get("config", {}).get("train", {})
     setting = {
         "num_envs": train.get("num_envs", 16),
         "n_steps": train.get("n_steps", 20),
         "updates": runs[0].get("updates", 0),
-        "seed_means": seed_means,
     }
     return {
         "approach": arch,
-        **summarize(returns),
-        "maps": runs[0]["episodes"],
-        "seeds": len(runs),
-        "seed_mean": float(np.mean(seed_means)),
-        "seed_std": float(np.std(seed_means)),
+        **stats,
         "last100_mean": float(np.mean([r["last100_mean"] for r in runs])),
         "notebook_window_mean": window,
         "episodes_trained": runs[0]["episodes_trained"],
@@ -93,9 +87,6 @@ def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
         + ("" if trained_here else ", shipped checkpoint")
         + (f"; training episodes 12,400–12,500: {window:.2f}" if window is not None else ""),
         "run_dirs": [r["run_dir"] for r in runs],
-        "coverage": float(np.mean([r["coverage"] for r in runs])),
-        "map_accuracy": float(np.mean([r["map_accuracy"] for r in runs])),
-        "seconds": float(sum(r["seconds"] for r in runs)),
         "train_seconds": train_seconds(runs),
         **curve(runs),
     }
