@@ -41,7 +41,7 @@ from rl_mapping.beyond_runs import (  # noqa: F401 (the recipes, read as beyond.
     SMALL_ENSEMBLE,
     TWO_CHANNELS,
     ensemble_runs,
-    learned_runs,
+    profile_runs,
     recorded_runs,
     ship_recipe,
     shipped_agents,
@@ -128,7 +128,7 @@ def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict
     return result
 
 
-def learned_rows(
+def agent_rows(
     runs: list[dict], device: str, name: str, env: EnvConfig, with_greedy: bool = True
 ) -> list[dict[str, Any]]:
     """A recipe's row (sampling from π, as every learned row) and, beside it, greedy (cached
@@ -265,19 +265,19 @@ def main(args, device: str) -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root) / "beyond"
-    students, runs, folders, dagger, two, tuned = learned_runs(args, device, root, out)
+    students, runs, folders, dagger, two, tuned = profile_runs(args, device, root, out)
     ensembles = {
         k: ensemble_runs(students, folders[k], device, shipped=not args.train, size=k)
         for k in ENSEMBLE_FOLDERS
     }
     together = ensembles[ENSEMBLE]
-    rows = learned_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    rows = agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
     small = ensembles[SMALL_ENSEMBLE]
-    rows += learned_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
-    rows += learned_rows(runs, device, "dart", RECIPE.env)
-    rows += learned_rows(dagger, device, "dagger", HORIZON.env)
-    rows += learned_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
-    rows += learned_rows(tuned, device, "dagger_ppo", HORIZON.env, with_greedy=False)
+    rows += agent_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
+    rows += agent_rows(runs, device, "dart", RECIPE.env)
+    rows += agent_rows(dagger, device, "dagger", HORIZON.env)
+    rows += agent_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
+    rows += agent_rows(tuned, device, "dagger_ppo", HORIZON.env, with_greedy=False)
     for name, policy in STUDY.planners.items():
         rows.append(
             planner_row(STUDY, name, policy, EnvConfig(), device, Path(args.root), VALIDATION_SEED)

@@ -171,7 +171,7 @@ def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
             shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
 
 
-def learned_runs(args, device: str, root: Path, out: Path):
+def profile_runs(args, device: str, root: Path, out: Path):
     """The runs behind the learned rows: trained (or reused from the cache in `root`) with
     `args.train`, else the shipped agents evaluated anew and the committed lever records in
     `out`/runs/. → (students, the first `args.seeds` students, each ensemble size's folders,

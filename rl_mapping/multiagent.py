@@ -24,7 +24,7 @@ from rl_mapping.cache import baseline_run
 from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.hardware import resolve_device
-from rl_mapping.reproduce import Budget, learned_run
+from rl_mapping.reproduce import Budget, arch_run
 from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
 from rl_mapping.tables import LABELS
 
@@ -158,7 +158,7 @@ def main() -> None:
             if name == "mlp":
                 budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
                 # run dirs keep their first names (k: drones), so cached runs are reused
-                result = learned_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
+                result = arch_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
                 train_seconds.append(result.get("train_seconds", 0.0))
             else:
                 result = baseline_run(name, device, root, args.maps, env)

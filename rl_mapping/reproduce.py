@@ -32,7 +32,7 @@ from rl_mapping.policies import make_policy
 from rl_mapping.render import episode_frames, save_gif
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from rl_mapping.shipping import ship, shipped_runs
-from rl_mapping.tables import LABELS, learned_row, table_markdown, train_seconds
+from rl_mapping.tables import LABELS, arch_row, table_markdown, train_seconds
 from rl_mapping.verify import RETURNS_FILE
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
@@ -100,7 +100,7 @@ def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig
     )
 
 
-def learned_run(
+def arch_run(
     arch: str,
     seed: int,
     budget: Budget,
@@ -224,7 +224,7 @@ def parse_args() -> argparse.Namespace:
     return args
 
 
-def learned_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], list[dict]]:
+def arch_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], list[dict]]:
     """Each architecture's runs (trained, reused or shipped) and its row, or a "not run" row
     saying why. → (runs by arch, rows)."""
     budgets = profile_budgets(args.profile, device)
@@ -245,7 +245,7 @@ def learned_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], 
                 rows.append({"approach": arch, "not_run": True, "note": note})
                 continue
             runs[arch] = shipped
-        row = learned_row(arch, runs[arch], bool(args.train))
+        row = arch_row(arch, runs[arch], bool(args.train))
         if budget.note and args.train:
             row["budget"] += f"; {budget.note}"
         rows.append(row)
@@ -323,7 +323,7 @@ def main() -> None:
     maps = 30 if args.profile == "smoke" else 1000
     # baselines depend on the env and the maps only: one cache for every profile
     baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
-    runs, rows = learned_rows(args, device, root)
+    runs, rows = arch_rows(args, device, root)
     rows += [baseline_row(name, baselines[name]) for name in BASELINE_NAMES]
     best, sentence = verdict(rows, baselines["myopic"])
     meta = {

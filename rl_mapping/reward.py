@@ -38,9 +38,9 @@ from rl_mapping.study import (
     TEST_SEED,
     Study,
     best_planner,
-    learned_rows,
     planner_row,
     plot_curves,
+    recipe_rows,
     rows_markdown,
     shipped_runs,
     time_to_line,
@@ -58,12 +58,10 @@ MARKS = PAPER_MARKS
 
 
 def study() -> Study:
-    averaged = recipe(RECIPE).train.average_last
     return Study(
         recipe=RECIPE,
-        label="PPO from reward alone, egocentric net + failed-move, time and visited channels"
-        + (f", its last {averaged} saves averaged" if averaged else "")
-        + " (ours)",
+        label="PPO from reward alone, egocentric net + failed-move, time and visited channels "
+        "(ours)",
         committed=COMMITTED,
         planners=PLANNERS,
         marks=MARKS,
@@ -115,7 +113,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         ]
     else:
         runs = shipped_runs(the, args.seeds)
-    rows = learned_rows(the, runs, app, device, maps)
+    rows = recipe_rows(the, runs, app, device, maps)
     planners = [
         planner_row(the, name, policy, app.env, device, root, app.train.eval_seed, maps)
         for name, policy in PLANNERS.items()

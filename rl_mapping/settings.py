@@ -35,9 +35,9 @@ from rl_mapping.study import (
     TEST_SEED,
     Study,
     best_planner,
-    learned_rows,
     planner_row,
     plot_curves,
+    recipe_rows,
     rows_markdown,
     shipped_runs,
     time_to_line,
@@ -112,7 +112,7 @@ def setting_table(
         for key, policy in the.planners.items()
     ]
     the = with_marks(the, planners)
-    rows = learned_rows(the, runs, app, device, maps) + planners
+    rows = recipe_rows(the, runs, app, device, maps) + planners
     if args.train:
         kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
         keep_run_records(runs, out / name / "runs", kept)

@@ -133,7 +133,7 @@ def greedy_validation(
     return result
 
 
-def learned_rows(
+def recipe_rows(
     study: Study, runs: list[dict], app: TrainApp, device: str, maps: int = MAPS
 ) -> list[dict]:
     """The recipe's two rows, sampling from π and greedy, the one with the higher validation
@@ -148,13 +148,22 @@ def learned_rows(
         else:
             validation = [r["mean"] for r in runs if r.get("eval_seed") == seed]
         tests = [test_result(study, run, app.env, device, greedy, maps) for run in runs]
-        rows.append(learned_row(study, runs, tests, validation, app, greedy))
+        rows.append(recipe_row(study, runs, tests, validation, app, greedy))
     best = max(rows, key=lambda r: r["validation_mean"])
     best["selected"] = True
     return [best, *(r for r in rows if r is not best)]
 
 
-def learned_row(
+def labelled(label: str, app: TrainApp) -> str:
+    """A recipe's label, saying when its agent is its last saves' mean (train.average_last)."""
+    n, ours = app.train.average_last, " (ours)"
+    if not n:
+        return label
+    mark = ours if label.endswith(ours) else ""
+    return f"{label.removesuffix(ours)}, its last {n} saves averaged{mark}"
+
+
+def recipe_row(
     study: Study,
     runs: list[dict],
     tests: list[dict],
@@ -168,7 +177,7 @@ def learned_row(
     folder = f"models/{study.recipe}/seed0"
     return {
         "approach": study.recipe + ("_greedy" if greedy else ""),
-        "label": study.label + (" — greedy" if greedy else ""),
+        "label": labelled(study.label, app) + (" — greedy" if greedy else ""),
         "setting": study.setting,
         "signal": "reward",
         "selected_on": app.train.eval_seed,

@@ -63,7 +63,7 @@ def curve_line(row: dict) -> str | None:
     )
 
 
-def learned_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
+def arch_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
     """A learned row of Table 1 from its seeds' runs: pooled returns, the spread of the seed
     means, and the training setting (envs, rollout length, updates)."""
     stats = pooled(runs)

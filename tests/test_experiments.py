@@ -6,6 +6,7 @@ from dataclasses import asdict
 
 import pytest
 
+from rl_mapping.config import ALGOS, TrainApp
 from rl_mapping.experiments import names, recipe
 from tests.helpers import ROOT
 
@@ -31,10 +32,13 @@ def test_a_shipped_agent_was_trained_by_its_recipe(name, folder):
     trained = json.loads((ROOT / folder / "eval.json").read_text())["config"]
     wanted = asdict(recipe(name, "seed=0"))
     ignore = {"resume", "progress", "eval_seed"}  # how it ran, not what it computed
+    defaults = asdict(TrainApp())
+    defaults["algo"] = asdict(ALGOS[wanted["algo"]["name"]]())
     for group in ("env", "arch", "algo", "train"):
-        # keys added since it was trained are at their defaults there
-        same = {k: v for k, v in wanted[group].items() if k in trained[group] and k not in ignore}
-        assert {k: trained[group][k] for k in same} == same, group
+        # a key added since it was trained must be at its default in the recipe, as it was then
+        ran = {k: trained[group].get(k, defaults[group].get(k)) for k in wanted[group]}
+        same = {k: v for k, v in wanted[group].items() if k not in ignore}
+        assert {k: ran[k] for k in same} == same, group
 
 
 @pytest.mark.parametrize("arch", ["mlp", "cnn", "resnet"])

@@ -89,7 +89,7 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     evaluates every shipped seed anew, map for map the run's own returns, and keeps its
     training figures."""
     from rl_mapping import shipping as module
-    from rl_mapping.tables import learned_row
+    from rl_mapping.tables import arch_row
 
     assert reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp").returncode == 0
     dirs = sorted((tmp_path / "outputs" / "smoke").glob("mlp-seed*"))
@@ -102,7 +102,7 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     for run, trained in zip(shipped, runs, strict=True):
         assert run["returns"] == pytest.approx(trained["returns"], abs=1e-4)
         assert run["train_seconds"] == trained["train_seconds"] and run["learners_in_batch"] == 2
-    row = learned_row("mlp", shipped, trained_here=False)
+    row = arch_row("mlp", shipped, trained_here=False)
     assert row["seeds"] == 2 and "shipped checkpoint" in row["budget"]
     assert module.shipped_runs("cnn", "cpu", 20) == []  # nothing shipped: no row
     refused = reproduce(tmp_path, "--ship", "1")  # smoke runs never overwrite models/

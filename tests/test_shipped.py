@@ -89,7 +89,7 @@ def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_pa
     runs = beyond.recorded_runs(MODELS.parent / "results" / "beyond" / "runs" / "ppo")
     assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
     assert all(r["evals"] and r["train_seconds"] > 0 and len(r["returns"]) == 1000 for r in runs)
-    rows = beyond.learned_rows(runs, "cpu", "dagger_ppo", beyond.HORIZON.env, with_greedy=False)
+    rows = beyond.agent_rows(runs, "cpu", "dagger_ppo", beyond.HORIZON.env, with_greedy=False)
     assert rows[0]["seeds"] == 3 and rows[0]["mean"] == pytest.approx(
         sum(r["mean"] for r in runs) / 3
     )
