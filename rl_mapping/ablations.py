@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import time
 from dataclasses import asdict, replace
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +21,7 @@ from rl_mapping.config import TrainApp
 from rl_mapping.evaluation import pooled
 from rl_mapping.experiments import recipe
 from rl_mapping.hardware import resolve_device
-from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.runinfo import provenance, write_json
 from rl_mapping.tables import train_seconds
 
 # The base recipe: conf/experiment/ablation_base.yaml.
@@ -161,9 +160,7 @@ def main() -> None:
         "episodes": args.episodes,
         "seeds": args.seeds,
         "maps": maps,
-        "device": cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "base": asdict(variant_app("base", args.episodes, 0, device)),
         "myopic": myopic,
         "wall_seconds": time.perf_counter() - start,

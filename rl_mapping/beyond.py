@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import json
 import time
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +51,7 @@ from rl_mapping.config import (
 )
 from rl_mapping.evaluation import evaluate, load_agent, pooled
 from rl_mapping.render import episode_frames, save_gif
-from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.runinfo import provenance, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     PAPER_MARKS,
@@ -289,9 +288,7 @@ def main(args, device: str) -> None:
         "test_seed": TEST_SEED,
         "validation_seed": VALIDATION_SEED,
         "seeds": args.seeds,
-        "device": cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
         "recipe": "python train.py +experiment=dart (conf/experiment/dart.yaml)",

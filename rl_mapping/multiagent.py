@@ -13,10 +13,7 @@ import argparse
 import json
 import time
 from dataclasses import replace
-from datetime import datetime, timezone
 from pathlib import Path
-
-import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.acting import agent_policy
@@ -25,7 +22,7 @@ from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import evaluate, load_agent
 from rl_mapping.hardware import resolve_device
 from rl_mapping.reproduce import Budget, arch_run
-from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
+from rl_mapping.runinfo import provenance, short_revision, write_json
 from rl_mapping.tables import LABELS
 
 SENSOR_ENVS = {
@@ -190,9 +187,7 @@ def main() -> None:
         "episodes": args.episodes,
         "num_envs": args.num_envs,
         "train_seconds": train_seconds,
-        "device": torch.cuda.get_device_name() if device.startswith("cuda") else cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "wall_seconds": time.perf_counter() - start,
     }
     table = {"meta": meta, "rows": rows, "snapshots": snapshots}

@@ -14,11 +14,8 @@ import argparse
 import json
 import time
 from dataclasses import dataclass
-from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
-
-import torch
 
 from rl_mapping.acting import agent_policy
 from rl_mapping.bound import upper_bound
@@ -30,7 +27,7 @@ from rl_mapping.figures import plot_environment, plot_learning_curves
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies import make_policy
 from rl_mapping.render import episode_frames, save_gif
-from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.runinfo import provenance, write_json
 from rl_mapping.shipping import ship, shipped_runs
 from rl_mapping.tables import LABELS, arch_row, table_markdown, train_seconds
 from rl_mapping.verify import RETURNS_FILE
@@ -330,9 +327,7 @@ def main() -> None:
         "profile": args.profile,
         "seeds": args.seeds,
         "trained": bool(args.train),
-        "device": torch.cuda.get_device_name() if device.startswith("cuda") else cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "wall_seconds": 0.0,
         "maps": maps,
         "bound": upper_bound(EnvConfig()),

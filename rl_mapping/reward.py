@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 import time
-from datetime import datetime, timezone
 from pathlib import Path
 
 from rl_mapping.acting import agent_policy
@@ -28,7 +27,7 @@ from rl_mapping.config import EnvConfig
 from rl_mapping.evaluation import load_agent
 from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
-from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.runinfo import provenance, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     MAPS,
@@ -127,9 +126,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         "test_seed": TEST_SEED,
         "validation_seed": app.train.eval_seed,
         "seeds": args.seeds,
-        "device": cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
     }

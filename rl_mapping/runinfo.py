@@ -42,6 +42,21 @@ def cpu_name() -> str:
     return f"CPU, {os.cpu_count()} cores"
 
 
+def provenance(device: str = "cpu") -> dict[str, str]:
+    """What every table's meta says of where and when it was made: the device (the GPU's
+    name for a CUDA device, else the processor's), the git revision and the UTC minute."""
+    from datetime import datetime, timezone
+
+    if device.startswith("cuda"):
+        import torch
+
+        name = torch.cuda.get_device_name()
+    else:
+        name = cpu_name()
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    return {"device": name, "git": git_revision(), "date": stamp}
+
+
 def short_revision(revision: str) -> str:
     """12 hex digits, keeping a `-dirty` mark."""
     return revision[:12] + ("-dirty" if revision.endswith("-dirty") else "")

@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import replace
-from datetime import datetime, timezone
 from pathlib import Path
 
 from rl_mapping.acting import agent_policy
@@ -26,7 +25,7 @@ from rl_mapping.cache import app_run
 from rl_mapping.evaluation import load_agent
 from rl_mapping.experiments import recipe
 from rl_mapping.render import episode_frames, save_gif
-from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from rl_mapping.runinfo import provenance, write_json
 from rl_mapping.shipping import keep_run_records, ship
 from rl_mapping.study import (
     MAPS,
@@ -181,9 +180,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         "validation_seed": next(iter(settings.values()))["validation_seed"],
         "seeds": args.seeds,
         "planner_validation_maps": min(maps, PLANNER_VALIDATION_MAPS),
-        "device": cpu_name(),
-        "git": git_revision(),
-        "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        **provenance(device),
         "settings": settings,
         "train_seconds": sum(s["train_seconds"] for s in settings.values()),
         "wall_seconds": time.perf_counter() - start,
