@@ -24,11 +24,12 @@ from typing import Any
 import torch
 
 from rl_mapping.a2c import train, train_many
+from rl_mapping.bench_page import markdown
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env import MappingEnv
 from rl_mapping.evaluation import evaluate
 from rl_mapping.policies import make_policy
-from rl_mapping.runinfo import cpu_name, git_revision, short_revision, write_json
+from rl_mapping.runinfo import cpu_name, git_revision, write_json
 
 
 def sync(device: torch.device) -> None:
@@ -47,11 +48,17 @@ def reset_seconds(batch: int, device: torch.device) -> float:
     return time.perf_counter() - start
 
 
-def env_rate(batch: int, device: torch.device, observe: bool, steps: int, **env_options) -> float:
+def env_rate(
+    batch: int, device: torch.device, observe: bool, steps: int, compiled=False, **env_options
+) -> float:
     """Env-steps per second (batch × steps / s; with D drones, drone-steps) over `steps` steps
-    after a warm-up; the reset before them is not timed (see `reset_seconds`)."""
+    after a warm-up (which compiles, with `compiled`: the step's maths and the observation
+    through torch.compile, a lever measured, not the default); the reset is not timed."""
     cfg = EnvConfig(episode_length=steps + 20, **env_options)
     env = MappingEnv(cfg, batch, device)
+    if compiled:
+        env._advance = torch.compile(env._advance, dynamic=False)  # type: ignore[method-assign]
+        env.observer = torch.compile(env.observer, dynamic=False)  # type: ignore[assignment]
     env.reset(seed=0)
     gen = torch.Generator().manual_seed(0)
     actions = torch.randint(4, (steps + 20, env.rows), generator=gen).to(device)
@@ -230,6 +237,8 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
                 "reset_seconds": reset_seconds(batch, device),
             }
         )
+        if batch <= 64:  # where op overhead, not bandwidth, bounds a step
+            rows[-1]["step_observe_compiled"] = env_rate(batch, device, True, n, compiled=True)
         print(
             f"env B={batch:>5}: step {rows[-1]['step']:>12,.0f}/s   "
             f"step+observe {rows[-1]['step_observe']:>12,.0f}/s"
@@ -361,87 +370,6 @@ def main() -> None:
     write_json(out / "bench.json", result)
     (out / "bench.md").write_text(markdown(result))
     print(markdown(result))
-
-
-def markdown(r: dict) -> str:
-    ref = r["reference_steps_per_second"]
-    lines = [
-        f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
-        f"torch {r['torch']}, git {short_revision(r['git'])}).",
-        "",
-        "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference "
-        "| reset of B episodes |",
-        "|---:|---:|---:|---:|---:|",
-    ]
-    for row in r["env"]:
-        ratio = f"{row['step_observe'] / ref:,.0f}×" if ref else "n/a"
-        lines.append(
-            f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} "
-            f"| {row['reset_seconds'] * 1e3:,.0f} ms |"
-        )
-    if ref:
-        lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
-    for name, rate in r.get("env_variants_step_observe_1024", {}).items():
-        lines.append(f"| 1,024, {name} | | {rate:,.0f} | {rate / ref:,.0f}× | |")
-    options = r.get("train_options_samples_per_second", {})
-    lines += [
-        "",
-        "| training (16 envs × 20 steps per update) | samples/s | train.compile=true "
-        "| train.autocast=bf16 |",
-        "|---|---:|---:|---:|",
-    ]
-    for arch, rate in r["train_samples_per_second"].items():
-        cells = [
-            f"{options[arch][o]:,.0f} ({options[arch][o] / rate:.2f}×)" if arch in options else "–"
-            for o in ("compile", "bf16")
-        ]
-        lines.append(f"| {arch} | {rate:,.0f} | {cells[0]} | {cells[1]} |")
-    m, roof = r["myopic_eval"], r["roofline"]
-    fractions = ", ".join(
-        f"{arch} {fraction:.0%}" for arch, fraction in roof["train_flop_fraction"].items()
-    )
-    planners = r.get("planner_eval_seconds", {})
-    lines += [
-        "",
-        f"Evaluation of {m['episodes']} episodes: myopic {m['seconds']:.2f} s "
-        f"({m.get('seconds_one_thread', float('nan')):.2f} s with 1 thread)"
-        + "".join(f", {name} {sec:.1f} s" for name, sec in planners.items())
-        + ".",
-        "",
-        f"Roofline: float32 copy {roof['copy_bytes_per_second'] / 1e9:.1f} GB/s (read + write), "
-        f"matmul {roof['matmul_flops'] / 1e9:.0f} GFLOP/s. Step + observe at B = 1024 writes "
-        f"observations at {roof['observe_write_fraction_at_1024']:.0%} of the copy bandwidth "
-        f"(`observe` alone: {roof.get('observe_alone_write_fraction_at_1024', float('nan')):.0%}, "
-        "the rest is the step's gathers and scatters); "
-        f"training reaches this share of the matmul rate: {fractions}.",
-    ]
-    paper = r.get("paper_update_seconds")
-    if paper:
-        lines += [
-            "",
-            "| the paper's setting (1 env per learner, 150,000 updates each) | ms per update "
-            "| hours for 150k updates |",
-            "|---|---:|---:|",
-        ]
-        for arch, by_count in paper.items():
-            for learners, seconds in by_count.items():
-                lines.append(
-                    f"| {arch}, {learners} seed(s) in one batch | {seconds * 1e3:.1f} "
-                    f"| {seconds * 150_000 / 3600:.1f} |"
-                )
-        side = r.get("paper_side_by_side_update_seconds", {})
-        for arch, seconds in side.items():
-            lines.append(
-                f"| {arch}, 3 seeds, beside the other arch's 3 (`make train-paper`, 1 thread "
-                f"each) | {seconds * 1e3:.1f} | {seconds * 150_000 / 3600:.1f} |"
-            )
-        if side:
-            hours = max(side.values()) * 150_000 / 3600
-            lines += [
-                "",
-                f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
-            ]
-    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":

@@ -1,0 +1,93 @@
+"""The page `make bench` writes (results/bench.md) from its record (results/bench.json)."""
+
+from __future__ import annotations
+
+from rl_mapping.runinfo import short_revision
+
+
+def markdown(r: dict) -> str:
+    ref = r["reference_steps_per_second"]
+    lines = [
+        f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
+        f"torch {r['torch']}, git {short_revision(r['git'])}).",
+        "",
+        "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference "
+        "| reset of B episodes |",
+        "|---:|---:|---:|---:|---:|",
+    ]
+    for row in r["env"]:
+        ratio = f"{row['step_observe'] / ref:,.0f}×" if ref else "n/a"
+        lines.append(
+            f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} "
+            f"| {row['reset_seconds'] * 1e3:,.0f} ms |"
+        )
+    for row in r["env"]:
+        if "step_observe_compiled" in row:
+            rate = row["step_observe_compiled"]
+            ratio = f"{rate / ref:,.1f}×" if ref else "n/a"
+            lines.append(
+                f"| {row['batch']:,}, torch.compile (a lever) | | {rate:,.0f} | {ratio} | |"
+            )
+    if ref:
+        lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
+    for name, rate in r.get("env_variants_step_observe_1024", {}).items():
+        lines.append(f"| 1,024, {name} | | {rate:,.0f} | {rate / ref:,.0f}× | |")
+    options = r.get("train_options_samples_per_second", {})
+    lines += [
+        "",
+        "| training (16 envs × 20 steps per update) | samples/s | train.compile=true "
+        "| train.autocast=bf16 |",
+        "|---|---:|---:|---:|",
+    ]
+    for arch, rate in r["train_samples_per_second"].items():
+        cells = [
+            f"{options[arch][o]:,.0f} ({options[arch][o] / rate:.2f}×)" if arch in options else "–"
+            for o in ("compile", "bf16")
+        ]
+        lines.append(f"| {arch} | {rate:,.0f} | {cells[0]} | {cells[1]} |")
+    m, roof = r["myopic_eval"], r["roofline"]
+    fractions = ", ".join(
+        f"{arch} {fraction:.0%}" for arch, fraction in roof["train_flop_fraction"].items()
+    )
+    planners = r.get("planner_eval_seconds", {})
+    lines += [
+        "",
+        f"Evaluation of {m['episodes']} episodes: myopic {m['seconds']:.2f} s "
+        f"({m.get('seconds_one_thread', float('nan')):.2f} s with 1 thread)"
+        + "".join(f", {name} {sec:.1f} s" for name, sec in planners.items())
+        + ".",
+        "",
+        f"Roofline: float32 copy {roof['copy_bytes_per_second'] / 1e9:.1f} GB/s (read + write), "
+        f"matmul {roof['matmul_flops'] / 1e9:.0f} GFLOP/s. Step + observe at B = 1024 writes "
+        f"observations at {roof['observe_write_fraction_at_1024']:.0%} of the copy bandwidth "
+        f"(`observe` alone: {roof.get('observe_alone_write_fraction_at_1024', float('nan')):.0%}, "
+        "the rest is the step's gathers and scatters); "
+        f"training reaches this share of the matmul rate: {fractions}.",
+    ]
+    paper = r.get("paper_update_seconds")
+    if paper:
+        lines += [
+            "",
+            "| the paper's setting (1 env per learner, 150,000 updates each) | ms per update "
+            "| hours for 150k updates |",
+            "|---|---:|---:|",
+        ]
+        for arch, by_count in paper.items():
+            for learners, seconds in by_count.items():
+                lines.append(
+                    f"| {arch}, {learners} seed(s) in one batch | {seconds * 1e3:.1f} "
+                    f"| {seconds * 150_000 / 3600:.1f} |"
+                )
+        side = r.get("paper_side_by_side_update_seconds", {})
+        for arch, seconds in side.items():
+            lines.append(
+                f"| {arch}, 3 seeds, beside the other arch's 3 (`make train-paper`, 1 thread "
+                f"each) | {seconds * 1e3:.1f} | {seconds * 150_000 / 3600:.1f} |"
+            )
+        if side:
+            hours = max(side.values()) * 150_000 / 3600
+            lines += [
+                "",
+                f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
+            ]
+    return "\n".join(lines) + "\n"

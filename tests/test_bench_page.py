@@ -1,0 +1,15 @@
+"""results/bench.md from its record: the committed bench.json renders, with the levers' rows."""
+
+import json
+
+from rl_mapping.bench_page import markdown
+from tests.helpers import ROOT
+
+
+def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_reference():
+    record = json.loads((ROOT / "results" / "bench.json").read_text())
+    page = markdown(record)
+    assert page.startswith("Measured by `make bench`") and "reference (1 map, Python)" in page
+    record["reference_steps_per_second"] = 1000.0
+    record["env"][0] = {**record["env"][0], "batch": 1, "step_observe_compiled": 2500.0}
+    assert "| 1, torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
