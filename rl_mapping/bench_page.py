@@ -5,6 +5,11 @@ from __future__ import annotations
 from rl_mapping.runinfo import short_revision
 
 
+def times(ratio: float) -> str:
+    """A speed ratio: one decimal below 10× (where the targets sit), whole numbers above."""
+    return f"{ratio:.1f}×" if ratio < 10 else f"{ratio:,.0f}×"
+
+
 def markdown(r: dict) -> str:
     ref = r["reference_steps_per_second"]
     lines = [
@@ -16,7 +21,7 @@ def markdown(r: dict) -> str:
         "|---:|---:|---:|---:|---:|",
     ]
     for row in r["env"]:
-        ratio = f"{row['step_observe'] / ref:,.0f}×" if ref else "n/a"
+        ratio = times(row["step_observe"] / ref) if ref else "n/a"
         lines.append(
             f"| {row['batch']:,} | {row['step']:,.0f} | {row['step_observe']:,.0f} | {ratio} "
             f"| {row['reset_seconds'] * 1e3:,.0f} ms |"
@@ -24,14 +29,14 @@ def markdown(r: dict) -> str:
     for row in r["env"]:
         if "step_observe_compiled" in row:
             rate = row["step_observe_compiled"]
-            ratio = f"{rate / ref:,.1f}×" if ref else "n/a"
+            ratio = times(rate / ref) if ref else "n/a"
             lines.append(
                 f"| {row['batch']:,}, torch.compile (a lever) | | {rate:,.0f} | {ratio} | |"
             )
     if ref:
         lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
     for name, rate in r.get("env_variants_step_observe_1024", {}).items():
-        lines.append(f"| 1,024, {name} | | {rate:,.0f} | {rate / ref:,.0f}× | |")
+        lines.append(f"| 1,024, {name} | | {rate:,.0f} | {times(rate / ref)} | |")
     options = r.get("train_options_samples_per_second", {})
     lines += [
         "",
@@ -91,3 +96,11 @@ def markdown(r: dict) -> str:
                 f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
             ]
     return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":  # re-render results/bench.md from results/bench.json
+    import json
+    from pathlib import Path
+
+    results = Path(__file__).resolve().parent.parent / "results"
+    (results / "bench.md").write_text(markdown(json.loads((results / "bench.json").read_text())))

@@ -2,7 +2,7 @@
 
 import json
 
-from rl_mapping.bench_page import markdown
+from rl_mapping.bench_page import markdown, times
 from tests.helpers import ROOT
 
 
@@ -13,3 +13,4 @@ def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_
     record["reference_steps_per_second"] = 1000.0
     record["env"][0] = {**record["env"][0], "batch": 1, "step_observe_compiled": 2500.0}
     assert "| 1, torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
+    assert times(1.19) == "1.2×" and times(106.4) == "106×"
