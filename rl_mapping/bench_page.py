@@ -10,12 +10,10 @@ def times(ratio: float) -> str:
     return f"{ratio:.1f}×" if ratio < 10 else f"{ratio:,.0f}×"
 
 
-def markdown(r: dict) -> str:
+def env_lines(r: dict) -> list[str]:
+    """The env table: each batch's rates and their ratio to the reference, the levers' rows."""
     ref = r["reference_steps_per_second"]
     lines = [
-        f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
-        f"torch {r['torch']}, git {short_revision(r['git'])}).",
-        "",
         "| batch B | step (env-steps/s) | step + observe (env-steps/s) | vs reference "
         "| reset of B episodes |",
         "|---:|---:|---:|---:|---:|",
@@ -37,6 +35,16 @@ def markdown(r: dict) -> str:
         lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
     for name, rate in r.get("env_variants_step_observe_1024", {}).items():
         lines.append(f"| 1,024, {name} | | {rate:,.0f} | {times(rate / ref)} | |")
+    return lines
+
+
+def markdown(r: dict) -> str:
+    lines = [
+        f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
+        f"torch {r['torch']}, git {short_revision(r['git'])}).",
+        "",
+        *env_lines(r),
+    ]
     options = r.get("train_options_samples_per_second", {})
     lines += [
         "",

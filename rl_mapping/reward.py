@@ -163,6 +163,56 @@ def train_seed(
     return app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
 
 
+AVERAGING = COMMITTED / "levers" / "averaging.json"
+# train.average_last's options against the final weights, on each seed's finished run: the
+# newest saves of the run (final.pt first) averaged weight by weight, or as a logit ensemble.
+AVERAGING_OPTIONS = {"final weights": (1, False), "last 2": (2, False), "last 4": (4, False)}
+AVERAGING_OPTIONS["last 4, logit ensemble"] = (4, True)
+
+
+def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int = MAPS) -> dict:
+    """Each averaging option of each seed's cached run on `maps` validation maps (the choice
+    of `train.average_last`, results/rl/README.md item 6): `python -m rl_mapping.reward
+    --compare-averaging`, written to results/rl/levers/averaging.json (a seed not in the cache
+    is trained first, as TRAIN=1 would)."""
+    import tempfile
+
+    from rl_mapping import checkpoint
+    from rl_mapping.evaluation import evaluate, write_ensemble
+
+    app = recipe(RECIPE)
+    means: dict[str, list[float]] = {name: [] for name in AVERAGING_OPTIONS}
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in range(seeds):
+            saves = checkpoint.candidates(train_seed(seed, root=root)["run_dir"])
+            for name, (last, ensemble) in AVERAGING_OPTIONS.items():
+                files, folder = saves[:last][::-1], Path(tmp) / f"{seed}-{name}"
+                if ensemble:
+                    write_ensemble(folder, files)
+                elif last > 1:
+                    checkpoint.average(files, folder / checkpoint.CHECKPOINT_DIR / "final.pt")
+                path = files[0] if last == 1 else folder
+                net, _, _ = load_agent(str(path), app.env, "cpu")
+                result = evaluate(agent_policy(net), app.env, maps, app.train.eval_seed)
+                means[name].append(result["mean"])
+                print(f"seed {seed}, {name}: {result['mean']:.2f}")
+    record = {"maps": maps, "validation_seed": app.train.eval_seed, "seed_means": means}
+    write_json(AVERAGING, record)
+    return record
+
+
+def averaging_line(path: Path = AVERAGING) -> list[str]:
+    """The averaging options' validation means (`compare_averaging`), for levers.md."""
+    if not path.is_file():
+        return []
+    record = json.loads(path.read_text())
+    options = "; ".join(
+        f"{name} {' / '.join(f'{m:.2f}' for m in seeds)} (mean {sum(seeds) / len(seeds):.2f})"
+        for name, seeds in record["seed_means"].items()
+    )
+    return [f"- saves averaged (`train.average_last`), {record['maps']} maps, seeds: {options}"]
+
+
 def lever_lines(runs: list[dict], levers: Path) -> list[str]:
     """For each lever kept in `levers`/<name>/seed<s>/train_returns.json: its validation
     curve beside the recipe's same seed at the same episodes (a lever stopped early shows
@@ -180,7 +230,7 @@ def lever_lines(runs: list[dict], levers: Path) -> list[str]:
         )
         overrides = " ".join(LEVERS.get(folder.parent.name, ("?",)))
         lines.append(f"- `{overrides}`, seed {seed}: episode: validation return (recipe) {points}")
-    return lines
+    return lines + averaging_line()
 
 
 if __name__ == "__main__":
@@ -191,10 +241,17 @@ if __name__ == "__main__":
     from rl_mapping.runs import exit_codes
 
     parser = argparse.ArgumentParser(description="train one seed of the rl profile's recipe")
-    parser.add_argument("--train-seed", type=int, required=True)
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--train-seed", type=int)
+    what.add_argument(
+        "--compare-averaging", action="store_true", help="train.average_last's options"
+    )
     parser.add_argument("--lever", choices=sorted(LEVERS), default=None)
     parser.add_argument("--root", default="outputs/reproduce")
     args = parser.parse_args()
     torch.set_num_threads(1)  # one process a core: `make train-rl`
     with exit_codes():
-        print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])
+        if args.compare_averaging:
+            compare_averaging(root=args.root)
+        else:
+            print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])

@@ -76,3 +76,14 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
     for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif"):
         assert (tmp_path / "results" / name).stat().st_size > 0
     assert "validation" in (tmp_path / "results" / "table.md").read_text()
+
+
+def test_the_averaging_options_line_reads_its_record(tmp_path):
+    from rl_mapping.reward import averaging_line
+
+    assert averaging_line(tmp_path / "none.json") == []
+    record = {"maps": 1000, "seed_means": {"final weights": [1.0, 2.0], "last 2": [3.0, 5.0]}}
+    (tmp_path / "a.json").write_text(json.dumps(record))
+    (line,) = averaging_line(tmp_path / "a.json")
+    assert "1000 maps" in line and "final weights 1.00 / 2.00 (mean 1.50)" in line
+    assert "last 2 3.00 / 5.00 (mean 4.00)" in line
