@@ -32,7 +32,7 @@ endif
 install: .venv/.torch-$(TORCH)
 
 test: install      # the edit-test loop: everything but the tests marked slow (~1 min)
-	$(PY) -m pytest -m "not slow"
+	OMP_NUM_THREADS=1 $(PY) -m pytest -m "not slow" -n auto  # a process a core, one thread each
 
 test-all: install  # the full suite, as CI runs it (the 15 slowest tests named at the end)
 	$(PY) -m pytest --durations=15
