@@ -162,20 +162,20 @@ def export(run_dir: str | Path, dest: str | Path) -> Path:
     return out
 
 
-def average_run(run_dir: str | Path, last: int) -> Path:
+def average_run(run_dir: str | Path, last: int) -> Path | None:
     """`train.average_last`: the newest `last` saves of a run averaged into its
-    checkpoints/averaged.pt (0: none, and a stale one from an earlier end is removed)."""
+    checkpoints/averaged.pt, which is returned; None when there is none to write (0, or a run
+    too short to have saved twice). A stale averaged.pt from an earlier end is removed."""
     out = Path(run_dir) / CHECKPOINT_DIR / AVERAGED
     out.unlink(missing_ok=True)
-    if not last:
-        return out
     saves = candidates(run_dir)[:last]
-    if len(saves) < last:
-        raise CheckpointError(
-            f"train.average_last={last}: run {run_dir} has {len(saves)} saves; lower it or "
-            "save more (train.checkpoint_every, train.keep_checkpoints)"
+    if last and len(saves) < last:  # a smoke run: say so, and average what there is
+        kept = "averaging those" if len(saves) >= 2 else "its agent is its final weights"
+        print(
+            f"warning: train.average_last={last} but run {run_dir} saved {len(saves)} time(s) "
+            f"(train.checkpoint_every, train.keep_checkpoints): {kept}"
         )
-    return average(saves[::-1], out)
+    return average(saves[::-1], out) if len(saves) >= 2 else None
 
 
 def average(files: Sequence[str | Path], out: str | Path) -> Path:

@@ -107,7 +107,7 @@ def _train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, An
 def _evaluate(app: TrainApp, run_dir: Path, logger: Logger, net, result: dict) -> dict[str, Any]:
     summary = {"policy": app.arch.name, **result, "config": asdict(app), "git": git_revision()}
     averaged = checkpoint.average_run(run_dir, app.train.average_last)
-    if app.train.average_last:  # the run's agent is its saves' mean
+    if averaged is not None:  # the run's agent is its saves' mean
         state = checkpoint.load(averaged, next(net.parameters()).device)
         net.load_state_dict(state["model"])
         summary["averaged"] = state["averaged"]

@@ -70,3 +70,10 @@ def test_a_run_with_average_last_is_evaluated_and_loaded_as_its_saves_mean(tmp_p
         load_agent(str(tmp_path / "run"), EnvConfig(size=6, episode_length=20), "cpu")[2].name
         == checkpoint.FINAL
     )
+
+
+def test_a_run_too_short_to_save_twice_warns_and_keeps_its_final_weights(tmp_path, capsys):
+    app = tiny_app(episodes=8, eval_episodes=2, average_last=3)
+    result = train_run(app, tmp_path / "run")
+    assert "averaged" not in result and "saved 1 time(s)" in capsys.readouterr().out
+    assert not (tmp_path / "run" / checkpoint.CHECKPOINT_DIR / checkpoint.AVERAGED).exists()
