@@ -10,6 +10,7 @@ from __future__ import annotations
 import io
 import re
 from collections.abc import Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -162,6 +163,33 @@ def export(run_dir: str | Path, dest: str | Path) -> Path:
     return out
 
 
+def check_same_config(saved: dict, current: dict, path) -> None:
+    """Refuse a saved config of another run than `current` (to resume, or to average with):
+    env, arch, learner, seed and update settings must be equal (only RESUMABLE_CHANGES may
+    differ). The saved config is completed with today's defaults (keys added since)."""
+    from rl_mapping.compose import validate
+    from rl_mapping.config import RESUMABLE_CHANGES, ConfigError, TrainApp
+
+    try:
+        saved = asdict(validate(saved, TrainApp))
+    except ConfigError as err:
+        raise CheckpointError(f"checkpoint {path} holds a bad config: {err}") from None
+    for group in ("env", "arch", "algo", "train"):
+        for key, value in current[group].items():
+            if group == "train" and key in RESUMABLE_CHANGES:
+                continue
+            old = saved.get(group, {}).get(key)
+            if old != value:
+                raise CheckpointError(
+                    f"checkpoint {path} has {group}.{key}={old!r} but this run has {value!r}: "
+                    "a resumed run must compute its updates as before (start a new run)"
+                )
+    if saved.get("seed") != current["seed"]:
+        raise CheckpointError(
+            f"checkpoint {path} has seed={saved.get('seed')!r} but this run has {current['seed']!r}"
+        )
+
+
 def average_run(run_dir: str | Path, last: int) -> Path | None:
     """`train.average_last`: the newest `last` saves of a run averaged into its
     checkpoints/averaged.pt, which is returned; None when there is none to write (0, or a run
@@ -188,24 +216,18 @@ def average(files: Sequence[str | Path], out: str | Path) -> Path:
         raise CheckpointError(f"average needs two checkpoints or more, got {len(states)}")
     last = states[-1]
 
-    from dataclasses import asdict
-
     from rl_mapping.compose import validate
-    from rl_mapping.config import RESUMABLE_CHANGES, ConfigError, TrainApp
+    from rl_mapping.config import TrainApp
 
-    def recipe(config: dict) -> dict:  # a run resumed, or carried on, is the same run
-        try:  # completed with today's defaults, as a resume reads it
-            config = asdict(validate(config, TrainApp))
-        except ConfigError:
-            pass
-        train = {k: v for k, v in config["train"].items() if k not in RESUMABLE_CHANGES}
-        return {**{k: v for k, v in config.items() if k != "device"}, "train": train}
-
+    # one run: what a resume of the last save would accept (its length and records may differ)
+    current = asdict(validate(last["config"], TrainApp))
     for file, state in zip(files, states, strict=True):
-        if recipe(state["config"]) != recipe(last["config"]) or state["model"].keys() != (
-            last["model"].keys()
-        ):
-            raise CheckpointError(f"checkpoint {file} is of another config than {files[-1]}")
+        try:
+            check_same_config(state["config"], current, file)
+        except CheckpointError as err:
+            raise CheckpointError(f"cannot average with {files[-1]}: {err}") from None
+        if state["model"].keys() != last["model"].keys():
+            raise CheckpointError(f"checkpoint {file} holds other weights than {files[-1]}")
     model = {}
     for key, value in last["model"].items():
         values = [state["model"][key] for state in states]

@@ -11,7 +11,7 @@ from pathlib import Path
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.config import RESUMABLE_CHANGES, TrainApp
+from rl_mapping.config import TrainApp
 from rl_mapping.env import MappingEnv
 from rl_mapping.learner import (
     Learner,
@@ -48,7 +48,7 @@ def resume_state(app: TrainApp, run_dir: Path, device) -> tuple[Path | None, dic
             f"checkpoint {path} holds weights only (a shipped model?): it can be "
             "evaluated (policy=checkpoint) but not resumed; train a new run"
         )
-    check_same_config(state["config"], asdict(app), path)
+    checkpoint.check_same_config(state["config"], asdict(app), path)
     return path, state
 
 
@@ -171,30 +171,3 @@ def stop_after_update(env, learners, progress, episode_return, signum) -> None:
         f"train.resume={learners[0].run_dir} (or train.resume=true with the same hydra.run.dir)",
         signum,
     )
-
-
-def check_same_config(saved: dict, current: dict, path) -> None:
-    """Refuse to resume a run whose env, arch, learner, seed or update settings differ (only
-    RESUMABLE_CHANGES may). The saved config is completed with today's defaults (keys added
-    since it was written)."""
-    from rl_mapping.compose import validate
-    from rl_mapping.config import ConfigError
-
-    try:
-        saved = asdict(validate(saved, TrainApp))
-    except ConfigError as err:
-        raise checkpoint.CheckpointError(f"checkpoint {path} holds a bad config: {err}") from None
-    for group in ("env", "arch", "algo", "train"):
-        for key, value in current[group].items():
-            if group == "train" and key in RESUMABLE_CHANGES:
-                continue
-            old = saved.get(group, {}).get(key)
-            if old != value:
-                raise checkpoint.CheckpointError(
-                    f"checkpoint {path} has {group}.{key}={old!r} but this run has {value!r}: "
-                    "a resumed run must compute its updates as before (start a new run)"
-                )
-    if saved.get("seed") != current["seed"]:
-        raise checkpoint.CheckpointError(
-            f"checkpoint {path} has seed={saved.get('seed')!r} but this run has {current['seed']!r}"
-        )

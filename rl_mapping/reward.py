@@ -166,8 +166,12 @@ def train_seed(
 AVERAGING = COMMITTED / "levers" / "averaging.json"
 # train.average_last's options against the final weights, on each seed's finished run: the
 # newest saves of the run (final.pt first) averaged weight by weight, or as a logit ensemble.
-AVERAGING_OPTIONS = {"final weights": (1, False), "last 2": (2, False), "last 4": (4, False)}
-AVERAGING_OPTIONS["last 4, logit ensemble"] = (4, True)
+AVERAGING_OPTIONS = {  # name: (saves, as an ensemble)
+    "final weights": (1, False),
+    "last 2": (2, False),
+    "last 4": (4, False),
+    "last 4, logit ensemble": (4, True),
+}
 
 
 def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int = MAPS) -> dict:

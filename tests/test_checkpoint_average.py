@@ -31,7 +31,7 @@ def test_the_average_is_the_mean_weight_by_weight_worked_by_hand(tmp_path):
 def test_saves_of_another_run_or_with_differing_integer_buffers_are_refused(tmp_path):
     a = _save(tmp_path / "a.pt", [1.0], 3)
     other = {"seed": 0, "device": "cpu", "train": {"episodes": 9, "lr": 3e-4}}
-    with pytest.raises(checkpoint.CheckpointError, match="another config"):
+    with pytest.raises(checkpoint.CheckpointError, match="cannot average with .*train.lr"):
         checkpoint.average([a, _save(tmp_path / "b.pt", [1.0], 3, other)], tmp_path / "x.pt")
     with pytest.raises(checkpoint.CheckpointError, match="differ in steps"):
         checkpoint.average([a, _save(tmp_path / "c.pt", [1.0], 4)], tmp_path / "x.pt")
