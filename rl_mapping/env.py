@@ -88,6 +88,11 @@ class MappingEnv:
         self.sensor_offsets = flat(sensor.offsets.flatten(0, 1)).view(sensor.offsets.shape[:2])
         self.sensor_valid = sensor.valid.to(self.device)  # [H, K]
         self.sensor_blockers = flat(sensor.blockers.flatten(0, 2)).view(sensor.blockers.shape[:3])
+        # a sensor that ignores the heading reads through its one row of tables every step
+        self.fixed_tables = tuple(
+            x[0] for x in (self.sensor_offsets, self.sensor_blockers, self.sensor_valid)
+        )
+        self.known_free = torch.tensor(-torch.inf, device=self.device)
         self.padded_footprint = not bool(sensor.valid.all())
         # A cell may be read twice in a step: then readings are summed and entropy counted once.
         self.repeats = D > 1 or self.padded_footprint
@@ -208,34 +213,40 @@ class MappingEnv:
         """
         if self.state is None or self.t >= self.episode_length:
             raise RuntimeError("the episode is over (or never started): call reset() first")
-        self._check_actions(actions)
+        actions, moves = self._move_offsets(actions)
         st = self.state
-        reward = self._advance(st, actions, st.sensor_noise[:, st.t].reshape(self.num_envs, -1))
+        noise = st.sensor_noise[:, st.t].reshape(self.num_envs, -1)
+        reward = self._advance(st, actions, moves, noise)
         st.t += 1
         done = torch.full((self.rows,), st.t >= self.episode_length, device=self.device)
         return reward, done
 
-    def _advance(self, st: EnvState, actions: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
-        """The step's tensor maths on `st` in place: actions `[B·D]`, this step's sensor noise
-        `[B, D·K]` → reward `[B·D]`."""
+    def _advance(
+        self, st: EnvState, actions: torch.Tensor, moves: torch.Tensor, noise: torch.Tensor
+    ) -> torch.Tensor:
+        """The step's tensor maths on `st` in place: actions `[B·D]`, their flat cell offsets
+        `[B·D]`, this step's sensor noise `[B, D·K]` → reward `[B·D]`."""
         B, D = self.num_envs, self.num_agents
 
         # Move unless the target is occupied or outside (the step still counts); turn.
-        target = st.cell + self.move_offsets[actions]
+        target = st.cell + moves
         blocked = st.occupied.gather(1, target.view(B, D)).view(-1)
         st.cell = torch.where(blocked, st.cell, target)
         if self.cfg.bump_channel:  # a move that stays put (actions 4, 5) tries no cell
-            failed = blocked & (self.move_offsets[actions] != 0)
+            failed = blocked & (moves != 0)
             tried = target.view(B, D)
             st.bumped.scatter_(1, tried, st.bumped.gather(1, tried) | failed.view(B, D))
         if self.turning:
-            st.heading = (st.heading + self.turns[actions]) % NUM_HEADINGS
+            st.heading = (st.heading + self.turns.index_select(0, actions)) % NUM_HEADINGS
 
         # Cells each drone reads from its new pose `[B·D, K]`; those it cannot see (a building
         # on the line of sight) and padding are redirected to its own cell, read anyway.
         # The sensor's tables at each drone's heading; a heading-free sensor's one row broadcasts.
-        tables = (self.sensor_offsets, self.sensor_blockers, self.sensor_valid)
-        offsets, blockers, valid = (x[st.heading] if self.turning else x[0] for x in tables)
+        if self.turning:
+            tables = (self.sensor_offsets, self.sensor_blockers, self.sensor_valid)
+            offsets, blockers, valid = (x[st.heading] for x in tables)
+        else:
+            offsets, blockers, valid = self.fixed_tables
         own = st.cell[:, None]
         cells = own + offsets
         if blockers.shape[-1] > 0:
@@ -257,7 +268,7 @@ class MappingEnv:
             new = st.logodds.gather(1, cells)
         else:  # each cell read once: the same sum, without the scatter-add
             new = st.logodds.gather(1, cells) + delta
-            new = torch.where(cells == own.view(B, -1), -torch.inf, new)
+            new = torch.where(cells == own.view(B, -1), self.known_free, new)
             st.logodds.scatter_(1, cells, new)
         new_features = belief.cell_features(new)  # [B, 2, D·K]
         st.features.scatter_(2, cells[:, None, :].expand_as(new_features), new_features)
@@ -353,7 +364,12 @@ class MappingEnv:
         return per_episode.repeat_interleave(self.num_agents, 0)
 
     # ------------------------------------------------------------------ input checks
-    def _check_actions(self, actions: torch.Tensor) -> None:
+    def _move_offsets(self, actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Check `actions` `[B·D]` → (them as an index `[B·D]`, int32 or int64; their flat cell
+        offsets `[B·D]` long). The range
+        check is the lookup's own (index_select refuses an index outside the table, negative
+        ones too): on the CPU a clear error at no extra op; on a GPU a device-side assert, as
+        reading the values there would be a host sync."""
         if not isinstance(actions, torch.Tensor):
             raise ValueError(
                 f"actions is a {type(actions).__name__}: expected a torch.Tensor of "
@@ -365,15 +381,14 @@ class MappingEnv:
             )
         if actions.dtype not in (torch.int64, torch.int32, torch.int16, torch.int8, torch.uint8):
             raise ValueError(f"actions has dtype {actions.dtype}: expected an integer dtype")
-        # The range check reads the values: free on the CPU; on a GPU it would be a host sync,
-        # so there the move table's own bounds check (a device-side assert) guards instead.
-        if actions.device.type == "cpu" and (
-            bool((actions < 0).any()) or bool((actions >= self.num_actions).any())
-        ):
+        index = actions if actions.dtype in (torch.int64, torch.int32) else actions.long()
+        try:
+            return index, self.move_offsets.index_select(0, index)
+        except IndexError:
             raise ValueError(
                 f"actions must lie in [0, {self.num_actions - 1}], got "
                 f"min {int(actions.min())}, max {int(actions.max())}"
-            )
+            ) from None
 
     def _check_episodes(self, episodes: Sequence[int] | torch.Tensor | None) -> torch.Tensor:
         if episodes is None:

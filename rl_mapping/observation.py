@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import torch
 
-from rl_mapping import belief
 from rl_mapping.config import EnvConfig
 from rl_mapping.sensors import SENSORS, Sensor
 from rl_mapping.state import EnvState, Grid
@@ -71,16 +70,23 @@ class Observer:
         self.others = torch.tensor(
             [[e for e in range(D) if e != d] for d in range(D)], dtype=torch.long, device=device
         ).view(D, D - 1)
+        # A drone's window as padded cells in three indexing ops (Grid.window_tables), its
+        # off-map cells all border cell 0, which shows the outside in every grid the env
+        # keeps: so each centred channel is one gather, with no fill and no scatter.
+        start, cells = grid.window_tables()
+        W, span = cfg.window, 3 * cfg.size - 2
+        steps = torch.arange(W)
+        self.window_start, self.window_cells = start.to(device), cells.to(device)
+        self.window_offsets = (steps[:, None] * span + steps[None, :]).reshape(-1).to(device)
 
     def __call__(self, state: EnvState, out: torch.Tensor) -> torch.Tensor:
         """Fill `out` `[B·D, C, W, W]` (W = 2N − 1), each drone's window centred on it."""
         cfg, grid, D = self.cfg, self.grid, self.num_agents
         rows, W = out.shape[0], out.shape[-1]
-        view = grid.interior(state.features)  # [B, 2, N, N], a strided view
-        if D > 1:
-            view = view.repeat_interleave(D, 0)
-        pose = grid.pose(state.cell)
-        belief.centre(view, pose, belief.OUTSIDE_FEATURES, out[:, :2])
+        window = self.window(state.cell)  # [B·D, W²] padded cells
+        features = self._per_row(state.features)  # [B·D, 2, P²]
+        index = window[:, None, :].expand(rows, 2, W * W)
+        torch.gather(features, 2, index, out=out[:, :2].view(rows, 2, W * W))
         if self.turning:
             out[:, 2].view(rows, -1).copy_(self.footprints[state.heading])
         extra = 2 + int(self.turning)  # the next channel to write
@@ -88,13 +94,15 @@ class Observer:
             out[:, extra].fill_(1.0 - 2.0 * state.t / cfg.episode_length)
             extra += 1
         if cfg.bump_channel:
-            bumps = grid.interior(state.bumped).float().mul_(2).sub_(1)[:, None]  # [B, 1, N, N]
-            self._centre(bumps, pose, out[:, extra : extra + 1])
+            bumped = self._per_row(state.bumped).gather(1, window)
+            self._signed(bumped, out[:, extra])
             extra += 1
         if cfg.visited_channel:
-            visited = grid.interior(state.logodds).eq(-torch.inf).float().mul_(2).sub_(1)
-            self._centre(visited[:, None], pose, out[:, extra : extra + 1])
+            visited = self._per_row(state.logodds).gather(1, window) == -torch.inf
+            self._signed(visited, out[:, extra])
             extra += 1
+        if cfg.coord_channels or D > 1:
+            pose = grid.pose(state.cell)
         if cfg.coord_channels:
             out[:, extra : extra + 2] = coordinates(pose, cfg.size)
         if D > 1:
@@ -105,8 +113,17 @@ class Observer:
             channel.fill_(-1.0).scatter_(1, rel[..., 0] * W + rel[..., 1], 1.0)
         return out
 
-    def _centre(self, grid: torch.Tensor, pose: torch.Tensor, out: torch.Tensor) -> None:
-        """A ±1 map `[B, 1, N, N]` centred on each drone into `out` `[B·D, 1, W, W]`."""
-        if self.num_agents > 1:
-            grid = grid.repeat_interleave(self.num_agents, 0)
-        belief.centre(grid, pose, (-1.0,), out)
+    def window(self, cell: torch.Tensor) -> torch.Tensor:
+        """Each drone's centred window as padded cells: cell `[R]` long → `[R, W²]` long
+        (off the map: 0, a border cell)."""
+        start = self.window_start[cell]
+        return self.window_cells[start[:, None] + self.window_offsets]
+
+    def _per_row(self, grid: torch.Tensor) -> torch.Tensor:
+        """A per-episode grid `[B, ...]` → one per drone `[B·D, ...]` (itself when D = 1)."""
+        return grid if self.num_agents == 1 else grid.repeat_interleave(self.num_agents, 0)
+
+    @staticmethod
+    def _signed(flags: torch.Tensor, channel: torch.Tensor) -> None:
+        """Bool `[R, W²]` → ±1 into `channel` `[R, W, W]`, in place."""
+        channel.view(flags.shape).copy_(flags).mul_(2).sub_(1)

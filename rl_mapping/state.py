@@ -36,6 +36,29 @@ class Grid:
         """Flat padded cells `[R]` long → map (row, col) `[R, 2]` long."""
         return torch.stack([cell // self.side, cell % self.side], -1) - self.pad
 
+    def window_tables(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """Tables that turn a drone's cell into the padded cells of its centred window in
+        three indexing ops (`Observer`): (`start` `[P²]`, `cells` `[(3N−2)²]`) long.
+
+        Window cell (i, j) of a drone at map cell (r, c) shows map cell (r + i − (N−1),
+        c + j − (N−1)). `cells` holds, for every u, v in [0, 3N−2), the padded index of map
+        cell (u − (N−1), v − (N−1)), or 0 where that lies off the map: cell 0, a corner of
+        the border, shows the outside in every grid the env keeps (a reading leaves it known
+        occupied, and a failed move only marks the border's sides). The window of
+        the drone at (r, c) is then the (2N−1)² block of `cells` whose corner is (r, c),
+        which starts at flat index `start[cell]` = r·(3N−2) + c.
+        """
+        N, P, p = self.size, self.side, self.pad
+        span = 3 * N - 2
+        row = torch.arange(span) - (N - 1)  # map row (or column) of table row u
+        inside = (row >= 0) & (row < N)
+        padded = row + p
+        cells = torch.where(
+            inside[:, None] & inside[None, :], padded[:, None] * P + padded[None, :], 0
+        ).reshape(-1)
+        pose = self.pose(torch.arange(P * P)).clamp(0, N - 1)  # border cells: never a drone's
+        return pose[:, 0] * span + pose[:, 1], cells
+
 
 class StateField(Generic[T]):
     """`env.<name>` reads and writes `env.state.<name>` (None before the first reset).

@@ -65,3 +65,30 @@ def test_grid_interior_and_pose_by_hand():
     flat = torch.arange(16)[None]
     assert grid.interior(flat).tolist() == [[[5, 6], [9, 10]]]
     assert grid.pose(torch.tensor([5, 10])).tolist() == [[0, 0], [1, 1]]
+
+
+def test_window_tables_by_hand():
+    # N = 2, pad 1: P = 4, windows 3×3. A drone at map (0, 0) (padded cell 5) sees map cells
+    # (0, 0), (0, 1), (1, 0), (1, 1) (padded 5, 6, 9, 10) in its window's lower-right 2×2;
+    # one at map (1, 1) (padded 10) sees them in the upper-left 2×2; the rest is border cell 0.
+    env = MappingEnv(EnvConfig(size=2, sensor_radius=1), 1)
+    window = env.observer.window(torch.tensor([5, 10]))
+    assert window.tolist() == [[0, 0, 0, 0, 5, 6, 0, 9, 10], [5, 6, 0, 9, 10, 0, 0, 0, 0]]
+
+
+@pytest.mark.parametrize("options", [{}, {"sensor": "range", "num_actions": 6}, {"num_agents": 3}])
+def test_the_border_corner_reads_as_the_outside_after_a_run(options):
+    # The observation gathers every off-map window cell from padded cell 0, a corner of the
+    # border: readings (inf ± L = inf) and failed moves (which only reach the border's sides)
+    # must leave it showing the outside (probability 1, entropy 0, not bumped, not visited).
+    env = MappingEnv(EnvConfig(bump_channel=True, visited_channel=True, **options), 4)
+    # start every drone in the map's corner (0, 0), next to border cell 0
+    maps = torch.zeros(4, env.size, env.size, dtype=torch.bool)
+    env.reset(seed=0, maps=maps, poses=torch.zeros(env.rows, 2, dtype=torch.long))
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(60):
+        env.step(torch.randint(env.num_actions, (env.rows,), generator=gen))
+    if not options:
+        assert env.was_read[:, 0].any()  # read, and still the outside
+    assert (env.features[:, :, 0] == torch.tensor([1.0, -1.0])).all()
+    assert not env.bumped[:, 0].any() and (env.logodds[:, 0] == torch.inf).all()
