@@ -98,12 +98,23 @@ def centre(
     writes the large window once instead of gathering it cell by cell. `out`, if given, is
     written in place (e.g. a slot of rollout storage) and returned.
     """
+    return scatter_window(grid, centred_index(grid.shape[-1], pose), fill, out)
+
+
+def scatter_window(
+    grid: torch.Tensor,
+    index: torch.Tensor,
+    fill: tuple[float, ...],
+    out: torch.Tensor | None = None,
+) -> torch.Tensor:
+    """`centre` given the window cells of the map's cells, index `[B, N²]` (`centred_index`):
+    grid `[B, C, N, N]` → out `[B, C, 2N−1, 2N−1]`."""
     batch, channels, size, _ = grid.shape
     window = 2 * size - 1
     if out is None:
         out = torch.empty(batch, channels, window, window, dtype=grid.dtype, device=grid.device)
     for c, value in enumerate(fill):  # a loop over the C (≤ 3) channels, not over envs or cells
         out[:, c].fill_(value)
-    index = centred_index(size, pose)[:, None, :].expand(batch, channels, size * size)
+    index = index[:, None, :].expand(batch, channels, size * size)
     out.view(batch, channels, window * window).scatter_(2, index, grid.reshape(batch, channels, -1))
     return out

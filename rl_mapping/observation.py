@@ -15,9 +15,13 @@ from __future__ import annotations
 
 import torch
 
+from rl_mapping import belief
 from rl_mapping.config import EnvConfig
 from rl_mapping.sensors import SENSORS, Sensor
 from rl_mapping.state import EnvState, Grid
+
+# Batches of at most this many drones centre their channels by gathering (see Observer).
+GATHER_ROWS = 2  # the crossover measured on a 2-core Xeon: gathers win at 1–2 rows, scatters from 4
 
 
 def observation_channels(cfg: EnvConfig) -> int:
@@ -70,23 +74,28 @@ class Observer:
         self.others = torch.tensor(
             [[e for e in range(D) if e != d] for d in range(D)], dtype=torch.long, device=device
         ).view(D, D - 1)
-        # A drone's window as padded cells in three indexing ops (Grid.window_tables), its
-        # off-map cells all border cell 0, which shows the outside in every grid the env
-        # keeps: so each centred channel is one gather, with no fill and no scatter.
+        # Two ways to centre a channel, written bit for bit alike. A small batch, where each
+        # op's fixed cost is the time, gathers the window's W² cells through tables
+        # (Grid.window_tables: off-map cells read border cell 0, which shows the outside in
+        # every grid the env keeps): one op a channel. A large one fills the window and
+        # scatters the map's N² cells into it (belief.scatter_window): fewer bytes.
         start, cells = grid.window_tables()
-        W, span = cfg.window, 3 * cfg.size - 2
+        N, W, span = cfg.size, cfg.window, 3 * cfg.size - 2
         steps = torch.arange(W)
         self.window_start, self.window_cells = start.to(device), cells.to(device)
         self.window_offsets = (steps[:, None] * span + steps[None, :]).reshape(-1).to(device)
+        pose = grid.pose(torch.arange(grid.side**2)).clamp(0, N - 1)
+        self.centre_shift = belief.centred_index(N, pose)[:, 0].to(device)  # [P²]
+        self.centre_base = belief.centred_index(N, torch.full((1, 2), N - 1))[0].to(device)
 
     def __call__(self, state: EnvState, out: torch.Tensor) -> torch.Tensor:
         """Fill `out` `[B·D, C, W, W]` (W = 2N − 1), each drone's window centred on it."""
         cfg, grid, D = self.cfg, self.grid, self.num_agents
         rows, W = out.shape[0], out.shape[-1]
-        window = self.window(state.cell)  # [B·D, W²] padded cells
-        features = self._per_row(state.features)  # [B·D, 2, P²]
-        index = window[:, None, :].expand(rows, 2, W * W)
-        torch.gather(features, 2, index, out=out[:, :2].view(rows, 2, W * W))
+        small = rows <= GATHER_ROWS
+        # [B·D, W²] padded cells of each window, or [B·D, N²] window cells of the map's cells
+        where = self.window(state.cell) if small else self.centred_index(state.cell)
+        self._centre(state.features, belief.OUTSIDE_FEATURES, out[:, :2], where)
         if self.turning:
             out[:, 2].view(rows, -1).copy_(self.footprints[state.heading])
         extra = 2 + int(self.turning)  # the next channel to write
@@ -94,21 +103,18 @@ class Observer:
             out[:, extra].fill_(1.0 - 2.0 * state.t / cfg.episode_length)
             extra += 1
         if cfg.bump_channel:
-            bumped = self._per_row(state.bumped).gather(1, window)
-            self._signed(bumped, out[:, extra])
+            self._centre_flags(state.bumped, out[:, extra], where)
             extra += 1
         if cfg.visited_channel:
-            visited = self._per_row(state.logodds).gather(1, window) == -torch.inf
-            self._signed(visited, out[:, extra])
+            self._centre_flags(state.logodds == -torch.inf, out[:, extra], where)
             extra += 1
         if cfg.coord_channels or D > 1:
             pose = grid.pose(state.cell)
         if cfg.coord_channels:
             out[:, extra : extra + 2] = coordinates(pose, cfg.size)
         if D > 1:
-            N = cfg.size
             mates = pose.view(-1, D, 2)[:, self.others].view(rows, D - 1, 2)  # [B·D, D−1, 2]
-            rel = mates - pose[:, None, :] + (N - 1)
+            rel = mates - pose[:, None, :] + (cfg.size - 1)
             channel = out[:, -1].view(rows, -1)
             channel.fill_(-1.0).scatter_(1, rel[..., 0] * W + rel[..., 1], 1.0)
         return out
@@ -119,11 +125,31 @@ class Observer:
         start = self.window_start[cell]
         return self.window_cells[start[:, None] + self.window_offsets]
 
+    def centred_index(self, cell: torch.Tensor) -> torch.Tensor:
+        """`belief.centred_index` of each drone from its padded cell: `[R]` → `[R, N²]`."""
+        return self.centre_shift[cell][:, None] + self.centre_base
+
+    def _centre(
+        self, grid: torch.Tensor, fill: tuple[float, ...], out: torch.Tensor, where: torch.Tensor
+    ) -> None:
+        """Padded per-episode channels `[B, c, P²]` → centred into `out` `[B·D, c, W, W]`;
+        `where` from `window` (`[B·D, W²]`, a gather) or `centred_index` (`[B·D, N²]`)."""
+        rows, channels, W = out.shape[0], out.shape[1], out.shape[-1]
+        if where.shape[-1] == W * W:
+            index = where[:, None, :].expand(rows, channels, W * W)
+            torch.gather(self._per_row(grid), 2, index, out=out.view(rows, channels, W * W))
+        else:
+            belief.scatter_window(self._per_row(self.grid.interior(grid)), where, fill, out)
+
+    def _centre_flags(self, flags: torch.Tensor, out: torch.Tensor, where: torch.Tensor) -> None:
+        """A padded bool grid `[B, P²]` → ±1, centred into `out` `[B·D, W, W]`, −1 outside."""
+        rows, W = out.shape[0], out.shape[-1]
+        if where.shape[-1] == W * W:
+            out.view(rows, W * W).copy_(self._per_row(flags).gather(1, where)).mul_(2).sub_(1)
+        else:
+            signed = self.grid.interior(flags).float().mul_(2).sub_(1)[:, None]
+            belief.scatter_window(self._per_row(signed), where, (-1.0,), out[:, None])
+
     def _per_row(self, grid: torch.Tensor) -> torch.Tensor:
         """A per-episode grid `[B, ...]` → one per drone `[B·D, ...]` (itself when D = 1)."""
         return grid if self.num_agents == 1 else grid.repeat_interleave(self.num_agents, 0)
-
-    @staticmethod
-    def _signed(flags: torch.Tensor, channel: torch.Tensor) -> None:
-        """Bool `[R, W²]` → ±1 into `channel` `[R, W, W]`, in place."""
-        channel.view(flags.shape).copy_(flags).mul_(2).sub_(1)

@@ -178,6 +178,29 @@ def test_observation_shape_scaling_and_centring():
     assert env.observe(out) is out and torch.equal(out, obs)
 
 
+CHANNELS = {"time_channel": True, "bump_channel": True, "visited_channel": True}
+
+
+@pytest.mark.parametrize(
+    "options",
+    [CHANNELS, {**CHANNELS, "sensor": "range", "num_actions": 6}, {**CHANNELS, "num_agents": 3}],
+    ids=["local", "range", "3-drones"],
+)
+def test_gathered_and_scattered_windows_agree_bit_for_bit(options, monkeypatch):
+    # Small batches centre by gathering through the border, large ones by fill and scatter
+    # (observation.GATHER_ROWS); both must write the same observation.
+    import rl_mapping.observation as observation
+
+    env = MappingEnv(EnvConfig(coord_channels=True, **options), 2)
+    env.reset(seed=0)
+    for actions in random_actions(40, env.rows, env.num_actions):
+        env.step(actions)
+        monkeypatch.setattr(observation, "GATHER_ROWS", 10**6)
+        gathered = env.observe()
+        monkeypatch.setattr(observation, "GATHER_ROWS", 0)
+        assert torch.equal(gathered, env.observe())
+
+
 def test_initial_belief_and_first_reading_on_first_step():
     env = MappingEnv(EnvConfig(), 2)
     env.reset(seed=0)
