@@ -229,16 +229,25 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
     rows = []
     for batch in batches:
         n = steps if batch > 1 else 5 * steps
+        # B = 1 takes ~1 s a figure: the best of three (as for the reference) against noise
+        tries = 3 if batch == 1 else 1
         rows.append(
             {
                 "batch": batch,
-                "step": env_rate(batch, device, False, n),
-                "step_observe": env_rate(batch, device, True, n),
+                "step": max(env_rate(batch, device, False, n) for _ in range(tries)),
+                "step_observe": max(env_rate(batch, device, True, n) for _ in range(tries)),
                 "reset_seconds": reset_seconds(batch, device),
             }
         )
         if batch <= 64:  # where op overhead, not bandwidth, bounds a step
             rows[-1]["step_observe_compiled"] = env_rate(batch, device, True, n, compiled=True)
+        if batch == 1:  # the threads lever: tiny ops in one thread (a process per core)
+            threads = torch.get_num_threads()
+            torch.set_num_threads(1)
+            rows[-1]["step_observe_one_thread"] = max(
+                env_rate(batch, device, True, n) for _ in range(tries)
+            )
+            torch.set_num_threads(threads)
         print(
             f"env B={batch:>5}: step {rows[-1]['step']:>12,.0f}/s   "
             f"step+observe {rows[-1]['step_observe']:>12,.0f}/s"
@@ -251,8 +260,9 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
     for name, env_options in variants.items():
         env_variants[name] = env_rate(1024, device, True, steps, **env_options)
         print(f"env B= 1024, {name}: step+observe {env_variants[name]:>12,.0f}/s")
-    reference = reference_rate(60 if quick else 300)
-    print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
+    reference = max(reference_rate(60 if quick else 300) or 0.0 for _ in range(3)) or None
+    if reference:
+        print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
     return {
         "env": rows,
         "reference_steps_per_second": reference,

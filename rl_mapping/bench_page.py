@@ -31,6 +31,10 @@ def env_lines(r: dict) -> list[str]:
             lines.append(
                 f"| {row['batch']:,}, torch.compile (a lever) | | {rate:,.0f} | {ratio} | |"
             )
+        if "step_observe_one_thread" in row:
+            rate = row["step_observe_one_thread"]
+            ratio = times(rate / ref) if ref else "n/a"
+            lines.append(f"| {row['batch']:,}, one thread (a lever) | | {rate:,.0f} | {ratio} | |")
     if ref:
         lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
     for name, rate in r.get("env_variants_step_observe_1024", {}).items():

@@ -11,6 +11,12 @@ def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_
     page = markdown(record)
     assert page.startswith("Measured by `make bench`") and "reference (1 map, Python)" in page
     record["reference_steps_per_second"] = 1000.0
-    record["env"][0] = {**record["env"][0], "batch": 1, "step_observe_compiled": 2500.0}
+    record["env"][0] = {
+        **record["env"][0],
+        "batch": 1,
+        "step_observe_compiled": 2500.0,
+        "step_observe_one_thread": 1500.0,
+    }
     assert "| 1, torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
+    assert "| 1, one thread (a lever) | | 1,500 | 1.5× | |" in markdown(record)
     assert times(1.19) == "1.2×" and times(106.4) == "106×"
