@@ -47,44 +47,44 @@ format: install
 	$(PY) -m ruff format .
 
 bench: install
-	$(PY) -m rl_mapping.bench
-	$(PY) -m rl_mapping.readme
+	$(PY) -m scripts.bench
+	$(PY) -m scripts.readme
 
 # Writes outputs/tables/<profile>/; PUBLISH=1 (a maintainer's flag) rewrites the committed
 # pages in results/ and the README's generated blocks instead.
 reproduce-table: install
-	$(PY) -m rl_mapping.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP) --publish $(PUBLISH)
-	$(if $(filter 1,$(PUBLISH)),$(PY) -m rl_mapping.readme)
+	$(PY) -m rl_mapping.experiments.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP) --publish $(PUBLISH)
+	$(if $(filter 1,$(PUBLISH)),$(PY) -m scripts.readme)
 
 verify: install  # Table 1 checked map for map on its first MAPS held-out maps (~3 min at 200)
-	$(PY) -m rl_mapping.verify --maps $(MAPS)
+	$(PY) -m rl_mapping.experiments.verify --maps $(MAPS)
 
 # The paper profile's learned runs, one process per architecture side by side (one thread
 # each: on 2 cores this beats one process after the other); resumable, and
 # `make reproduce-table` reuses what they finished.
 train-paper: install  # fails if either process fails (e.g. stopped: resumable)
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
 	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
 # The rl profile's seeds (conf/experiment/ppo_reward.yaml), two processes at a time with one
 # thread each; resumable, and `make reproduce-table PROFILE=rl` reuses what they finished.
 train-rl: install
-	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.reward --train-seed {}
+	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reward --train-seed {}
 
 # The settings profile's seeds (conf/experiment/ppo_maze.yaml, ppo_range.yaml), two processes
 # at a time with one thread each.
 train-settings: install
 	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do echo "maze $$i"; echo "range $$i"; done | \
-	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) -m rl_mapping.settings --setting $$0 --train-seed $$1'
+	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.settings --setting $$0 --train-seed $$1'
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
-	$(PY) -m rl_mapping.ablations
-	$(PY) -m rl_mapping.readme
+	$(PY) -m rl_mapping.experiments.ablations
+	$(PY) -m scripts.readme
 
 multiagent: install
-	$(PY) -m rl_mapping.multiagent --sensor $(SENSOR) --episodes $(EPISODES)
-	$(PY) -m rl_mapping.readme
+	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES)
+	$(PY) -m scripts.readme
 
 clean:
 	rm -rf outputs multirun .pytest_cache

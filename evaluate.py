@@ -14,8 +14,8 @@ from omegaconf import DictConfig
 from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal
 from rl_mapping.compose import register_schemas, validate
 from rl_mapping.eval_config import EvalApp
+from rl_mapping.experiments.runs import eval_run, exit_codes, set_threads
 from rl_mapping.runinfo import say
-from rl_mapping.runs import eval_run, exit_codes, set_threads
 
 register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 

@@ -19,9 +19,9 @@ from omegaconf import DictConfig
 from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal, remove_if_empty
 from rl_mapping.compose import register_schemas, validate
 from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.experiments.runs import exit_codes, set_threads, train_run
 from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import say
-from rl_mapping.runs import exit_codes, set_threads, train_run
 
 
 def run_dir_of(app: TrainApp, hydra_dir: Path) -> tuple[TrainApp, Path]:

@@ -66,9 +66,9 @@ class EnvConfig:
     """The Disaster Mapping environment (paper defaults, SPEC.md)."""
 
     size: int = 25  # N: the map is N×N
-    map: str = "bernoulli"  # map prior, from rl_mapping.maps.PRIORS
+    map: str = "bernoulli"  # map prior, from rl_mapping.env.maps.PRIORS
     prior: float = 0.1  # occupancy probability of each cell (bernoulli prior)
-    sensor: str = "local"  # from rl_mapping.sensors.SENSORS
+    sensor: str = "local"  # from rl_mapping.env.sensors.SENSORS
     sensor_radius: int = 1  # local sensor: reads the (2r+1)² window around the pose
     sensor_accuracy: float = 0.8  # probability that a reading is right
     sensor_range: int = 5  # range sensor: rays reach this many cells ...
@@ -144,7 +144,7 @@ class EnvConfig:
 
 @dataclass
 class ArchConfig:
-    name: str = "mlp"  # from rl_mapping.nets.ARCHS
+    name: str = "mlp"  # from rl_mapping.learners.nets.ARCHS
     hidden: int = 256  # width of the shared feature vector (paper: 256)
 
     def __post_init__(self) -> None:
@@ -188,7 +188,7 @@ class TrainConfig:
     # from V at the limit instead, treating it as a truncation.
     bootstrap_at_time_limit: bool = False
     # Ours (an ablation): env i of the batch runs i·T/num_envs steps ahead of env 0, so that a
-    # rollout mixes every part of an episode (rl_mapping/staggered.py; not resumable).
+    # rollout mixes every part of an episode (rl_mapping/learners/staggered.py; not resumable).
     stagger: bool = False
     checkpoint_every: int = 1_000  # episodes between checkpoints (a final one is always kept)
     keep_checkpoints: int = 3  # newest episode_*.pt kept beside final.pt (0: keep all)
@@ -274,7 +274,7 @@ class TrainConfig:
 
 @dataclass
 class A2CConfig:
-    """The paper's learner (rl_mapping.a2c). Its hyper-parameters are the train group's
+    """The paper's learner (rl_mapping.learners.a2c). Its hyper-parameters are the train group's
     (`train.lr`, `train.n_steps`, ...): the paper's Training Details."""
 
     name: str = "a2c"
@@ -294,8 +294,9 @@ class A2CConfig:
 
 @dataclass
 class PPOConfig(A2CConfig):
-    """Clipped multi-epoch updates with GAE(λ) on A2C's rollouts (rl_mapping.ppo; ours); the
-    rest (rollout length, envs, γ, lr and its schedule, clipping, loss weights) is `train.*`."""
+    """Clipped multi-epoch updates with GAE(λ) on A2C's rollouts (rl_mapping.learners.ppo;
+    ours); the rest (rollout length, envs, γ, lr and its schedule, clipping, loss weights) is
+    `train.*`."""
 
     name: str = "ppo"
     clip: float = 0.2  # ε of the clipped ratio
@@ -316,11 +317,11 @@ class PPOConfig(A2CConfig):
 
 @dataclass
 class DaggerConfig:
-    """Imitate a planner, then act alone (rl_mapping.imitation; ours). Episodes, envs and
+    """Imitate a planner, then act alone (rl_mapping.learners.imitation; ours). Episodes, envs and
     evaluations are `train.*`; the learning rate is this group's (Adam, constant)."""
 
     name: str = "dagger"
-    teacher: str = "sweep"  # the planner imitated (a policy name of rl_mapping.policies)
+    teacher: str = "sweep"  # the planner imitated (a policy name of rl_mapping.policies.registry)
     lr: float = 1e-3
     batch_size: int = 256  # samples per gradient step, drawn from the replay buffer
     buffer: int = 200_000  # most recent (observation, teacher action) pairs kept

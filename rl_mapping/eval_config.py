@@ -14,7 +14,7 @@ from rl_mapping.config import POLICY_NAMES, EnvConfig, check, check_choice, chec
 
 @dataclass
 class PolicyConfig:
-    name: str = "myopic"  # a policy of rl_mapping.policies.POLICIES, or "checkpoint"
+    name: str = "myopic"  # a policy of rl_mapping.policies.registry.POLICIES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)

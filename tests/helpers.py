@@ -2,9 +2,9 @@ from pathlib import Path
 
 import torch
 
-from rl_mapping import belief
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
-from rl_mapping.env import MappingEnv
+from rl_mapping.env import belief
+from rl_mapping.env.mapping_env import MappingEnv
 
 
 def set_belief(env: MappingEnv, logodds: torch.Tensor) -> None:

@@ -6,9 +6,9 @@ import pytest
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import a2c_loss, nstep_returns, train
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
-from rl_mapping.learner import learning_rate, make_net
+from rl_mapping.learners.a2c import a2c_loss, nstep_returns, train
+from rl_mapping.learners.learner import learning_rate, make_net
 from tests.helpers import tiny_app
 
 
@@ -122,9 +122,9 @@ def test_resume_refuses_another_env(tmp_path):
 @pytest.mark.slow
 def test_mlp_learns_to_beat_random_on_a_small_grid(tmp_path):
     """Passes only when learning works: 2000 episodes of an 8×8 map (about 15 s of CPU)."""
-    from rl_mapping.acting import agent_policy
-    from rl_mapping.evaluation import evaluate
-    from rl_mapping.policies import make_policy
+    from rl_mapping.learners.acting import agent_policy
+    from rl_mapping.policies.evaluation import evaluate
+    from rl_mapping.policies.registry import make_policy
 
     env = EnvConfig(size=8, episode_length=50)
     app = TrainApp(
@@ -177,7 +177,7 @@ def test_speed_options_train_the_same_net(tmp_path, option):
 @pytest.mark.parametrize("arch", ["mlp", "cnn"])
 def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch):
     """S learners in one batch (one env of S·num_envs rows) are bit for bit S lone runs."""
-    from rl_mapping.a2c import train_many
+    from rl_mapping.learners.a2c import train_many
 
     env = EnvConfig(size=19, episode_length=12) if arch == "cnn" else None
     base = tiny_app(env, episodes=4, num_envs=1, n_steps=5, checkpoint_every=2)
@@ -205,7 +205,7 @@ def test_the_paper_profile_trains_what_the_paper_trained():
     from hydra import compose, initialize_config_dir
 
     from rl_mapping.compose import validate
-    from rl_mapping.reproduce import profile_budgets
+    from rl_mapping.experiments.reproduce import profile_budgets
     from tests.helpers import ROOT
 
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
@@ -229,8 +229,8 @@ def test_the_paper_profile_trains_what_the_paper_trained():
 
 
 def test_the_notebook_window_is_training_episodes_12400_to_12500():
-    from rl_mapping.onpolicy import notebook_window_mean
-    from rl_mapping.tables import notebook_window
+    from rl_mapping.experiments.tables import notebook_window
+    from rl_mapping.learners.onpolicy import notebook_window_mean
 
     history = [0.0] * 12_400 + [1.0] * 100 + [5.0] * 7_500  # a released run's 20k episodes
     assert notebook_window_mean(history) == 1.0
@@ -241,7 +241,7 @@ def test_the_notebook_window_is_training_episodes_12400_to_12500():
 
 @pytest.mark.parametrize("channel", ["time_channel", "visited_channel", "coord_channels"])
 def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, channel):
-    from rl_mapping.evaluation import load_agent
+    from rl_mapping.learners.loading import load_agent
 
     env = EnvConfig(size=6, episode_length=20, **{channel: True})
     train(tiny_app(env, episodes=8), tmp_path)
@@ -253,7 +253,7 @@ def test_an_agent_with_extra_channels_asks_for_them_when_evaluated(tmp_path, cha
 
 
 def test_seeds_trained_in_one_batch_count_its_wall_time_once():
-    from rl_mapping.tables import by_arch_minutes, train_seconds
+    from rl_mapping.experiments.tables import by_arch_minutes, train_seconds
 
     batch = [{"train_seconds": 600.0, "learners_in_batch": 3}] * 3  # one batch of 3 seeds
     assert train_seconds(batch) == 600.0
@@ -262,7 +262,7 @@ def test_seeds_trained_in_one_batch_count_its_wall_time_once():
 
 
 def test_a_learned_row_times_its_held_out_curve_to_the_marks():
-    from rl_mapping.tables import curve, curve_line
+    from rl_mapping.experiments.tables import curve, curve_line
 
     evals = [{"return": 200.0, "train_seconds": 60.0}, {"return": 260.0, "train_seconds": 120.0}]
     got = curve([{"evals": evals}, {"evals": evals[:1]}])

@@ -2,7 +2,7 @@ from dataclasses import asdict
 
 import pytest
 
-from rl_mapping.ablations import VARIANTS, finding, table_markdown, variant_app
+from rl_mapping.experiments.ablations import VARIANTS, finding, table_markdown, variant_app
 
 
 def changed_keys(app) -> list[str]:

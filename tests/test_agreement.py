@@ -1,10 +1,10 @@
 import pytest
 import torch
 
-from rl_mapping.agreement import agreement, main, parse_env
 from rl_mapping.config import EnvConfig
-from rl_mapping.evaluation import evaluate
-from rl_mapping.policies import make_policy
+from rl_mapping.experiments.agreement import agreement, main, parse_env
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
 
 
 class AlwaysRight(torch.nn.Module):

@@ -4,19 +4,19 @@ import math
 import pytest
 import torch
 
-from rl_mapping import belief
-from rl_mapping.baselines import (
+from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.env import belief
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.policies.baselines import (
     infogain_scores,
     myopic,
     myopic_scores,
     random,
     sample,
 )
-from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.evaluation import evaluate
-from rl_mapping.policies import make_policy
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
 from tests.helpers import set_belief
 
 FREE = -math.inf

@@ -2,7 +2,7 @@ import math
 
 import torch
 
-from rl_mapping import belief
+from rl_mapping.env import belief
 from tests.helpers import PAPER_C0
 
 

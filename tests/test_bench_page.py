@@ -2,7 +2,7 @@
 
 import json
 
-from rl_mapping.bench_page import markdown, times
+from scripts.bench_page import markdown, times
 from tests.helpers import ROOT
 
 

@@ -7,8 +7,8 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.config import ConfigError, EnvConfig, TrainConfig
-from rl_mapping.evaluation import load_agent
-from rl_mapping.runs import train_run
+from rl_mapping.experiments.runs import train_run
+from rl_mapping.learners.loading import load_agent
 from tests.helpers import tiny_app
 
 

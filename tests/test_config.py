@@ -3,7 +3,6 @@ and cache keys of runs trained when one AlgoConfig held every algorithm's keys."
 
 import pytest
 
-from rl_mapping.cache import run_key
 from rl_mapping.config import (
     ALL_ALGO_DEFAULTS,
     A2CConfig,
@@ -13,6 +12,7 @@ from rl_mapping.config import (
     TrainApp,
     algo_config,
 )
+from rl_mapping.experiments.cache import run_key
 
 
 def test_algo_values_build_the_class_of_their_algorithm():

@@ -3,11 +3,11 @@
 import pytest
 import torch
 
-from rl_mapping.acting import act
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
-from rl_mapping.env import MappingEnv
-from rl_mapping.learner import make_net
-from rl_mapping.policies import make_policy
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.learners.acting import act
+from rl_mapping.learners.learner import make_net
+from rl_mapping.policies.registry import make_policy
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 

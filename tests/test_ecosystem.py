@@ -33,7 +33,14 @@ def test_basic_launcher_sweep_and_report(tmp_path):
     evals = sorted(sweep.rglob("eval.json"))
     assert len(evals) == 2
     proc = subprocess.run(
-        [sys.executable, "-m", "rl_mapping.report", str(sweep), "--json", str(tmp_path / "r.json")],
+        [
+            sys.executable,
+            "-m",
+            "rl_mapping.experiments.report",
+            str(sweep),
+            "--json",
+            str(tmp_path / "r.json"),
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -85,7 +92,7 @@ def test_report_groups_by_training_seed_and_labels_what_differs():
     from dataclasses import asdict
 
     from rl_mapping.config import EnvConfig
-    from rl_mapping.report import rows
+    from rl_mapping.experiments.report import rows
 
     def checkpoint_eval(train_seed, eval_seed, mean, **env):
         cfg = {**asdict(EnvConfig()), **env}

@@ -8,10 +8,11 @@ from pathlib import Path
 import pytest
 import torch
 
-from rl_mapping.acting import agent_policy
 from rl_mapping.checkpoint import CheckpointError
-from rl_mapping.evaluation import evaluate, load_agent, write_ensemble
-from rl_mapping.nets import Ensemble
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent, write_ensemble
+from rl_mapping.learners.nets import Ensemble
+from rl_mapping.policies.evaluation import evaluate
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 
@@ -39,7 +40,7 @@ def test_the_ensemble_averages_its_members_logits_and_values():
 
 
 def test_an_ensemble_dir_loads_its_members_and_one_member_acts_as_itself(tmp_path):
-    from rl_mapping.beyond import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     member = MODELS / "dart" / "seed0"
     write_ensemble(tmp_path / "one", [member])
@@ -58,7 +59,7 @@ def test_an_ensemble_dir_loads_its_members_and_one_member_acts_as_itself(tmp_pat
 
 
 def test_bad_ensembles_are_refused_naming_the_file_or_the_difference(tmp_path):
-    from rl_mapping.beyond import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "ensemble.json").write_text('{"members": []}')
@@ -80,9 +81,9 @@ def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
     from dataclasses import replace
     from types import SimpleNamespace
 
-    from rl_mapping.beyond import RECIPE
     from rl_mapping.config import PPOConfig
-    from rl_mapping.resuming import start_from
+    from rl_mapping.experiments.beyond import RECIPE
+    from rl_mapping.learners.resuming import start_from
 
     folder = write_ensemble(tmp_path / "ens", [MODELS / "dart" / "seed0"]).parent
     app = replace(RECIPE, algo=PPOConfig(init=str(folder)))

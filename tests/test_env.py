@@ -3,10 +3,10 @@ import math
 import pytest
 import torch
 
-from rl_mapping import belief
 from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.sensors import LocalSensor
+from rl_mapping.env import belief
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.sensors import LocalSensor
 from tests.reference import ReferenceEnv, prob
 
 
@@ -189,7 +189,7 @@ CHANNELS = {"time_channel": True, "bump_channel": True, "visited_channel": True}
 def test_gathered_and_scattered_windows_agree_bit_for_bit(options, monkeypatch):
     # Small batches centre by gathering through the border, large ones by fill and scatter
     # (observation.GATHER_ROWS); both must write the same observation.
-    import rl_mapping.observation as observation
+    import rl_mapping.env.observation as observation
 
     env = MappingEnv(EnvConfig(coord_channels=True, **options), 2)
     env.reset(seed=0)
@@ -393,7 +393,7 @@ def test_extra_channels_leave_the_papers_channels_and_returns_unchanged():
 
 
 def test_episode_draws_are_a_pure_function_of_seed_and_episode():
-    from rl_mapping.seeding import draw_episodes
+    from rl_mapping.env.seeding import draw_episodes
 
     cfg = EnvConfig(size=7, episode_length=5, num_agents=2)
     both = draw_episodes(cfg, [3, 4], [10, 11], 9, turning=False)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from rl_mapping.evaluation import pooled, summarize
+from rl_mapping.policies.evaluation import pooled, summarize
 
 
 def test_summarize_by_hand():

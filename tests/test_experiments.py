@@ -7,7 +7,7 @@ from dataclasses import asdict
 import pytest
 
 from rl_mapping.config import ALGOS, TrainApp
-from rl_mapping.experiments import names, recipe
+from rl_mapping.experiments.recipes import names, recipe
 from tests.helpers import ROOT
 
 SHIPPED = {
@@ -47,7 +47,7 @@ def test_the_paper_profile_trains_its_recipes_unchanged(arch):
     trains is the recipe's own config (so its cache key, and the shipped agents, stay)."""
     from dataclasses import replace
 
-    from rl_mapping.reproduce import budget_app, profile_budgets
+    from rl_mapping.experiments.reproduce import budget_app, profile_budgets
 
     budget = profile_budgets("paper", "cuda")[arch]
     assert budget_app(arch, 2, budget, "cpu") == replace(

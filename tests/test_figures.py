@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from rl_mapping.figures import gaussian_smooth
+from rl_mapping.experiments.figures import gaussian_smooth
 
 
 def test_gaussian_smoothing_keeps_constants_and_length():
@@ -17,7 +17,7 @@ def test_gaussian_smoothing_keeps_constants_and_length():
 
 def test_learning_curves_draw_the_held_out_points(tmp_path):
     """Training returns smoothed, each recorded held-out evaluation a dot on the same axes."""
-    from rl_mapping.figures import plot_learning_curves
+    from rl_mapping.experiments.figures import plot_learning_curves
 
     runs = {}
     for arch in ("mlp", "cnn"):

@@ -6,9 +6,9 @@ gymnasium = pytest.importorskip("gymnasium")
 
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-import rl_mapping.gym as rgym  # noqa: E402
+import rl_mapping.env.gym as rgym  # noqa: E402
 from rl_mapping.config import EnvConfig  # noqa: E402
-from rl_mapping.env import MappingEnv  # noqa: E402
+from rl_mapping.env.mapping_env import MappingEnv  # noqa: E402
 
 
 def test_registered_env_passes_the_gymnasium_checker():

@@ -7,11 +7,12 @@ import math
 import pytest
 import torch
 
-from rl_mapping.acting import agent_policy
 from rl_mapping.config import ConfigError, DaggerConfig, EnvConfig, algo_config
-from rl_mapping.evaluation import evaluate, load_agent
-from rl_mapping.imitation import Replay, beta, imitation_loss, train
-from rl_mapping.policies import make_policy
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.imitation import Replay, beta, imitation_loss, train
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
 from tests.helpers import tiny_app
 
 
@@ -68,11 +69,11 @@ def test_dagger_config_errors_name_the_key():
 
 @pytest.mark.slow
 def test_the_beyond_recipe_beats_random_in_a_small_env(tmp_path):
-    """The recipe (rl_mapping.beyond.RECIPE: DART with the carry-on sweep at the controls,
-    three channels more than the paper's) on an 8×8 map."""
+    """The recipe (rl_mapping.experiments.beyond.RECIPE: DART with the carry-on sweep at the
+    controls, three channels more than the paper's) on an 8×8 map."""
     from dataclasses import replace
 
-    from rl_mapping.beyond import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     env = replace(RECIPE.env, size=8, episode_length=30)
     app = tiny_app(env, episodes=96, num_envs=16)
@@ -100,9 +101,9 @@ class AlwaysRight:
 
 @pytest.mark.parametrize("noise", [0.0, 0.4])
 def test_dart_noise_moves_that_share_of_the_teachers_steps_and_keeps_its_labels(noise):
-    from rl_mapping.env import MappingEnv
-    from rl_mapping.imitation import dagger_episodes
-    from rl_mapping.learner import adam, make_net
+    from rl_mapping.env.mapping_env import MappingEnv
+    from rl_mapping.learners.imitation import dagger_episodes
+    from rl_mapping.learners.learner import adam, make_net
 
     app = tiny_app(EnvConfig(size=6, episode_length=50), num_envs=64)
     app.algo = DaggerConfig(teacher_noise=noise, buffer=64 * 50)

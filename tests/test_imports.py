@@ -8,9 +8,22 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "rl_mapping"
+# The folders, bottom to top: a module may import its own folder's and those below it. The base
+# (config, hardware, checkpoint, …) sits in rl_mapping/ itself.
+LAYERS = ("", "env", "policies", "learners", "experiments")
+
+
+def module_name(path: Path) -> str:
+    """rl_mapping/env/belief.py → "env.belief"; rl_mapping/config.py → "config"."""
+    return ".".join(path.relative_to(PACKAGE).with_suffix("").parts)
+
+
+MODULES = {module_name(p): p for p in PACKAGE.rglob("*.py") if p.name != "__init__.py"}
 
 
 def imports_of(path: Path) -> set[str]:
+    """The package's modules that `path` imports, as `module_name`s (a package's own
+    __init__ counts as the package, e.g. "env")."""
     tree = ast.parse(path.read_text())
     found = set()
     for node in ast.walk(tree):
@@ -19,16 +32,30 @@ def imports_of(path: Path) -> set[str]:
             and node.module
             and node.module.startswith("rl_mapping")
         ):
-            names = [node.module.split(".")[1]] if "." in node.module else []
-            names += [a.name for a in node.names] if node.module == "rl_mapping" else []
-            found |= set(names)
+            base = node.module.removeprefix("rl_mapping").removeprefix(".")
+            for alias in node.names:  # `from rl_mapping.env import belief` imports a module
+                name = f"{base}.{alias.name}" if base else alias.name
+                found.add(name if name in MODULES else base)
         elif isinstance(node, ast.Import):
-            found |= {a.name.split(".")[1] for a in node.names if a.name.startswith("rl_mapping.")}
-    return found - {path.stem}
+            found |= {
+                a.name.removeprefix("rl_mapping.")
+                for a in node.names
+                if a.name.startswith("rl_mapping.")
+            }
+    return found - {module_name(path), ""}
+
+
+def layer(module: str) -> int:
+    return LAYERS.index(module.split(".")[0] if "." in module or module in LAYERS else "")
+
+
+def test_every_module_lives_in_a_layer_folder_or_the_base():
+    assert {m.split(".")[0] for m in MODULES if "." in m} == set(LAYERS[1:])
+    assert not [m for m in MODULES if m.count(".") > 1]
 
 
 def test_no_import_circle_among_the_package_modules():
-    graph = {p.stem: imports_of(p) for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
+    graph = {name: imports_of(path) for name, path in MODULES.items()}
     done: set[str] = set()
 
     def visit(module: str, path: list[str]) -> None:
@@ -46,13 +73,23 @@ def test_no_import_circle_among_the_package_modules():
         visit(module, [])
 
 
+def test_no_module_imports_a_folder_above_its_own():
+    upward = [
+        f"{name} → {dep}"
+        for name, path in MODULES.items()
+        for dep in imports_of(path)
+        if layer(dep) > layer(name)
+    ]
+    assert not upward, upward
+
+
 def test_config_imports_nothing_of_the_package():
     assert imports_of(PACKAGE / "config.py") == set()
 
 
 def test_no_module_is_longer_than_450_lines_and_a2c_not_over_250():
-    lengths = {p.name: len(p.read_text().splitlines()) for p in PACKAGE.glob("*.py")}
-    assert lengths["a2c.py"] <= 250
+    lengths = {name: len(path.read_text().splitlines()) for name, path in MODULES.items()}
+    assert lengths["learners.a2c"] <= 250
     assert not {name: n for name, n in lengths.items() if n > 450}
 
 
@@ -63,10 +100,10 @@ def test_the_readme_is_a_front_door_of_at_most_200_lines():
 
 def test_the_registries_are_the_names_config_checks_against():
     from rl_mapping import config
-    from rl_mapping.maps import PRIORS
-    from rl_mapping.nets import ARCHS
-    from rl_mapping.policies import POLICIES
-    from rl_mapping.sensors import SENSORS, TURNING
+    from rl_mapping.env.maps import PRIORS
+    from rl_mapping.env.sensors import SENSORS, TURNING
+    from rl_mapping.learners.nets import ARCHS
+    from rl_mapping.policies.registry import POLICIES
 
     assert tuple(PRIORS) == config.PRIOR_NAMES and tuple(SENSORS) == config.SENSOR_NAMES
     assert tuple(ARCHS) == config.ARCH_NAMES and tuple(POLICIES) == config.POLICY_NAMES
@@ -78,7 +115,7 @@ def test_the_registries_are_the_names_config_checks_against():
 def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():
     """A function over 80 lines must say why in its docstring ("Long because ...")."""
     long = []
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in sorted(PACKAGE.rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                 lines = node.end_lineno - node.lineno + 1  # type: ignore[operator]

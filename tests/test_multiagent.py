@@ -5,12 +5,12 @@ import math
 import pytest
 import torch
 
-from rl_mapping.a2c import train
-from rl_mapping.baselines import one_target_each
 from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.evaluation import evaluate
-from rl_mapping.policies import make_policy
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.learners.a2c import train
+from rl_mapping.policies.baselines import one_target_each
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
 from tests.helpers import tiny_app
 
 L4 = math.log(4.0)
@@ -130,14 +130,14 @@ def test_a2c_trains_two_drones(tmp_path):
 def test_bad_num_agents_and_gym_refuses_several():
     with pytest.raises(ConfigError, match=r"env\.num_agents=0"):
         EnvConfig(num_agents=0)
-    from rl_mapping.gym import DisasterMappingEnv
+    from rl_mapping.env.gym import DisasterMappingEnv
 
     with pytest.raises(ValueError, match="num_agents=2 is not allowed"):
         DisasterMappingEnv(num_agents=2)
 
 
 def test_a_planners_only_table_says_it_has_no_learned_rows():
-    from rl_mapping.multiagent import table_markdown
+    from rl_mapping.experiments.multiagent import table_markdown
 
     meta = {"sensor_note": "Range sensor.", "maps": 10, "steps": 300, "episodes": 0}
     meta |= {"device": "cpu", "git": "0" * 40, "date": "today", "agents": [1, 2]}

@@ -2,7 +2,7 @@ import pytest
 import torch
 
 from rl_mapping.config import ArchConfig
-from rl_mapping.nets import ARCHS, build, num_parameters
+from rl_mapping.learners.nets import ARCHS, build, num_parameters
 
 
 def expected_parameters(name: str, n: int, actions: int = 4) -> int:

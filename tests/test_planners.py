@@ -6,15 +6,15 @@ import math
 import pytest
 import torch
 
-from rl_mapping import belief
-from rl_mapping.baselines import expected_cell_gain, frontier, frontier_distance
-from rl_mapping.bound import read_drops, spread, upper_bound
 from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.env import MappingEnv
+from rl_mapping.env import belief
+from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.evaluation import evaluate
-from rl_mapping.horizon import Horizon, move_sequences
-from rl_mapping.planners import (
+from rl_mapping.policies.baselines import expected_cell_gain, frontier, frontier_distance
+from rl_mapping.policies.bound import read_drops, spread, upper_bound
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.horizon import Horizon, move_sequences
+from rl_mapping.policies.planners import (
     Bumps,
     Sweep,
     expected_drop,
@@ -24,7 +24,7 @@ from rl_mapping.planners import (
     prior_logit,
     sweep_patterns,
 )
-from rl_mapping.policies import make_policy
+from rl_mapping.policies.registry import make_policy
 from tests.helpers import set_belief
 
 L = math.log(4.0)  # one reading of the paper's sensor
@@ -248,7 +248,7 @@ def test_single_drone_planners_refuse_what_they_do_not_plan_for():
 
 def test_policy_defaults_have_one_value_each():
     """make_policy(name) without a config builds what PolicyConfig's defaults build."""
-    from rl_mapping.planners import Frontier
+    from rl_mapping.policies.planners import Frontier
 
     cfg = PolicyConfig()
     assert (Frontier().utility, Frontier().distance_cost) == (cfg.utility, cfg.distance_cost)
@@ -281,7 +281,7 @@ def test_the_first_frontier_rule_on_hand_built_beliefs():
 
 
 def test_a_configured_planner_has_its_own_cached_evaluation(tmp_path):
-    from rl_mapping.cache import baseline_run
+    from rl_mapping.experiments.cache import baseline_run
 
     cfg = EnvConfig(size=8, episode_length=30)
     strict = baseline_run("sweep", "cpu", tmp_path, 4, cfg)
@@ -293,7 +293,7 @@ def test_a_configured_planner_has_its_own_cached_evaluation(tmp_path):
 
 
 def test_policy_mistakes_replace_that_share_of_moves_by_random_ones():
-    from rl_mapping.baselines import random as uniform
+    from rl_mapping.policies.baselines import random as uniform
 
     env_cfg = EnvConfig(size=9, episode_length=30)
     sweep = make_policy("sweep", PolicyConfig(name="sweep"))

@@ -5,9 +5,9 @@ import pytest
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.a2c import nstep_returns, train, train_many
 from rl_mapping.config import ConfigError, PPOConfig, TrainApp, algo_config
-from rl_mapping.ppo import gae, ppo_loss, update
+from rl_mapping.learners.a2c import nstep_returns, train, train_many
+from rl_mapping.learners.ppo import gae, ppo_loss, update
 from tests.helpers import tiny_app
 
 

@@ -5,8 +5,8 @@ from collections import deque
 import torch
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.maps import prims
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.maps import prims
 
 
 def reachable(free: list[list[bool]], start: tuple[int, int]) -> int:

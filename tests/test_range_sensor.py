@@ -7,10 +7,10 @@ import pytest
 import torch
 
 from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.evaluation import evaluate
-from rl_mapping.policies import make_policy
-from rl_mapping.sensors import NUM_HEADINGS, RangeSensor, fan, line_of_sight
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.sensors import NUM_HEADINGS, RangeSensor, fan, line_of_sight
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
 
 L4 = math.log(4.0)
 

@@ -13,11 +13,13 @@ import torch
 from hydra import compose, initialize_config_dir
 from hydra.errors import HydraException
 
-from rl_mapping import a2c, checkpoint, learner, seeding
+from rl_mapping import checkpoint
 from rl_mapping.compose import validate
 from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.env import seeding
+from rl_mapping.env.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
 from rl_mapping.eval_config import EvalApp
-from rl_mapping.seeding import EVAL_EPISODES, TRAIN_EPISODES, episode_seed, eval_episode
+from rl_mapping.learners import a2c, learner
 from tests.helpers import ROOT, TINY, tiny_app
 
 TINY = [*TINY, "train.eval_episodes=0"]

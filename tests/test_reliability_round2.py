@@ -12,10 +12,11 @@ from dataclasses import replace
 import pytest
 import torch
 
-from rl_mapping import a2c, checkpoint, learner, resuming
+from rl_mapping import checkpoint
 from rl_mapping.config import ConfigError, EnvConfig, TrainConfig
-from rl_mapping.evaluation import load_agent
 from rl_mapping.hardware import resolve_device
+from rl_mapping.learners import a2c, learner, resuming
+from rl_mapping.learners.loading import load_agent
 from rl_mapping.runinfo import atomic_write_bytes, run_lock
 from tests.helpers import ROOT, TINY, tiny_app
 
@@ -145,7 +146,7 @@ def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
     assert proc.returncode == 2 and "no such run directory" in proc.stderr
     proc = run(
         "-c",
-        "from rl_mapping.runs import set_threads; import torch; set_threads(1); "
+        "from rl_mapping.experiments.runs import set_threads; import torch; set_threads(1); "
         "print(torch.get_num_threads())",
     )
     assert proc.stdout.strip() == "1"
@@ -218,7 +219,7 @@ def test_checkpoint_paths_that_are_not_files_and_bad_configs_name_the_file(tmp_p
 
 
 def test_a_file_system_error_is_one_line(capsys):
-    from rl_mapping.runs import exit_codes
+    from rl_mapping.experiments.runs import exit_codes
 
     with pytest.raises(SystemExit) as stop:
         with exit_codes():

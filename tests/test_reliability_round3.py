@@ -12,16 +12,18 @@ from dataclasses import replace
 import pytest
 import torch
 
-from rl_mapping import checkpoint, imitation
-from rl_mapping.a2c import train
+from rl_mapping import checkpoint
 from rl_mapping.cli import check_overrides, remove_if_empty
 from rl_mapping.compose import validate
 from rl_mapping.config import ConfigError, DaggerConfig, EnvConfig, PPOConfig, TrainApp, TrainConfig
-from rl_mapping.env import MappingEnv
+from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.evaluation import evaluation_bytes, load_agent, write_ensemble
+from rl_mapping.experiments.runs import train_run
+from rl_mapping.learners import imitation
+from rl_mapping.learners.a2c import train
+from rl_mapping.learners.loading import load_agent, write_ensemble
+from rl_mapping.policies.evaluation import evaluation_bytes
 from rl_mapping.runinfo import atomic_write_bytes
-from rl_mapping.runs import train_run
 from tests.helpers import ROOT, tiny_app
 
 ALL_CHANNELS = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
@@ -76,8 +78,8 @@ def test_the_replay_estimate_is_the_replay_buffer_allocated():
 
 
 def test_the_rollout_estimate_is_the_rollout_storage_allocated():
-    from rl_mapping.learner import Rollout
-    from rl_mapping.onpolicy import rollout_bytes
+    from rl_mapping.learners.learner import Rollout
+    from rl_mapping.learners.onpolicy import rollout_bytes
 
     env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
     app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
@@ -149,7 +151,7 @@ def test_ensembles_that_nest_or_grow_without_bound_are_refused(tmp_path):
     ],
 )
 def test_agreement_refuses_in_one_line(args, key):
-    proc = run("-m", "rl_mapping.agreement", *args)
+    proc = run("-m", "rl_mapping.experiments.agreement", *args)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert key in proc.stderr.strip().splitlines()[-1]
 
@@ -215,7 +217,7 @@ def test_a_refused_runs_empty_hydra_dir_is_removed(tmp_path):
 def test_an_init_of_another_env_names_every_key_and_no_evaluate_option(tmp_path):
     app = TrainApp(algo=PPOConfig(init=str(ROOT / "models" / "dart" / "seed0")))
     app = replace(app, arch=replace(app.arch, name="egocentric"), device="cpu")
-    from rl_mapping.resuming import init_weights
+    from rl_mapping.learners.resuming import init_weights
 
     with pytest.raises(checkpoint.CheckpointError) as err:
         init_weights(app, "cpu")
@@ -267,7 +269,7 @@ def test_train_py_refuses_a_misspelt_key_in_one_line_and_leaves_no_run_dir(tmp_p
 
 @pytest.mark.parametrize("flag", ["--train", "--maze", "--ship"])
 def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeypatch):
-    from rl_mapping import reproduce
+    from rl_mapping.experiments import reproduce
 
     monkeypatch.setattr(sys, "argv", ["reproduce", flag, "7"])
     with pytest.raises(SystemExit) as stop:
@@ -278,15 +280,15 @@ def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeyp
 def test_the_gymnasium_env_types_its_keywords_and_refuses_a_missing_gpu():
     import gymnasium as gym
 
-    import rl_mapping.gym
+    import rl_mapping.env.gym
 
-    env = gym.make(rl_mapping.gym.ENV_ID, size="5")  # typed as a Hydra override is
+    env = gym.make(rl_mapping.env.gym.ENV_ID, size="5")  # typed as a Hydra override is
     assert env.reset(seed=0)[0].shape == (2, 9, 9)
     with pytest.raises(ConfigError, match="size"):
-        gym.make(rl_mapping.gym.ENV_ID, size="five")
+        gym.make(rl_mapping.env.gym.ENV_ID, size="five")
     if not torch.cuda.is_available():
         with pytest.raises(ConfigError, match="device='cuda'"):
-            rl_mapping.gym.DisasterMappingVectorEnv(2, device="cuda")
+            rl_mapping.env.gym.DisasterMappingVectorEnv(2, device="cuda")
 
 
 def test_validate_names_the_key_of_a_wrong_type():

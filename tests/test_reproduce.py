@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rl_mapping.reproduce import BASELINE_NAMES
+from rl_mapping.experiments.reproduce import BASELINE_NAMES
 
 pytestmark = pytest.mark.slow  # subprocess runs of the make targets
 
@@ -18,7 +18,7 @@ def reproduce(tmp_path, *args):
     cmd = [
         sys.executable,
         "-m",
-        "rl_mapping.reproduce",
+        "rl_mapping.experiments.reproduce",
         "--profile",
         "smoke",
         "--root",
@@ -66,7 +66,7 @@ def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     assert "shipped checkpoint" in rows["cnn"]["budget"]
     # a budget this device cannot run says why, as TRAIN=1 would (the paper's: "needs a GPU"),
     # not "train it (TRAIN=1)"
-    from rl_mapping.reproduce import profile_budgets
+    from rl_mapping.experiments.reproduce import profile_budgets
 
     assert rows["resnet"]["not_run"]
     assert rows["resnet"]["note"] == profile_budgets("smoke", "cpu")["resnet"].note
@@ -88,8 +88,8 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     """`--ship 1` exports each seed's weights and eval.json to models/<arch>/seed<s>/; TRAIN=0
     evaluates every shipped seed anew, map for map the run's own returns, and keeps its
     training figures."""
-    from rl_mapping import shipping as module
-    from rl_mapping.tables import arch_row
+    from rl_mapping.experiments import shipping as module
+    from rl_mapping.experiments.tables import arch_row
 
     assert reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp").returncode == 0
     dirs = sorted((tmp_path / "outputs" / "smoke").glob("mlp-seed*"))

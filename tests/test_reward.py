@@ -1,5 +1,5 @@
-"""PROFILE=rl (rl_mapping.reward): the recipe read from conf/experiment, every row's figures
-its runs' own, the test and validation map sets kept apart."""
+"""PROFILE=rl (rl_mapping.experiments.reward): the recipe read from conf/experiment, every row's
+figures its runs' own, the test and validation map sets kept apart."""
 
 import json
 from argparse import Namespace
@@ -7,9 +7,9 @@ from argparse import Namespace
 import numpy as np
 import pytest
 
-from rl_mapping import reward, study
 from rl_mapping.config import ConfigError, EnvConfig
-from rl_mapping.experiments import names, recipe
+from rl_mapping.experiments import reward, study
+from rl_mapping.experiments.recipes import names, recipe
 
 TINY = (
     "env.size=6",
@@ -79,7 +79,7 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
 
 
 def test_the_averaging_options_line_reads_its_record(tmp_path):
-    from rl_mapping.reward import averaging_line
+    from rl_mapping.experiments.reward import averaging_line
 
     assert averaging_line(tmp_path / "none.json") == []
     record = {"maps": 1000, "seed_means": {"final weights": [1.0, 2.0], "last 2": [3.0, 5.0]}}

@@ -141,7 +141,8 @@ def test_two_drones_train_and_evaluate_at_other_team_sizes(tmp_path):
 
 def test_multiagent_table_smoke(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "rl_mapping.multiagent", "--agents", "1", "2", "--episodes", "8",
+        [sys.executable, "-m", "rl_mapping.experiments.multiagent", "--agents", "1", "2",
+         "--episodes", "8",
          "--maps", "10", "--snapshot-maps", "5", "--out", str(tmp_path),
          "--root", str(tmp_path / "runs")],
         cwd=ROOT, capture_output=True, text=True,

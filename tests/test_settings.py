@@ -1,14 +1,14 @@
-"""PROFILE=settings (rl_mapping.settings): each setting's recipe is its env, its rows its
-runs' own, and a planner that cannot run in a setting says why in its row."""
+"""PROFILE=settings (rl_mapping.experiments.settings): each setting's recipe is its env, its
+rows its runs' own, and a planner that cannot run in a setting says why in its row."""
 
 import json
 from argparse import Namespace
 
 import pytest
 
-from rl_mapping import settings
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments import recipe
+from rl_mapping.experiments import settings
+from rl_mapping.experiments.recipes import recipe
 
 from .test_reward import TINY
 

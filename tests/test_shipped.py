@@ -4,9 +4,10 @@ from pathlib import Path
 
 import pytest
 
-from rl_mapping.acting import agent_policy
 from rl_mapping.config import EnvConfig
-from rl_mapping.evaluation import evaluate, load_agent
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.evaluation import evaluate
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 
@@ -43,7 +44,7 @@ def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
     first 20 of the 1000 held-out maps behind results/beyond/table.json, TRAIN=0's rows)."""
     import json
 
-    from rl_mapping import beyond
+    from rl_mapping.experiments import beyond
 
     env = getattr(beyond, recipe).env
     net, app, _ = load_agent(str(MODELS / name / f"seed{seed}"), env, "cpu")
@@ -63,8 +64,8 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     one: map for map the returns behind its table row (its first 10 held-out maps)."""
     import json
 
-    from rl_mapping import beyond
-    from rl_mapping.nets import Ensemble
+    from rl_mapping.experiments import beyond
+    from rl_mapping.learners.nets import Ensemble
 
     assert set(beyond.ENSEMBLE_FOLDERS) == {5, 3} and beyond.ENSEMBLE == 5
     folder = MODELS / beyond.ENSEMBLE_FOLDERS[K] / f"seed{seed}"
@@ -84,7 +85,7 @@ def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_pa
     """TRAIN=0 of PROFILE=beyond: the lever rows without shipped weights come from their
     committed records (each seed's eval.json with its held-out curve); a missing shipped agent
     or record is refused with the path and the command that makes it."""
-    from rl_mapping import beyond
+    from rl_mapping.experiments import beyond
 
     runs = beyond.recorded_runs(MODELS.parent / "results" / "beyond" / "runs" / "ppo")
     assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
@@ -105,7 +106,7 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
     """Students eK … eK + K − 1 make ensemble e; its 1000-map evaluation is cached in its
     folder while the folder names the same students; a shipped folder naming others is
     refused."""
-    from rl_mapping import beyond, beyond_runs
+    from rl_mapping.experiments import beyond, beyond_runs
 
     calls = []
 
@@ -144,7 +145,7 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     curve (results/beyond/runs/dart/) and the table's rows, the ensemble's level among them."""
     import json
 
-    from rl_mapping import beyond
+    from rl_mapping.experiments import beyond
 
     root = MODELS.parent / "results" / "beyond"
     runs = beyond.recorded_runs(root / "runs" / "dart")
@@ -172,7 +173,7 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed, on
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
     import json
 
-    from rl_mapping.experiments import recipe
+    from rl_mapping.experiments.recipes import recipe
 
     app = recipe("ppo_reward", f"seed={seed}")
     net, trained, _ = load_agent(str(MODELS / "ppo_reward" / f"seed{seed}"), app.env, "cpu")
@@ -191,7 +192,7 @@ def test_the_shipped_reward_ensemble_reproduces_its_records():
     validation maps."""
     import json
 
-    from rl_mapping.experiments import recipe
+    from rl_mapping.experiments.recipes import recipe
 
     app = recipe("ppo_reward")
     net, _, _ = load_agent(str(MODELS / "ppo_reward_ensemble"), app.env, "cpu")
@@ -215,8 +216,8 @@ def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting
     recorded when their rows were made: the first 10 test and validation maps of the setting."""
     import json
 
-    from rl_mapping import settings
-    from rl_mapping.experiments import recipe
+    from rl_mapping.experiments import settings
+    from rl_mapping.experiments.recipes import recipe
 
     study = settings.SETTINGS[setting]
     app = recipe(study.recipe, f"seed={seed}")

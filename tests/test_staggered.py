@@ -4,9 +4,9 @@ from dataclasses import replace
 import pytest
 import torch
 
-from rl_mapping import staggered
-from rl_mapping.a2c import train
 from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.learners import staggered
+from rl_mapping.learners.a2c import train
 from tests.helpers import tiny_app
 
 

@@ -4,8 +4,8 @@ import pytest
 import torch
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env import MappingEnv
-from rl_mapping.state import EnvState, Grid, StateField
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.state import EnvState, Grid, StateField
 
 CFG = EnvConfig(size=8, episode_length=12, bump_channel=True, visited_channel=True)
 

@@ -1,4 +1,4 @@
-# Imitate a planner with DAgger, then act alone (rl_mapping.imitation; ours). Its keys and
+# Imitate a planner with DAgger, then act alone (rl_mapping.learners.imitation; ours). Its keys and
 # defaults (teacher, lr, batch_size, buffer, replay, beta_episodes): rl_mapping.config.DaggerConfig.
 # Episodes, envs and evaluations come from the train group (train.episodes, ...).
 defaults:

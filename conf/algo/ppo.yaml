@@ -1,4 +1,4 @@
-# PPO with GAE(lambda) on A2C's rollouts (rl_mapping.ppo; ours). Its keys and defaults (clip,
+# PPO with GAE(lambda) on A2C's rollouts (rl_mapping.learners.ppo; ours). Its keys and defaults (clip,
 # epochs, minibatches, gae_lambda, warmup_updates, init): rl_mapping.config.PPOConfig.
 # Rollout length, envs, gamma, lr and its schedule, clipping, value and entropy weights and
 # train.reward_scale come from the train group. Fine-tune a DAgger agent:

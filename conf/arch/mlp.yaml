@@ -1,2 +1,2 @@
-# Actor-critic trunk from rl_mapping.nets.ARCHS (paper: Architecture Design).
+# Actor-critic trunk from rl_mapping.learners.nets.ARCHS (paper: Architecture Design).
 name: mlp

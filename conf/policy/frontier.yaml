@@ -1,3 +1,3 @@
-# Frontier exploration done right (rl_mapping.planners.Frontier): passability from the
+# Frontier exploration done right (rl_mapping.policies.planners.Frontier): passability from the
 # posterior with the prior, failed moves remembered. policy.utility=gain (default) | nearest.
 name: frontier

@@ -1,2 +1,2 @@
-# The first frontier rule (rl_mapping.baselines.frontier): the old table's row.
+# The first frontier rule (rl_mapping.policies.baselines.frontier): the old table's row.
 name: frontier_classic

@@ -1,3 +1,3 @@
 # The sweep on the TRUE map (sensing stays noisy): an oracle, the reference for perfect
-# knowledge of the map (rl_mapping.planners.Sweep(oracle=True)).
+# knowledge of the map (rl_mapping.policies.planners.Sweep(oracle=True)).
 name: oracle_sweep

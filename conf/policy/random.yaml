@@ -1,2 +1,2 @@
-# Baseline from rl_mapping.baselines (defaults of the other keys: rl_mapping.config.PolicyConfig).
+# Baseline from rl_mapping.policies.baselines (defaults of the other keys: rl_mapping.config.PolicyConfig).
 name: random

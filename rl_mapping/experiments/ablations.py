@@ -1,0 +1,181 @@
+"""`make ablations`: the paper's A2C, one factor changed at a time, three training seeds each.
+
+Every variant trains the MLP for the same budget (`--episodes`, default 1000 episodes) and is
+evaluated on the same 1000 held-out maps as Table 1, sampling from π. The base is our
+16-env lock-step setting (the quick profile's); each variant changes one key of it. Seeds of
+a variant train together (`a2c.train_many`); finished runs are reused
+(rl_mapping.experiments.cache).
+Writes results/ablations.json, .md and .png (held-out return per variant, each seed a dot).
+Nothing here changes the paper profile: it stays the paper's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import asdict, replace
+from pathlib import Path
+from typing import Any
+
+from rl_mapping.config import TrainApp
+from rl_mapping.experiments.cache import baseline_run, batch_runs
+from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.tables import train_seconds
+from rl_mapping.hardware import resolve_device
+from rl_mapping.policies.evaluation import pooled
+from rl_mapping.runinfo import provenance, write_json
+
+# The base recipe: conf/experiment/ablation_base.yaml.
+BASE = "ablation_base"
+# name → (what changes, for the table; the change: train.py overrides of the base)
+VARIANTS: dict[str, tuple[str, list[str]]] = {
+    "base": ("16 lock-step envs, the paper's hyper-parameters", []),
+    "lr_x16": ("train.lr=1.6e-3 (16 envs, lr scaled with the batch)", ["train.lr=1.6e-3"]),
+    "reward_x0.1": ("train.reward_scale=0.1", ["train.reward_scale=0.1"]),
+    "value_coef_0.25": ("train.value_coef=0.25", ["train.value_coef=0.25"]),
+    "bootstrap": ("train.bootstrap_at_time_limit=true", ["train.bootstrap_at_time_limit=true"]),
+    "time_channel": ("env.time_channel=true", ["env.time_channel=true"]),
+    "entropy_0.01": ("train.entropy_coef=0.01", ["train.entropy_coef=0.01"]),
+    "stagger": (
+        "train.stagger=true (env i starts i·T/16 steps ahead; seeds one after another)",
+        ["train.stagger=true"],
+    ),
+    "one_env": (  # last: the slowest (16× the updates)
+        "train.num_envs=1 (the paper's single env: 16× the updates)",
+        ["train.num_envs=1"],
+    ),
+}
+
+
+def variant_app(name: str, episodes: int, seed: int, device: str) -> TrainApp:
+    """The base recipe for `episodes` episodes with the variant's overrides."""
+    app = recipe(BASE, f"train.episodes={episodes}", f"seed={seed}", *VARIANTS[name][1])
+    return replace(app, device=device)
+
+
+def variant_row(name: str, runs: list[dict], base_mean: float | None) -> dict[str, Any]:
+    stats = pooled(runs)
+    return {
+        "variant": name,
+        "change": VARIANTS[name][0],
+        **stats,
+        "vs_base": None if base_mean is None else stats["seed_mean"] - base_mean,
+        "updates": runs[0]["updates"],
+        "train_seconds": train_seconds(runs),  # a batch's wall time counted once
+        "run_dirs": [r["run_dir"] for r in runs],
+    }
+
+
+def finding(row: dict, base: dict) -> str:
+    """helps / hurts when every seed of one lies beyond every seed of the other."""
+    if row["variant"] == "base":
+        return "base"
+    if row["seed_range"][0] > base["seed_range"][1]:
+        return "helps"
+    if row["seed_range"][1] < base["seed_range"][0]:
+        return "hurts"
+    return "within the seed spread"
+
+
+def train_minutes(rows: list[dict]) -> float:
+    """Training wall-clock of every variant's batch, in minutes."""
+    return sum(r.get("train_seconds", 0.0) for r in rows) / 60
+
+
+def table_markdown(table: dict) -> str:
+    meta, rows = table["meta"], table["rows"]
+    base = rows[0]
+    lines = [
+        f"The paper's A2C (MLP), one change at a time: {meta['episodes']} training episodes "
+        f"each, {meta['seeds']} training seeds, the same {meta['maps']} held-out maps, sampling "
+        f"from π. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}; "
+        f"`make ablations`: training {train_minutes(rows):.0f} min in all (each variant's "
+        "seeds in one batch, the staggered ones one after another; cached runs are reused).",
+        "",
+        "| Variant | change | mean over seeds ± std | seed means | Δ vs base | updates | finding |",
+        "|---|---|---:|---|---:|---:|---|",
+    ]
+    for r in rows:
+        seeds = ", ".join(f"{m:.1f}" for m in r["seed_means"])
+        delta = "–" if r["variant"] == "base" else f"{r['vs_base']:+.1f}"
+        lines.append(
+            f"| {r['variant']} | {r['change']} | {r['seed_mean']:.1f} ± {r['seed_std']:.1f} | "
+            f"{seeds} | {delta} | {r['updates']:,} | {finding(r, base)} |"
+        )
+    best = max(rows, key=lambda r: r["seed_mean"])
+    lines += [
+        "",
+        f"Myopic on the same maps: {meta['myopic']:.1f}. Best variant: {best['variant']} "
+        f"({best['seed_mean']:.1f}). 'helps'/'hurts': every seed beyond every seed of the base; "
+        "otherwise the difference is within the spread of the seeds.",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict], myopic: float, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 3.8))
+    for i, r in enumerate(rows):
+        ax.scatter([i] * len(r["seed_means"]), r["seed_means"], color="C0", s=18, zorder=3)
+        ax.errorbar(i, r["seed_mean"], yerr=r["seed_std"], fmt="_", color="k", ms=18, capsize=4)
+    ax.axhline(rows[0]["seed_mean"], color="C0", lw=0.8, ls="--", label="base (mean of seeds)")
+    ax.axhline(myopic, color="k", lw=0.8, ls=":", label="myopic")
+    ax.set_xticks(range(len(rows)), [r["variant"] for r in rows], rotation=25, fontsize=8)
+    ax.set_ylabel("held-out return (nats)")
+    ax.set_title("A2C ablations: each dot a training seed (1000 held-out maps), bar ± std")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated")
+    parser.add_argument("--device", default="auto")
+    parser.add_argument("--root", default="outputs/reproduce")
+    parser.add_argument("--out", default="results")
+    args = parser.parse_args()
+    names = args.variants.split(",")
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown or names[0] != "base":
+        raise SystemExit(
+            f"--variants={args.variants!r}: start with base; choose from {list(VARIANTS)}"
+        )
+    start, device = time.perf_counter(), resolve_device(args.device)
+    rows: list[dict[str, Any]] = []
+    for name in names:
+        apps = [variant_app(name, args.episodes, s, device) for s in range(args.seeds)]
+        runs = batch_runs(apps, Path(args.root) / "ablations", f"abl-{name}")
+        rows.append(variant_row(name, runs, rows[0]["seed_mean"] if rows else None))
+    maps = rows[0]["maps"]
+    myopic = baseline_run("myopic", device, Path(args.root), maps)["mean"]
+    meta = {
+        "episodes": args.episodes,
+        "seeds": args.seeds,
+        "maps": maps,
+        **provenance(device),
+        "base": asdict(variant_app("base", args.episodes, 0, device)),
+        "myopic": myopic,
+        "wall_seconds": time.perf_counter() - start,
+    }
+    out = Path(args.out)
+    table = {"meta": meta, "rows": rows}
+    write_json(out / "ablations.json", table)
+    (out / "ablations.md").write_text(table_markdown(table))
+    plot(rows, myopic, out / "ablations.png")
+    print(table_markdown(table))
+
+
+if __name__ == "__main__":
+    from rl_mapping.experiments.runs import exit_codes
+
+    with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
+        main()

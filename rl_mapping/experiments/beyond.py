@@ -1,0 +1,324 @@
+"""`make reproduce-table PROFILE=beyond`: a learned agent against every hand-made policy.
+
+The recipe (ours, not the paper's): students trained by DART imitation of the carry-on sweep
+(`algo=dagger algo.teacher=sweep algo.teacher_carry_on=true algo.teacher_noise=0.1`, the
+teacher at the controls) with the egocentric multi-scale net (`arch=egocentric`), ENSEMBLE of
+them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 15 students). Its
+levers, each a row: three students acting as one; one student alone; DAgger imitation of the
+receding-horizon planner (the recipe before); the same with the paper's two channels only; and
+that followed by PPO fine-tuning. Every approach is evaluated on the same 1000 held-out maps
+as Table 1; the planners' rows come from the same cached baseline runs. Writes
+results/beyond/table.json and .md (Table 1's schema), learning_curves.png (held-out return
+against training wall-clock and episodes), rollout.gif of the best seed, and each run's
+records in results/beyond/runs/<row>/.
+
+TRAIN=1 trains every learned row (finished runs reused from the cache; about 3.5 h here from
+nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble*, dagger) are
+evaluated anew on the 1000 maps, and the two lever rows without shipped weights are read from
+their committed records (results/beyond/runs/two_channels, ppo). SHIP=1 (with TRAIN=1) exports
+the recipe's and DAgger(horizon)'s weights to models/.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rl_mapping.config import (
+    EnvConfig,
+)
+from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, read as beyond.<NAME> too)
+    COMMITTED,
+    DART,
+    ENSEMBLE,
+    ENSEMBLE_FOLDERS,
+    FINE_TUNE,
+    HORIZON,
+    RECIPE,
+    SMALL_ENSEMBLE,
+    TWO_CHANNELS,
+    ensemble_runs,
+    profile_runs,
+    recorded_runs,
+    ship_recipe,
+    shipped_agents,
+)
+from rl_mapping.experiments.shipping import keep_run_records, ship
+from rl_mapping.experiments.study import (
+    PAPER_MARKS,
+    PLANNERS,
+    TEST_SEED,
+    Study,
+    best_planner,
+    evaluate_command,
+    planner_row,
+    rows_markdown,
+)
+from rl_mapping.experiments.tables import time_to
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.bound import upper_bound
+from rl_mapping.policies.evaluation import evaluate, pooled
+from rl_mapping.runinfo import provenance, write_json
+
+LABELS_OF = {
+    "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
+    "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
+    "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
+    "dagger_ppo": "DAgger(horizon) + PPO fine-tuning, 1024 episodes (ours)",
+    "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
+    "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
+}
+ROWS = (  # the planner rows (study.PLANNERS' names)
+    "oracle_sweep",
+    "sweep_carry_on",
+    "sweep",
+    "horizon",
+    "frontier",
+    "frontier_classic",
+    "myopic",
+    "random",
+)
+
+
+# Where each row's records are kept (results/beyond/runs/<folder>/seed<s>/), its signal,
+# and its shipped weights (None: a lever whose weights were not shipped).
+RECORDS = {
+    "dart_ensemble": "dart_ensemble",
+    "dart_ensemble3": "dart_ensemble3",
+    "dart": "dart",
+    "dagger": "dagger",
+    "dagger_two_channels": "two_channels",
+    "dagger_ppo": "ppo",
+}
+SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
+WEIGHTS = {"dart_ensemble": "dart_ensemble", "dart_ensemble3": "dart_ensemble3"}
+WEIGHTS |= {"dart": "dart", "dagger": "dagger"}
+# The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
+# 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
+VALIDATION_SEED = 1
+STUDY = Study(
+    recipe="dart",
+    label=LABELS_OF["dart_ensemble"],
+    committed=COMMITTED,
+    planners={name: PLANNERS[name] for name in ROWS},
+    marks=PAPER_MARKS,
+)
+
+
+def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict | None:
+    """`run` sampling from π on the 1000 validation maps (VALIDATION_SEED), cached in the
+    table's records (results/beyond/runs/<row>/seed<s>/eval_validation.json), which TRAIN=0
+    reads; None for a lever whose weights were not shipped and that has no record."""
+    path = COMMITTED / "runs" / RECORDS[name] / f"seed{run['config']['seed']}"
+    path = path / "eval_validation.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    if run.get("recorded"):
+        return None
+    net, _, _ = load_agent(run["run_dir"], env, device)
+    desc = f"{name} seed {run['config']['seed']} (validation maps)"
+    result = evaluate(agent_policy(net), env, 1000, VALIDATION_SEED, device=device, desc=desc)
+    write_json(path, result)
+    return result
+
+
+def agent_rows(
+    runs: list[dict], device: str, name: str, env: EnvConfig, with_greedy: bool = True
+) -> list[dict[str, Any]]:
+    """A recipe's row (sampling from π, as every learned row) and, beside it, greedy (cached
+    in a trained run's dir; a shipped agent's is evaluated anew each time). The sampled row
+    carries its validation mean (the re-check) where the weights or a record exist."""
+    label = LABELS_OF[name]
+    curves = all(r.get("evals") for r in runs)  # an ensemble has no curve of its own
+    rows = []
+    for greedy in (False, True) if with_greedy else (False,):
+        results = []
+        for run in runs:
+            if not greedy:
+                results.append(run)
+                continue
+            path = Path(run["run_dir"]) / "eval_greedy.json"
+            if path.is_file() and not run.get("shipped"):
+                results.append(json.loads(path.read_text()))
+                continue
+            net, _, _ = load_agent(run["run_dir"], env, device)
+            result = evaluate(agent_policy(net, greedy=True), env, 1000, device=device)
+            if not run.get("shipped"):
+                write_json(path, result)
+            results.append(result)
+        validation = [] if greedy else [validation_result(name, r, env, device) for r in runs]
+        valid = [v["mean"] for v in validation if v] if all(validation) else []
+        weights = WEIGHTS.get(name)
+        rows.append(
+            {
+                "approach": f"{name}_greedy" if greedy else name,
+                "label": label + (" — greedy" if greedy else ""),
+                "setting": "paper",
+                "signal": SIGNALS[name],
+                "selected_on": TEST_SEED,  # chosen on the test maps, before the protocol
+                "eval_seed": TEST_SEED,
+                **pooled(results),
+                "validation_mean": float(np.mean(valid)) if valid else None,
+                "validation_seed_means": valid or None,
+                "train_seconds": float(sum(r["train_seconds"] for r in runs)),
+                "episodes_trained": runs[0]["episodes_trained"],
+                "budget": f"{runs[0]['episodes_trained']} episodes × {len(runs)} seeds",
+                "evaluate": evaluate_command(f"models/{weights}/seed0", env, greedy)
+                if weights
+                else None,
+                "run_dirs": [r["run_dir"] for r in runs],
+                "time_to": {
+                    name: [time_to(r["evals"], mark) for r in runs]
+                    for name, mark in PAPER_MARKS.items()
+                }
+                if curves
+                else None,
+            }
+        )
+    return rows
+
+
+def table_markdown(table: dict) -> str:
+    meta, rows = table["meta"], table["rows"]
+    lines = [
+        f"Every approach on the same {meta['maps']} test maps (Table 1's, eval.seed "
+        f"{TEST_SEED}) and {meta['maps']} validation maps (eval.seed "
+        f"{meta['validation_seed']}), device {meta['device']}, git {meta['git'][:12]}, "
+        f"{meta['date']}. Every learned row: {meta['seeds']} training seeds, sampling from π "
+        "(greedy beside some). **Selected on the test maps:** these recipes (DART, 5 students, "
+        "noise 0.1, the channels) were chosen on eval.seed 0 before the validation protocol; "
+        "the validation column is the re-check. The first row's training took "
+        f"{meta['train_seconds'] / 60:.1f} min in all "
+        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}).",
+        "",
+        *rows_markdown(rows),
+    ]
+    learned = rows[0]
+    timed = next(r for r in rows if r.get("time_to"))
+    hand = best_planner(rows)
+    gap = f"{learned['mean'] - hand['mean']:+.2f} from it on the test maps"
+    if learned.get("validation_mean") is not None:
+        gap += f", {learned['validation_mean'] - hand['validation_mean']:+.2f} on validation"
+    lines += [
+        "",
+        f"Ceiling: {meta['bound']:.2f} nats (`python -m rl_mapping.policies.bound`). "
+        f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f} "
+        f"(validation {hand['validation_mean']:.2f}); the learned agent is {gap}.",
+        "",
+        f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
+        "curve first reaches it, per seed): "
+        + "; ".join(
+            f"{name} ({PAPER_MARKS[name]:.1f}): "
+            + ", ".join("never" if t is None else f"{t:.0f} s" for t in times)
+            for name, times in timed["time_to"].items()
+        )
+        + ".",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
+    """Each student's 200-map held-out curve against training wall-clock and episodes, with
+    the ensemble's 1000-map mean (red) and every planner's (black) as levels."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for i, run in enumerate(runs):
+        evals = run["evals"]
+        for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
+            x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
+            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
+    for r, style in zip([r for r in rows if r["approach"] in ROWS], styles, strict=False):
+        for ax in axes:
+            ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
+    for r in rows:
+        if r["approach"] == "dart_ensemble":
+            for ax in axes:
+                ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
+    axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
+    axes[1].set_xlabel("training episodes")
+    axes[0].set_ylabel("held-out return (200 maps, nats)")
+    axes[1].legend(fontsize=6, loc="lower right")
+    fig.suptitle("DART students (carry-on sweep, egocentric net): held-out return during training")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(args, device: str) -> None:
+    """Train the recipe and its levers for `args.seeds` seeds (cached runs reused), or with
+    `args.train` 0 evaluate the shipped agents; evaluate them beside the planners, write
+    results/beyond/."""
+    start = time.perf_counter()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    root = Path(args.root) / "beyond"
+    students, runs, folders, dagger, two, tuned = profile_runs(args, device, root, out)
+    ensembles = {
+        k: ensemble_runs(students, folders[k], device, shipped=not args.train, size=k)
+        for k in ENSEMBLE_FOLDERS
+    }
+    together = ensembles[ENSEMBLE]
+    rows = agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    small = ensembles[SMALL_ENSEMBLE]
+    rows += agent_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
+    rows += agent_rows(runs, device, "dart", RECIPE.env)
+    rows += agent_rows(dagger, device, "dagger", HORIZON.env)
+    rows += agent_rows(two, device, "dagger_two_channels", TWO_CHANNELS.env, with_greedy=False)
+    rows += agent_rows(tuned, device, "dagger_ppo", HORIZON.env, with_greedy=False)
+    for name, policy in STUDY.planners.items():
+        rows.append(
+            planner_row(STUDY, name, policy, EnvConfig(), device, Path(args.root), VALIDATION_SEED)
+        )
+    meta = {
+        "profile": "beyond",
+        "trained": bool(args.train),
+        "maps": 1000,
+        "test_seed": TEST_SEED,
+        "validation_seed": VALIDATION_SEED,
+        "seeds": args.seeds,
+        **provenance(device),
+        "bound": upper_bound(EnvConfig()),
+        "train_seconds": rows[0]["train_seconds"],
+        "recipe": "python train.py +experiment=dart (conf/experiment/dart.yaml)",
+    }
+    for name, row_runs in (("dart", runs), ("dagger", dagger)):
+        keep_run_records(row_runs, out / "runs" / name)
+    for size, folder in ENSEMBLE_FOLDERS.items():
+        keep_run_records(ensembles[size], out / "runs" / folder, ("eval.json",))
+    if out.resolve() != COMMITTED.resolve():  # the validation re-check travels with the table
+        import shutil
+
+        for folder in RECORDS.values():
+            for record in sorted((COMMITTED / "runs" / folder).glob("seed*/eval_validation.json")):
+                target = out / "runs" / folder / record.parent.name / record.name
+                target.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(record, target)
+    if args.train:  # TRAIN=0 read these records
+        keep_run_records(two, out / "runs" / "two_channels")
+        keep_run_records(tuned, out / "runs" / "ppo")
+    if getattr(args, "ship", 0):
+        ship_recipe(students, ensembles)
+        ship(dagger, "dagger")
+    plot_curves(runs, rows, out / "learning_curves.png")
+    best = max(together, key=lambda r: r["mean"])
+    net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
+    frames = episode_frames(agent_policy(net), device, env_cfg=RECIPE.env)
+    save_gif(frames[::2], out / "rollout.gif")
+    meta["wall_seconds"] = time.perf_counter() - start
+    table = {"meta": meta, "rows": rows}
+    write_json(out / "table.json", table)
+    (out / "table.md").write_text(table_markdown(table))
+    print(table_markdown(table))

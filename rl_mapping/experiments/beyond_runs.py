@@ -1,0 +1,202 @@
+"""The runs behind PROFILE=beyond's learned rows (rl_mapping/experiments/beyond.py builds the
+table): the recipes, trained here (finished runs reused from the cache) or the shipped agents
+evaluated anew, the students' ensembles, and the lever records committed with the table.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from rl_mapping.config import EnvConfig, PPOConfig, TrainConfig
+from rl_mapping.experiments.cache import app_run, batch_runs
+from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.shipping import SHIPPED, ship, shipped_run
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.runinfo import write_json
+
+# The committed records of the lever rows without shipped weights (what TRAIN=0 reads).
+COMMITTED = Path(__file__).resolve().parents[2] / "results" / "beyond"
+# DART (Laskey et al. 2017) imitation of the carry-on sweep, the recipe: conf/experiment/dart.yaml.
+DART = recipe("dart")
+# DAgger(horizon), the recipe until DART's: conf/experiment/dagger_horizon.yaml.
+HORIZON = recipe("dagger_horizon")
+# A lever: the same with the paper's two observation channels only.
+TWO_CHANNELS = replace(HORIZON, env=EnvConfig())
+RECIPE = DART
+# The winning row: students of the recipe acting as one (nets.Ensemble, the mean of their
+# logits); seed e of the row is the students of seeds eK … eK + K − 1, K = ENSEMBLE. A lever
+# row: the first students in ensembles of SMALL_ENSEMBLE.
+ENSEMBLE = 5
+SMALL_ENSEMBLE = 3
+# models/<folder>/seed<e>/ensemble.json: the shipped ensembles of each size
+ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
+# A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
+# critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
+# episode).
+FINE_TUNE = replace(
+    HORIZON,
+    train=TrainConfig(
+        episodes=1024,
+        num_envs=32,
+        n_steps=60,
+        lr=1e-4,
+        lr_decay_every=10**9,
+        max_grad_norm=0.5,
+        value_coef=0.5,
+        reward_scale=0.1,
+        eval_every=256,
+        eval_maps=200,
+    ),
+    algo=PPOConfig(warmup_updates=50),
+)
+
+
+def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
+    """FINE_TUNE from each recipe run's weights, the seeds in one batch (cached)."""
+    apps = [
+        replace(
+            FINE_TUNE,
+            seed=run["config"]["seed"],
+            device=device,
+            algo=replace(FINE_TUNE.algo, init=run["run_dir"]),
+        )
+        for run in runs
+    ]
+    tuned = batch_runs(apps, root, "ppo")
+    for run, start in zip(tuned, runs, strict=True):
+        run["train_seconds"] = run["train_seconds"] + start["train_seconds"]  # imitation too
+    return tuned
+
+
+def recorded_runs(folder: Path) -> list[dict]:
+    """A lever's runs as committed in `folder/seed<s>/` (eval.json, its held-out curve from
+    train_returns.json): what TRAIN=0 shows for the rows without shipped weights."""
+    runs = []
+    for seed_dir in sorted(folder.glob("seed*")):
+        run = json.loads((seed_dir / "eval.json").read_text())
+        curve = seed_dir / "train_returns.json"
+        if "evals" not in run and curve.is_file():
+            run["evals"] = json.loads(curve.read_text())["evals"]
+        runs.append({**run, "run_dir": str(seed_dir), "recorded": True})
+    if not runs:
+        raise SystemExit(f"no records in {folder}: run `make reproduce-table PROFILE=beyond`")
+    return runs
+
+
+def shipped_agents(name: str, env: EnvConfig, device: str, seeds: int) -> list[dict]:
+    """The shipped agents models/<name>/seed<s>/ (s < `seeds`) evaluated anew on the 1000 maps."""
+    folders = [SHIPPED / name / f"seed{s}" for s in range(seeds)]
+    missing = [str(f) for f in folders if not f.is_dir()]
+    if missing:
+        raise SystemExit(f"no shipped agent in {missing}: train them (TRAIN=1 SHIP=1)")
+    return [{**shipped_run(f, name, device, 1000, env), "shipped": True} for f in folders]
+
+
+def ensemble_runs(
+    students: list[dict],
+    folders: list[Path],
+    device: str,
+    shipped: bool = False,
+    size: int = ENSEMBLE,
+) -> list[dict]:
+    """Students eK … eK + K − 1 as ensemble e (K = `size`) in `folders[e]`, on the 1000
+    held-out maps. Trained here: the folder's ensemble.json is written from the students' run
+    dirs and its eval.json reused while it names the same students. `shipped` (TRAIN=0): the
+    folder's own ensemble.json must name these students; it is evaluated anew."""
+    runs = []
+    for e, folder in enumerate(folders):
+        members = students[e * size : (e + 1) * size]
+        seeds = [m["config"]["seed"] for m in members]
+        dirs = [Path(m["run_dir"]).resolve() for m in members]
+        file, record = folder / ENSEMBLE_FILE, folder / "eval.json"
+        if not shipped:
+            write_ensemble(folder, dirs)
+        elif (
+            not file.is_file()
+            or [(folder / m).resolve() for m in json.loads(file.read_text())["members"]] != dirs
+        ):
+            raise SystemExit(f"{file} does not name the students {dirs}: TRAIN=1 SHIP=1 ships it")
+        cached = json.loads(record.read_text()) if record.is_file() and not shipped else None
+        if cached is None or cached.get("members") != seeds:
+            net, _, _ = load_agent(str(folder), RECIPE.env, device)
+            desc = f"ensemble {e} of students {seeds}"
+            cached = evaluate(
+                agent_policy(net), RECIPE.env, 1000, device=device, progress=True, desc=desc
+            )
+            cached["members"] = seeds
+            if not shipped:
+                write_json(record, cached)
+        runs.append(
+            {
+                **cached,
+                "train_seconds": float(sum(m["train_seconds"] for m in members)),
+                "episodes_trained": sum(m["episodes_trained"] for m in members),
+                "config": {"seed": e, "members": seeds},
+                "run_dir": str(folder),
+                "shipped": shipped,
+            }
+        )
+    return runs
+
+
+def member_records(seeds: int) -> list[dict]:
+    """The shipped students' own records (models/dart/seed<s>/eval.json), for TRAIN=0's
+    ensembles: their weights are read by the ensembles, their figures by the rows."""
+    records = []
+    for s in range(seeds):
+        file = SHIPPED / "dart" / f"seed{s}" / "eval.json"
+        if not file.is_file():
+            raise SystemExit(f"no shipped student {file.parent}: train them (TRAIN=1 SHIP=1)")
+        records.append(
+            {**json.loads(file.read_text()), "run_dir": str(file.parent), "shipped": True}
+        )
+    return records
+
+
+def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
+    """Export the recipe's students to models/dart/seed<s>/ and each ensemble (an
+    ensemble.json naming those, and its evaluation) to models/<ENSEMBLE_FOLDERS[size]>/seed<e>/:
+    what TRAIN=0 evaluates."""
+    import shutil
+
+    ship(students, "dart")
+    for size, together in ensembles.items():
+        for run in together:
+            folder = SHIPPED / ENSEMBLE_FOLDERS[size] / f"seed{run['config']['seed']}"
+            members = [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]]
+            write_ensemble(folder, members)
+            shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+
+
+def profile_runs(args, device: str, root: Path, out: Path):
+    """The runs behind the learned rows: trained (or reused from the cache in `root`) with
+    `args.train`, else the shipped agents evaluated anew and the committed lever records in
+    `out`/runs/. → (students, the first `args.seeds` students, each ensemble size's folders,
+    DAgger(horizon), its two-channel and its PPO runs)."""
+    seeds = range(args.seeds)
+    if args.train:
+        recipe, horizon = replace(RECIPE, device=device), replace(HORIZON, device=device)
+        students = [
+            app_run(replace(recipe, seed=s), root, f"dart-seed{s}")
+            for s in range(ENSEMBLE * args.seeds)
+        ]
+        runs = students[: args.seeds]
+        folders = {k: [root / f"dart-ensemble{k}-seed{e}" for e in seeds] for k in ENSEMBLE_FOLDERS}
+        dagger = [app_run(replace(horizon, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        lever = replace(TWO_CHANNELS, device=device)
+        two = [app_run(replace(lever, seed=s), root, f"dagger-seed{s}") for s in seeds]
+        tuned = fine_tuned(dagger, device, root)
+    else:
+        runs = shipped_agents("dart", RECIPE.env, device, args.seeds)
+        students = member_records(ENSEMBLE * args.seeds)
+        folders = {
+            k: [SHIPPED / f / f"seed{e}" for e in seeds] for k, f in ENSEMBLE_FOLDERS.items()
+        }
+        dagger = shipped_agents("dagger", HORIZON.env, device, args.seeds)
+        two = recorded_runs(COMMITTED / "runs" / "two_channels")
+        tuned = recorded_runs(COMMITTED / "runs" / "ppo")
+    return students, runs, folders, dagger, two, tuned

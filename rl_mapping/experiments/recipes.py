@@ -1,0 +1,47 @@
+"""Recipes as config: `conf/experiment/<name>.yaml`, read by train.py
+(`python train.py +experiment=<name>`) and by the table commands through `recipe` below, so a
+recipe's values live in one file."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from rl_mapping.compose import register_schemas, validate
+from rl_mapping.config import ConfigError, TrainApp
+
+CONF = Path(__file__).resolve().parents[2] / "conf"
+
+
+def names() -> list[str]:
+    """The recipes in conf/experiment/."""
+    return sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))
+
+
+def recipe(name: str, *overrides: str) -> TrainApp:
+    """The TrainApp that `python train.py +experiment=<name> <overrides…>` runs."""
+    if name not in names():
+        raise ConfigError(f"experiment={name!r} is not allowed: choose one of {names()}")
+    return validate(composed(name, overrides), TrainApp)
+
+
+@functools.lru_cache(maxsize=256)
+def _compose(name: str, overrides: tuple[str, ...]) -> str:
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    register_schemas()
+    GlobalHydra.instance().clear()
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"+experiment={name}", *overrides])
+    return OmegaConf.to_yaml({k: v for k, v in cfg.items() if k != "hydra"})
+
+
+def composed(name: str, overrides: tuple[str, ...] = ()) -> dict:
+    """Hydra's composition of the recipe (a fresh dict each call; Hydra runs once per
+    recipe and overrides: it takes ~0.5 s, and the tables and tests ask many times)."""
+    container = OmegaConf.to_container(OmegaConf.create(_compose(name, tuple(overrides))))
+    assert isinstance(container, dict)
+    return container

@@ -1,0 +1,366 @@
+"""`make reproduce-table`: the paper's Table 1, its figures and a rollout, from one command.
+
+Trains the three architectures (or loads the shipped checkpoints with --train 0), evaluates
+them and the baselines on the same held-out maps, and writes results/table.md, table.json,
+learning_curves.png, environment.png and rollout.gif, all generated from the runs' JSON.
+Finished runs are reused (rl_mapping.experiments.cache): a run dir is named by a hash of its
+config and skipped when its eval.json exists; an interrupted run resumes from its last
+checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures in
+rl_mapping.experiments.figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.experiments.cache import app_run, baseline_run, batch_runs
+from rl_mapping.experiments.figures import plot_environment, plot_learning_curves
+from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.shipping import ship, shipped_runs
+from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
+from rl_mapping.experiments.verify import RETURNS_FILE
+from rl_mapping.hardware import resolve_device
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.bound import upper_bound
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
+from rl_mapping.runinfo import provenance, write_json
+
+TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
+BASELINE_NAMES = (
+    "oracle_sweep",
+    "sweep",
+    "horizon",
+    "frontier",
+    "frontier_classic",
+    "myopic",
+    "infogain",
+    "random",
+)
+PROFILES = ["paper", "quick", "smoke", "beyond", "rl", "settings"]
+DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3, "settings": 3}
+
+
+@dataclass(frozen=True)
+class Budget:
+    episodes: int  # training episodes (0: not trained in this profile on this device)
+    eval_episodes: int  # held-out maps for the learned agent
+    note: str = ""
+    num_envs: int = 1  # 1: the paper's single env; 16: our lock-step batch (`quick`)
+    eval_every: int = 0  # episodes between 200-map held-out evaluations (the eval/return curve)
+
+
+def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
+    gpu = device.startswith("cuda")
+    if profile == "paper":  # the recipes conf/experiment/paper_<arch>.yaml
+        budgets = {arch: recipe_budget(recipe(f"paper_{arch}")) for arch in ("mlp", "cnn")}
+        resnet = recipe_budget(recipe("paper_resnet"))
+        no_gpu = Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
+        return {**budgets, "resnet": resnet if gpu else no_gpu}
+    if profile == "quick":  # ours: 16 lock-step envs, 16× fewer updates than the paper's
+        resnet = Budget(500, 1000, "", 16) if gpu else Budget(16, 20, "a CPU-sized smoke run", 16)
+        return {
+            "mlp": Budget(2_000, 1000, "", 16),
+            "cnn": Budget(2_500, 1000, "", 16),
+            "resnet": resnet,
+        }
+    if profile == "smoke":  # for the tests: every code path in seconds
+        return {
+            "mlp": Budget(16, 20, "", 8),
+            "cnn": Budget(16, 20, "", 8),
+            "resnet": Budget(0, 0, "smoke"),
+        }
+    raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+
+
+def recipe_budget(app: TrainApp) -> Budget:
+    """A recipe's training budget (what a profile varies; the rest is the paper's)."""
+    train = app.train
+    return Budget(train.episodes, train.eval_episodes, "", train.num_envs, train.eval_every)
+
+
+def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig | None = None):
+    train = TrainConfig(
+        episodes=budget.episodes,
+        eval_episodes=budget.eval_episodes,
+        num_envs=budget.num_envs,
+        eval_every=budget.eval_every,
+    )
+    return TrainApp(
+        env=env or EnvConfig(), arch=ArchConfig(name=arch), train=train, seed=seed, device=device
+    )
+
+
+def arch_run(
+    arch: str,
+    seed: int,
+    budget: Budget,
+    device: str,
+    root: Path,
+    env: EnvConfig | None = None,
+    name: str | None = None,
+) -> dict:
+    """Train `arch` in `env` (default: the paper's) for the budget, evaluate it, or reuse the
+    finished run of the same config: run dirs are `<name>-<config hash>` under `root`."""
+    app = budget_app(arch, seed, budget, device, env)
+    return app_run(app, root, name or f"{arch}-seed{seed}")
+
+
+def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
+    """Every approach on the Prim's-maze prior; learned agents trained on the paper's prior
+    are evaluated there as a transfer (policy.transfer)."""
+    env = EnvConfig(map="prims")
+    rows: list[dict[str, Any]] = []
+    for arch, arch_runs in runs.items():
+        run = arch_runs[0]
+        path = Path(run["run_dir"]) / f"eval_prims_{maps}.json"
+        if path.is_file():
+            result = json.loads(path.read_text())
+        else:
+            net, _, _ = load_agent(run["run_dir"], env, device, transfer=True)
+            result = evaluate(
+                agent_policy(net),
+                env,
+                min(maps, run["episodes"]),
+                device=device,
+                progress=True,
+                desc=f"{arch} on mazes",
+            )
+            write_json(path, result)
+        rows.append(
+            {
+                "approach": arch,
+                **result,
+                "maps": result["episodes"],
+                "paper_env": False,
+                "budget": f"trained {run['episodes_trained']} episodes on bernoulli",
+            }
+        )
+    for name in BASELINE_NAMES:
+        result = baseline_run(name, device, root, maps, env)
+        rows.append(
+            {
+                "approach": name,
+                **result,
+                "maps": result["episodes"],
+                "paper_env": False,
+                "budget": "no training",
+            }
+        )
+    for row in rows:
+        row.pop("returns", None), row.pop("entropy_curve", None)
+    header = (
+        f"Every approach on {maps} held-out Prim's mazes (`env.map=prims`); the learned agents "
+        "were trained on the paper's Bernoulli(0.1) prior and are evaluated here as a transfer."
+    )
+    return {"meta": {"header": header}, "rows": rows}
+
+
+def parse_args() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--profile", default="paper", choices=PROFILES)
+    parser.add_argument(
+        "--seeds", type=int, default=None, help="training seeds (default: 3 paper/beyond, else 1)"
+    )
+    parser.add_argument(
+        "--train", type=int, default=1, choices=(0, 1), help="0: use the shipped checkpoints"
+    )
+    parser.add_argument("--device", default="auto")
+    parser.add_argument(
+        "--out",
+        default=None,
+        help="default: outputs/tables/<profile>; with --publish 1 the committed pages, "
+        "results (paper) or results/<profile>",
+    )
+    parser.add_argument(
+        "--publish",
+        type=int,
+        default=0,
+        choices=(0, 1),
+        help="1: rewrite the committed pages in results/ (a maintainer's flag, PUBLISH=1)",
+    )
+    parser.add_argument("--root", default="outputs/reproduce")
+    parser.add_argument(
+        "--maze", type=int, default=0, choices=(0, 1), help="1: add the maze-prior table"
+    )
+    parser.add_argument(
+        "--ship",
+        type=int,
+        default=0,
+        choices=(0, 1),
+        help="1: export the trained runs' weights and eval.json to models/<arch>/seed<s>/ "
+        "(what --train 0 evaluates); paper and beyond profiles only",
+    )
+    parser.add_argument(
+        "--train-only",
+        default=None,
+        choices=TABLE_ARCHS,
+        help="train (or finish) this architecture's seeds into the run cache and stop, writing "
+        "no table: `make train-paper` runs one such process per architecture side by side",
+    )
+    args = parser.parse_args()
+    if args.out is None:
+        committed = "results" if args.profile == "paper" else f"results/{args.profile}"
+        args.out = committed if args.publish else f"outputs/tables/{args.profile}"
+    if args.seeds is None:
+        args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
+    if args.seeds < 1:
+        raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
+    if args.ship and (args.profile not in ("paper", "beyond", "rl", "settings") or not args.train):
+        raise SystemExit(
+            f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
+            "models/ ships the paper, beyond, rl and settings profiles' trained runs "
+            "(PROFILE=paper|beyond|rl|settings TRAIN=1)"
+        )
+    return args
+
+
+def arch_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], list[dict]]:
+    """Each architecture's runs (trained, reused or shipped) and its row, or a "not run" row
+    saying why. → (runs by arch, rows)."""
+    budgets = profile_budgets(args.profile, device)
+    runs: dict[str, list[dict]] = {}
+    rows: list[dict[str, Any]] = []
+    for arch in TABLE_ARCHS:
+        budget = budgets[arch]
+        if args.train:
+            if budget.episodes == 0:
+                rows.append({"approach": arch, "not_run": True, "note": budget.note})
+                continue
+            apps = [budget_app(arch, s, budget, device) for s in range(args.seeds)]
+            runs[arch] = batch_runs(apps, root, arch)
+        else:
+            shipped = shipped_runs(arch, device, 20 if args.profile == "smoke" else 1000)
+            if not shipped:  # a budget this device cannot run says so, as TRAIN=1 would
+                note = budget.note or f"no shipped checkpoint in models/{arch}/: train it (TRAIN=1)"
+                rows.append({"approach": arch, "not_run": True, "note": note})
+                continue
+            runs[arch] = shipped
+        row = arch_row(arch, runs[arch], bool(args.train))
+        if budget.note and args.train:
+            row["budget"] += f"; {budget.note}"
+        rows.append(row)
+    return runs, rows
+
+
+def baseline_row(name: str, result: dict) -> dict[str, Any]:
+    """A hand-made policy's row: its cached evaluation without the per-map lists."""
+    row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
+    return {"approach": name, **row, "maps": result["episodes"], "budget": "no training"}
+
+
+def verdict(rows: list[dict], myopic: dict) -> tuple[dict | None, str | None]:
+    """The best learned row and one sentence placing it against myopic's 95% CI."""
+    learned = [r for r in rows if r["approach"] in TABLE_ARCHS and not r.get("not_run")]
+    if not learned:
+        return None, None
+    best = max(learned, key=lambda r: r["mean"])
+    beats = best["ci95"][0] > myopic["ci95"][1]
+    overlap = best["ci95"][1] >= myopic["ci95"][0]
+    word = "beats" if beats else ("does not clearly beat" if overlap else "falls below")
+    return best, (
+        f"Best learned agent: {LABELS[best['approach']]} {best['mean']:.2f} "
+        f"(95% CI {best['ci95'][0]:.1f}–{best['ci95'][1]:.1f}) {word} myopic "
+        f"{myopic['mean']:.2f} (95% CI {myopic['ci95'][0]:.1f}–{myopic['ci95'][1]:.1f}) "
+        "on the same held-out maps."
+    )
+
+
+def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool) -> str:
+    """learning_curves.png (trained runs), environment.png and rollout.gif of the best learned
+    agent (myopic if none). → who the rollout shows."""
+    if runs and train:
+        plot_learning_curves(runs, baselines, out / "learning_curves.png")
+    if best:
+        net, _, _ = load_agent(best["run_dirs"][0], EnvConfig(), device)
+        policy, who = agent_policy(net), LABELS[best["approach"]]
+    else:
+        policy, who = make_policy("myopic"), "Myopic"
+    frames = episode_frames(policy, device)
+    plot_environment(frames, 100, out / "environment.png")
+    save_gif(frames[::2], out / "rollout.gif")
+    return who
+
+
+def main() -> None:
+    args = parse_args()
+    start = time.perf_counter()
+    device = resolve_device(args.device)
+    if args.profile == "beyond":
+        from rl_mapping.experiments import beyond
+
+        beyond.main(args, device)
+        return
+    if args.profile == "rl":
+        from rl_mapping.experiments import reward
+
+        reward.main(args, device)
+        return
+    if args.profile == "settings":
+        from rl_mapping.experiments import settings
+
+        settings.main(args, device)
+        return
+    root = Path(args.root) / args.profile
+    if args.train_only:
+        budget = profile_budgets(args.profile, device)[args.train_only]
+        if budget.episodes == 0:
+            raise SystemExit(f"--train-only {args.train_only}: {budget.note}")
+        apps = [budget_app(args.train_only, s, budget, device) for s in range(args.seeds)]
+        batch_runs(apps, root, args.train_only)
+        return
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    maps = 30 if args.profile == "smoke" else 1000
+    # baselines depend on the env and the maps only: one cache for every profile
+    baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
+    runs, rows = arch_rows(args, device, root)
+    rows += [baseline_row(name, baselines[name]) for name in BASELINE_NAMES]
+    best, sentence = verdict(rows, baselines["myopic"])
+    meta = {
+        "profile": args.profile,
+        "seeds": args.seeds,
+        "trained": bool(args.train),
+        **provenance(device),
+        "wall_seconds": 0.0,
+        "maps": maps,
+        "bound": upper_bound(EnvConfig()),
+        "train_minutes": sum(train_seconds(rs) for rs in runs.values()) / 60,
+        "train_minutes_by_arch": {arch: train_seconds(rs) / 60 for arch, rs in runs.items()},
+    }
+    meta["rollout_policy"] = draw(runs, baselines, best, device, out, bool(args.train))
+    if args.maze:
+        maze = maze_table(runs, device, root, 20 if args.profile == "smoke" else 1000)
+        write_json(out / "maze_table.json", maze)
+        (out / "maze_table.md").write_text(table_markdown(maze))
+        print(table_markdown(maze))
+    if args.ship:
+        for arch, arch_runs in runs.items():
+            ship(arch_runs, arch)
+    meta["wall_seconds"] = time.perf_counter() - start
+    table = {"meta": meta, "rows": rows, "verdict": sentence}
+    write_json(out / "table.json", table)
+    (out / "table.md").write_text(table_markdown(table))
+    # each planner's per-map returns: what `make verify` compares a fresh evaluation with
+    planner_returns = {
+        name: {"returns": baselines[name]["returns"], "seconds": baselines[name]["seconds"]}
+        for name in BASELINE_NAMES
+    }
+    write_json(out / RETURNS_FILE, {"seed": 0, "maps": maps, "returns": planner_returns})
+    print(table_markdown(table))
+    print(f"wrote {out}/" + ("" if args.publish else " (PUBLISH=1 rewrites results/ instead)"))
+
+
+if __name__ == "__main__":
+    from rl_mapping.experiments.runs import exit_codes
+
+    with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
+        main()

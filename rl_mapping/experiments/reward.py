@@ -1,0 +1,263 @@
+"""`make reproduce-table PROFILE=rl`: agents trained by reward alone against every planner.
+
+The recipe is `conf/experiment/ppo_reward.yaml` (PPO + GAE, the egocentric net, the
+failed-move / time / visited channels; no teacher, no planner, no imitation weights). Honest
+selection: every choice of the recipe (its levers, its length) was read off the validation
+maps of its `train.eval_seed`; Table 1's maps (eval.seed 0) are the test set, read here once
+per row. Each row shows both: the test maps (the headline) and the validation maps.
+
+TRAIN=1 trains `--seeds` seeds (finished runs reused from the cache, an interrupted one
+resumed) and evaluates each on the 1000 test maps, sampling from π and greedy; TRAIN=0
+evaluates the shipped agents (models/ppo_reward/seed<s>/) anew on the test maps and reads
+their training records (validation curve and 1000-map validation result) from their
+eval.json. The planners run on both map sets (cached). Writes results/rl/table.json and .md,
+learning_curves.png (validation return against training wall-clock) and rollout.gif.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from rl_mapping.config import EnvConfig
+from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.experiments.cache import app_run
+from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.shipping import keep_run_records, ship
+from rl_mapping.experiments.study import (
+    MAPS,
+    PAPER_MARKS,
+    PLANNERS,
+    RESULTS,
+    TEST_SEED,
+    Study,
+    best_planner,
+    planner_row,
+    plot_curves,
+    recipe_rows,
+    rows_markdown,
+    shipped_runs,
+    time_to_line,
+)
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.bound import upper_bound
+from rl_mapping.runinfo import provenance, write_json
+
+RECIPE = "ppo_reward"
+COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
+# Levers tried against the recipe, each its overrides on top of it: trained by
+# `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
+# curves kept in results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same
+# episodes.
+LEVERS = {"lr3e-4": ("train.lr=3e-4",)}
+# Validation returns the learned agent is timed to: myopic, the frontier planner and the
+# carry-on sweep of Table 1's maps (the issue's marks).
+MARKS = PAPER_MARKS
+
+
+def study() -> Study:
+    return Study(
+        recipe=RECIPE,
+        label="PPO from reward alone, egocentric net + failed-move, time and visited channels "
+        "(ours)",
+        committed=COMMITTED,
+        planners=PLANNERS,
+        marks=MARKS,
+    )
+
+
+def table_markdown(table: dict) -> str:
+    meta, rows = table["meta"], table["rows"]
+    learned, hand = rows[0], best_planner(rows)
+    lines = [
+        f"Test maps: the {meta['maps']} of Table 1 (eval.seed {meta['test_seed']}); every "
+        f"choice made on the validation maps (eval.seed {meta['validation_seed']}, "
+        f"{meta['maps']} maps). Learned rows: {meta['seeds']} training seeds pooled, sampling "
+        f"from π unless greedy. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}"
+        f"; agents {'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
+        "",
+        *rows_markdown(rows),
+        "",
+        f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f}; "
+        f"the reward-trained agent is {learned['mean'] - hand['mean']:+.2f} from it on the test "
+        f"maps. Ceiling {meta['bound']:.2f} (`python -m rl_mapping.policies.bound`).",
+        "",
+        time_to_line(study(), learned),
+        "",
+        f"Reproduce a seed from its shipped weights: `{learned['evaluate']}` (add eval.seed=… "
+        "for maps of your own).",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -> None:
+    """Train (or load the shipped) seeds of the recipe, with `overrides` on top (the tests'
+    small budgets), evaluate them and the planners on `maps` maps of both sets, write the
+    table, the curves and a GIF."""
+    start = time.perf_counter()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    root = Path(args.root)
+    app = recipe(RECIPE, f"device={device}", *overrides)
+    the = study()
+    if args.train:
+        runs = [
+            app_run(
+                recipe(RECIPE, f"seed={s}", f"device={device}", *overrides),
+                root / "rl",
+                f"{RECIPE}-seed{s}",
+            )
+            for s in range(args.seeds)
+        ]
+    else:
+        runs = shipped_runs(the, args.seeds)
+    rows = recipe_rows(the, runs, app, device, maps)
+    planners = [
+        planner_row(the, name, policy, app.env, device, root, app.train.eval_seed, maps)
+        for name, policy in PLANNERS.items()
+    ]
+    rows += planners
+    meta = {
+        "profile": "rl",
+        "recipe": f"python train.py +experiment={RECIPE}",
+        "trained": bool(args.train),
+        "maps": maps,
+        "test_seed": TEST_SEED,
+        "validation_seed": app.train.eval_seed,
+        "seeds": args.seeds,
+        **provenance(device),
+        "bound": upper_bound(EnvConfig()),
+        "train_seconds": rows[0]["train_seconds"],
+    }
+    if args.train:
+        kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
+        keep_run_records(runs, out / "runs", kept)
+    if getattr(args, "ship", 0):
+        ship(runs, RECIPE)
+    title = "PPO from reward alone: return on validation maps during training"
+    plot_curves(runs, planners, out / "learning_curves.png", title)
+    best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
+    net, _, _ = load_agent(best["run_dir"], app.env, device)
+    save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")
+    meta["wall_seconds"] = time.perf_counter() - start
+    tried = lever_lines(runs, COMMITTED / "levers")
+    table = {"meta": meta, "rows": rows, "levers": tried}
+    write_json(out / "table.json", table)
+    (out / "table.md").write_text(table_markdown(table))
+    levers = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
+    (out / "levers.md").write_text(levers + "\n")
+    print(table_markdown(table))
+    print(levers)
+
+
+def train_seed(
+    seed: int, device: str = "cpu", root: str = "outputs/reproduce", lever: str | None = None
+) -> dict:
+    """Seed `seed` of the recipe (with a lever's overrides) in the profile's cache: the exact
+    run TRAIN=1 makes (reused when finished, resumed when interrupted). `make train-rl` runs
+    the recipe's seeds side by side."""
+    extra = LEVERS[lever] if lever else ()
+    app = recipe(RECIPE, f"seed={seed}", f"device={device}", *extra)
+    name = f"{RECIPE}-{lever}" if lever else RECIPE
+    return app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
+
+
+AVERAGING = COMMITTED / "levers" / "averaging.json"
+# train.average_last's options against the final weights, on each seed's finished run: the
+# newest saves of the run (final.pt first) averaged weight by weight, or as a logit ensemble.
+AVERAGING_OPTIONS = {  # name: (saves, as an ensemble)
+    "final weights": (1, False),
+    "last 2": (2, False),
+    "last 4": (4, False),
+    "last 4, logit ensemble": (4, True),
+}
+
+
+def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int = MAPS) -> dict:
+    """Each averaging option of each seed's cached run on `maps` validation maps (the choice
+    of `train.average_last`, results/rl/README.md item 6): `python -m rl_mapping.experiments.reward
+    --compare-averaging`, written to results/rl/levers/averaging.json (a seed not in the cache
+    is trained first, as TRAIN=1 would)."""
+    import tempfile
+
+    from rl_mapping import checkpoint
+    from rl_mapping.learners.loading import write_ensemble
+    from rl_mapping.policies.evaluation import evaluate
+
+    app = recipe(RECIPE)
+    means: dict[str, list[float]] = {name: [] for name in AVERAGING_OPTIONS}
+    with tempfile.TemporaryDirectory() as tmp:
+        for seed in range(seeds):
+            saves = checkpoint.candidates(train_seed(seed, root=root)["run_dir"])
+            for name, (last, ensemble) in AVERAGING_OPTIONS.items():
+                files, folder = saves[:last][::-1], Path(tmp) / f"{seed}-{name}"
+                if ensemble:
+                    write_ensemble(folder, files)
+                elif last > 1:
+                    checkpoint.average(files, folder / checkpoint.CHECKPOINT_DIR / "final.pt")
+                path = files[0] if last == 1 else folder
+                net, _, _ = load_agent(str(path), app.env, "cpu")
+                result = evaluate(agent_policy(net), app.env, maps, app.train.eval_seed)
+                means[name].append(result["mean"])
+                print(f"seed {seed}, {name}: {result['mean']:.2f}")
+    record = {"maps": maps, "validation_seed": app.train.eval_seed, "seed_means": means}
+    write_json(AVERAGING, record)
+    return record
+
+
+def averaging_line(path: Path = AVERAGING) -> list[str]:
+    """The averaging options' validation means (`compare_averaging`), for levers.md."""
+    if not path.is_file():
+        return []
+    record = json.loads(path.read_text())
+    options = "; ".join(
+        f"{name} {' / '.join(f'{m:.2f}' for m in seeds)} (mean {sum(seeds) / len(seeds):.2f})"
+        for name, seeds in record["seed_means"].items()
+    )
+    return [f"- saves averaged (`train.average_last`), {record['maps']} maps, seeds: {options}"]
+
+
+def lever_lines(runs: list[dict], levers: Path) -> list[str]:
+    """For each lever kept in `levers`/<name>/seed<s>/train_returns.json: its validation
+    curve beside the recipe's same seed at the same episodes (a lever stopped early shows
+    the points it reached)."""
+    recipe_curves = {r["config"]["seed"]: r.get("evals") or [] for r in runs}
+    lines = []
+    for folder in sorted(p for p in levers.glob("*/seed*") if (p / "train_returns.json").is_file()):
+        seed = int(folder.name.removeprefix("seed"))
+        curve = json.loads((folder / "train_returns.json").read_text())["evals"]
+        base = {e["episode"]: e["return"] for e in recipe_curves.get(seed, [])}
+        points = ", ".join(
+            f"{e['episode']}: {e['return']:.1f}"
+            + (f" ({base[e['episode']]:.1f})" if e["episode"] in base else "")
+            for e in curve
+        )
+        overrides = " ".join(LEVERS.get(folder.parent.name, ("?",)))
+        lines.append(f"- `{overrides}`, seed {seed}: episode: validation return (recipe) {points}")
+    return lines + averaging_line()
+
+
+if __name__ == "__main__":
+    import argparse
+
+    import torch
+
+    from rl_mapping.experiments.runs import exit_codes
+
+    parser = argparse.ArgumentParser(description="train one seed of the rl profile's recipe")
+    what = parser.add_mutually_exclusive_group(required=True)
+    what.add_argument("--train-seed", type=int)
+    what.add_argument(
+        "--compare-averaging", action="store_true", help="train.average_last's options"
+    )
+    parser.add_argument("--lever", choices=sorted(LEVERS), default=None)
+    parser.add_argument("--root", default="outputs/reproduce")
+    args = parser.parse_args()
+    torch.set_num_threads(1)  # one process a core: `make train-rl`
+    with exit_codes():
+        if args.compare_averaging:
+            compare_averaging(root=args.root)
+        else:
+            print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])

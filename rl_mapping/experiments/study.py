@@ -1,0 +1,339 @@
+"""A recipe's seeds against the hand-made policies on two map sets: the results layer of the
+reward-only profile (`reward.py`, PROFILE=rl) and the hard settings (`settings.py`,
+PROFILE=settings).
+
+Honest selection: every choice of a recipe (its levers, its length, sampled or greedy) is read
+off the validation maps of its `train.eval_seed`; the test maps (eval.seed 0 of the setting's
+prior and sensor) are read once per final row. A `Study` names the recipe, where its records
+are committed, the planners it is compared with and the marks its curve is timed to; the
+functions below build its rows from the runs' own records.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rl_mapping.config import EnvConfig, TrainApp
+from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.experiments.cache import baseline_run
+from rl_mapping.experiments.shipping import SHIPPED
+from rl_mapping.experiments.tables import LABELS, time_to
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.evaluation import evaluate, pooled, summarize
+from rl_mapping.runinfo import write_json
+
+TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
+# The paper env's planners on the test maps (myopic, the frontier planner, the carry-on sweep):
+# the returns a learned agent's curve is timed to there.
+PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
+MAPS = 1000
+RESULTS = Path(__file__).resolve().parents[2] / "results"
+# Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
+# in its row); the carry-on sweep is a configured sweep.
+PLANNERS = {
+    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
+    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
+    "sweep": PolicyConfig(name="sweep"),
+    "horizon": PolicyConfig(name="horizon"),
+    "frontier": PolicyConfig(name="frontier"),
+    "frontier_classic": PolicyConfig(name="frontier_classic"),
+    "myopic": PolicyConfig(name="myopic"),
+    "infogain": PolicyConfig(name="infogain"),
+    "random": PolicyConfig(name="random"),
+}
+
+
+@dataclass(frozen=True)
+class Study:
+    recipe: str  # conf/experiment/<recipe>.yaml
+    label: str  # the learned row's label
+    committed: Path  # results/<…>: runs/seed<s>/ records and levers/ kept with the table
+    planners: dict[str, PolicyConfig]
+    marks: dict[str, float] = field(default_factory=dict)  # validation returns timed to
+    setting: str = "paper"
+
+
+def env_overrides(env: EnvConfig) -> list[str]:
+    """The `env.<key>=<value>` overrides that make the paper's env into `env`."""
+    default = asdict(EnvConfig())
+    return [
+        f"env.{key}={str(value).lower() if isinstance(value, bool) else value}"
+        for key, value in asdict(env).items()
+        if default[key] != value
+    ]
+
+
+def evaluate_command(folder: str, env: EnvConfig, greedy: bool = False) -> str:
+    """The evaluate.py command line that reproduces a shipped agent's row."""
+    parts = ["python evaluate.py policy=checkpoint", f"policy.path={folder}", *env_overrides(env)]
+    return " ".join(parts + (["policy.greedy=true"] if greedy else []))
+
+
+def world(env: EnvConfig) -> EnvConfig:
+    """`env` without the learned agent's extra observation channels: the planners' env (they
+    read the belief, not observations), so their cached evaluations are shared across
+    recipes."""
+    return replace(
+        env, time_channel=False, bump_channel=False, visited_channel=False, coord_channels=False
+    )
+
+
+def tenth(returns: np.ndarray) -> float:
+    return float(np.percentile(returns, 10))
+
+
+def _agent_eval(
+    study: Study, run: dict, env: EnvConfig, seed: int, device: str, greedy: bool, maps: int
+) -> dict:
+    net, _, _ = load_agent(run["run_dir"], env, device)
+    which = "test" if seed == TEST_SEED else "validation"
+    mode = "greedy" if greedy else "sampled"
+    desc = f"{study.recipe} seed {run['config']['seed']} ({mode}, {which} maps)"
+    policy = agent_policy(net, greedy=greedy)
+    return evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
+
+
+def test_result(
+    study: Study, run: dict, env: EnvConfig, device: str, greedy: bool, maps: int = MAPS
+) -> dict:
+    """`run`'s final weights on `maps` test maps; cached in a trained run's dir (a shipped
+    agent is evaluated anew each time: that is what TRAIN=0 checks)."""
+    path = Path(run["run_dir"]) / f"eval_test{'_greedy' if greedy else ''}.json"
+    if path.is_file() and not run.get("shipped"):
+        cached = json.loads(path.read_text())
+        if cached["episodes"] == maps:
+            return cached
+    result = _agent_eval(study, run, env, TEST_SEED, device, greedy, maps)
+    if not run.get("shipped"):
+        write_json(path, result)
+    return result
+
+
+def greedy_validation(
+    study: Study, run: dict, env: EnvConfig, seed: int, device: str, maps: int
+) -> dict:
+    """`run`'s final weights acting greedily on `maps` validation maps (`seed`): the other
+    half of the sampled-or-greedy choice, made on these maps. Cached in a trained run's dir
+    and kept with the table's records (<committed>/runs/), which a shipped agent reads."""
+    name = "eval_validation_greedy.json"
+    path = Path(run["run_dir"]) / name
+    if run.get("shipped"):
+        path = study.committed / "runs" / f"seed{run['config']['seed']}" / name
+    if path.is_file():
+        cached = json.loads(path.read_text())
+        if cached["episodes"] == maps:
+            return cached
+    result = _agent_eval(study, run, env, seed, device, True, maps)
+    write_json(path, result)
+    return result
+
+
+def recipe_rows(
+    study: Study, runs: list[dict], app: TrainApp, device: str, maps: int = MAPS
+) -> list[dict]:
+    """The recipe's two rows, sampling from π and greedy, the one with the higher validation
+    mean first and marked `selected` (the choice made on validation maps)."""
+    seed = app.train.eval_seed
+    rows = []
+    for greedy in (False, True):
+        if greedy:
+            validation = [
+                greedy_validation(study, r, app.env, seed, device, maps)["mean"] for r in runs
+            ]
+        else:
+            validation = [r["mean"] for r in runs if r.get("eval_seed") == seed]
+        tests = [test_result(study, run, app.env, device, greedy, maps) for run in runs]
+        rows.append(recipe_row(study, runs, tests, validation, app, greedy))
+    best = max(rows, key=lambda r: r["validation_mean"])
+    best["selected"] = True
+    return [best, *(r for r in rows if r is not best)]
+
+
+def labelled(label: str, app: TrainApp) -> str:
+    """A recipe's label, saying when its agent is its last saves' mean (train.average_last)."""
+    n, ours = app.train.average_last, " (ours)"
+    if not n:
+        return label
+    mark = ours if label.endswith(ours) else ""
+    return f"{label.removesuffix(ours)}, its last {n} saves averaged{mark}"
+
+
+def recipe_row(
+    study: Study,
+    runs: list[dict],
+    tests: list[dict],
+    validation: list[float],
+    app: TrainApp,
+    greedy: bool,
+) -> dict:
+    """A recipe's row: test maps pooled over the seeds (and each seed's mean), the
+    validation maps beside them (`validation`: each seed's mean), the training time and time
+    to score."""
+    folder = f"models/{study.recipe}/seed0"
+    return {
+        "approach": study.recipe + ("_greedy" if greedy else ""),
+        "label": labelled(study.label, app) + (" — greedy" if greedy else ""),
+        "setting": study.setting,
+        "signal": "reward",
+        "selected_on": app.train.eval_seed,
+        "eval_seed": TEST_SEED,
+        **pooled(tests),
+        "validation_mean": float(np.mean(validation)),
+        "validation_seed_means": validation,
+        "train_seconds": float(sum(r["train_seconds"] for r in runs)),
+        "episodes_trained": runs[0]["episodes_trained"],
+        "time_to": {
+            name: [time_to(r.get("evals") or [], mark) for r in runs]
+            for name, mark in study.marks.items()
+        },
+        "evaluate": evaluate_command(folder, app.env, greedy),
+        "run_dirs": [r["run_dir"] for r in runs],
+    }
+
+
+def planner_row(
+    study: Study,
+    name: str,
+    policy: PolicyConfig,
+    env: EnvConfig,
+    device: str,
+    root: Path,
+    validation_seed: int,
+    maps: int = MAPS,
+    validation_maps: int | None = None,
+) -> dict:
+    """A hand-made policy on `maps` test maps and on `validation_maps` (default `maps`)
+    validation maps, both cached. One that cannot run in `env` (a planner built for the local
+    sensor) is a row that says why."""
+    from rl_mapping.policies.registry import ORACLES
+
+    label = LABELS.get(name, name) + (" (oracle)" if policy.name in ORACLES else "")
+    row: dict[str, Any] = {
+        "approach": name,
+        "label": label,
+        "setting": study.setting,
+        "signal": "hand-made",
+        "eval_seed": TEST_SEED,
+    }
+    env = world(env)
+    try:
+        test = baseline_run(policy.name, device, root, maps, env=env, policy=policy)
+    except ValueError as err:  # refused for this env: the reason is the row
+        return {**row, "cannot_run": str(err)}
+    valid = baseline_run(
+        policy.name,
+        device,
+        root,
+        validation_maps or maps,
+        env=env,
+        policy=policy,
+        seed=validation_seed,
+    )
+    returns = np.asarray(test["returns"])
+    return {
+        **row,
+        **summarize(returns),
+        "p10": tenth(returns),
+        "maps": maps,
+        "validation_mean": valid["mean"],
+        "validation_maps": valid["episodes"],
+        "coverage": test["coverage"],
+    }
+
+
+def shipped_runs(study: Study, seeds: int) -> list[dict]:
+    """models/<recipe>/seed<s>/: the training record (validation result and curve) of each
+    shipped agent, for TRAIN=0 (its test maps are evaluated anew)."""
+    runs = []
+    for s in range(seeds):
+        folder = SHIPPED / study.recipe / f"seed{s}"
+        record = folder / "eval.json"
+        if not record.is_file():
+            raise SystemExit(f"no shipped agent in {folder}: train it (TRAIN=1 SHIP=1)")
+        runs.append({**json.loads(record.read_text()), "run_dir": str(folder), "shipped": True})
+    return runs
+
+
+def best_planner(rows: list[dict]) -> dict:
+    """The best hand-made row that ran without the true map."""
+    return max(
+        (
+            r
+            for r in rows
+            if r["signal"] == "hand-made" and "oracle" not in r["approach"] and "mean" in r
+        ),
+        key=lambda r: r["mean"],
+    )
+
+
+def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) -> None:
+    """Each seed's validation curve against training wall-clock, with the planners'
+    validation means as levels."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for i, run in enumerate(runs):
+        evals = run.get("evals") or []
+        x = [e["train_seconds"] / 60 for e in evals]
+        ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))
+    levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
+    for row, style in zip(levels, styles, strict=False):
+        ax.axhline(row["validation_mean"], color="k", ls=style, lw=0.8, label=row["label"])
+    ax.set_xlabel("training wall-clock (min, evaluations excluded)")
+    ax.set_ylabel("validation return (nats)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=5.5, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def rows_markdown(rows: list[dict]) -> list[str]:
+    """The table's header and one line per row (a planner that cannot run says why)."""
+    lines = [
+        "| Approach | signal | test: mean ± std | 95% CI | 10th pct | across seeds (min–max) | "
+        "validation mean | training s |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        if "cannot_run" in r:
+            lines.append(f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||")
+            continue
+        seeds = (
+            f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
+            if r.get("seed_means")
+            else "–"
+        )
+        valid = f"{r['validation_mean']:.2f}" if r.get("validation_mean") is not None else "–"
+        train = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
+        label = r["label"] + (" **(selected on validation)**" if r.get("selected") else "")
+        lines.append(
+            f"| {label} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
+            f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {r['p10']:.1f} | {seeds} | {valid} | "
+            f"{train} |"
+        )
+    return lines
+
+
+def time_to_line(study: Study, row: dict) -> str:
+    return (
+        "Time to score (training wall-clock until the validation curve first reaches it, per "
+        "seed): "
+        + "; ".join(
+            f"{name} ({study.marks[name]:.1f}): "
+            + ", ".join("never" if t is None else f"{t / 60:.1f} min" for t in times)
+            for name, times in row["time_to"].items()
+        )
+        + "."
+    )

@@ -1,0 +1,229 @@
+"""Table 1's rows and page: the paper's printed figures, the labels, a learned row built from
+its seeds' runs, and the markdown `make reproduce-table` writes (results/table.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rl_mapping.policies.evaluation import pooled
+from rl_mapping.policies.registry import ORACLES
+from rl_mapping.runinfo import short_revision
+
+# The paper's Table 1 (SPEC.md).
+PAPER = {
+    "resnet": (254.87, 47.26),
+    "cnn": (201.20, 47.25),
+    "mlp": (184.61, 75.75),
+    "myopic": (251.07, 29.2),
+    "random": (92.19, 23.84),
+}
+LABELS = {
+    "resnet": "ResNet",
+    "cnn": "CNN-MLP",
+    "mlp": "MLP",
+    "myopic": "Myopic",
+    "infogain": "Info gain (exact, ours)",
+    "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
+    "frontier": "Frontier (prior-aware, collision memory, gain − distance; ours)",
+    "sweep": "Sweep (lanes 3 apart; ours)",
+    "sweep_carry_on": "Sweep, carrying on past the lane cells a detour skipped (ours)",
+    "horizon": "Receding horizon H=3 (ours)",
+    "oracle_sweep": "Oracle sweep (knows the true map)",
+    "random": "Random",
+}
+
+
+# Held-out returns Table 1's agents are timed to (its myopic and first-rule frontier rows).
+MARKS = {"myopic": 251.0, "frontier_classic": 274.0}
+MARK_NAMES = {"myopic": "myopic", "frontier_classic": "the first-rule frontier"}
+
+
+def time_to(evals: list[dict], mark: float) -> float | None:
+    """Training seconds until the held-out curve first reaches `mark` (None: never)."""
+    for e in evals:
+        if e["return"] >= mark:
+            return e["train_seconds"]
+    return None
+
+
+def curve_line(row: dict) -> str | None:
+    """One sentence on a learned row's held-out curve during training: the time to reach
+    each mark per seed, and each seed's best point. None without a curve."""
+    if not row.get("time_to"):
+        return None
+    marks = "; ".join(
+        f"{MARK_NAMES[name]} ({MARKS[name]:.0f}): "
+        + ", ".join("never" if t is None else f"{t / 60:.0f} min" for t in times)
+        for name, times in row["time_to"].items()
+    )
+    best = ", ".join(f"{b:.1f}" for b in row["best_eval"])
+    return (
+        f"{LABELS.get(row['approach'], row['approach'])}'s held-out curve during training "
+        f"(per seed): time to reach {marks}; best point {best}."
+    )
+
+
+def arch_row(arch: str, runs: list[dict], trained_here: bool) -> dict:
+    """A learned row of Table 1 from its seeds' runs: pooled returns, the spread of the seed
+    means, and the training setting (envs, rollout length, updates)."""
+    stats = pooled(runs)
+    window = notebook_window(runs)
+    train = runs[0].get("config", {}).get("train", {})
+    setting = {
+        "num_envs": train.get("num_envs", 16),
+        "n_steps": train.get("n_steps", 20),
+        "updates": runs[0].get("updates", 0),
+    }
+    return {
+        "approach": arch,
+        **stats,
+        "last100_mean": float(np.mean([r["last100_mean"] for r in runs])),
+        "notebook_window_mean": window,
+        "episodes_trained": runs[0]["episodes_trained"],
+        **setting,
+        "budget": f"{runs[0]['episodes_trained']} episodes, {setting['num_envs']} env(s), "
+        f"{setting['updates']:,} updates"
+        + (" (ours: lock-step)" if setting["num_envs"] > 1 else " (the paper's)")
+        + ("" if trained_here else ", shipped checkpoint")
+        + (f"; training episodes 12,400–12,500: {window:.2f}" if window is not None else ""),
+        "run_dirs": [r["run_dir"] for r in runs],
+        "train_seconds": train_seconds(runs),
+        **curve(runs),
+    }
+
+
+def curve(runs: list[dict]) -> dict:
+    """Time to each of MARKS and the best held-out point of every seed, when they have
+    held-out evaluations from training (`train.eval_every`)."""
+    if not all(r.get("evals") for r in runs):
+        return {}
+    return {
+        "time_to": {
+            name: [time_to(r["evals"], mark) for r in runs] for name, mark in MARKS.items()
+        },
+        "best_eval": [max(e["return"] for e in r["evals"]) for r in runs],
+    }
+
+
+def train_seconds(runs: list[dict]) -> float:
+    """Training wall-clock behind `runs`: a run trained in a batch of S learners carries the
+    batch's wall time, so each counts for 1/S of it (seeds trained together are not summed)."""
+    return float(sum(r.get("train_seconds", 0.0) / r.get("learners_in_batch", 1) for r in runs))
+
+
+def notebook_window(runs: list[dict]) -> float | None:
+    """The seeds' mean of the notebook's window (a2c.NOTEBOOK_WINDOW), if every run has it."""
+    means = [r.get("notebook_window_mean") for r in runs]
+    if not means or any(m is None for m in means):
+        return None
+    return float(np.mean([float(m) for m in means if m is not None]))
+
+
+def fmt(x: float | None, digits: int = 2) -> str:
+    return "–" if x is None or x != x else f"{x:.{digits}f}"
+
+
+def by_arch_minutes(meta: dict) -> str:
+    """ ": MLP 402 min, CNN-MLP 551 min" from the header's per-architecture training times."""
+    by_arch = meta.get("train_minutes_by_arch") or {}
+    parts = [f"{LABELS.get(a, a)} {m:.0f} min" for a, m in by_arch.items() if m > 0]
+    return ": " + ", ".join(parts) if parts else ""
+
+
+def table_markdown(table: dict) -> str:
+    rows, meta = table["rows"], table["meta"]
+    header = meta.get("header") or (
+        f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
+        f"{meta['wall_seconds'] / 60:.1f} min (training, reused or not: "
+        f"{meta.get('train_minutes', 0):.1f} min{by_arch_minutes(meta)}), "
+        f"git {short_revision(meta['git'])}, "
+        f"{meta['date']}. "
+        f"Held-out maps: the same {meta.get('maps', 1000)} for every approach (unless the row "
+        "says otherwise); "
+        "learned agents sample from π."
+    )
+    multi = any(r.get("seeds", 1) > 1 for r in rows)
+    head = [
+        header,
+        "",
+        "| Approach | Ours: mean ± std | 95% CI | maps | "
+        + ("across seeds | " if multi else "")
+        + "last 100 training eps | Paper | Ours − paper | Budget |",
+        "|---|---:|---:|---:|" + ("---:|" if multi else "") + "---:|---:|---:|---|",
+    ]
+    for r in rows:
+        # The paper's figure only means something beside a run of the paper's env.
+        paper = PAPER.get(r["approach"]) if r.get("paper_env", True) else None
+        if r.get("not_run"):
+            cells = [
+                LABELS.get(r["approach"], r["approach"]),
+                "not run",
+                "",
+                "",
+                *([""] if multi else []),
+                "",
+                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
+                "",
+                r["note"],
+            ]
+        else:
+            diff = r["mean"] - paper[0] if paper else None
+            seeds = (
+                [f"{r['seed_mean']:.2f} ± {r['seed_std']:.2f} ({r['seeds']} seeds)"]
+                if multi and "seeds" in r
+                else ([""] if multi else [])
+            )
+            cells = [
+                LABELS.get(r["approach"], r["approach"]),
+                f"{r['mean']:.2f} ± {r['std']:.2f}",
+                f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}",
+                str(r["maps"]),
+                *seeds,
+                fmt(r.get("last100_mean")),
+                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
+                f"{diff:+.2f}" if diff is not None else "–",
+                r.get("budget", ""),
+            ]
+        head.append("| " + " | ".join(cells) + " |")
+    verdict = table.get("verdict")
+    if verdict:
+        head += ["", verdict]
+    curves = [line for line in map(curve_line, rows) if line]
+    if curves:
+        head += ["", " ".join(curves)]
+    head += detail_markdown(rows, meta)
+    return "\n".join(head) + "\n"
+
+
+def detail_markdown(rows: list[dict], meta: dict) -> list[str]:
+    """The second table (coverage, map accuracy, the gaps to the oracle and the bound,
+    evaluation and training seconds) and the ceiling's sentence."""
+    bound = meta.get("bound")
+    head: list[str] = []
+    detail = [r for r in rows if "coverage" in r]
+    oracle = next((r["mean"] for r in rows if r["approach"] in ORACLES), None)
+    if detail:
+        head += [
+            "",
+            "| Approach | coverage (cells read) | map accuracy (most likely = true) | "
+            "below the oracle | below the bound | evaluation s | training s |",
+            "|---|---:|---:|---:|---:|---:|---:|",
+        ]
+        for r in detail:
+            train_s = r.get("train_seconds")
+            head.append(
+                f"| {LABELS.get(r['approach'], r['approach'])} | {r['coverage']:.3f} | "
+                f"{r['map_accuracy']:.3f} | "
+                f"{fmt(oracle - r['mean'] if oracle is not None else None)} | "
+                f"{fmt(bound - r['mean'] if bound is not None else None)} | "
+                f"{r['seconds']:.1f} | {f'{train_s:.0f}' if train_s else '–'} |"
+            )
+    if bound is not None:
+        head += [
+            "",
+            f"Ceiling: no policy can expect more than **{bound:.2f}** nats "
+            "(`python -m rl_mapping.policies.bound`: at most T cells landed on, ln 2 each, and 8 "
+            "readings a step spread with diminishing returns); the oracle sweep knows the "
+            "true map (sensing stays noisy).",
+        ]
+    return head

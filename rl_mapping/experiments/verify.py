@@ -1,0 +1,145 @@
+"""`make verify`: Table 1 checked in minutes, nothing in the repository rewritten.
+
+Evaluates every shipped agent of Table 1 (models/<arch>/seed<s>/) and every planner on the
+first `--maps` of the table's held-out maps and compares each map's return with the committed
+one (an agent's own eval.json; the planners' results/returns.json, written with the table by
+`make reproduce-table`), then prints the committed table. `--maps 1000` checks every map of
+the table. The first screen says what will run and, after the first approach, how long the
+whole check will take on this machine (the table's recorded evaluation times scaled by how
+fast this machine ran that first approach). Exit 1 when a map's return differs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from rl_mapping.config import EnvConfig
+from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
+
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "results"
+MODELS = ROOT / "models"
+RETURNS_FILE = "returns.json"  # the planners' per-map returns beside results/table.json
+TOLERANCE = 1e-3  # nats a map: other CPUs may round a net's last bits otherwise
+
+
+@dataclass
+class Check:
+    """One approach to check: how to make its policy and env, the committed per-map returns,
+    and the seconds its 1000-map evaluation took when the table was made."""
+
+    label: str
+    policy: Callable[[], Callable]
+    env: EnvConfig
+    committed: list[float]
+    seconds: float
+
+
+def agent_check(folder: Path) -> Check:
+    record = json.loads((folder / "eval.json").read_text())
+    env = EnvConfig(**record["config"]["env"])
+
+    def policy():
+        return agent_policy(load_agent(str(folder), env, "cpu")[0])
+
+    label = f"{folder.parent.name} {folder.name} (shipped)"
+    return Check(label, policy, env, record["returns"], record.get("seconds", 0.0))
+
+
+def planner_check(name: str, record: dict) -> Check:
+    return Check(name, lambda: make_policy(name), EnvConfig(), record["returns"], record["seconds"])
+
+
+def checks(results: Path | None = None, models: Path | None = None) -> list[Check]:
+    """Table 1's approaches: the planners (fastest first) then the shipped agents."""
+    results, models = results or RESULTS, models or MODELS
+    file = results / RETURNS_FILE
+    if not file.is_file():
+        raise SystemExit(f"{file} is missing: `make reproduce-table PUBLISH=1` writes it")
+    planners = json.loads(file.read_text())["returns"]
+    found = [planner_check(name, planners[name]) for name in planners]
+    found.sort(key=lambda c: c.seconds)
+    table = json.loads((results / "table.json").read_text())
+    for row in table["rows"]:
+        if row.get("not_run") or row["approach"] in planners:
+            continue
+        for folder in sorted((models / row["approach"]).glob("seed*")):
+            found.append(agent_check(folder))
+    return found
+
+
+def compare(returns: list[float], committed: list[float]) -> float:
+    """The largest |difference| of a map's return from the committed one."""
+    n = len(returns)
+    return float(np.abs(np.asarray(returns) - np.asarray(committed[:n])).max())
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--maps", type=int, default=200, help="the first N test maps (≤ 1000)")
+    args = parser.parse_args(argv)
+    if not 1 <= args.maps <= 1000:
+        parser.error(f"--maps {args.maps} is not allowed: an integer in [1, 1000]")
+    todo = checks()
+    recorded = sum(c.seconds for c in todo) * args.maps / 1000
+    print(
+        f"verify: {len(todo)} approaches of Table 1 on the first {args.maps} of its 1000 "
+        f"held-out maps, each map's return against the committed one (recorded evaluation "
+        f"time {recorded / 60:.1f} min on the table's machine); nothing in the repo is written"
+    )
+    start, worst, said = time.perf_counter(), 0.0, False
+    spent = expected_so_far = 0.0
+    bar = tqdm(
+        total=round(recorded),
+        desc="verify",
+        file=sys.stdout,
+        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of evaluation [{elapsed}<{remaining}]",
+    )
+    for i, check in enumerate(todo):
+        began = time.perf_counter()
+        result = evaluate(check.policy(), check.env, args.maps, 0, device="cpu")
+        took = time.perf_counter() - began
+        expected = check.seconds * args.maps / 1000
+        spent, expected_so_far = spent + took, expected_so_far + expected
+        # this machine's pace against the table's, over what ran so far (the first, fastest
+        # approaches are mostly overhead: the estimate waits for a few seconds of them)
+        factor = spent / expected_so_far if expected_so_far > 0 else 1.0
+        if not said and expected_so_far >= 10.0:
+            estimate = recorded * factor
+            tqdm.write(f"estimate on this machine: {estimate / 60:.1f} min in all")
+            said = True
+        bar.total = round(recorded * factor)
+        delta = compare(result["returns"], check.committed)
+        worst = max(worst, delta)
+        verdict = "matches map for map" if delta <= TOLERANCE else f"DIFFERS (max Δ {delta:.4f})"
+        tqdm.write(
+            f"[{i + 1}/{len(todo)}] {check.label:34s} {result['mean']:7.2f} "
+            f"(committed {np.mean(check.committed[: args.maps]):7.2f}): {verdict}"
+        )
+        bar.update(round(expected * factor, 1))
+    bar.close()
+    wall = time.perf_counter() - start
+    ok = worst <= TOLERANCE
+    print(
+        f"verify: {len(todo)} approaches × {args.maps} maps in {wall / 60:.1f} min: "
+        + ("every map's return matches the committed one" if ok else f"max Δ {worst:.4f}: FAILED")
+        + f" (tolerance {TOLERANCE} nats). The committed Table 1 (results/table.md):\n"
+    )
+    print((RESULTS / "table.md").read_text())
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

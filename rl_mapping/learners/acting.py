@@ -1,0 +1,28 @@
+"""Acting is not learning: a trained net as a policy, for training rollouts and evaluation
+alike (evaluating a checkpoint never imports a learner)."""
+
+from __future__ import annotations
+
+import torch
+
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.learners.nets import ActorCritic
+from rl_mapping.policies.baselines import sample
+
+
+def act(net, obs: torch.Tensor, uniform: torch.Tensor, greedy: bool = False):
+    """Actions `[B]` from π(·|obs): argmax, or a draw by inverse CDF at `uniform` `[B]`.
+    `net`: the ActorCritic, or any callable obs → (logits, value)."""
+    logits, _ = net(obs)
+    if greedy:
+        return logits.argmax(1)
+    return sample(torch.softmax(logits, dim=1), uniform)
+
+
+def agent_policy(net: ActorCritic, greedy: bool = False):
+    """A trained net as a policy for the evaluation harness: `(env) -> actions [B]`."""
+
+    def policy(env: MappingEnv) -> torch.Tensor:
+        return act(net, env.observe(), env.action_noise(), greedy)
+
+    return policy

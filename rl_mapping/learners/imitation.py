@@ -1,0 +1,236 @@
+"""DAgger (Ross et al. 2011): learn to act like a planner, then act alone. Ours, beyond the
+paper: how a learned agent gets past the hand-made policies on this CPU.
+
+Reads top to bottom: `imitation_loss` → `beta` → `train`, whose loop is
+act (the teacher with probability β, else the learner's own draw from π) → label every
+visited state with the teacher's action → store it in a replay buffer → `replay` gradient
+steps of cross-entropy on samples of the buffer → held-out evaluations every
+`train.eval_every` episodes. β falls linearly from 1 to 0 over `algo.beta_episodes`, so the
+learner soon visits the states its own mistakes lead to, and the teacher says what to do
+there (plain behaviour cloning only ever sees the teacher's states).
+
+The teacher keeps its memory (collision memory, a sweep's progress) across the steps of an
+episode and is told the action actually taken, so its labels stay those of the planner
+driving from wherever the learner went. The checkpoint is an ordinary actor-critic one
+(`evaluate.py policy=checkpoint policy.path=<run dir>`); its value head is not trained.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from tqdm import tqdm
+
+from rl_mapping import checkpoint
+from rl_mapping.config import TrainApp
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.seeding import train_episode
+from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.hardware import check_memory, resolve_device
+from rl_mapping.learners.acting import act, agent_policy
+from rl_mapping.learners.learner import NonFiniteError, adam, make_net
+from rl_mapping.learners.nets import ActorCritic
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
+from rl_mapping.runinfo import git_revision, write_json
+
+
+def imitation_loss(logits: torch.Tensor, teacher: torch.Tensor) -> torch.Tensor:
+    """Cross-entropy of the teacher's actions under π: −mean log π(a_teacher | s).
+    logits `[S, A]`, teacher `[S]` long → scalar."""
+    return F.cross_entropy(logits, teacher)
+
+
+def beta(episodes_done: int, beta_episodes: int) -> float:
+    """P(the teacher acts): 1 at the start, falling linearly to 0 at `beta_episodes`."""
+    if beta_episodes == 0:
+        return 0.0
+    return max(0.0, 1.0 - episodes_done / beta_episodes)
+
+
+def replay_bytes(app: TrainApp) -> int:
+    """The replay buffer's bytes: `algo.buffer` observations `[C, W, W]` in bfloat16 (every
+    channel the env gives: extra channels, drones) and their int64 actions."""
+    from rl_mapping.env.observation import observation_channels
+
+    W = app.env.window
+    return app.algo.buffer * (observation_channels(app.env) * W * W * 2 + 8)
+
+
+def batch_bytes(app: TrainApp) -> int:
+    """A replayed batch's bytes: its bfloat16 gather, the float32 copy the net reads and
+    its gradient (3 × 4 bytes a value), a lower bound of one gradient step's memory."""
+    from rl_mapping.env.observation import observation_channels
+
+    W = app.env.window
+    return app.algo.batch_size * observation_channels(app.env) * W * W * (2 + 12)
+
+
+def check_buffers(app: TrainApp) -> None:
+    """Refuse, before anything is allocated or written, a replay or batch that cannot fit."""
+    algo = app.algo
+    check_memory(replay_bytes(app), "algo.buffer", f"the replay of {algo.buffer:,} samples")
+    check_memory(batch_bytes(app), "algo.batch_size", f"a batch of {algo.batch_size:,} samples")
+
+
+class Replay:
+    """The most recent `capacity` (observation, teacher action) pairs; observations kept in
+    bfloat16 (their values are in [−1, 1]) to halve the memory. Sampled uniformly."""
+
+    def __init__(self, capacity: int, obs_shape: tuple[int, ...], device: torch.device):
+        self.obs = torch.empty(capacity, *obs_shape, dtype=torch.bfloat16, device=device)
+        self.actions = torch.empty(capacity, dtype=torch.long, device=device)
+        self.size, self.next, self.capacity = 0, 0, capacity
+
+    def add(self, obs: torch.Tensor, actions: torch.Tensor) -> None:
+        index = (self.next + torch.arange(len(obs), device=obs.device)) % self.capacity
+        self.obs[index] = obs.to(torch.bfloat16)
+        self.actions[index] = actions
+        self.next = (self.next + len(obs)) % self.capacity
+        self.size = min(self.size + len(obs), self.capacity)
+
+    def sample(self, n: int, gen: torch.Generator) -> tuple[torch.Tensor, torch.Tensor]:
+        index = torch.randint(self.size, (n,), generator=gen).to(self.obs.device)
+        return self.obs[index].float(), self.actions[index]
+
+
+def imitation_step(net, optimizer, replay: Replay, app: TrainApp, gen) -> float:
+    """One clipped Adam step of `imitation_loss` on `algo.batch_size` replayed samples."""
+    obs, labels = replay.sample(app.algo.batch_size, gen)
+    loss = imitation_loss(net(obs)[0], labels)
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    grad_norm = torch.nn.utils.clip_grad_norm_(net.parameters(), app.train.max_grad_norm)
+    if not (torch.isfinite(loss) and torch.isfinite(grad_norm)):
+        raise NonFiniteError(
+            f"non-finite imitation loss ({float(loss.detach()):.4g}) or gradient: stopping; "
+            "nothing of this update was saved"
+        )
+    optimizer.step()
+    return float(loss.detach())
+
+
+def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_teacher: float):
+    """One lock-step batch of episodes: act (the teacher w.p. `p_teacher`, else the learner's
+    draw from π), store the teacher's label of every state, `algo.replay` steps per env step.
+    → (returns `[B]` list, agreement of the learner's draws with the labels, last loss)."""
+    B = env.num_envs
+    episode_return = torch.zeros(B, device=env.device)
+    agree, loss = 0.0, math.nan
+    memory = getattr(teacher, "bumps", None)
+    for _ in range(env.episode_length):
+        obs = env.observe()
+        label = teacher(env)
+        with torch.no_grad():
+            own = act(net, obs, env.action_noise())
+        teacher_acts = torch.rand(B, generator=gen).to(env.device) < p_teacher
+        actions = torch.where(teacher_acts, label, own)
+        if app.algo.teacher_noise > 0:  # DART: some of the teacher's moves made at random
+            noisy = (torch.rand(B, generator=gen) < app.algo.teacher_noise).to(env.device)
+            wrong = torch.randint(env.cfg.num_actions, (B,), generator=gen).to(env.device)
+            actions = torch.where(teacher_acts & noisy, wrong, actions)
+        if memory is not None:  # the teacher remembers the move actually made
+            memory.record(env, actions)
+        replay.add(obs, label)
+        agree += float((own == label).float().mean())
+        reward, _ = env.step(actions)
+        episode_return += env.episode_of_row(reward)[:, 0]
+        for _ in range(app.algo.replay):
+            loss = imitation_step(net, optimizer, replay, app, gen)
+    return episode_return.tolist(), agree / env.episode_length, loss
+
+
+def held_out(net, app: TrainApp, device) -> float:
+    """Mean return on `train.eval_maps` held-out maps, sampling from π."""
+    net.eval()
+    result = evaluate(
+        agent_policy(net), app.env, app.train.eval_maps, app.train.eval_seed, device=str(device)
+    )
+    net.train()
+    return result["mean"]
+
+
+def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic, dict]:
+    """Imitate `app.algo.teacher` for `app.train.episodes` episodes of `num_envs` lock-step
+    envs. Returns the net and a summary (training returns, held-out evaluations)."""
+    cfg, algo, run_dir = app.train, app.algo, Path(run_dir)
+    if cfg.resume:
+        raise checkpoint.CheckpointError(
+            "algo=dagger runs are not resumable (the replay buffer is not saved): start a "
+            "new run (they take minutes)"
+        )
+    device = torch.device(resolve_device(app.device))
+    W = app.env.window
+    check_buffers(app)
+    env = MappingEnv(app.env, cfg.num_envs, device)
+    teacher = make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
+    net = make_net(app, device)
+    optimizer = adam(net.parameters(), algo.lr)
+    gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
+    replay = Replay(algo.buffer, (env.channels, W, W), device)
+
+    B, T = cfg.num_envs, app.env.episode_length
+    history: list[float] = []
+    evals: list[dict[str, Any]] = []
+    episodes_done = 0
+    clock, eval_seconds = time.perf_counter(), 0.0
+    bar = tqdm(total=cfg.episodes, unit="ep", disable=not cfg.progress, desc="dagger")
+    while episodes_done < cfg.episodes:
+        env.reset(app.seed, [train_episode(episodes_done + i) for i in range(B)])
+        if hasattr(teacher, "reset"):
+            teacher.reset(env)
+        p_teacher = beta(episodes_done, algo.beta_episodes)
+        finished, agreement, loss = dagger_episodes(
+            env, teacher, net, optimizer, replay, app, gen, p_teacher
+        )
+        history.extend(finished)
+        episodes_done += B
+        bar.update(B)
+        if logger:  # TensorBoard's step: env steps (SB3's convention)
+            step = episodes_done * T
+            logger.scalar("charts/episode_return", float(np.mean(finished)), step)
+            logger.scalar("charts/episodes", episodes_done, step)
+            logger.scalar("charts/beta", p_teacher, step)
+            logger.scalar("charts/agreement", agreement, step)
+            logger.scalar("losses/imitation", loss, step)
+        if cfg.eval_every and (episodes_done // B) % max(1, cfg.eval_every // B) == 0:
+            start = time.perf_counter()
+            mean = held_out(net, app, device)
+            eval_seconds += time.perf_counter() - start
+            seconds = time.perf_counter() - clock - eval_seconds  # training time only
+            evals.append({"episode": episodes_done, "train_seconds": seconds, "return": mean})
+            if logger:
+                logger.scalar("eval/return", mean, episodes_done * T)
+            bar.set_postfix(eval=f"{mean:.1f}")
+    bar.close()
+    train_seconds = time.perf_counter() - clock - eval_seconds
+    updates = episodes_done * T * algo.replay // B
+    state = {
+        "config": asdict(app),
+        "git": git_revision(),
+        "model": net.state_dict(),
+        "optimizer": optimizer.state_dict(),
+        "episode": episodes_done,
+        "update": updates,
+        "history": history,
+    }
+    checkpoint.save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL, state)
+    write_json(run_dir / "train_returns.json", {"returns": history, "evals": evals})
+    summary = {
+        "episodes_trained": episodes_done,
+        "updates": updates,
+        "train_seconds": train_seconds,
+        "eval_seconds_during_training": eval_seconds,
+        "samples_per_second": episodes_done * T / train_seconds if train_seconds else 0.0,
+        "last100_mean": float(np.mean(history[-100:])),
+        "last100_std": float(np.std(history[-100:])),
+        "evals": evals,
+    }
+    return net, summary

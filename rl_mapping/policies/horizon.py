@@ -1,0 +1,149 @@
+"""The receding-horizon planner (`policy=horizon`): score every short move sequence by its
+exact expected entropy drop, play the first move, plan again.
+
+Built on the shared planning helpers of rl_mapping/policies/planners.py (passability from the
+posterior with the prior, failed-move memory, `expected_drop`); for one drone and the local
+sensor.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import torch
+import torch.nn.functional as F
+
+from rl_mapping.env import belief
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.sensors import LocalSensor
+from rl_mapping.policies.baselines import bfs, first_best
+from rl_mapping.policies.planners import (
+    FAR,
+    Bumps,
+    expected_drop,
+    one_hot,
+    passable,
+    prior_logit,
+    require_single_local,
+    unless_trapped,
+)
+
+# A cell is still worth flying to while its entropy is above this (a cell read once has
+# 0.50 nats, twice the same way 0.23): the horizon planner's terminal value pulls towards them.
+WORTH_NATS = 0.3
+# A planned move into a cell believed impassable wastes a step (it only reads again): so
+# that the planner never puts off moving, each one costs more than any sequence can gain.
+FAILED_MOVE_COST = 1e3
+
+
+def move_sequences(horizon: int) -> torch.Tensor:
+    """Every non-reversing sequence of `horizon` moves (no move straight back), in
+    lexicographic action order: 4·3^(H−1) rows. `[Q, H]` long."""
+    opposite = {0: 1, 1: 0, 2: 3, 3: 2}
+    seqs = [
+        s
+        for s in itertools.product(range(4), repeat=horizon)
+        if all(s[i + 1] != opposite[s[i]] for i in range(horizon - 1))
+    ]
+    return torch.tensor(seqs)
+
+
+class Horizon:
+    """Receding-horizon planner: score every non-reversing sequence of H moves by the exact
+    expected entropy drop of the cells it visits and reads, then execute its first move.
+
+    A sequence is played on the most likely map (`passable`, with failed moves remembered): a
+    move into an impassable cell leaves the drone in place and it reads again. A cell the
+    drone lands on drops all its entropy; a cell read k times drops `expected_drop(k)`, its
+    readings drawn under the posterior with the prior. The terminal value
+    −`distance_cost`·(steps from the sequence's end to the nearest passable cell whose entropy
+    is still above WORTH_NATS) pulls the drone towards unexplored space when nothing near is
+    worth a visit.
+    A sequence with a move into a cell believed impassable ranks below every sequence with
+    fewer (FAILED_MOVE_COST): staying put to read again is never worth a step here, and
+    without the cost the planner would put off moving forever. Ties go to the lowest
+    sequence (so to the lowest first action).
+    """
+
+    def __init__(self, horizon: int = 3, distance_cost: float = 0.1):
+        self.horizon = horizon
+        self.distance_cost = distance_cost
+        self.bumps = Bumps()
+
+    def reset(self, env: MappingEnv) -> None:
+        require_single_local(env, "horizon")
+        self.bumps.reset(env)
+        self.logit = prior_logit(env.cfg)
+        H, radius = self.horizon, env.sensor.radius  # type: ignore[attr-defined]
+        self.reach = reach = H + radius  # patch radius around the drone
+        side = 2 * reach + 1
+        moves = torch.tensor([[1, 0], [-1, 0], [0, 1], [0, -1]])
+        self.sequences = move_sequences(H).to(env.device)  # [Q, H]
+        self.deltas = (moves[:, 0] * side + moves[:, 1]).to(env.device)[self.sequences]
+        span = torch.arange(-radius, radius + 1)
+        window = (span[:, None] * side + span[None, :]).reshape(-1)
+        self.window = window.to(env.device)  # [K] patch offsets of the sensor window
+        self.centre = reach * side + reach
+        rel = torch.arange(-reach, reach + 1, device=env.device)
+        self.patch_rel = (rel[:, None], rel[None, :])
+
+    def patch(self, grid: torch.Tensor, pose: torch.Tensor, outside: float) -> torch.Tensor:
+        """The `(2·reach + 1)²` cells of `grid` `[B, N, N]` around each pose, flattened;
+        `outside` off the map. → `[B, side²]`."""
+        r = self.reach
+        padded = F.pad(grid, (r, r, r, r), value=outside)
+        rows = pose[:, 0, None, None] + r + self.patch_rel[0]
+        cols = pose[:, 1, None, None] + r + self.patch_rel[1]
+        flat = (rows * padded.shape[-1] + cols).flatten(1)
+        return padded.flatten(1).gather(1, flat)
+
+    def scores(self, env: MappingEnv) -> torch.Tensor:
+        """Score of every move sequence `[B, Q]`: expected drop + terminal value."""
+        sensor = env.sensor
+        assert isinstance(sensor, LocalSensor)
+        logodds, pose = env.belief_logodds.double(), env.pose
+        blocked = self.bumps.blocked
+        ok = passable(logodds, self.logit, blocked)
+        unexplored = belief.entropy_from_logodds(logodds) > WORTH_NATS
+        # exact wherever a sequence can end: within H moves of the drone
+        here = one_hot(env.cell_index(), env.size)
+        worth = bfs(unexplored & ok, ok, until=here, beyond=self.horizon).clamp(max=FAR)
+        lo = self.patch(logodds, pose, torch.inf)  # [B, S²]
+        ok_patch = self.patch(ok.to(torch.uint8), pose, 0).bool()
+        to_go = self.patch(worth, pose, FAR)
+
+        # Play every sequence: positions [B, Q, H] as patch indices.
+        B, (Q, H) = len(pose), self.sequences.shape
+        at = torch.full((B, Q), self.centre, dtype=torch.long, device=env.device)
+        positions = []
+        failures = torch.zeros(B, Q, device=env.device)
+        for h in range(H):
+            aim = at + self.deltas[:, h]
+            moved = ok_patch.gather(1, aim)
+            at = torch.where(moved, aim, at)
+            failures += ~moved
+            positions.append(at)
+        pos = torch.stack(positions, 2)
+        reads = (pos[..., None] + self.window).view(B, Q, -1)
+        counts = torch.zeros(B, Q, lo.shape[1], device=env.device)
+        counts.scatter_add_(2, reads, torch.ones_like(reads, dtype=counts.dtype))
+        landed = torch.zeros(B, Q, lo.shape[1], dtype=torch.bool, device=env.device)
+        landed.scatter_(2, pos, True)
+
+        p_true = belief.logodds_to_prob(lo + self.logit)
+        gain = torch.zeros(B, Q, lo.shape[1], dtype=torch.float64, device=env.device)
+        for k in range(1, H + 1):
+            drop_k = expected_drop(lo, k, sensor.logodds_step, sensor.accuracy, p_true)
+            gain = torch.where(counts == k, drop_k[:, None, :], gain)
+        gain = torch.where(landed, belief.entropy_from_logodds(lo)[:, None, :], gain)
+        terminal = to_go.gather(1, pos[..., -1])
+        return gain.sum(-1) - self.distance_cost * terminal - FAILED_MOVE_COST * failures
+
+    def __call__(self, env: MappingEnv) -> torch.Tensor:
+        self.bumps.update(env)
+        best = first_best(self.scores(env))
+        actions = self.sequences[best, 0]
+        ok = passable(env.belief_logodds, self.logit, self.bumps.blocked)
+        actions = unless_trapped(env, actions, ok, self.bumps.blocked)
+        self.bumps.record(env, actions)
+        return actions

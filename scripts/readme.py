@@ -1,0 +1,52 @@
+"""Splice generated results into README.md, docs/ and results/README.md:
+`python -m scripts.readme` (run by `make reproduce-table PUBLISH=1`, `make multiagent` and
+`make bench`). Each block between
+`<!-- BEGIN name -->` and `<!-- END name -->` is replaced by the file it names, so no number
+in either page is typed by hand."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+# page → {block name → generated file}
+BLOCKS = {
+    "README.md": {
+        "table": "results/table.md",
+        "rl-table": "results/rl/table.md",
+    },
+    "docs/findings.md": {
+        "beyond-table": "results/beyond/table.md",
+        "ablations": "results/ablations.md",
+    },
+    "docs/performance.md": {"bench": "results/bench.md"},
+    "results/rl/README.md": {"rl-levers": "results/rl/levers.md"},
+    "results/settings/README.md": {"settings-table": "results/settings/table.md"},
+    "results/README.md": {
+        "quick-table": "results/quick/table.md",
+        "maze-table": "results/maze_table.md",
+        "multiagent": "results/multiagent.md",
+        "multiagent-range": "results/multiagent_range.md",
+    },
+}
+
+
+def splice(text: str, name: str, body: str) -> str:
+    pattern = re.compile(rf"(<!-- BEGIN {name} -->\n).*?(<!-- END {name} -->)", re.S)
+    return pattern.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
+
+
+def main() -> None:
+    for page, blocks in BLOCKS.items():
+        readme = ROOT / page
+        text = readme.read_text()
+        for name, source in blocks.items():
+            path = ROOT / source
+            if path.is_file():
+                text = splice(text, name, path.read_text())
+        readme.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
