@@ -47,7 +47,7 @@ format: install
 	$(PY) -m ruff format .
 
 bench: install
-	$(PY) -m scripts.bench
+	$(PY) -m scripts.bench $(if $(SLICE),--slice $(SLICE))
 	$(PY) -m scripts.readme
 
 # Writes outputs/tables/<profile>/; PUBLISH=1 (a maintainer's flag) rewrites the committed

@@ -359,11 +359,26 @@ def main() -> None:
     parser.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu")
     parser.add_argument("--out", default="results")
     parser.add_argument("--quick", action="store_true", help="fewer steps (a smoke test)")
+    parser.add_argument(
+        "--slice",
+        type=int,
+        default=0,
+        metavar="UPDATES",
+        help="also time a slice of `make train-paper` this many updates long (its two batches "
+        "side by side, as the prediction above is timed, ~40 min at 10,000 here)",
+    )
     args = parser.parse_args()
     device = torch.device(args.device)
     gpu = device.type == "cuda"
     env = env_section(device, gpu, args.quick)
     training = training_section(device, gpu, args.quick)
+    if args.slice and not gpu:  # the prediction's own setting, 150× longer
+        training["paper_slice"] = {
+            "updates": args.slice,
+            "update_seconds": side_by_side_update_seconds(args.slice),
+        }
+        for arch, seconds in training["paper_slice"]["update_seconds"].items():
+            print(f"paper slice of {args.slice} updates, {arch} × 3: {seconds * 1e3:.1f} ms")
     result = {
         "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "git": git_revision(),

@@ -42,6 +42,22 @@ def env_lines(r: dict) -> list[str]:
     return lines
 
 
+def slice_line(measured: dict, predicted: dict[str, float]) -> str:
+    """The measured slice of `make train-paper` beside the prediction of the same run."""
+    n, seconds = measured["updates"], measured["update_seconds"]
+    parts = [
+        f"{arch} {seconds[arch] * 1e3:.1f} ms an update (predicted {predicted[arch] * 1e3:.1f}, "
+        f"{seconds[arch] / predicted[arch] - 1:+.0%})"
+        for arch in seconds
+    ]
+    hours = max(seconds.values()) * 150_000 / 3600
+    return (
+        f"Measured slice (`make bench SLICE={n}`): {n:,} updates of both batches side by side: "
+        + "; ".join(parts)
+        + f"; at that rate `make train-paper` takes ≈ {hours:.1f} h."
+    )
+
+
 def markdown(r: dict) -> str:
     lines = [
         f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
@@ -107,6 +123,9 @@ def markdown(r: dict) -> str:
                 "",
                 f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
             ]
+        measured = r.get("paper_slice")
+        if side and measured:
+            lines += ["", slice_line(measured, side)]
     return "\n".join(lines) + "\n"
 
 

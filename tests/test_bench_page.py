@@ -20,3 +20,13 @@ def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_
     assert "| 1, torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
     assert "| 1, one thread (a lever) | | 1,500 | 1.5× | |" in markdown(record)
     assert times(1.19) == "1.2×" and times(106.4) == "106×"
+
+
+def test_a_measured_slice_is_shown_beside_the_prediction_of_its_run():
+    record = json.loads((ROOT / "results" / "bench.json").read_text())
+    record["paper_side_by_side_update_seconds"] = {"mlp": 0.100, "cnn": 0.200}
+    record["paper_slice"] = {"updates": 10000, "update_seconds": {"mlp": 0.110, "cnn": 0.190}}
+    page = markdown(record)
+    assert "mlp 110.0 ms an update (predicted 100.0, +10%)" in page
+    assert "cnn 190.0 ms an update (predicted 200.0, -5%)" in page
+    assert "takes ≈ 7.9 h" in page  # 150,000 × 0.190 s
