@@ -13,8 +13,9 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from rl_mapping.config import ALGOS, ConfigError
+from rl_mapping.runinfo import REPO
 
-CONF = Path(__file__).resolve().parent.parent / "conf"
+CONF = REPO / "conf"
 
 
 def group_options(group: str, conf: Path = CONF) -> list[str]:

@@ -11,10 +11,13 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+# The repository: conf/, models/ and results/ sit beside the package.
+REPO = Path(__file__).resolve().parent.parent
+
 
 def git_revision() -> str:
     """`git describe`-like revision of the code, with `-dirty` when the tree has changes."""
-    root = Path(__file__).resolve().parent.parent
+    root = REPO
     try:
         rev = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rl_mapping.runinfo import short_revision
+from rl_mapping.runinfo import REPO, short_revision
 
 
 def times(ratio: float) -> str:
@@ -131,7 +131,6 @@ def markdown(r: dict) -> str:
 
 if __name__ == "__main__":  # re-render results/bench.md from results/bench.json
     import json
-    from pathlib import Path
 
-    results = Path(__file__).resolve().parent.parent / "results"
+    results = REPO / "results"
     (results / "bench.md").write_text(markdown(json.loads((results / "bench.json").read_text())))

@@ -7,9 +7,10 @@ in either page is typed by hand."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from rl_mapping.runinfo import REPO
+
+ROOT = REPO
 # page → {block name → generated file}
 BLOCKS = {
     "README.md": {

@@ -16,10 +16,10 @@ from rl_mapping.experiments.shipping import SHIPPED, ship, shipped_run
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
 from rl_mapping.policies.evaluation import evaluate
-from rl_mapping.runinfo import write_json
+from rl_mapping.runinfo import REPO, write_json
 
 # The committed records of the lever rows without shipped weights (what TRAIN=0 reads).
-COMMITTED = Path(__file__).resolve().parents[2] / "results" / "beyond"
+COMMITTED = REPO / "results" / "beyond"
 # DART (Laskey et al. 2017) imitation of the carry-on sweep, the recipe: conf/experiment/dart.yaml.
 DART = recipe("dart")
 # DAgger(horizon), the recipe until DART's: conf/experiment/dagger_horizon.yaml.

@@ -5,14 +5,14 @@ recipe's values live in one file."""
 from __future__ import annotations
 
 import functools
-from pathlib import Path
 
 from omegaconf import OmegaConf
 
 from rl_mapping.compose import register_schemas, validate
 from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.runinfo import REPO
 
-CONF = Path(__file__).resolve().parents[2] / "conf"
+CONF = REPO / "conf"
 
 
 def names() -> list[str]:

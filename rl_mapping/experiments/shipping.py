@@ -15,8 +15,9 @@ from rl_mapping.config import EnvConfig
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.runinfo import REPO
 
-SHIPPED = Path(__file__).resolve().parents[2] / "models"
+SHIPPED = REPO / "models"
 # What a shipped seed keeps from its training run's eval.json (models/<arch>/seed<s>/): the
 # held-out returns are evaluated anew from the weights, the training figures cannot be.
 TRAINING_RECORD = ("train_seconds", "learners_in_batch", "evals", "notebook_window_mean")

@@ -26,14 +26,14 @@ from rl_mapping.experiments.tables import LABELS, time_to
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
-from rl_mapping.runinfo import write_json
+from rl_mapping.runinfo import REPO, write_json
 
 TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
 # The paper env's planners on the test maps (myopic, the frontier planner, the carry-on sweep):
 # the returns a learned agent's curve is timed to there.
 PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
 MAPS = 1000
-RESULTS = Path(__file__).resolve().parents[2] / "results"
+RESULTS = REPO / "results"
 # Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
 # in its row); the carry-on sweep is a configured sweep.
 PLANNERS = {

@@ -27,8 +27,9 @@ from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.runinfo import REPO
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = REPO
 RESULTS = ROOT / "results"
 MODELS = ROOT / "models"
 RETURNS_FILE = "returns.json"  # the planners' per-map returns beside results/table.json
