@@ -46,7 +46,7 @@ format: install
 	$(PY) -m ruff check --fix .
 	$(PY) -m ruff format .
 
-bench: install
+bench: install  # ~15 min on an idle machine; SLICE=10000 also times a train-paper slice (~40 min)
 	$(PY) -m scripts.bench $(if $(SLICE),--slice $(SLICE))
 	$(PY) -m scripts.readme
 
