@@ -55,3 +55,20 @@ def test_maps_out_of_range_are_refused():
     with pytest.raises(SystemExit) as stop:
         verify.main(["--maps", "0"])
     assert stop.value.code == 2
+
+
+def test_the_progress_bar_never_runs_past_its_total_when_the_pace_changes():
+    # The case `make verify` met: a slow start (pace 2×), then fast approaches (pace 0.5×):
+    # the bar's position, at this pace, must stay within the re-estimated total.
+    import io
+
+    from tqdm import tqdm
+
+    recorded, done = 100.0, 0.0
+    bar = tqdm(total=100, bar_format="{n:.0f}/{total:.0f} s", disable=False, file=io.StringIO())
+    for expected, factor in [(10.0, 2.0), (30.0, 1.2), (40.0, 0.6), (20.0, 0.5)]:
+        done += expected
+        bar.total, bar.n = verify.bar_position(done, recorded, factor)
+        assert bar.n <= bar.total
+        assert str(bar)  # formats (tqdm drops a total the position has passed)
+    assert verify.bar_position(100.0, 100.0, 0.5) == (50, 50.0)

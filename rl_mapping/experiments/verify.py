@@ -87,6 +87,15 @@ def compare(returns: list[float], committed: list[float]) -> float:
     return float(np.abs(np.asarray(returns) - np.asarray(committed[:n])).max())
 
 
+def bar_position(done: float, recorded: float, factor: float) -> tuple[int, float]:
+    """The progress bar's (total, position) in seconds of evaluation on this machine: the
+    recorded seconds (all, and those of the approaches done) times this machine's pace so far.
+    The position never passes the total (tqdm drops a total it has passed, and the bar's
+    format would then fail on it), however the pace changes between approaches."""
+    total = round(recorded * factor)
+    return total, min(done * factor, float(total))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", type=int, default=200, help="the first N test maps (≤ 1000)")
@@ -121,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
             estimate = recorded * factor
             tqdm.write(f"estimate on this machine: {estimate / 60:.1f} min in all")
             said = True
-        bar.total = round(recorded * factor)
+        bar.total, bar.n = bar_position(expected_so_far, recorded, factor)
         delta = compare(result["returns"], check.committed)
         worst = max(worst, delta)
         verdict = "matches map for map" if delta <= TOLERANCE else f"DIFFERS (max Δ {delta:.4f})"
@@ -129,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
             f"[{i + 1}/{len(todo)}] {check.label:34s} {result['mean']:7.2f} "
             f"(committed {np.mean(check.committed[: args.maps]):7.2f}): {verdict}"
         )
-        bar.update(round(expected * factor, 1))
+        bar.refresh()
     bar.close()
     wall = time.perf_counter() - start
     ok = worst <= TOLERANCE
