@@ -84,8 +84,7 @@ class Observer:
         steps = torch.arange(W)
         self.window_start, self.window_cells = start.to(device), cells.to(device)
         self.window_offsets = (steps[:, None] * span + steps[None, :]).reshape(-1).to(device)
-        pose = grid.pose(torch.arange(grid.side**2)).clamp(0, N - 1)
-        self.centre_shift = belief.centred_index(N, pose)[:, 0].to(device)  # [P²]
+        self.centre_shift = belief.centred_index(N, grid.every_pose())[:, 0].to(device)  # [P²]
         self.centre_base = belief.centred_index(N, torch.full((1, 2), N - 1))[0].to(device)
 
     def __call__(self, state: EnvState, out: torch.Tensor) -> torch.Tensor:

@@ -56,8 +56,13 @@ class Grid:
         cells = torch.where(
             inside[:, None] & inside[None, :], padded[:, None] * P + padded[None, :], 0
         ).reshape(-1)
-        pose = self.pose(torch.arange(P * P)).clamp(0, N - 1)  # border cells: never a drone's
+        pose = self.every_pose()
         return pose[:, 0] * span + pose[:, 1], cells
+
+    def every_pose(self) -> torch.Tensor:
+        """The map (row, col) of every padded cell `[P², 2]` long, border cells clamped onto
+        the map (no drone stands there: a lookup table indexed by a drone's cell needs one)."""
+        return self.pose(torch.arange(self.side**2)).clamp(0, self.size - 1)
 
 
 class StateField(Generic[T]):

@@ -4,9 +4,16 @@ against the env it will face (`policy=checkpoint policy.path=...`)."""
 from __future__ import annotations
 
 import json
+import os
+from dataclasses import asdict
 from pathlib import Path
 
-from rl_mapping.config import EnvConfig
+from rl_mapping import checkpoint
+from rl_mapping.checkpoint import CheckpointError
+from rl_mapping.compose import validate
+from rl_mapping.config import ConfigError, EnvConfig, TrainApp
+from rl_mapping.env.observation import observation_channels
+from rl_mapping.learners.nets import Ensemble, build
 
 # Keys that fix the observation and action shapes: an agent only runs where they match.
 SHAPE_KEYS = (
@@ -25,8 +32,6 @@ ENSEMBLE_FILE = "ensemble.json"  # {"members": [checkpoint files or run dirs, re
 def write_ensemble(folder: Path, members: list[Path]) -> Path:
     """An ensemble dir: `folder/ensemble.json` naming `members` relative to it (so the folder
     and its members move together), what `load_agent(folder)` reads as one agent."""
-    import os
-
     folder.mkdir(parents=True, exist_ok=True)
     paths = [os.path.relpath(Path(m).resolve(), folder.resolve()) for m in members]
     file = folder / ENSEMBLE_FILE
@@ -40,9 +45,6 @@ MAX_MEMBERS = 32  # agents in one ensemble.json
 def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = False):
     """The members named by an ensemble.json, each checked as `load_agent` checks one, as
     one `nets.Ensemble`; they must share an arch. → (ensemble, first member's config, file)."""
-    from rl_mapping.checkpoint import CheckpointError
-    from rl_mapping.learners.nets import Ensemble
-
     try:
         members = json.loads(file.read_text())["members"]
         assert isinstance(members, list) and members and all(isinstance(m, str) for m in members)
@@ -87,25 +89,15 @@ def load_agent(
     fix the shapes (SHAPE_KEYS) must. Raises CheckpointError naming every differing key and
     the overrides that match them; `key` names the setting the path came from.
     """
-    from dataclasses import asdict
-
-    from rl_mapping import checkpoint
-
     if (Path(path) / ENSEMBLE_FILE).is_file():
         return load_ensemble(Path(path) / ENSEMBLE_FILE, env_cfg, device, transfer)
-    from rl_mapping.compose import validate
-    from rl_mapping.config import TrainApp
-    from rl_mapping.env.observation import observation_channels
-    from rl_mapping.learners.nets import build
-
     file = checkpoint.resolve(path)
     state = checkpoint.load(file, device)
-    from rl_mapping.config import ConfigError
 
     try:
         app = validate(state["config"], TrainApp)
     except ConfigError as err:
-        raise checkpoint.CheckpointError(f"checkpoint {file} holds a bad config: {err}") from None
+        raise CheckpointError(f"checkpoint {file} holds a bad config: {err}") from None
     wanted = asdict(env_cfg)
     differ = {
         name: trained
@@ -124,13 +116,13 @@ def load_agent(
         hint = f"add {paste}"
         if key == "policy.path" and not set(differ) & set(SHAPE_KEYS):
             hint += " (or policy.transfer=true to evaluate it in this env anyway)"
-        raise checkpoint.CheckpointError(
+        raise CheckpointError(
             f"{key}: checkpoint {file} was trained with {paste}, this env has "
             f"{overrides({name: wanted[name] for name in differ})}: {hint}"
         )
     channels = observation_channels(app.env)
     if channels != observation_channels(env_cfg):
-        raise checkpoint.CheckpointError(
+        raise CheckpointError(
             f"checkpoint {file} reads {channels} observation channels but env (sensor "
             f"{env_cfg.sensor!r}, num_agents={env_cfg.num_agents}) gives "
             f"{observation_channels(env_cfg)}: a sensor that turns adds one, num_agents > 1 one"
@@ -139,6 +131,6 @@ def load_agent(
     try:
         net.load_state_dict(state["model"])
     except RuntimeError as err:
-        raise checkpoint.CheckpointError(f"checkpoint {file}: weights do not fit: {err}") from None
+        raise CheckpointError(f"checkpoint {file}: weights do not fit: {err}") from None
     net.eval()
     return net, app, file
