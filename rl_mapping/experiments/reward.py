@@ -51,7 +51,13 @@ COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
 # `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
 # curves kept in results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same
 # episodes.
-LEVERS = {"lr3e-4": ("train.lr=3e-4",)}
+LEVERS = {
+    "lr3e-4": ("train.lr=3e-4",),
+    # The recipe's curves sat at ~300 from episode 1920 to 4480 and rose only once the
+    # learning rate halved at 5000 (results/rl/README.md): halve it every 2500 episodes
+    # instead, in 8000 episodes (saves 7000 and 8000 averaged) to stay inside the budget.
+    "lr-halve2500": ("train.lr_decay_every=2500", "train.episodes=8000"),
+}
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
 MARKS = PAPER_MARKS
