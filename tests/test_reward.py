@@ -35,6 +35,23 @@ def test_recipe_is_the_experiment_file():
         recipe("nope")
 
 
+@pytest.mark.parametrize("lever", sorted(reward.LEVERS))
+def test_every_lever_is_overrides_the_recipe_accepts(lever):
+    """A lever changes only what it names: its run is the recipe's with its overrides."""
+    from dataclasses import asdict
+
+    base = asdict(recipe("ppo_reward", "seed=1"))
+    changed = asdict(recipe("ppo_reward", "seed=1", *reward.LEVERS[lever]))
+    named = {o.split("=")[0] for o in reward.LEVERS[lever]}
+    differ = {
+        f"{group}.{key}"
+        for group in ("env", "arch", "algo", "train")
+        for key in base[group]
+        if base[group][key] != changed[group][key]
+    }
+    assert differ and differ <= named
+
+
 def test_evaluate_command_names_every_changed_env_key():
     env = EnvConfig(time_channel=True, bump_channel=True)
     cmd = study.evaluate_command("models/x/seed0", env, greedy=True)
