@@ -104,3 +104,19 @@ def test_the_averaging_options_line_reads_its_record(tmp_path):
     (line,) = averaging_line(tmp_path / "a.json")
     assert "1000 maps" in line and "final weights 1.00 / 2.00 (mean 1.50)" in line
     assert "last 2 3.00 / 5.00 (mean 4.00)" in line
+
+
+def test_a_finished_lever_line_gives_its_final_agent_beside_the_recipe(tmp_path):
+    from rl_mapping.experiments.reward import lever_lines
+
+    folder = tmp_path / "lr3e-4" / "seed1"
+    folder.mkdir(parents=True)
+    curve = {"evals": [{"episode": 640, "return": 250.0}]}
+    (folder / "train_returns.json").write_text(json.dumps(curve))
+    runs = [{"config": {"seed": 1}, "evals": [{"episode": 640, "return": 260.0}], "mean": 316.5}]
+    (line,) = lever_lines(runs, tmp_path)[:1]
+    assert "640: 250.0 (260.0)" in line and "final" not in line  # stopped early
+    final = {"mean": 317.25, "episodes": 1000, "train_seconds": 2400.4}
+    (folder / "eval.json").write_text(json.dumps(final))
+    (line,) = lever_lines(runs, tmp_path)[:1]
+    assert "final agent 317.25 on 1000 maps (recipe 316.50), trained in 2400 s" in line

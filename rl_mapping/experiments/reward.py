@@ -230,6 +230,7 @@ def lever_lines(runs: list[dict], levers: Path) -> list[str]:
     curve beside the recipe's same seed at the same episodes (a lever stopped early shows
     the points it reached)."""
     recipe_curves = {r["config"]["seed"]: r.get("evals") or [] for r in runs}
+    recipe_finals = {r["config"]["seed"]: r for r in runs}
     lines = []
     for folder in sorted(p for p in levers.glob("*/seed*") if (p / "train_returns.json").is_file()):
         seed = int(folder.name.removeprefix("seed"))
@@ -241,7 +242,14 @@ def lever_lines(runs: list[dict], levers: Path) -> list[str]:
             for e in curve
         )
         overrides = " ".join(LEVERS.get(folder.parent.name, ("?",)))
-        lines.append(f"- `{overrides}`, seed {seed}: episode: validation return (recipe) {points}")
+        line = f"- `{overrides}`, seed {seed}: episode: validation return (recipe) {points}"
+        if (folder / "eval.json").is_file():  # a finished lever: its final agent, 1000 maps
+            final = json.loads((folder / "eval.json").read_text())
+            line += f"; final agent {final['mean']:.2f} on {final['episodes']} maps"
+            if seed in recipe_finals:
+                line += f" (recipe {recipe_finals[seed]['mean']:.2f})"
+            line += f", trained in {final['train_seconds']:.0f} s"
+        lines.append(line)
     return lines + averaging_line()
 
 
