@@ -36,7 +36,7 @@ def test_recipe_is_the_experiment_file():
 
 
 @pytest.mark.parametrize("lever", sorted(reward.LEVERS))
-def test_every_lever_is_overrides_the_recipe_accepts(lever):
+def test_every_lever_changes_only_the_keys_it_names(lever):
     """A lever changes only what it names: its run is the recipe's with its overrides."""
     from dataclasses import asdict
 
