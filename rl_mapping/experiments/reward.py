@@ -57,6 +57,10 @@ LEVERS = {
     # learning rate halved at 5000 (results/rl/README.md): halve it every 2500 episodes
     # instead, in 8000 episodes (saves 7000 and 8000 averaged) to stay inside the budget.
     "lr-halve2500": ("train.lr_decay_every=2500", "train.episodes=8000"),
+    # PPO at scale: 4x the lock-step envs (their batch-1 forwards are weight-bandwidth bound,
+    # so a wider batch is the cheapest throughput left), minibatches of 320 (2x), and the
+    # time saved spent on 12,000 episodes instead of 8,960.
+    "scale128": ("train.num_envs=128", "algo.minibatches=8", "train.episodes=12000"),
 }
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
