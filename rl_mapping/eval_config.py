@@ -17,6 +17,8 @@ class PolicyConfig:
     name: str = "myopic"  # a policy of rl_mapping.policies.registry.POLICIES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
+    # agents: sample from softmax(logits / temperature); 1 is π itself, greedy its limit at 0
+    temperature: float = 1.0
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)
     utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
     horizon: int = 3  # horizon: length of the move sequences scored
@@ -46,6 +48,18 @@ class PolicyConfig:
             "policy.mistakes",
             self.mistakes,
             "0 with policy=checkpoint (a hand-made policy's option)",
+        )
+        check(
+            0 < self.temperature < math.inf,
+            "policy.temperature",
+            self.temperature,
+            "a finite number > 0 (policy.greedy=true is its limit at 0)",
+        )
+        check(
+            self.temperature == 1 or (self.name == "checkpoint" and not self.greedy),
+            "policy.temperature",
+            self.temperature,
+            "1 unless policy=checkpoint samples (not with policy.greedy=true)",
         )
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")

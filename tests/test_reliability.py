@@ -205,6 +205,8 @@ BAD_EVAL = [
     ("eval.seed=-3", "eval.seed"),
     ("eval.device=tpu", "eval.device"),
     ("policy.name=greedy", "policy.name"),
+    ("policy.temperature=0", "policy.temperature"),
+    ("policy.temperature=0.5", "policy.temperature"),  # myopic has no logits to cool
     ("+eval.maps=3", "eval.maps"),
 ]
 

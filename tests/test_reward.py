@@ -3,6 +3,7 @@ figures its runs' own, the test and validation map sets kept apart."""
 
 import json
 from argparse import Namespace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,11 +55,14 @@ def test_every_lever_changes_only_the_keys_it_names(lever):
 
 def test_evaluate_command_names_every_changed_env_key():
     env = EnvConfig(time_channel=True, bump_channel=True)
-    cmd = study.evaluate_command("models/x/seed0", env, greedy=True)
+    cmd = study.evaluate_command("models/x/seed0", env, temperature=0.0)
     assert cmd == (
         "python evaluate.py policy=checkpoint policy.path=models/x/seed0 "
         "env.time_channel=true env.bump_channel=true policy.greedy=true"
     )
+    cooled = study.evaluate_command("models/x/seed0", env, temperature=0.6)
+    assert cooled.endswith("env.bump_channel=true policy.temperature=0.6")
+    assert study.evaluate_command("models/x/seed0", env) == cmd.removesuffix(" policy.greedy=true")
 
 
 def test_time_to_reads_the_first_point_at_the_mark():
@@ -89,6 +93,15 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
         json.loads(open(f"{d}/eval_validation_greedy.json").read()) for d in learned["run_dirs"]
     ]
     assert greedy["validation_mean"] == pytest.approx(np.mean([v["mean"] for v in greedy_valid]))
+    # Of the sampling temperatures only the best on the validation maps is read on the test maps
+    options = table["rows"][0]["acting_validation"]
+    best = max(reward.TEMPERATURES, key=lambda t: np.mean(options[f"sampled at T={t:g}"]))
+    cooled = rows[f"ppo_reward_t{best:g}"]
+    assert cooled["temperature"] == best and f"policy.temperature={best:g}" in cooled["evaluate"]
+    for d in learned["run_dirs"]:
+        assert [p.name for p in Path(d).glob("eval_test_t*.json")] == [f"eval_test_t{best:g}.json"]
+        assert len(list(Path(d).glob("eval_validation_t*.json"))) == len(reward.TEMPERATURES)
+    assert "how the agent acts" in (tmp_path / "results" / "levers.md").read_text()
     assert myopic["validation_mean"] != myopic["mean"]
     for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif"):
         assert (tmp_path / "results" / name).stat().st_size > 0

@@ -169,7 +169,9 @@ def agent_rows(
                 "train_seconds": float(sum(r["train_seconds"] for r in runs)),
                 "episodes_trained": runs[0]["episodes_trained"],
                 "budget": f"{runs[0]['episodes_trained']} episodes × {len(runs)} seeds",
-                "evaluate": evaluate_command(f"models/{weights}/seed0", env, greedy)
+                "evaluate": evaluate_command(
+                    f"models/{weights}/seed0", env, temperature=0.0 if greedy else 1.0
+                )
                 if weights
                 else None,
                 "run_dirs": [r["run_dir"] for r in runs],

@@ -2,12 +2,14 @@
 
 The recipe is `conf/experiment/ppo_reward.yaml` (PPO + GAE, the egocentric net, the
 failed-move / time / visited channels; no teacher, no planner, no imitation weights). Honest
-selection: every choice of the recipe (its levers, its length) was read off the validation
-maps of its `train.eval_seed`; Table 1's maps (eval.seed 0) are the test set, read here once
-per row. Each row shows both: the test maps (the headline) and the validation maps.
+selection: every choice of the recipe (its levers, its length, how its agent acts) was read
+off the validation maps of its `train.eval_seed`; Table 1's maps (eval.seed 0) are the test
+set, read here once per row. Each row shows both: the test maps (the headline) and the
+validation maps.
 
 TRAIN=1 trains `--seeds` seeds (finished runs reused from the cache, an interrupted one
-resumed) and evaluates each on the 1000 test maps, sampling from π and greedy; TRAIN=0
+resumed) and evaluates each on the 1000 test maps, sampling from π, greedy and at the
+sampling temperature (of TEMPERATURES) best on the validation maps; TRAIN=0
 evaluates the shipped agents (models/ppo_reward/seed<s>/) anew on the test maps and reads
 their training records (validation curve and 1000-map validation result) from their
 eval.json. The planners run on both map sets (cached). Writes results/rl/table.json and .md,
@@ -32,6 +34,7 @@ from rl_mapping.experiments.study import (
     RESULTS,
     TEST_SEED,
     Study,
+    acting_line,
     best_planner,
     planner_row,
     plot_curves,
@@ -65,6 +68,9 @@ LEVERS = {
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
 MARKS = PAPER_MARKS
+# Sampling temperatures tried on the validation maps beside π itself and greedy (policy.
+# temperature; results/rl/README.md item 8): greedy loses to sampling, so between the two.
+TEMPERATURES = (0.8, 0.6, 0.4)
 
 
 def study() -> Study:
@@ -75,6 +81,7 @@ def study() -> Study:
         committed=COMMITTED,
         planners=PLANNERS,
         marks=MARKS,
+        temperatures=TEMPERATURES,
     )
 
 
@@ -85,8 +92,9 @@ def table_markdown(table: dict) -> str:
         f"Test maps: the {meta['maps']} of Table 1 (eval.seed {meta['test_seed']}); every "
         f"choice made on the validation maps (eval.seed {meta['validation_seed']}, "
         f"{meta['maps']} maps). Learned rows: {meta['seeds']} training seeds pooled, sampling "
-        f"from π unless greedy. Device {meta['device']}, git {meta['git'][:12]}, {meta['date']}"
-        f"; agents {'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
+        f"from π unless greedy or at a temperature T (softmax(logits / T)). Device "
+        f"{meta['device']}, git {meta['git'][:12]}, {meta['date']}; agents "
+        f"{'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
         "",
         *rows_markdown(rows),
         "",
@@ -152,7 +160,7 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     net, _, _ = load_agent(best["run_dir"], app.env, device)
     save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
-    tried = lever_lines(runs, COMMITTED / "levers")
+    tried = lever_lines(runs, COMMITTED / "levers") + acting_line(rows[0])
     table = {"meta": meta, "rows": rows, "levers": tried}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))

@@ -147,10 +147,12 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     if app.policy.name == "checkpoint":
         assert app.policy.path is not None  # PolicyConfig checks it
         net, trained, file = load_agent(app.policy.path, app.env, device, app.policy.transfer)
-        policy = agent_policy(net, app.policy.greedy)
+        policy = agent_policy(net, app.policy.greedy, app.policy.temperature)
         members = getattr(net, "members", None)
         arch = f"{trained.arch.name} ensemble of {len(members)}" if members else trained.arch.name
-        name = f"{arch} ({'greedy' if app.policy.greedy else 'sampled'})"
+        t = app.policy.temperature
+        mode = "greedy" if app.policy.greedy else "sampled" if t == 1 else f"sampled at T={t:g}"
+        name = f"{arch} ({mode})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
     else:
         policy, name = make_policy(app.policy.name, app.policy), app.policy.name

@@ -2,11 +2,12 @@
 reward-only profile (`reward.py`, PROFILE=rl) and the hard settings (`settings.py`,
 PROFILE=settings).
 
-Honest selection: every choice of a recipe (its levers, its length, sampled or greedy) is read
-off the validation maps of its `train.eval_seed`; the test maps (eval.seed 0 of the setting's
-prior and sensor) are read once per final row. A `Study` names the recipe, where its records
-are committed, the planners it is compared with and the marks its curve is timed to; the
-functions below build its rows from the runs' own records.
+Honest selection: every choice of a recipe (its levers, its length, how it acts: sampled,
+greedy or at a sampling temperature) is read off the validation maps of its
+`train.eval_seed`; the test maps (eval.seed 0 of the setting's prior and sensor) are read once
+per final row. A `Study` names the recipe, where its records are committed, the planners it
+is compared with and the marks its curve is timed to; the functions below build its rows
+from the runs' own records.
 """
 
 from __future__ import annotations
@@ -56,6 +57,9 @@ class Study:
     committed: Path  # results/<…>: runs/seed<s>/ records and levers/ kept with the table
     planners: dict[str, PolicyConfig]
     marks: dict[str, float] = field(default_factory=dict)  # validation returns timed to
+    # Sampling temperatures tried on the validation maps beside π itself (1) and greedy (0);
+    # only the best of them is read on the test maps.
+    temperatures: tuple[float, ...] = ()
     setting: str = "paper"
 
 
@@ -69,10 +73,25 @@ def env_overrides(env: EnvConfig) -> list[str]:
     ]
 
 
-def evaluate_command(folder: str, env: EnvConfig, greedy: bool = False) -> str:
-    """The evaluate.py command line that reproduces a shipped agent's row."""
+def acting(temperature: float) -> dict[str, str]:
+    """How an agent acts at `temperature` (1: sampling from π, 0: greedy): the name, the
+    suffix of its cached records and its row, and its evaluate.py override."""
+    if temperature == 1:
+        return {"mode": "sampled", "suffix": "", "override": ""}
+    if temperature == 0:
+        return {"mode": "greedy", "suffix": "_greedy", "override": "policy.greedy=true"}
+    return {
+        "mode": f"sampled at T={temperature:g}",
+        "suffix": f"_t{temperature:g}",
+        "override": f"policy.temperature={temperature:g}",
+    }
+
+
+def evaluate_command(folder: str, env: EnvConfig, *, temperature: float = 1.0) -> str:
+    """The evaluate.py command line that reproduces a shipped agent's row (`temperature`: 1
+    samples from π, 0 is greedy)."""
     parts = ["python evaluate.py policy=checkpoint", f"policy.path={folder}", *env_overrides(env)]
-    return " ".join(parts + (["policy.greedy=true"] if greedy else []))
+    return " ".join(p for p in (*parts, acting(temperature)["override"]) if p)
 
 
 def world(env: EnvConfig) -> EnvConfig:
@@ -89,39 +108,47 @@ def tenth(returns: np.ndarray) -> float:
 
 
 def _agent_eval(
-    study: Study, run: dict, env: EnvConfig, seed: int, device: str, greedy: bool, maps: int
+    study: Study,
+    run: dict,
+    env: EnvConfig,
+    seed: int,
+    device: str,
+    temperature: float,
+    maps: int,
 ) -> dict:
     net, _, _ = load_agent(run["run_dir"], env, device)
     which = "test" if seed == TEST_SEED else "validation"
-    mode = "greedy" if greedy else "sampled"
+    mode = acting(temperature)["mode"]
     desc = f"{study.recipe} seed {run['config']['seed']} ({mode}, {which} maps)"
-    policy = agent_policy(net, greedy=greedy)
+    greedy = temperature == 0
+    policy = agent_policy(net, greedy=greedy, temperature=1.0 if greedy else temperature)
     return evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
 
 
 def test_result(
-    study: Study, run: dict, env: EnvConfig, device: str, greedy: bool, maps: int = MAPS
+    study: Study, run: dict, env: EnvConfig, device: str, temperature: float, maps: int = MAPS
 ) -> dict:
-    """`run`'s final weights on `maps` test maps; cached in a trained run's dir (a shipped
-    agent is evaluated anew each time: that is what TRAIN=0 checks)."""
-    path = Path(run["run_dir"]) / f"eval_test{'_greedy' if greedy else ''}.json"
+    """`run`'s final weights acting at `temperature` on `maps` test maps; cached in a trained
+    run's dir (a shipped agent is evaluated anew each time: that is what TRAIN=0 checks)."""
+    path = Path(run["run_dir"]) / f"eval_test{acting(temperature)['suffix']}.json"
     if path.is_file() and not run.get("shipped"):
         cached = json.loads(path.read_text())
         if cached["episodes"] == maps:
             return cached
-    result = _agent_eval(study, run, env, TEST_SEED, device, greedy, maps)
+    result = _agent_eval(study, run, env, TEST_SEED, device, temperature, maps)
     if not run.get("shipped"):
         write_json(path, result)
     return result
 
 
-def greedy_validation(
-    study: Study, run: dict, env: EnvConfig, seed: int, device: str, maps: int
+def validation_result(
+    study: Study, run: dict, env: EnvConfig, seed: int, device: str, temperature: float, maps: int
 ) -> dict:
-    """`run`'s final weights acting greedily on `maps` validation maps (`seed`): the other
-    half of the sampled-or-greedy choice, made on these maps. Cached in a trained run's dir
-    and kept with the table's records (<committed>/runs/), which a shipped agent reads."""
-    name = "eval_validation_greedy.json"
+    """`run`'s final weights acting at `temperature` (≠ 1: π's own is the run's eval.json)
+    on `maps` validation maps (`seed`), where how it acts is chosen. Cached in a trained
+    run's dir and kept with the table's records (<committed>/runs/), which a shipped agent
+    reads."""
+    name = f"eval_validation{acting(temperature)['suffix']}.json"
     path = Path(run["run_dir"]) / name
     if run.get("shipped"):
         path = study.committed / "runs" / f"seed{run['config']['seed']}" / name
@@ -129,7 +156,7 @@ def greedy_validation(
         cached = json.loads(path.read_text())
         if cached["episodes"] == maps:
             return cached
-    result = _agent_eval(study, run, env, seed, device, True, maps)
+    result = _agent_eval(study, run, env, seed, device, temperature, maps)
     write_json(path, result)
     return result
 
@@ -137,22 +164,43 @@ def greedy_validation(
 def recipe_rows(
     study: Study, runs: list[dict], app: TrainApp, device: str, maps: int = MAPS
 ) -> list[dict]:
-    """The recipe's two rows, sampling from π and greedy, the one with the higher validation
-    mean first and marked `selected` (the choice made on validation maps)."""
+    """The recipe's rows: sampling from π, greedy and, of `study.temperatures`, the one with
+    the highest validation mean (the others are not read on the test maps). The row with the
+    highest validation mean comes first, marked `selected` (the choice made on validation
+    maps); it carries every option's validation seed means (`acting_validation`)."""
     seed = app.train.eval_seed
+    options = {1.0: [r["mean"] for r in runs if r.get("eval_seed") == seed]}
+    for t in (0.0, *study.temperatures):
+        options[t] = [
+            validation_result(study, r, app.env, seed, device, t, maps)["mean"] for r in runs
+        ]
+    shown = [1.0, 0.0]
+    if study.temperatures:
+        shown.append(max(study.temperatures, key=lambda t: float(np.mean(options[t]))))
     rows = []
-    for greedy in (False, True):
-        if greedy:
-            validation = [
-                greedy_validation(study, r, app.env, seed, device, maps)["mean"] for r in runs
-            ]
-        else:
-            validation = [r["mean"] for r in runs if r.get("eval_seed") == seed]
-        tests = [test_result(study, run, app.env, device, greedy, maps) for run in runs]
-        rows.append(recipe_row(study, runs, tests, validation, app, greedy))
+    for t in shown:
+        tests = [test_result(study, run, app.env, device, t, maps) for run in runs]
+        rows.append(recipe_row(study, runs, tests, options[t], app, t))
     best = max(rows, key=lambda r: r["validation_mean"])
     best["selected"] = True
+    best["acting_validation"] = {acting(t)["mode"]: means for t, means in options.items()}
     return [best, *(r for r in rows if r is not best)]
+
+
+def acting_line(row: dict) -> list[str]:
+    """The selected row's acting options on the validation maps (`recipe_rows`), for
+    levers.md: each option's seed means and their mean."""
+    options = row.get("acting_validation")
+    if not options:
+        return []
+    means = "; ".join(
+        f"{mode} {' / '.join(f'{m:.2f}' for m in seeds)} (mean {np.mean(seeds):.2f})"
+        for mode, seeds in options.items()
+    )
+    return [
+        f"- how the agent acts (`policy.greedy`, `policy.temperature`), {row['maps']} "
+        f"validation maps, seeds: {means}; chosen: {acting(row['temperature'])['mode']}"
+    ]
 
 
 def labelled(label: str, app: TrainApp) -> str:
@@ -170,15 +218,15 @@ def recipe_row(
     tests: list[dict],
     validation: list[float],
     app: TrainApp,
-    greedy: bool,
+    temperature: float,
 ) -> dict:
     """A recipe's row: test maps pooled over the seeds (and each seed's mean), the
     validation maps beside them (`validation`: each seed's mean), the training time and time
     to score."""
-    folder = f"models/{study.recipe}/seed0"
+    folder, how = f"models/{study.recipe}/seed0", acting(temperature)
     return {
-        "approach": study.recipe + ("_greedy" if greedy else ""),
-        "label": labelled(study.label, app) + (" — greedy" if greedy else ""),
+        "approach": study.recipe + how["suffix"],
+        "label": labelled(study.label, app) + ("" if temperature == 1 else f" — {how['mode']}"),
         "setting": study.setting,
         "signal": "reward",
         "selected_on": app.train.eval_seed,
@@ -192,7 +240,8 @@ def recipe_row(
             name: [time_to(r.get("evals") or [], mark) for r in runs]
             for name, mark in study.marks.items()
         },
-        "evaluate": evaluate_command(folder, app.env, greedy),
+        "temperature": temperature,
+        "evaluate": evaluate_command(folder, app.env, temperature=temperature),
         "run_dirs": [r["run_dir"] for r in runs],
     }
 
