@@ -178,9 +178,16 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed, on
     app = recipe("ppo_reward", f"seed={seed}")
     net, trained, _ = load_agent(str(MODELS / "ppo_reward" / f"seed{seed}"), app.env, "cpu")
     assert trained.algo == app.algo and trained.arch == app.arch and trained.seed == seed
-    records = MODELS.parent / "results" / "rl" / "runs" / f"seed{seed}"
-    for file, map_seed in (("eval_test.json", 0), ("eval.json", app.train.eval_seed)):
-        result = evaluate(agent_policy(net), app.env, episodes=20, seed=map_seed, batch_size=20)
+    results = MODELS.parent / "results" / "rl"
+    records = results / "runs" / f"seed{seed}"
+    checks = [("eval_test.json", 0, 1.0), ("eval.json", app.train.eval_seed, 1.0)]
+    # the table's row at a sampling temperature, when it has one: that is how its agent acts
+    for row in json.loads((results / "table.json").read_text())["rows"]:
+        if row.get("temperature") not in (None, 0.0, 1.0):
+            checks.append((f"eval_test_t{row['temperature']:g}.json", 0, row["temperature"]))
+    for file, map_seed, t in checks:
+        policy = agent_policy(net, temperature=t)
+        result = evaluate(policy, app.env, episodes=20, seed=map_seed, batch_size=20)
         recorded = json.loads((records / file).read_text())["returns"][:20]
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
