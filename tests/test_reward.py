@@ -133,3 +133,12 @@ def test_a_finished_lever_line_gives_its_final_agent_beside_the_recipe(tmp_path)
     (folder / "eval.json").write_text(json.dumps(final))
     (line,) = lever_lines(runs, tmp_path)[:1]
     assert "final agent 317.25 on 1000 maps (recipe 316.50), trained in 2400 s" in line
+
+
+def test_a_finished_lever_keeps_its_records_for_levers_md(tmp_path, monkeypatch):
+    monkeypatch.setitem(reward.LEVERS, "tiny", TINY)
+    monkeypatch.setattr(reward, "COMMITTED", tmp_path / "rl")
+    run = reward.train_seed(1, root=str(tmp_path / "o"), lever="tiny")
+    kept = tmp_path / "rl" / "levers" / "tiny" / "seed1"
+    assert sorted(p.name for p in kept.iterdir()) == ["eval.json", "train_returns.json"]
+    assert json.loads((kept / "eval.json").read_text())["mean"] == run["mean"]

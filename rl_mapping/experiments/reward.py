@@ -179,7 +179,10 @@ def train_seed(
     extra = LEVERS[lever] if lever else ()
     app = recipe(RECIPE, f"seed={seed}", f"device={device}", *extra)
     name = f"{RECIPE}-{lever}" if lever else RECIPE
-    return app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
+    run = app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
+    if lever:  # its validation result and curve, committed for levers.md
+        keep_run_records([run], COMMITTED / "levers" / lever, ("eval.json", "train_returns.json"))
+    return run
 
 
 AVERAGING = COMMITTED / "levers" / "averaging.json"
