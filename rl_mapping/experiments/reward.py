@@ -35,6 +35,7 @@ from rl_mapping.experiments.study import (
     TEST_SEED,
     Study,
     acting_line,
+    acting_policy,
     best_planner,
     planner_row,
     plot_curves,
@@ -158,7 +159,8 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     plot_curves(runs, planners, out / "learning_curves.png", title)
     best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
     net, _, _ = load_agent(best["run_dir"], app.env, device)
-    save_gif(episode_frames(agent_policy(net), device, env_cfg=app.env)[::2], out / "rollout.gif")
+    policy = acting_policy(net, rows[0]["temperature"])  # as the selected row acts
+    save_gif(episode_frames(policy, device, env_cfg=app.env)[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
     tried = lever_lines(runs, COMMITTED / "levers") + acting_line(rows[0])
     table = {"meta": meta, "rows": rows, "levers": tried}

@@ -30,6 +30,7 @@ from rl_mapping.experiments.study import (
     RESULTS,
     TEST_SEED,
     Study,
+    acting_policy,
     best_planner,
     planner_row,
     plot_curves,
@@ -38,7 +39,6 @@ from rl_mapping.experiments.study import (
     shipped_runs,
     time_to_line,
 )
-from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.runinfo import provenance, write_json
 
@@ -121,7 +121,8 @@ def setting_table(
     plot_curves(runs, planners, out / f"learning_curves_{name}.png", title)
     best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
     net, _, _ = load_agent(best["run_dir"], app.env, device)
-    frames = episode_frames(agent_policy(net), device, env_cfg=app.env)[::2]
+    policy = acting_policy(net, rows[0]["temperature"])  # as the selected row acts
+    frames = episode_frames(policy, device, env_cfg=app.env)[::2]
     save_gif(frames, out / f"rollout_{name}.gif")
     meta = {
         "recipe": f"python train.py +experiment={the.recipe}",

@@ -120,9 +120,14 @@ def _agent_eval(
     which = "test" if seed == TEST_SEED else "validation"
     mode = acting(temperature)["mode"]
     desc = f"{study.recipe} seed {run['config']['seed']} ({mode}, {which} maps)"
-    greedy = temperature == 0
-    policy = agent_policy(net, greedy=greedy, temperature=1.0 if greedy else temperature)
+    policy = acting_policy(net, temperature)
     return evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
+
+
+def acting_policy(net, temperature: float):
+    """`net` as a policy acting at `temperature` (1: sampling from π, 0: greedy)."""
+    greedy = temperature == 0
+    return agent_policy(net, greedy=greedy, temperature=1.0 if greedy else temperature)
 
 
 def test_result(
