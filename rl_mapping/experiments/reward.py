@@ -54,17 +54,16 @@ COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
 # Levers tried against the recipe, each its overrides on top of it: trained by
 # `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
 # curves kept in results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same
-# episodes.
+# episodes. The recipe before PPO at scale (results/rl/README.md item 9) is a lever now,
+# `envs32`; the levers tried on it carry its overrides.
+ENVS32 = ("train.num_envs=32", "algo.minibatches=4")
 LEVERS = {
-    "lr3e-4": ("train.lr=3e-4",),
+    "envs32": (*ENVS32, "train.episodes=8960"),
+    "lr3e-4": (*ENVS32, "train.lr=3e-4"),
     # The recipe's curves sat at ~300 from episode 1920 to 4480 and rose only once the
     # learning rate halved at 5000 (results/rl/README.md): halve it every 2500 episodes
     # instead, in 8000 episodes (saves 7000 and 8000 averaged) to stay inside the budget.
-    "lr-halve2500": ("train.lr_decay_every=2500", "train.episodes=8000"),
-    # PPO at scale: 4x the lock-step envs (their batch-1 forwards are weight-bandwidth bound,
-    # so a wider batch is the cheapest throughput left), minibatches of 320 (2x), and the
-    # time saved spent on 12,000 episodes instead of 8,960.
-    "scale128": ("train.num_envs=128", "algo.minibatches=8", "train.episodes=12000"),
+    "lr-halve2500": (*ENVS32, "train.lr_decay_every=2500", "train.episodes=8000"),
 }
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
