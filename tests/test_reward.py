@@ -117,6 +117,7 @@ def test_the_averaging_options_line_reads_its_record(tmp_path):
     (line,) = averaging_line(tmp_path / "a.json")
     assert "1000 maps" in line and "final weights 1.00 / 2.00 (mean 1.50)" in line
     assert "last 2 3.00 / 5.00 (mean 4.00)" in line
+    assert "runs of lever envs32, 1000 maps" in averaging_line(tmp_path / "a.json", "envs32")[0]
 
 
 def test_a_finished_lever_line_gives_its_final_agent_beside_the_recipe(tmp_path):

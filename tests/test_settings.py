@@ -7,19 +7,21 @@ from argparse import Namespace
 import pytest
 
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments import settings
+from rl_mapping.experiments import reward, settings
 from rl_mapping.experiments.recipes import recipe
 
 from .test_reward import TINY
 
 
 def test_each_setting_recipe_is_the_reward_recipe_moved_into_its_setting():
-    base = recipe("ppo_reward")
+    # the reward recipe as it was when the settings were chosen: 32 envs, minibatches of 160
+    base = recipe("ppo_reward", *reward.LEVERS["envs32"][:2])
     maze, ranged = recipe("ppo_maze"), recipe("ppo_range")
     assert maze.env.map == "prims" and maze.env.sensor == "local"
     assert ranged.env.sensor == "range" and ranged.env.num_actions == 6
     for app in (maze, ranged):
         assert app.algo == base.algo and app.arch == base.arch
+        assert app.train.num_envs == base.train.num_envs
         assert app.train.eval_seed == base.train.eval_seed != settings.TEST_SEED
         assert app.env.visited_channel and app.env.bump_channel and app.env.time_channel
 

@@ -9,10 +9,15 @@
 defaults:
   - ppo_reward
 
+# 32 lock-step envs and minibatches of 160: the reward-only recipe when these were chosen
+# (it moved to 128 envs after them: results/rl/README.md item 9)
+algo:
+  minibatches: 4
 env:
   sensor: range
   num_actions: 6
 train:
+  num_envs: 32
   # 3840 episodes, the learning rate halved at 2560 (not 5000): the reward-only seeds'
   # validation curves rose after the halving, which a run this short would never reach;
   # six runs (two settings × 3 seeds) share the 4-hour budget

@@ -4,7 +4,7 @@
 # 300-step limit a truncation (so the time channel tells the critic how much is left),
 # rewards scaled by 0.1. No teacher, no planner, no imitation weights. The agent is the
 # weight mean of the run's last two saves (episodes 11008 and 12032: train.average_last);
-# the table samples it at temperature 0.6 (policy.temperature, chosen there). Every choice
+# the table samples it at temperature 0.4 (policy.temperature, chosen there). Every choice
 # was made on the validation maps of train.eval_seed (results/rl/README.md); Table 1's maps
 # (eval.seed=0) only for the final row.
 #   python train.py +experiment=ppo_reward seed=0

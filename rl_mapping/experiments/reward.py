@@ -186,7 +186,7 @@ def train_seed(
     return run
 
 
-AVERAGING = COMMITTED / "levers" / "averaging.json"
+AVERAGING = "averaging.json"  # in levers/ for the recipe, in levers/<name>/ for a lever's runs
 # train.average_last's options against the final weights, on each seed's finished run: the
 # newest saves of the run (final.pt first) averaged weight by weight, or as a logit ensemble.
 AVERAGING_OPTIONS = {  # name: (saves, as an ensemble)
@@ -197,11 +197,14 @@ AVERAGING_OPTIONS = {  # name: (saves, as an ensemble)
 }
 
 
-def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int = MAPS) -> dict:
-    """Each averaging option of each seed's cached run on `maps` validation maps (the choice
-    of `train.average_last`, results/rl/README.md item 6): `python -m rl_mapping.experiments.reward
-    --compare-averaging`, written to results/rl/levers/averaging.json (a seed not in the cache
-    is trained first, as TRAIN=1 would)."""
+def compare_averaging(
+    seeds: int = 3, root: str = "outputs/reproduce", maps: int = MAPS, lever: str | None = None
+) -> dict:
+    """Each averaging option of each seed's cached run (of the recipe, or of `lever`) on
+    `maps` validation maps (the choice of `train.average_last`, results/rl/README.md item 6):
+    `python -m rl_mapping.experiments.reward --compare-averaging [--lever NAME]`, written to
+    results/rl/levers/[<lever>/]averaging.json (a seed not in the cache is trained first, as
+    TRAIN=1 would)."""
     import tempfile
 
     from rl_mapping import checkpoint
@@ -212,7 +215,7 @@ def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int
     means: dict[str, list[float]] = {name: [] for name in AVERAGING_OPTIONS}
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(seeds):
-            saves = checkpoint.candidates(train_seed(seed, root=root)["run_dir"])
+            saves = checkpoint.candidates(train_seed(seed, root=root, lever=lever)["run_dir"])
             for name, (last, ensemble) in AVERAGING_OPTIONS.items():
                 files, folder = saves[:last][::-1], Path(tmp) / f"{seed}-{name}"
                 if ensemble:
@@ -225,12 +228,13 @@ def compare_averaging(seeds: int = 3, root: str = "outputs/reproduce", maps: int
                 means[name].append(result["mean"])
                 print(f"seed {seed}, {name}: {result['mean']:.2f}")
     record = {"maps": maps, "validation_seed": app.train.eval_seed, "seed_means": means}
-    write_json(AVERAGING, record)
+    write_json(COMMITTED / "levers" / (lever or "") / AVERAGING, record)
     return record
 
 
-def averaging_line(path: Path = AVERAGING) -> list[str]:
-    """The averaging options' validation means (`compare_averaging`), for levers.md."""
+def averaging_line(path: Path, lever: str | None = None) -> list[str]:
+    """The averaging options' validation means (`compare_averaging`: of the recipe's runs,
+    or of `lever`'s), for levers.md."""
     if not path.is_file():
         return []
     record = json.loads(path.read_text())
@@ -238,7 +242,10 @@ def averaging_line(path: Path = AVERAGING) -> list[str]:
         f"{name} {' / '.join(f'{m:.2f}' for m in seeds)} (mean {sum(seeds) / len(seeds):.2f})"
         for name, seeds in record["seed_means"].items()
     )
-    return [f"- saves averaged (`train.average_last`), {record['maps']} maps, seeds: {options}"]
+    runs = f", runs of lever {lever}" if lever else ""
+    return [
+        f"- saves averaged (`train.average_last`){runs}, {record['maps']} maps, seeds: {options}"
+    ]
 
 
 def lever_lines(runs: list[dict], levers: Path) -> list[str]:
@@ -266,7 +273,9 @@ def lever_lines(runs: list[dict], levers: Path) -> list[str]:
                 line += f" (recipe {recipe_finals[seed]['mean']:.2f})"
             line += f", trained in {final['train_seconds']:.0f} s"
         lines.append(line)
-    return lines + averaging_line()
+    for path in [levers / AVERAGING, *sorted(levers.glob(f"*/{AVERAGING}"))]:
+        lines += averaging_line(path, None if path.parent == levers else path.parent.name)
+    return lines
 
 
 if __name__ == "__main__":
@@ -288,6 +297,6 @@ if __name__ == "__main__":
     torch.set_num_threads(1)  # one process a core: `make train-rl`
     with exit_codes():
         if args.compare_averaging:
-            compare_averaging(root=args.root)
+            compare_averaging(root=args.root, lever=args.lever)
         else:
             print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])
