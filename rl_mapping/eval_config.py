@@ -19,6 +19,9 @@ class PolicyConfig:
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     # agents: sample from softmax(logits / temperature); 1 is π itself, greedy its limit at 0
     temperature: float = 1.0
+    # agents: plan ahead, acting on logits / temperature + search_weight × the horizon
+    # planner's score of each move (policy.horizon, policy.distance_cost); 0: the net alone
+    search_weight: float = 0.0
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)
     utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
     horizon: int = 3  # horizon: length of the move sequences scored
@@ -60,6 +63,18 @@ class PolicyConfig:
             "policy.temperature",
             self.temperature,
             "1 unless policy=checkpoint samples (not with policy.greedy=true)",
+        )
+        check(
+            0 <= self.search_weight < math.inf,
+            "policy.search_weight",
+            self.search_weight,
+            "a finite number >= 0 (0: no search)",
+        )
+        check(
+            self.search_weight == 0 or self.name == "checkpoint",
+            "policy.search_weight",
+            self.search_weight,
+            "0 unless policy=checkpoint (a trained net's search; policy=horizon is the planner)",
         )
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")

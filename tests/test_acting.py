@@ -1,13 +1,17 @@
-"""How a trained net acts: sampling from π, greedy, or at a sampling temperature."""
+"""How a trained net acts: sampling from π, greedy, at a sampling temperature, or with a search."""
 
 import math
 
 import pytest
 import torch
 
-from rl_mapping.config import ConfigError
+from rl_mapping.config import ArchConfig, ConfigError, EnvConfig
+from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.learners.acting import act
+from rl_mapping.learners.acting import Searched, act, agent_policy
+from rl_mapping.learners.nets import build
+from rl_mapping.policies.evaluation import evaluate
+from tests.helpers import set_belief
 
 
 def fixed(logits):
@@ -47,3 +51,41 @@ def test_a_temperature_needs_a_sampling_agent():
     with pytest.raises(ConfigError, match=r"policy\.temperature.*greedy"):
         PolicyConfig(name="checkpoint", path="x", greedy=True, temperature=0.5)
     assert PolicyConfig(name="checkpoint", path="x", temperature=0.5).temperature == 0.5
+
+
+def test_a_search_of_weight_zero_acts_as_pi_bit_for_bit():
+    torch.manual_seed(0)
+    env_cfg = EnvConfig(size=8, episode_length=12)
+    net = build(ArchConfig(name="mlp", hidden=16), env_cfg.window, env_cfg.num_actions)
+    alone = evaluate(agent_policy(net), env_cfg, episodes=4, seed=3)
+    searched = evaluate(Searched(net, 0.0), env_cfg, episodes=4, seed=3)
+    assert searched["returns"] == alone["returns"]
+
+
+def test_a_heavy_search_overrules_the_logits_and_a_light_one_does_not():
+    # The case of test_planners' move-score test: the drone at (1, 2) of an unknown 5×5 map, a
+    # known building to its right; the planner's best first move is left (3). Logits that
+    # favour "right" by 5 nats win at weight 0 and lose at weight 10 per planned nat.
+    env = MappingEnv(EnvConfig(size=5, episode_length=20), 1)
+    maps = torch.zeros(1, 5, 5, dtype=torch.bool)
+    maps[0, 1, 3] = True
+    env.reset(seed=0, maps=maps, poses=torch.tensor([[1, 2]]))
+    lo = torch.zeros(1, 5, 5)
+    lo[0, 1, 2], lo[0, 1, 3] = -math.inf, math.inf
+    set_belief(env, lo)
+    net = fixed(torch.tensor([[0.0, 0.0, 5.0, 0.0]]))
+    for weight, move in ((0.0, 2), (10.0, 3)):
+        policy = Searched(net, weight, horizon=2, greedy=True)
+        policy.reset(env)
+        assert policy(env).tolist() == [move]
+
+
+@pytest.mark.parametrize("value", [-1.0, math.inf, math.nan])
+def test_a_search_weight_outside_zero_to_infinity_names_the_key(value):
+    with pytest.raises(ConfigError, match=r"policy\.search_weight.*>= 0"):
+        PolicyConfig(name="checkpoint", path="x", search_weight=value)
+
+
+def test_a_search_weight_needs_a_trained_net():
+    with pytest.raises(ConfigError, match=r"policy\.search_weight.*checkpoint"):
+        PolicyConfig(name="horizon", search_weight=2.0)

@@ -13,7 +13,7 @@ from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.policies.baselines import expected_cell_gain, frontier, frontier_distance
 from rl_mapping.policies.bound import read_drops, spread, upper_bound
 from rl_mapping.policies.evaluation import evaluate
-from rl_mapping.policies.horizon import Horizon, move_sequences
+from rl_mapping.policies.horizon import SCORE_FLOOR, Horizon, move_sequences
 from rl_mapping.policies.planners import (
     Bumps,
     Sweep,
@@ -331,3 +331,25 @@ def test_carry_on_with_a_sweep_that_keeps_no_pointer_is_refused():
     with pytest.raises(ConfigError, match=r"policy\.carry_on.*sweep or oracle_sweep"):
         PolicyConfig(name="sweep_replan", carry_on=True)
     assert PolicyConfig(name="oracle_sweep", carry_on=True).carry_on
+
+
+def test_move_scores_are_each_first_moves_best_sequence_below_the_best():
+    # 5×5 unknown but the drone's cell, the drone one row below the top edge, a known
+    # building to its right (as if a move there had failed).
+    env = free_env(5, [[1, 2]], walls=[(0, 1, 3)])
+    lo = torch.zeros(1, 5, 5)
+    lo[0, 1, 2], lo[0, 1, 3] = -math.inf, math.inf
+    set_belief(env, lo)
+    planner = Horizon(horizon=2, distance_cost=0.1)
+    planner.reset(env)
+    scores = planner.scores(env)[0].double()
+    firsts = move_sequences(2)[:, 0]
+    best = torch.stack([scores[firsts == a].max() for a in range(4)])  # the slow reference
+    want = (best - best.max()).clamp(min=SCORE_FLOOR).float()
+    got = planner.move_scores(env)[0]
+    assert torch.equal(got, want)
+    # left, away from the building (down's reads take in the known cell): the best
+    assert got.max() == 0 and got.argmax().item() == 3
+    assert got[2] == SCORE_FLOOR  # right: into the building, floored (FAILED_MOVE_COST)
+    # up reads a row of the border (known occupied, no gain): below down
+    assert got[1] < got[0] < 0

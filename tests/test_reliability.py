@@ -207,6 +207,8 @@ BAD_EVAL = [
     ("policy.name=greedy", "policy.name"),
     ("policy.temperature=0", "policy.temperature"),
     ("policy.temperature=0.5", "policy.temperature"),  # myopic has no logits to cool
+    ("policy.search_weight=-1", "policy.search_weight"),
+    ("policy.search_weight=2", "policy.search_weight"),  # nor logits to search on
     ("+eval.maps=3", "eval.maps"),
 ]
 

@@ -18,7 +18,7 @@ from rl_mapping.env.seeding import eval_episode
 from rl_mapping.eval_config import EvalApp
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learners import a2c, imitation, ppo, staggered
-from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.learner import NonFiniteError
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.learners.onpolicy import rollout_bytes, train_many
@@ -147,11 +147,19 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     if app.policy.name == "checkpoint":
         assert app.policy.path is not None  # PolicyConfig checks it
         net, trained, file = load_agent(app.policy.path, app.env, device, app.policy.transfer)
-        policy = agent_policy(net, app.policy.greedy, app.policy.temperature)
+        cfg = app.policy
+        if cfg.search_weight > 0:
+            policy: Any = Searched(
+                net, cfg.search_weight, cfg.horizon, cfg.distance_cost, cfg.greedy, cfg.temperature
+            )
+        else:
+            policy = agent_policy(net, cfg.greedy, cfg.temperature)
         members = getattr(net, "members", None)
         arch = f"{trained.arch.name} ensemble of {len(members)}" if members else trained.arch.name
-        t = app.policy.temperature
-        mode = "greedy" if app.policy.greedy else "sampled" if t == 1 else f"sampled at T={t:g}"
+        t = cfg.temperature
+        mode = "greedy" if cfg.greedy else "sampled" if t == 1 else f"sampled at T={t:g}"
+        if cfg.search_weight > 0:
+            mode += f", horizon-{cfg.horizon} search at weight {cfg.search_weight:g}"
         name = f"{arch} ({mode})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
     else:

@@ -8,6 +8,7 @@ import torch
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.learners.nets import ActorCritic
 from rl_mapping.policies.baselines import sample
+from rl_mapping.policies.horizon import Horizon
 
 
 def act(
@@ -31,3 +32,40 @@ def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.
         return act(net, env.observe(), env.action_noise(), greedy, temperature)
 
     return policy
+
+
+class Searched:
+    """A trained net that plans ahead with the belief model (`policy.search_weight` = β > 0;
+    ours): it acts on logits / T + β · the receding-horizon planner's score of each first move
+    (`Horizon.move_scores`: the exact expected entropy drop of the best H-move sequence that
+    starts with it, minus the best move's, in nats). β = 0 is the net alone; a large β, the
+    planner. The net's policy is the prior, the search its correction: a move that π rates
+    e^β times likelier per nat of planned gain. One draw per drone and step from the episode's
+    own stream (env.action_noise), as `agent_policy`. The planner's failed-move memory records
+    the move made."""
+
+    def __init__(
+        self,
+        net,
+        weight: float,
+        horizon: int = 3,
+        distance_cost: float = 0.1,
+        greedy: bool = False,
+        temperature: float = 1.0,
+    ):
+        self.net, self.weight, self.greedy, self.temperature = net, weight, greedy, temperature
+        self.planner = Horizon(horizon, distance_cost)
+
+    def reset(self, env: MappingEnv) -> None:
+        self.planner.reset(env)
+
+    def __call__(self, env: MappingEnv) -> torch.Tensor:
+        self.planner.bumps.update(env)
+        logits, _ = self.net(env.observe())
+        logits = logits / self.temperature + self.weight * self.planner.move_scores(env)
+        if self.greedy:
+            actions = logits.argmax(1)
+        else:
+            actions = sample(torch.softmax(logits, dim=1), env.action_noise())
+        self.planner.bumps.record(env, actions)
+        return actions

@@ -34,6 +34,9 @@ WORTH_NATS = 0.3
 # A planned move into a cell believed impassable wastes a step (it only reads again): so
 # that the planner never puts off moving, each one costs more than any sequence can gain.
 FAILED_MOVE_COST = 1e3
+# `move_scores` floors a move's score this many nats below the best move's: far below any
+# gain a sequence can make, finite where a failed move's cost would swamp a policy's logits.
+SCORE_FLOOR = -50.0
 
 
 def move_sequences(horizon: int) -> torch.Tensor:
@@ -138,6 +141,16 @@ class Horizon:
         gain = torch.where(landed, belief.entropy_from_logodds(lo)[:, None, :], gain)
         terminal = to_go.gather(1, pos[..., -1])
         return gain.sum(-1) - self.distance_cost * terminal - FAILED_MOVE_COST * failures
+
+    def move_scores(self, env: MappingEnv) -> torch.Tensor:
+        """Each first move's best sequence score minus the best of all, in nats `[B, 4]`
+        float32 (0 for the best move, ≤ 0 else; at most SCORE_FLOOR below it, so that a move
+        into a cell believed impassable stays finite). Call after `bumps.update(env)`."""
+        scores = self.scores(env)  # [B, Q]
+        first = self.sequences[:, 0].expand(len(scores), -1)
+        best = torch.full((len(scores), 4), -torch.inf, dtype=scores.dtype, device=env.device)
+        best = best.scatter_reduce(1, first, scores, "amax")
+        return (best - best.max(1, keepdim=True).values).clamp(min=SCORE_FLOOR).float()
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.bumps.update(env)
