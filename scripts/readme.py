@@ -16,6 +16,7 @@ BLOCKS = {
     "README.md": {
         "table": "results/table.md",
         "rl-table": "results/rl/table.md",
+        "beyond-summary": "results/beyond/summary.md",
     },
     "docs/findings.md": {
         "beyond-table": "results/beyond/table.md",

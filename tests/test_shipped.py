@@ -81,6 +81,39 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
 
 
+@pytest.mark.slow  # a horizon-4 search each step: ~1 min a seed
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_search_row_reproduces_its_records(seed):
+    """models/dart_ensemble/seed<e> acting with beyond.SEARCH gives, map for map, the first 10
+    returns of the test and validation records behind the first row, and those records were
+    made with that search and those students."""
+    import json
+
+    import torch
+
+    from rl_mapping.experiments import beyond
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # as the records were made: a sampled map can hinge on a near-tie
+    try:
+        folder = MODELS / "dart_ensemble" / f"seed{seed}"
+        net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
+        records = MODELS.parent / "results" / "beyond" / "runs" / "dart_ensemble_search"
+        members = json.loads((folder / "eval.json").read_text())["members"]
+        for eval_seed, name in ((0, "eval.json"), (beyond.VALIDATION_SEED, "eval_validation.json")):
+            recorded = json.loads((records / f"seed{seed}" / name).read_text())
+            assert recorded["members"] == members and recorded["seed"] == eval_seed
+            assert recorded["search"] == {
+                "search_weight": beyond.SEARCH.search_weight,
+                "horizon": beyond.SEARCH.horizon,
+                "distance_cost": beyond.SEARCH.distance_cost,
+            }
+            result = evaluate(beyond.search_policy(net), beyond.RECIPE.env, 10, eval_seed)
+            assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
+    finally:
+        torch.set_num_threads(threads)
+
+
 def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_path):
     """TRAIN=0 of PROFILE=beyond: the lever rows without shipped weights come from their
     committed records (each seed's eval.json with its held-out curve); a missing shipped agent
@@ -150,7 +183,8 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     root = MODELS.parent / "results" / "beyond"
     runs = beyond.recorded_runs(root / "runs" / "dart")
     rows = json.loads((root / "table.json").read_text())["rows"]
-    assert rows[0]["approach"] == "dart_ensemble" and all(r["evals"] for r in runs)
+    assert [r["approach"] for r in rows[:2]] == ["dart_ensemble_search", "dart_ensemble"]
+    assert all(r["evals"] for r in runs)
     beyond.plot_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
@@ -235,3 +269,48 @@ def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting
         result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
         recorded = json.loads((records / file).read_text())["returns"][:10]
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
+
+
+def test_the_search_row_is_read_from_its_records_and_its_gain_is_paired_by_seed(
+    tmp_path, monkeypatch
+):
+    """The first row pools its records per seed (evaluated once, then reused while they name
+    the same students and search); what it buys is its seed means minus the ensemble's."""
+    from rl_mapping.experiments import beyond
+
+    calls = []
+
+    def fake_evaluate(policy, env, episodes, seed, **kw):
+        calls.append(seed)
+        return {"mean": 10.0 + seed, "returns": [10.0 + seed] * episodes, "seed": seed}
+
+    monkeypatch.setattr(beyond, "COMMITTED", tmp_path)
+    monkeypatch.setattr(beyond, "evaluate", fake_evaluate)
+    monkeypatch.setattr(beyond, "load_agent", lambda *a, **k: (None, None, None))
+    ensembles = [
+        {
+            "config": {"seed": e, "members": list(range(5 * e, 5 * e + 5))},
+            "run_dir": f"models/dart_ensemble/seed{e}",
+            "train_seconds": 100.0,
+            "episodes_trained": 7500,
+        }
+        for e in range(3)
+    ]
+    row = beyond.search_row(ensembles, "cpu")
+    assert calls == [0, 0, 0, 1, 1, 1] and row["selected_on"] == beyond.VALIDATION_SEED
+    assert row["mean"] == 10.0 and row["validation_mean"] == 11.0 and row["seeds"] == 3
+    assert row["train_seconds"] == 300.0 and row["students_selected_on"] == 0
+    search = beyond.SEARCH
+    assert row["evaluate"].endswith(
+        f"policy.search_weight={search.search_weight:g} policy.horizon={search.horizon} "
+        f"policy.distance_cost={search.distance_cost:g}"
+    )
+    assert beyond.search_row(ensembles, "cpu") == row and len(calls) == 6  # reused
+    alone = {
+        "approach": "dart_ensemble",
+        "seed_means": [9.0, 8.0, 10.0],
+        "validation_seed_means": [11.0, 11.0, 11.0],
+    }
+    gain = beyond.search_gain([row, alone])
+    assert gain["test"]["seeds"] == [1.0, 2.0, 0.0] and gain["test"]["mean"] == 1.0
+    assert gain["validation"] == {"seeds": [0.0, 0.0, 0.0], "mean": 0.0, "std": 0.0}

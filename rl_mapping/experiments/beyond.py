@@ -3,7 +3,10 @@
 The recipe (ours, not the paper's): students trained by DART imitation of the carry-on sweep
 (`algo=dagger algo.teacher=sweep algo.teacher_carry_on=true algo.teacher_noise=0.1`, the
 teacher at the controls) with the egocentric multi-scale net (`arch=egocentric`), ENSEMBLE of
-them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 15 students). Its
+them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 15 students). The
+first row is those ensembles planning ahead: a horizon search added to their logits
+(`beyond_runs.SEARCH`, `policy.search_weight`; chosen on the validation maps, no training of its
+own; its evaluations kept in results/beyond/runs/dart_ensemble_search/). The recipe's
 levers, each a row: three students acting as one; one student alone; DAgger imitation of the
 receding-horizon planner (the recipe before); the same with the paper's two channels only; and
 that followed by PPO fine-tuning. Every approach is evaluated on the same 1000 held-out maps
@@ -40,6 +43,7 @@ from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, rea
     FINE_TUNE,
     HORIZON,
     RECIPE,
+    SEARCH,
     SMALL_ENSEMBLE,
     TWO_CHANNELS,
     ensemble_runs,
@@ -60,13 +64,15 @@ from rl_mapping.experiments.study import (
     rows_markdown,
 )
 from rl_mapping.experiments.tables import time_to
-from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.runinfo import provenance, write_json
 
 LABELS_OF = {
+    "dart_ensemble_search": f"{ENSEMBLE} DART students acting as one + a horizon-{SEARCH.horizon} "
+    f"search on their logits (weight {SEARCH.search_weight:g}; ours)",
     "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
     "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
     "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
@@ -89,6 +95,7 @@ ROWS = (  # the planner rows (study.PLANNERS' names)
 # Where each row's records are kept (results/beyond/runs/<folder>/seed<s>/), its signal,
 # and its shipped weights (None: a lever whose weights were not shipped).
 RECORDS = {
+    "dart_ensemble_search": "dart_ensemble_search",
     "dart_ensemble": "dart_ensemble",
     "dart_ensemble3": "dart_ensemble3",
     "dart": "dart",
@@ -97,6 +104,7 @@ RECORDS = {
     "dagger_ppo": "ppo",
 }
 SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
+SIGNALS["dart_ensemble_search"] = "imitation+search"
 WEIGHTS = {"dart_ensemble": "dart_ensemble", "dart_ensemble3": "dart_ensemble3"}
 WEIGHTS |= {"dart": "dart", "dagger": "dagger"}
 # The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
@@ -126,6 +134,66 @@ def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict
     result = evaluate(agent_policy(net), env, 1000, VALIDATION_SEED, device=device, desc=desc)
     write_json(path, result)
     return result
+
+
+def search_policy(net) -> Searched:
+    """An ensemble acting as the first row does (SEARCH)."""
+    return Searched(net, SEARCH.search_weight, SEARCH.horizon, SEARCH.distance_cost)
+
+
+def search_result(run: dict, seed: int, device: str) -> dict:
+    """Ensemble `run` acting with SEARCH on the 1000 maps of eval seed `seed`, kept in
+    results/beyond/runs/dart_ensemble_search/seed<e>/ (eval.json: the test maps;
+    eval_validation.json; eval_seed<seed>.json: any other) and reused while it names the same
+    students and search: an evaluation takes ~10 min a seed here, and tests/test_shipped.py
+    replays its first maps."""
+    folder = COMMITTED / "runs" / RECORDS["dart_ensemble_search"] / f"seed{run['config']['seed']}"
+    names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
+    path = folder / names.get(seed, f"eval_seed{seed}.json")
+    search = {k: getattr(SEARCH, k) for k in ("search_weight", "horizon", "distance_cost")}
+    members = run["config"]["members"]
+    if path.is_file():
+        cached = json.loads(path.read_text())
+        if cached.get("search") == search and cached.get("members") == members:
+            return cached
+    net, _, _ = load_agent(run["run_dir"], RECIPE.env, device)
+    which = {TEST_SEED: "test", VALIDATION_SEED: "validation"}.get(seed, f"eval.seed {seed}")
+    desc = f"ensemble {run['config']['seed']} + search ({which} maps)"
+    result = evaluate(
+        search_policy(net), RECIPE.env, 1000, seed, device=device, progress=True, desc=desc
+    )
+    write_json(path, {**result, "search": search, "members": members})
+    return result
+
+
+def search_row(ensembles: list[dict], device: str) -> dict[str, Any]:
+    """The first row: the recipe's ensembles with SEARCH, its settings chosen on the
+    validation maps (the students' recipe, before the protocol, on the test maps)."""
+    test = [search_result(run, TEST_SEED, device) for run in ensembles]
+    valid = [search_result(run, VALIDATION_SEED, device)["mean"] for run in ensembles]
+    name = "dart_ensemble_search"
+    overrides = (
+        f"policy.search_weight={SEARCH.search_weight:g} policy.horizon={SEARCH.horizon} "
+        f"policy.distance_cost={SEARCH.distance_cost:g}"
+    )
+    return {
+        "approach": name,
+        "label": LABELS_OF[name],
+        "setting": "paper",
+        "signal": SIGNALS[name],
+        "selected_on": VALIDATION_SEED,  # the search's weight and horizon
+        "students_selected_on": TEST_SEED,  # the DART recipe, before the protocol
+        "eval_seed": TEST_SEED,
+        **pooled(test),
+        "validation_mean": float(np.mean(valid)),
+        "validation_seed_means": valid,
+        "train_seconds": float(sum(r["train_seconds"] for r in ensembles)),
+        "episodes_trained": ensembles[0]["episodes_trained"],
+        "budget": f"{ensembles[0]['episodes_trained']} episodes × {len(ensembles)} seeds",
+        "evaluate": f"{evaluate_command('models/dart_ensemble/seed0', RECIPE.env)} {overrides}",
+        "run_dirs": [r["run_dir"] for r in ensembles],
+        "time_to": None,
+    }
 
 
 def agent_rows(
@@ -195,7 +263,9 @@ def table_markdown(table: dict) -> str:
         f"{meta['date']}. Every learned row: {meta['seeds']} training seeds, sampling from π "
         "(greedy beside some). **Selected on the test maps:** these recipes (DART, 5 students, "
         "noise 0.1, the channels) were chosen on eval.seed 0 before the validation protocol; "
-        "the validation column is the re-check. The first row's training took "
+        "the validation column is the re-check. The first row adds a search to the second's "
+        "agents (`policy.search_weight`, `policy.horizon`: chosen on the validation maps, "
+        "results/beyond/trials.md); its training is the second row's, "
         f"{meta['train_seconds'] / 60:.1f} min in all "
         f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}).",
         "",
@@ -213,6 +283,21 @@ def table_markdown(table: dict) -> str:
         f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f} "
         f"(validation {hand['validation_mean']:.2f}); the learned agent is {gap}.",
         "",
+    ]
+    gain = meta.get("search_gain")
+    if gain:
+        lines += [
+            "What the search buys the five students acting as one (its row minus theirs, same "
+            "maps, per seed): "
+            + "; ".join(
+                f"{which} {g['mean']:+.2f} ± {g['std']:.2f} "
+                f"({' / '.join(f'{x:+.2f}' for x in g['seeds'])})"
+                for which, g in gain.items()
+            )
+            + ".",
+            "",
+        ]
+    lines += [
         f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
         "curve first reaches it, per seed): "
         + "; ".join(
@@ -223,6 +308,40 @@ def table_markdown(table: dict) -> str:
         + ".",
     ]
     return "\n".join(lines) + "\n"
+
+
+def search_gain(rows: list[dict]) -> dict[str, Any]:
+    """What the search buys the ensemble it searches with: per seed, its mean minus the
+    ensemble's on the same maps (test and validation), and their mean and spread."""
+    by = {r["approach"]: r for r in rows}
+    searched, alone = by["dart_ensemble_search"], by["dart_ensemble"]
+    gains: dict[str, Any] = {}
+    for which, key in (("test", "seed_means"), ("validation", "validation_seed_means")):
+        seeds = np.subtract(searched[key], alone[key])
+        gains[which] = {
+            "seeds": seeds.tolist(),
+            "mean": float(seeds.mean()),
+            "std": float(seeds.std()),
+        }
+    return gains
+
+
+def summary_markdown(table: dict) -> str:
+    """README's paragraph on the beyond table (a generated block: no number typed by hand)."""
+    rows = table["rows"]
+    by = {r["approach"]: r for r in rows}
+    searched, alone, hand = by["dart_ensemble_search"], by["dart_ensemble"], best_planner(rows)
+    gain = table["meta"]["search_gain"]
+    return (
+        f"Beyond both: five DART students of the carry-on sweep, acting as one, score "
+        f"{alone['mean']:.1f} on Table 1's maps ({alone['validation_mean']:.1f} on validation "
+        f"maps). A horizon-{SEARCH.horizon} search on their logits (`policy.search_weight="
+        f"{SEARCH.search_weight:g}`, chosen on validation) adds {gain['test']['mean']:+.1f} "
+        f"(seeds {', '.join(f'{g:+.1f}' for g in gain['test']['seeds'])}): "
+        f"{searched['mean']:.1f} and {searched['validation_mean']:.1f}, against the sweep's "
+        f"{hand['mean']:.1f} and {hand['validation_mean']:.1f} (`make reproduce-table "
+        "PROFILE=beyond`; [docs/findings.md](docs/findings.md)).\n"
+    )
 
 
 def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
@@ -273,7 +392,8 @@ def main(args, device: str) -> None:
         for k in ENSEMBLE_FOLDERS
     }
     together = ensembles[ENSEMBLE]
-    rows = agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    rows = [search_row(together, device)]
+    rows += agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
     small = ensembles[SMALL_ENSEMBLE]
     rows += agent_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
     rows += agent_rows(runs, device, "dart", RECIPE.env)
@@ -317,10 +437,12 @@ def main(args, device: str) -> None:
     plot_curves(runs, rows, out / "learning_curves.png")
     best = max(together, key=lambda r: r["mean"])
     net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
-    frames = episode_frames(agent_policy(net), device, env_cfg=RECIPE.env)
+    frames = episode_frames(search_policy(net), device, env_cfg=RECIPE.env)  # the first row
     save_gif(frames[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
+    meta["search_gain"] = search_gain(rows)
     table = {"meta": meta, "rows": rows}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
+    (out / "summary.md").write_text(summary_markdown(table))
     print(table_markdown(table))

@@ -10,6 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from rl_mapping.config import EnvConfig, PPOConfig, TrainConfig
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.cache import app_run, batch_runs
 from rl_mapping.experiments.recipes import recipe
 from rl_mapping.experiments.shipping import SHIPPED, ship, shipped_run
@@ -34,6 +35,13 @@ ENSEMBLE = 5
 SMALL_ENSEMBLE = 3
 # models/<folder>/seed<e>/ensemble.json: the shipped ensembles of each size
 ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
+# The first row (ours): each ensemble acting on its logits + search_weight × the horizon
+# planner's score of each first move, `horizon` moves ahead (learners.acting.Searched); no
+# training of its own. The weight and horizon were chosen on the validation maps
+# (results/beyond/trials.md); `path` is each ensemble's folder.
+SEARCH = PolicyConfig(
+    name="checkpoint", path="models/dart_ensemble", search_weight=2.0, horizon=4, distance_cost=0.3
+)
 # A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
 # critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
 # episode).
