@@ -1,0 +1,92 @@
+"""The search row's trials (results/beyond/trials.md): the grid its setting was chosen from,
+and its paired gap to the carry-on sweep.
+
+    python -m scripts.search_trial grid --maps 200 --ensemble 0 4:2:1:0.1 4:2:1:0.3 …
+        H:β:T:dc settings of policy.horizon, policy.search_weight, policy.temperature and
+        policy.distance_cost, on the first validation maps (eval.seed 1) of
+        models/dart_ensemble/seed<e>; β = 0 is the ensemble alone (e.g. 3:0:1:0.1)
+    python -m scripts.search_trial paired
+        the row's records (results/beyond/runs/dart_ensemble_search/) against the carry-on
+        sweep, map for map, on the test, validation and eval.seed 12345 maps
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+import torch
+
+from rl_mapping.config import EnvConfig
+from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.experiments.beyond import COMMITTED, RECIPE, RECORDS, VALIDATION_SEED
+from rl_mapping.learners.acting import Searched
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.policies.registry import make_policy
+
+MAP_SETS = {0: "eval.json", VALIDATION_SEED: "eval_validation.json", 12345: "eval_seed12345.json"}
+
+
+def grid(maps: int, ensemble: int, settings: list[str]) -> None:
+    for setting in settings:
+        if len(setting.split(":")) != 4:
+            raise ValueError(f"setting {setting!r}: expected H:β:T:dc, e.g. 4:2:1:0.3")
+    net, _, _ = load_agent(f"models/dart_ensemble/seed{ensemble}", RECIPE.env, "cpu")
+    for setting in settings:
+        H, beta, T, dc = setting.split(":")
+        policy = Searched(net, float(beta), int(H), float(dc), temperature=float(T))
+        start = time.perf_counter()
+        r = evaluate(policy, RECIPE.env, maps, VALIDATION_SEED, batch_size=maps)
+        p10 = np.percentile(r["returns"], 10)
+        print(
+            f"ensemble {ensemble} H={H} β={beta} T={T} distance cost {dc}: {r['mean']:.2f} "
+            f"± {r['std']:.2f}, 10th pct {p10:.1f} ({time.perf_counter() - start:.0f} s)",
+            flush=True,
+        )
+
+
+def paired() -> None:
+    sweep = PolicyConfig(name="sweep", carry_on=True)
+    for seed, name in MAP_SETS.items():
+        base = np.array(evaluate(make_policy("sweep", sweep), EnvConfig(), 1000, seed)["returns"])
+        folder = COMMITTED / "runs" / RECORDS["dart_ensemble_search"]
+        rows = [
+            np.array(json.loads(f.read_text())["returns"])
+            for f in sorted(folder.glob(f"seed*/{name}"))
+        ]
+        gaps = np.concatenate([r - base for r in rows])
+        half = 1.96 * gaps.std(ddof=1) / np.sqrt(len(gaps))
+        ahead = np.mean(np.concatenate([r > base for r in rows]))
+        p10, base_p10 = np.percentile(np.concatenate(rows), 10), np.percentile(base, 10)
+        gap = gaps.mean()
+        print(
+            f"eval.seed {seed}: search row {np.mean([r.mean() for r in rows]):.2f} "
+            f"({len(rows)} seeds), carry-on sweep {base.mean():.2f}; paired gap {gap:+.2f} "
+            f"(95% CI {gap - half:+.2f} to {gap + half:+.2f}); ahead on {ahead:.1%} of "
+            f"map-seeds; 10th pct {p10:.1f} / {base_p10:.1f}",
+            flush=True,
+        )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    g = sub.add_parser("grid")
+    g.add_argument("--maps", type=int, default=200)
+    g.add_argument("--ensemble", type=int, default=0)
+    g.add_argument("settings", nargs="+", help="H:β:T:dc")
+    sub.add_parser("paired")
+    args = parser.parse_args()
+    torch.set_num_threads(1)  # as the records were made
+    with torch.no_grad():
+        if args.command == "grid":
+            grid(args.maps, args.ensemble, args.settings)
+        else:
+            paired()
+
+
+if __name__ == "__main__":
+    main()
