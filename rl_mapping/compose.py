@@ -24,6 +24,8 @@ def register_schemas() -> None:
     line. Called by train.py and evaluate.py before Hydra composes."""
     from hydra.core.config_store import ConfigStore
 
+    # `${floordiv:${seed},5}`: the ensemble a student belongs to (conf/experiment/dart_search.yaml)
+    OmegaConf.register_new_resolver("floordiv", lambda a, b: int(a) // int(b), replace=True)
     store = ConfigStore.instance()
     store.store(name="train_schema", node=TrainApp)
     store.store(name="eval_schema", node=EvalApp)

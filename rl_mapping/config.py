@@ -256,12 +256,8 @@ class TrainConfig:
         check(self.max_grad_norm > 0, "train.max_grad_norm", self.max_grad_norm, "> 0")
         check(self.entropy_coef >= 0, "train.entropy_coef", self.entropy_coef, ">= 0")
         check(self.value_coef >= 0, "train.value_coef", self.value_coef, ">= 0")
-        check(
-            0 < self.reward_scale < math.inf,
-            "train.reward_scale",
-            self.reward_scale,
-            "a finite number > 0",
-        )
+        scale = self.reward_scale
+        check(0 < scale < math.inf, "train.reward_scale", scale, "a finite number > 0")
         check_choice("train.autocast", self.autocast, ["none", "bf16"])
         check(
             isinstance(self.resume, bool)
@@ -272,24 +268,24 @@ class TrainConfig:
         )
 
 
+def check_init(init: str | None) -> None:
+    """`algo.init`: null, or the path of the weights to start from."""
+    wanted = "null or the path of a checkpoint file or run dir (an empty path names nothing)"
+    check(init is None or bool(str(init).strip()), "algo.init", init, wanted)
+
+
 @dataclass
 class A2CConfig:
     """The paper's learner (rl_mapping.learners.a2c). Its hyper-parameters are the train group's
     (`train.lr`, `train.n_steps`, ...): the paper's Training Details."""
 
     name: str = "a2c"
-    # start from these weights (a checkpoint or run dir, e.g. seed${seed} in it)
-    init: str | None = None
+    init: str | None = None  # start from these weights (a checkpoint or run dir)
 
     def __post_init__(self) -> None:
         own = type(self).name  # the class's default: algo=<name> picks the class
         check(self.name == own, "algo.name", self.name, f"{own} in {type(self).__name__}")
-        check(
-            self.init is None or bool(str(self.init).strip()),
-            "algo.init",
-            self.init,
-            "null or the path of a checkpoint file or run dir (an empty path names nothing)",
-        )
+        check_init(self.init)
 
 
 @dataclass
@@ -331,10 +327,28 @@ class DaggerConfig:
     # its labels kept, so that it shows how to recover from mistakes it still plans for
     teacher_noise: float = 0.0
     teacher_carry_on: bool = False  # a sweep teacher with policy.carry_on (planners.Sweep)
+    # teacher=checkpoint (expert iteration): a trained agent or ensemble as the teacher, acting
+    # as `evaluate.py policy=checkpoint` would with these search settings (weight 0: alone)
+    teacher_path: str | None = None
+    teacher_search_weight: float = 0.0
+    teacher_horizon: int = 4
+    teacher_distance_cost: float = 0.3
+    init: str | None = None  # start from these weights (a checkpoint or run dir)
 
     def __post_init__(self) -> None:
         check(self.name == "dagger", "algo.name", self.name, "dagger in DaggerConfig")
-        check_choice("algo.teacher", self.teacher, POLICY_NAMES)
+        check_choice("algo.teacher", self.teacher, (*POLICY_NAMES, "checkpoint"))
+        learned, path = self.teacher == "checkpoint", self.teacher_path
+        weight = self.teacher_search_weight
+        with_path = "a run dir or checkpoint with algo.teacher=checkpoint, else null"
+        check(learned == bool(path and str(path).strip()), "algo.teacher_path", path, with_path)
+        check(0 <= weight < math.inf, "algo.teacher_search_weight", weight, "a finite number >= 0")
+        unless = "0 unless algo.teacher=checkpoint (a planner teacher plans already)"
+        check(weight == 0 or learned, "algo.teacher_search_weight", weight, unless)
+        check(self.teacher_horizon >= 1, "algo.teacher_horizon", self.teacher_horizon, ">= 1")
+        cost = self.teacher_distance_cost
+        check(0 <= cost < math.inf, "algo.teacher_distance_cost", cost, "a finite number >= 0")
+        check_init(self.init)
         check(self.lr > 0 and self.lr < float("inf"), "algo.lr", self.lr, "a finite number > 0")
         for key in ("batch_size", "buffer", "replay"):
             value = getattr(self, key)
@@ -342,12 +356,9 @@ class DaggerConfig:
         check(self.beta_episodes >= 0, "algo.beta_episodes", self.beta_episodes, ">= 0")
         noise = self.teacher_noise
         check(0 <= noise < 1, "algo.teacher_noise", noise, "a number in [0, 1)")
-        check(
-            not self.teacher_carry_on or self.teacher in ("sweep", "oracle_sweep"),
-            "algo.teacher_carry_on",
-            self.teacher_carry_on,
-            "false unless algo.teacher is sweep or oracle_sweep",
-        )
+        carry, sweeps = self.teacher_carry_on, ("sweep", "oracle_sweep")
+        unless = "false unless algo.teacher is sweep or oracle_sweep"
+        check(not carry or self.teacher in sweeps, "algo.teacher_carry_on", carry, unless)
 
 
 # algo.name → its config class (conf/algo/<name>.yaml names its schema, <name>_schema)
@@ -429,7 +440,8 @@ class TrainApp:
         single = ("sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan")
         if isinstance(algo, DaggerConfig):
             check(
-                algo.teacher not in single or (env.num_agents == 1 and env.sensor == "local"),
+                (algo.teacher not in single and algo.teacher_search_weight == 0)
+                or (env.num_agents == 1 and env.sensor == "local"),
                 "algo.teacher",
                 algo.teacher,
                 f"a teacher that runs with env.num_agents={env.num_agents}, "

@@ -4,10 +4,13 @@ and its paired gap to the carry-on sweep.
     python -m scripts.search_trial grid --maps 200 --ensemble 0 4:2:1:0.1 4:2:1:0.3 …
         H:β:T:dc settings of policy.horizon, policy.search_weight, policy.temperature and
         policy.distance_cost, on the first validation maps (eval.seed 1) of
-        models/dart_ensemble/seed<e>; β = 0 is the ensemble alone (e.g. 3:0:1:0.1)
-    python -m scripts.search_trial paired
-        the row's records (results/beyond/runs/dart_ensemble_search/) against the carry-on
-        sweep, map for map, on the test, validation and eval.seed 12345 maps
+        models/dart_ensemble/seed<e> (--folder dart_search_ensemble: the expert-iteration
+        row's); β = 0 is the ensemble alone (e.g. 3:0:1:0.1)
+    python -m scripts.search_trial paired [--row dart_search_ensemble]
+        a row's records (default the search row's, results/beyond/runs/dart_ensemble_search/)
+        against the carry-on sweep, map for map, on the test, validation and eval.seed 12345 maps
+    python -m scripts.search_trial outside [--row dart_search_ensemble]
+        a row's shipped ensembles acting alone on eval.seed 12345 (its eval_seed12345.json)
 """
 
 from __future__ import annotations
@@ -15,29 +18,39 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from typing import Any
 
 import numpy as np
 import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.beyond import COMMITTED, RECIPE, RECORDS, VALIDATION_SEED
-from rl_mapping.learners.acting import Searched
+from rl_mapping.experiments.beyond import COMMITTED, RECIPE, RECORDS, VALIDATION_SEED, WEIGHTS
+from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.runinfo import write_json
 
-MAP_SETS = {0: "eval.json", VALIDATION_SEED: "eval_validation.json", 12345: "eval_seed12345.json"}
+OUTSIDE_SEED = 12345
+MAP_SETS = {
+    0: "eval.json",
+    VALIDATION_SEED: "eval_validation.json",
+    OUTSIDE_SEED: f"eval_seed{OUTSIDE_SEED}.json",
+}
 
 
-def grid(maps: int, ensemble: int, settings: list[str]) -> None:
+def grid(maps: int, ensemble: int, settings: list[str], folder: str = "dart_ensemble") -> None:
     for setting in settings:
         if len(setting.split(":")) != 4:
             raise ValueError(f"setting {setting!r}: expected H:β:T:dc, e.g. 4:2:1:0.3")
-    net, _, _ = load_agent(f"models/dart_ensemble/seed{ensemble}", RECIPE.env, "cpu")
+    net, _, _ = load_agent(f"models/{folder}/seed{ensemble}", RECIPE.env, "cpu")
     for setting in settings:
         H, beta, T, dc = setting.split(":")
-        policy = Searched(net, float(beta), int(H), float(dc), temperature=float(T))
+        if float(beta) == 0:  # the ensemble alone (no planner: ~4× faster)
+            policy: Any = agent_policy(net, temperature=float(T))
+        else:
+            policy = Searched(net, float(beta), int(H), float(dc), temperature=float(T))
         start = time.perf_counter()
         r = evaluate(policy, RECIPE.env, maps, VALIDATION_SEED, batch_size=maps)
         p10 = np.percentile(r["returns"], 10)
@@ -48,22 +61,35 @@ def grid(maps: int, ensemble: int, settings: list[str]) -> None:
         )
 
 
-def paired() -> None:
+def outside(row: str) -> None:
+    """The shipped ensembles of `row` acting alone on the 1000 maps of eval.seed 12345, a map
+    set no choice used: kept beside the row's records as eval_seed12345.json."""
+    for e in range(3):
+        net, _, _ = load_agent(f"models/{WEIGHTS[row]}/seed{e}", RECIPE.env, "cpu")
+        result = evaluate(agent_policy(net), RECIPE.env, 1000, OUTSIDE_SEED)
+        write_json(COMMITTED / "runs" / RECORDS[row] / f"seed{e}" / MAP_SETS[OUTSIDE_SEED], result)
+        print(f"{row} seed {e} on eval.seed {OUTSIDE_SEED}: {result['mean']:.2f}", flush=True)
+
+
+def paired(row: str = "dart_ensemble_search") -> None:
     sweep = PolicyConfig(name="sweep", carry_on=True)
     for seed, name in MAP_SETS.items():
         base = np.array(evaluate(make_policy("sweep", sweep), EnvConfig(), 1000, seed)["returns"])
-        folder = COMMITTED / "runs" / RECORDS["dart_ensemble_search"]
+        folder = COMMITTED / "runs" / RECORDS[row]
         rows = [
             np.array(json.loads(f.read_text())["returns"])
             for f in sorted(folder.glob(f"seed*/{name}"))
         ]
+        if not rows:
+            print(f"eval.seed {seed}: no {name} records in {folder}", flush=True)
+            continue
         gaps = np.concatenate([r - base for r in rows])
         half = 1.96 * gaps.std(ddof=1) / np.sqrt(len(gaps))
         ahead = np.mean(np.concatenate([r > base for r in rows]))
         p10, base_p10 = np.percentile(np.concatenate(rows), 10), np.percentile(base, 10)
         gap = gaps.mean()
         print(
-            f"eval.seed {seed}: search row {np.mean([r.mean() for r in rows]):.2f} "
+            f"eval.seed {seed}: {row} {np.mean([r.mean() for r in rows]):.2f} "
             f"({len(rows)} seeds), carry-on sweep {base.mean():.2f}; paired gap {gap:+.2f} "
             f"(95% CI {gap - half:+.2f} to {gap + half:+.2f}); ahead on {ahead:.1%} of "
             f"map-seeds; 10th pct {p10:.1f} / {base_p10:.1f}",
@@ -77,15 +103,22 @@ def main() -> None:
     g = sub.add_parser("grid")
     g.add_argument("--maps", type=int, default=200)
     g.add_argument("--ensemble", type=int, default=0)
+    g.add_argument("--folder", default="dart_ensemble", help="models/<folder>/seed<ensemble>")
     g.add_argument("settings", nargs="+", help="H:β:T:dc")
-    sub.add_parser("paired")
+    rows = sorted(k for k in RECORDS if k.startswith("dart_"))
+    p = sub.add_parser("paired")
+    p.add_argument("--row", default="dart_ensemble_search", choices=rows)
+    o = sub.add_parser("outside")
+    o.add_argument("--row", default="dart_search_ensemble", choices=sorted(WEIGHTS))
     args = parser.parse_args()
     torch.set_num_threads(1)  # as the records were made
     with torch.no_grad():
         if args.command == "grid":
-            grid(args.maps, args.ensemble, args.settings)
+            grid(args.maps, args.ensemble, args.settings, args.folder)
+        elif args.command == "outside":
+            outside(args.row)
         else:
-            paired()
+            paired(args.row)
 
 
 if __name__ == "__main__":

@@ -128,3 +128,74 @@ def test_teacher_carry_on_is_refused_for_a_teacher_without_a_pointer():
     with pytest.raises(ConfigError, match=r"algo\.teacher_carry_on.*sweep or oracle_sweep"):
         DaggerConfig(teacher="horizon", teacher_carry_on=True)
     assert DaggerConfig(teacher="sweep", teacher_carry_on=True).teacher_carry_on
+
+
+def test_a_learned_teacher_names_its_keys():
+    with pytest.raises(ConfigError, match=r"algo\.teacher_path"):
+        DaggerConfig(teacher="checkpoint")  # no path
+    with pytest.raises(ConfigError, match=r"algo\.teacher_path"):
+        DaggerConfig(teacher="sweep", teacher_path="models/dart/seed0")  # a path for a planner
+    with pytest.raises(ConfigError, match=r"algo\.teacher_search_weight.*0 unless"):
+        DaggerConfig(teacher="sweep", teacher_search_weight=2.0)
+    for bad in (-1.0, math.inf, math.nan):
+        with pytest.raises(ConfigError, match=r"algo\.teacher_search_weight"):
+            DaggerConfig(teacher="checkpoint", teacher_path="x", teacher_search_weight=bad)
+    with pytest.raises(ConfigError, match=r"algo\.teacher_horizon"):
+        DaggerConfig(teacher="checkpoint", teacher_path="x", teacher_horizon=0)
+    with pytest.raises(ConfigError, match=r"algo\.init"):
+        DaggerConfig(init=" ")
+
+
+def test_expert_iteration_starts_from_its_init_and_labels_with_the_searching_teacher(tmp_path):
+    """algo.teacher=checkpoint: a trained agent searching (learners.acting.Searched) labels the
+    states; algo.init: the student starts from those weights, not a fresh net."""
+    from dataclasses import replace
+
+    from rl_mapping.learners import imitation
+    from rl_mapping.learners.acting import Searched
+
+    env = EnvConfig(size=6, episode_length=20)
+    app = tiny_app(env, episodes=16, num_envs=16)
+    app.algo = DaggerConfig(lr=3e-3)
+    first, _ = train(app, tmp_path / "first")
+    tuned = replace(
+        app,
+        algo=DaggerConfig(
+            teacher="checkpoint",
+            teacher_path=str(tmp_path / "first"),
+            teacher_search_weight=2.0,
+            teacher_horizon=2,
+            init=str(tmp_path / "first"),
+            lr=1e-12,  # Adam moves each weight by about lr a step: the init stays
+        ),
+    )
+    teacher = imitation.make_teacher(tuned, "cpu")
+    assert isinstance(teacher, Searched) and teacher.planner.horizon == 2
+    assert teacher.bumps is teacher.planner.bumps  # the move made is recorded there
+    assert not any(p.requires_grad for p in teacher.net.parameters())  # frozen
+    net, _ = train(tuned, tmp_path / "tuned")
+    for name, weight in first.state_dict().items():
+        torch.testing.assert_close(net.state_dict()[name], weight, atol=1e-8, rtol=0)
+    fresh, _ = train(replace(tuned, algo=replace(tuned.algo, init=None)), tmp_path / "fresh")
+    weight = "policy.weight"
+    assert not torch.allclose(fresh.state_dict()[weight], first.state_dict()[weight])
+    alone = replace(tuned.algo, teacher_search_weight=0.0)
+    plain = imitation.make_teacher(replace(tuned, algo=alone), "cpu")
+    assert not isinstance(plain, Searched)  # the net alone, as evaluate.py would act
+
+
+def test_the_expert_iteration_recipe_pairs_each_student_with_its_own_ensemble():
+    """conf/experiment/dart_search.yaml: student s starts from models/dart/seed<s> and learns
+    from ensemble s // 5 searching as the beyond table's first row does."""
+    from rl_mapping.experiments.beyond import SEARCH
+    from rl_mapping.experiments.recipes import recipe
+
+    for seed, ensemble in ((0, 0), (4, 0), (5, 1), (14, 2)):
+        algo = recipe("dart_search", f"seed={seed}").algo
+        assert algo.init == f"models/dart/seed{seed}"
+        assert algo.teacher_path == f"models/dart_ensemble/seed{ensemble}"
+    assert (algo.teacher_search_weight, algo.teacher_horizon, algo.teacher_distance_cost) == (
+        SEARCH.search_weight,
+        SEARCH.horizon,
+        SEARCH.distance_cost,
+    )

@@ -116,7 +116,7 @@ def test_ppo_config_errors_name_the_key():
         PPOConfig(clip=1.5)
     with pytest.raises(ConfigError, match="algo.gae_lambda"):
         PPOConfig(gae_lambda=-0.1)
-    with pytest.raises(ConfigError, match="algo.init"):
-        algo_config({"name": "dagger", "init": "x"})
+    with pytest.raises(ConfigError, match="algo.clip: not a key of algo=dagger"):
+        algo_config({"name": "dagger", "clip": 0.1})  # a PPO key, not at its default
     with pytest.raises(ConfigError, match="train.reward_scale"):
         tiny_app(reward_scale=0.0)

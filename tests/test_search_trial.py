@@ -24,3 +24,23 @@ def test_the_grid_reads_each_setting_as_h_beta_t_and_distance_cost(monkeypatch, 
 def test_a_bad_setting_is_refused():
     with pytest.raises(ValueError, match="H:β:T:dc"):
         search_trial.grid(7, 0, ["4:2"])
+
+
+def test_beta_zero_is_the_ensemble_alone_and_outside_keeps_its_record(monkeypatch, tmp_path):
+    import json
+
+    seen = []
+
+    def fake_evaluate(policy, env, maps, seed, **kw):
+        seen.append((getattr(policy, "planner", None), seed))
+        return {"mean": 2.0, "std": 0.0, "returns": [2.0] * maps}
+
+    monkeypatch.setattr(search_trial, "evaluate", fake_evaluate)
+    monkeypatch.setattr(search_trial, "load_agent", lambda *a, **k: (None, None, None))
+    monkeypatch.setattr(search_trial, "COMMITTED", tmp_path)
+    search_trial.grid(3, 0, ["4:0:1:0.3"], "dart_search_ensemble")
+    assert seen == [(None, search_trial.VALIDATION_SEED)]  # no planner: the net's π alone
+    search_trial.outside("dart_search_ensemble")
+    assert [s for _, s in seen[1:]] == [12345] * 3
+    record = tmp_path / "runs" / "dart_search_ensemble" / "seed2" / "eval_seed12345.json"
+    assert json.loads(record.read_text())["mean"] == 2.0

@@ -114,6 +114,55 @@ def test_the_search_row_reproduces_its_records(seed):
         torch.set_num_threads(threads)
 
 
+@pytest.mark.slow  # 3 ensembles of 5
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_expert_iteration_ensembles_name_their_students_and_teachers_and_reproduce(seed):
+    """models/dart_search_ensemble/seed<e> is students 5e … 5e + 4 of models/dart_search/, each
+    fine-tuned by EXPERT from models/dart/seed<s> towards models/dart_ensemble/seed<e>
+    searching; acting as one, they give map for map the returns behind the row (its first 10
+    test maps) and their validation record's."""
+    import json
+    from dataclasses import replace
+
+    from rl_mapping.experiments import beyond
+    from rl_mapping.learners.nets import Ensemble
+
+    folder = MODELS / "dart_search_ensemble" / f"seed{seed}"
+    net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
+    assert isinstance(net, Ensemble) and len(net.members) == beyond.ENSEMBLE
+    recorded = json.loads((folder / "eval.json").read_text())
+    assert recorded["members"] == list(range(seed * 5, seed * 5 + 5))
+    for s in recorded["members"]:
+        _, app, _ = load_agent(str(MODELS / "dart_search" / f"seed{s}"), beyond.RECIPE.env, "cpu")
+        wanted = replace(
+            beyond.EXPERT.algo,
+            init=f"models/dart/seed{s}",
+            teacher_path=f"models/dart_ensemble/seed{seed}",
+        )
+        assert app.seed == s and app.algo == wanted and app.env == beyond.RECIPE.env
+    records = MODELS.parent / "results" / "beyond" / "runs" / "dart_search_ensemble"
+    for eval_seed, name in ((0, "eval.json"), (beyond.VALIDATION_SEED, "eval_validation.json")):
+        recorded = json.loads((records / f"seed{seed}" / name).read_text())
+        result = evaluate(agent_policy(net), beyond.RECIPE.env, 10, eval_seed, batch_size=10)
+        assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4), name
+
+
+def test_expert_students_count_the_imitation_they_started_from(tmp_path):
+    """TRAIN=0: the shipped fine-tuned students' records, each with its own training time
+    plus that of the student it started from (the row's train_seconds is all of it)."""
+    from types import SimpleNamespace
+
+    from rl_mapping.experiments import beyond_runs
+
+    base = beyond_runs.member_records(15)
+    tuned = beyond_runs.member_records(15, "dart_search")
+    expert = beyond_runs.expert_students(base, [], SimpleNamespace(train=0), "cpu", tmp_path)
+    assert [r["config"]["seed"] for r in expert] == list(range(15))
+    for run, own, start in zip(expert, tuned, base, strict=True):
+        assert run["train_seconds"] == own["train_seconds"] + start["train_seconds"]
+        assert 0 < own["train_seconds"] < start["train_seconds"]  # a short fine-tuning
+
+
 def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_path):
     """TRAIN=0 of PROFILE=beyond: the lever rows without shipped weights come from their
     committed records (each seed's eval.json with its held-out curve); a missing shipped agent
@@ -178,14 +227,14 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     curve (results/beyond/runs/dart/) and the table's rows, the ensemble's level among them."""
     import json
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond, figures
 
     root = MODELS.parent / "results" / "beyond"
     runs = beyond.recorded_runs(root / "runs" / "dart")
     rows = json.loads((root / "table.json").read_text())["rows"]
     assert [r["approach"] for r in rows[:2]] == ["dart_ensemble_search", "dart_ensemble"]
     assert all(r["evals"] for r in runs)
-    beyond.plot_curves(runs, rows, tmp_path / "curves.png")
+    figures.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
 
@@ -314,3 +363,38 @@ def test_the_search_row_is_read_from_its_records_and_its_gain_is_paired_by_seed(
     gain = beyond.search_gain([row, alone])
     assert gain["test"]["seeds"] == [1.0, 2.0, 0.0] and gain["test"]["mean"] == 1.0
     assert gain["validation"] == {"seeds": [0.0, 0.0, 0.0], "mean": 0.0, "std": 0.0}
+
+
+def test_the_expert_row_is_chosen_on_validation_and_names_its_shipped_weights(
+    tmp_path, monkeypatch
+):
+    """The expert-iteration row: its own choices on the validation maps (its students' recipe,
+    before the protocol, on the test maps), the validation mean from its records, and the
+    evaluate.py overrides of its shipped ensemble."""
+    import json
+
+    from rl_mapping.experiments import beyond
+
+    monkeypatch.setattr(beyond, "COMMITTED", tmp_path)
+    experts = []
+    for e in range(3):
+        record = tmp_path / "runs" / "dart_search_ensemble" / f"seed{e}" / "eval_validation.json"
+        record.parent.mkdir(parents=True)
+        record.write_text(json.dumps({"mean": 20.0 + e, "returns": [20.0 + e] * 4}))
+        experts.append(
+            {
+                "config": {"seed": e, "members": list(range(5 * e, 5 * e + 5))},
+                "run_dir": f"models/dart_search_ensemble/seed{e}",
+                "mean": 10.0 + e,
+                "returns": [10.0 + e] * 4,
+                "train_seconds": 100.0,
+                "episodes_trained": 1600,
+                "shipped": True,
+            }
+        )
+    row = beyond.expert_row(experts, "cpu")
+    assert row["approach"] == "dart_search_ensemble" and row["signal"] == "imitation+search"
+    assert row["selected_on"] == beyond.VALIDATION_SEED and row["students_selected_on"] == 0
+    assert row["mean"] == 11.0 and row["validation_mean"] == 21.0 and row["seeds"] == 3
+    assert row["train_seconds"] == 300.0
+    assert "policy.path=models/dart_search_ensemble/seed0" in row["evaluate"]

@@ -7,19 +7,21 @@ them acting as one (`nets.Ensemble`), `SEEDS` seeds of that (default 3, so 15 st
 first row is those ensembles planning ahead: a horizon search added to their logits
 (`beyond_runs.SEARCH`, `policy.search_weight`; chosen on the validation maps, no training of its
 own; its evaluations kept in results/beyond/runs/dart_ensemble_search/). The recipe's
-levers, each a row: three students acting as one; one student alone; DAgger imitation of the
-receding-horizon planner (the recipe before); the same with the paper's two channels only; and
-that followed by PPO fine-tuning. Every approach is evaluated on the same 1000 held-out maps
-as Table 1; the planners' rows come from the same cached baseline runs. Writes
+levers, each a row: the students fine-tuned towards that search (expert iteration,
+`beyond_runs.EXPERT`, conf/experiment/dart_search.yaml) acting alone; three students as one;
+one student alone; DAgger imitation of the receding-horizon planner (the recipe before); the
+same with the paper's two channels only; and that followed by PPO fine-tuning. Every approach
+is evaluated on the same 1000 held-out maps as Table 1; the planners' rows come from the same
+cached baseline runs. Writes
 results/beyond/table.json and .md (Table 1's schema), learning_curves.png (held-out return
 against training wall-clock and episodes), rollout.gif of the best seed, and each run's
 records in results/beyond/runs/<row>/.
 
-TRAIN=1 trains every learned row (finished runs reused from the cache; about 3.5 h here from
-nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble*, dagger) are
-evaluated anew on the 1000 maps, and the two lever rows without shipped weights are read from
-their committed records (results/beyond/runs/two_channels, ppo). SHIP=1 (with TRAIN=1) exports
-the recipe's and DAgger(horizon)'s weights to models/.
+TRAIN=1 trains every learned row (finished runs reused from the cache; about 4 h here from
+nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble*, dart_search*,
+dagger) are evaluated anew on the 1000 maps, and the two lever rows without shipped weights are
+read from their committed records (results/beyond/runs/two_channels, ppo). SHIP=1 (with
+TRAIN=1) exports the recipe's, the fine-tuned students' and DAgger(horizon)'s weights to models/.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, rea
     DART,
     ENSEMBLE,
     ENSEMBLE_FOLDERS,
+    EXPERT,
+    EXPERT_FOLDERS,
     FINE_TUNE,
     HORIZON,
     RECIPE,
@@ -47,11 +51,15 @@ from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, rea
     SMALL_ENSEMBLE,
     TWO_CHANNELS,
     ensemble_runs,
+    expert_folders,
+    expert_students,
     profile_runs,
     recorded_runs,
     ship_recipe,
+    ship_students,
     shipped_agents,
 )
+from rl_mapping.experiments.figures import plot_beyond_curves
 from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     PAPER_MARKS,
@@ -74,6 +82,8 @@ LABELS_OF = {
     "dart_ensemble_search": f"{ENSEMBLE} DART students acting as one + a horizon-{SEARCH.horizon} "
     f"search on their logits (weight {SEARCH.search_weight:g}; ours)",
     "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
+    "dart_search_ensemble": f"{ENSEMBLE} DART students fine-tuned towards the first row's "
+    "search (expert iteration), acting as one without it (ours)",
     "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
     "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
     "dagger_ppo": "DAgger(horizon) + PPO fine-tuning, 1024 episodes (ours)",
@@ -97,6 +107,7 @@ ROWS = (  # the planner rows (study.PLANNERS' names)
 RECORDS = {
     "dart_ensemble_search": "dart_ensemble_search",
     "dart_ensemble": "dart_ensemble",
+    "dart_search_ensemble": "dart_search_ensemble",
     "dart_ensemble3": "dart_ensemble3",
     "dart": "dart",
     "dagger": "dagger",
@@ -104,8 +115,9 @@ RECORDS = {
     "dagger_ppo": "ppo",
 }
 SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
-SIGNALS["dart_ensemble_search"] = "imitation+search"
+SIGNALS["dart_ensemble_search"] = SIGNALS["dart_search_ensemble"] = "imitation+search"
 WEIGHTS = {"dart_ensemble": "dart_ensemble", "dart_ensemble3": "dart_ensemble3"}
+WEIGHTS["dart_search_ensemble"] = EXPERT_FOLDERS[1]
 WEIGHTS |= {"dart": "dart", "dagger": "dagger"}
 # The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
 # 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
@@ -194,6 +206,13 @@ def search_row(ensembles: list[dict], device: str) -> dict[str, Any]:
         "run_dirs": [r["run_dir"] for r in ensembles],
         "time_to": None,
     }
+
+
+def expert_row(experts: list[dict], device: str) -> dict[str, Any]:
+    """The expert-iteration row: its fine-tuning (EXPERT's lr, episodes; acting alone, not
+    searching) chosen on the validation maps, on students whose recipe was chosen on test."""
+    row = agent_rows(experts, device, "dart_search_ensemble", RECIPE.env, with_greedy=False)[0]
+    return {**row, "selected_on": VALIDATION_SEED, "students_selected_on": TEST_SEED}
 
 
 def agent_rows(
@@ -331,6 +350,7 @@ def summary_markdown(table: dict) -> str:
     rows = table["rows"]
     by = {r["approach"]: r for r in rows}
     searched, alone, hand = by["dart_ensemble_search"], by["dart_ensemble"], best_planner(rows)
+    expert = by["dart_search_ensemble"]
     gain = table["meta"]["search_gain"]
     return (
         f"Beyond both: five DART students of the carry-on sweep, acting as one, score "
@@ -339,43 +359,12 @@ def summary_markdown(table: dict) -> str:
         f"{SEARCH.search_weight:g}`, chosen on validation) adds {gain['test']['mean']:+.1f} "
         f"(seeds {', '.join(f'{g:+.1f}' for g in gain['test']['seeds'])}): "
         f"{searched['mean']:.1f} and {searched['validation_mean']:.1f}, against the sweep's "
-        f"{hand['mean']:.1f} and {hand['validation_mean']:.1f} (`make reproduce-table "
-        "PROFILE=beyond`; [docs/findings.md](docs/findings.md)).\n"
+        f"{hand['mean']:.1f} and {hand['validation_mean']:.1f}. Fine-tuned towards that search "
+        f"(expert iteration, `+experiment=dart_search`), the five act almost as well without "
+        f"it: {expert['mean']:.1f} and {expert['validation_mean']:.1f}, at a quarter of its "
+        "time a step (`make reproduce-table PROFILE=beyond`; "
+        "[docs/findings.md](docs/findings.md)).\n"
     )
-
-
-def plot_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
-    """Each student's 200-map held-out curve against training wall-clock and episodes, with
-    the ensemble's 1000-map mean (red) and every planner's (black) as levels."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for i, run in enumerate(runs):
-        evals = run["evals"]
-        for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
-            x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
-            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
-    for r, style in zip([r for r in rows if r["approach"] in ROWS], styles, strict=False):
-        for ax in axes:
-            ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
-    for r in rows:
-        if r["approach"] == "dart_ensemble":
-            for ax in axes:
-                ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
-    axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
-    axes[1].set_xlabel("training episodes")
-    axes[0].set_ylabel("held-out return (200 maps, nats)")
-    axes[1].legend(fontsize=6, loc="lower right")
-    fig.suptitle("DART students (carry-on sweep, egocentric net): held-out return during training")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def main(args, device: str) -> None:
@@ -392,8 +381,11 @@ def main(args, device: str) -> None:
         for k in ENSEMBLE_FOLDERS
     }
     together = ensembles[ENSEMBLE]
+    expert = expert_students(students, folders[ENSEMBLE], args, device, root)
+    experts = ensemble_runs(expert, expert_folders(args, root), device, shipped=not args.train)
     rows = [search_row(together, device)]
     rows += agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
+    rows += [expert_row(experts, device)]
     small = ensembles[SMALL_ENSEMBLE]
     rows += agent_rows(small, device, "dart_ensemble3", RECIPE.env, with_greedy=False)
     rows += agent_rows(runs, device, "dart", RECIPE.env)
@@ -420,6 +412,9 @@ def main(args, device: str) -> None:
         keep_run_records(row_runs, out / "runs" / name)
     for size, folder in ENSEMBLE_FOLDERS.items():
         keep_run_records(ensembles[size], out / "runs" / folder, ("eval.json",))
+    keep_run_records(experts, out / "runs" / EXPERT_FOLDERS[1], ("eval.json",))
+    if args.train:  # the students' curves on validation maps (TRAIN=0: models/dart_search/)
+        keep_run_records(expert, out / "runs" / EXPERT_FOLDERS[0], ("train_returns.json",))
     if out.resolve() != COMMITTED.resolve():  # the validation re-check travels with the table
         import shutil
 
@@ -433,8 +428,9 @@ def main(args, device: str) -> None:
         keep_run_records(tuned, out / "runs" / "ppo")
     if getattr(args, "ship", 0):
         ship_recipe(students, ensembles)
+        ship_students(expert, EXPERT_FOLDERS[0], {EXPERT_FOLDERS[1]: experts})
         ship(dagger, "dagger")
-    plot_curves(runs, rows, out / "learning_curves.png")
+    plot_beyond_curves(runs, rows, out / "learning_curves.png")
     best = max(together, key=lambda r: r["mean"])
     net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
     frames = episode_frames(search_policy(net), device, env_cfg=RECIPE.env)  # the first row

@@ -42,6 +42,11 @@ ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
 SEARCH = PolicyConfig(
     name="checkpoint", path="models/dart_ensemble", search_weight=2.0, horizon=4, distance_cost=0.3
 )
+# Expert iteration (ours): each student fine-tuned by DART towards its own ensemble searching
+# (SEARCH as the teacher, from the student's own weights): conf/experiment/dart_search.yaml.
+# Its students and their ensembles ship in models/<EXPERT_FOLDERS>/seed<s>/.
+EXPERT = recipe("dart_search")
+EXPERT_FOLDERS = ("dart_search", "dart_search_ensemble")
 # A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
 # critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
 # episode).
@@ -78,6 +83,37 @@ def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
     for run, start in zip(tuned, runs, strict=True):
         run["train_seconds"] = run["train_seconds"] + start["train_seconds"]  # imitation too
     return tuned
+
+
+def expert_app(student: dict, teacher: Path, device: str):
+    """EXPERT for one student: from its weights, towards `teacher` (its ensemble) searching."""
+    algo = replace(EXPERT.algo, init=student["run_dir"], teacher_path=str(teacher))
+    return replace(EXPERT, seed=student["config"]["seed"], device=device, algo=algo)
+
+
+def expert_students(students: list[dict], teachers: list[Path], args, device: str, root: Path):
+    """Each student fine-tuned by EXPERT towards its ensemble (student s: ensemble s // K),
+    trained here (cached) or, with TRAIN=0, the shipped ones' records; their training time
+    includes the imitation they started from."""
+    if args.train:
+        runs = [
+            app_run(expert_app(run, teachers[s // ENSEMBLE], device), root, f"dart-search-seed{s}")
+            for s, run in enumerate(students)
+        ]
+    else:
+        runs = member_records(len(students), EXPERT_FOLDERS[0])
+    return [
+        {**run, "train_seconds": run["train_seconds"] + base["train_seconds"]}
+        for run, base in zip(runs, students, strict=True)
+    ]
+
+
+def expert_folders(args, root: Path) -> list[Path]:
+    """Where each ensemble of EXPERT's students is: written here, or shipped (TRAIN=0)."""
+    seeds = range(args.seeds)
+    if args.train:
+        return [root / f"dart-search-ensemble-seed{e}" for e in seeds]
+    return [SHIPPED / EXPERT_FOLDERS[1] / f"seed{e}" for e in seeds]
 
 
 def recorded_runs(folder: Path) -> list[dict]:
@@ -151,12 +187,12 @@ def ensemble_runs(
     return runs
 
 
-def member_records(seeds: int) -> list[dict]:
-    """The shipped students' own records (models/dart/seed<s>/eval.json), for TRAIN=0's
+def member_records(seeds: int, folder: str = "dart") -> list[dict]:
+    """The shipped students' own records (models/<folder>/seed<s>/eval.json), for TRAIN=0's
     ensembles: their weights are read by the ensembles, their figures by the rows."""
     records = []
     for s in range(seeds):
-        file = SHIPPED / "dart" / f"seed{s}" / "eval.json"
+        file = SHIPPED / folder / f"seed{s}" / "eval.json"
         if not file.is_file():
             raise SystemExit(f"no shipped student {file.parent}: train them (TRAIN=1 SHIP=1)")
         records.append(
@@ -165,19 +201,23 @@ def member_records(seeds: int) -> list[dict]:
     return records
 
 
-def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
-    """Export the recipe's students to models/dart/seed<s>/ and each ensemble (an
-    ensemble.json naming those, and its evaluation) to models/<ENSEMBLE_FOLDERS[size]>/seed<e>/:
-    what TRAIN=0 evaluates."""
+def ship_students(students: list[dict], name: str, ensembles: dict[str, list[dict]]) -> None:
+    """Export students to models/<name>/seed<s>/ and each ensemble of them (an ensemble.json
+    naming those, and its evaluation) to models/<folder>/seed<e>/: what TRAIN=0 evaluates."""
     import shutil
 
-    ship(students, "dart")
-    for size, together in ensembles.items():
+    ship(students, name)
+    for target, together in ensembles.items():
         for run in together:
-            folder = SHIPPED / ENSEMBLE_FOLDERS[size] / f"seed{run['config']['seed']}"
-            members = [SHIPPED / "dart" / f"seed{s}" for s in run["config"]["members"]]
+            folder = SHIPPED / target / f"seed{run['config']['seed']}"
+            members = [SHIPPED / name / f"seed{s}" for s in run["config"]["members"]]
             write_ensemble(folder, members)
             shutil.copyfile(Path(run["run_dir"]) / "eval.json", folder / "eval.json")
+
+
+def ship_recipe(students: list[dict], ensembles: dict[int, list[dict]]) -> None:
+    """The recipe's students (models/dart/) and their ensembles of each size."""
+    ship_students(students, "dart", {ENSEMBLE_FOLDERS[k]: e for k, e in ensembles.items()})
 
 
 def profile_runs(args, device: str, root: Path, out: Path):

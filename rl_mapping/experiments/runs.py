@@ -58,6 +58,7 @@ def preflight(app: TrainApp, run_dir: Path, device: str) -> None:
         )
     if app.algo.name == "dagger":
         imitation.check_buffers(app)
+        imitation.make_teacher(app, device)  # a learned teacher must load and fit the env
     else:
         check_memory(rollout_bytes(app), "train.num_envs / train.n_steps / env.size", "the rollout")
     if app.train.resume and app.algo.name != "dagger":

@@ -56,6 +56,12 @@ class Searched:
         self.net, self.weight, self.greedy, self.temperature = net, weight, greedy, temperature
         self.planner = Horizon(horizon, distance_cost)
 
+    @property
+    def bumps(self):
+        """The planner's failed-move memory: a DAgger teacher or `Mistaken` records the move
+        actually made in it."""
+        return self.planner.bumps
+
     def reset(self, env: MappingEnv) -> None:
         self.planner.reset(env)
 

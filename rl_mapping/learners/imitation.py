@@ -29,14 +29,16 @@ import torch.nn.functional as F
 from tqdm import tqdm
 
 from rl_mapping import checkpoint
-from rl_mapping.config import TrainApp
+from rl_mapping.config import DaggerConfig, TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.seeding import train_episode
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.hardware import check_memory, resolve_device
-from rl_mapping.learners.acting import act, agent_policy
+from rl_mapping.learners.acting import Searched, act, agent_policy
 from rl_mapping.learners.learner import NonFiniteError, adam, make_net
+from rl_mapping.learners.loading import load_agent
 from rl_mapping.learners.nets import ActorCritic
+from rl_mapping.learners.resuming import init_weights
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.runinfo import git_revision, write_json
@@ -147,6 +149,26 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
     return episode_return.tolist(), agree / env.episode_length, loss
 
 
+def make_teacher(app: TrainApp, device: str):
+    """The policy `algo.teacher` names: a planner, or (checkpoint) the trained agent or
+    ensemble at `algo.teacher_path`, searching as `algo.teacher_search_weight` says, frozen."""
+    algo = app.algo
+    assert isinstance(algo, DaggerConfig)
+    if algo.teacher != "checkpoint":
+        return make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
+    assert algo.teacher_path is not None  # DaggerConfig's check
+    net, _, _ = load_agent(algo.teacher_path, app.env, device, key="algo.teacher_path")
+    net.eval().requires_grad_(False)
+    if algo.teacher_search_weight == 0:
+        return agent_policy(net)
+    weight, horizon, cost = (
+        algo.teacher_search_weight,
+        algo.teacher_horizon,
+        algo.teacher_distance_cost,
+    )
+    return Searched(net, weight, horizon, cost)
+
+
 def held_out(net, app: TrainApp, device) -> float:
     """Mean return on `train.eval_maps` held-out maps, sampling from π."""
     net.eval()
@@ -170,8 +192,10 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     W = app.env.window
     check_buffers(app)
     env = MappingEnv(app.env, cfg.num_envs, device)
-    teacher = make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
+    teacher = make_teacher(app, str(device))
     net = make_net(app, device)
+    if algo.init:
+        net.load_state_dict(init_weights(app, device)[0])
     optimizer = adam(net.parameters(), algo.lr)
     gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
     replay = Replay(algo.buffer, (env.channels, W, W), device)
