@@ -232,7 +232,8 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     root = MODELS.parent / "results" / "beyond"
     runs = beyond.recorded_runs(root / "runs" / "dart")
     rows = json.loads((root / "table.json").read_text())["rows"]
-    assert [r["approach"] for r in rows[:2]] == ["dart_ensemble_search", "dart_ensemble"]
+    first = ["dart_ensemble_search", "dart_ensemble", "dart_search_ensemble"]
+    assert [r["approach"] for r in rows[:3]] == first
     assert all(r["evals"] for r in runs)
     figures.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000

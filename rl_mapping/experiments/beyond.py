@@ -286,7 +286,10 @@ def table_markdown(table: dict) -> str:
         "agents (`policy.search_weight`, `policy.horizon`: chosen on the validation maps, "
         "results/beyond/trials.md); its training is the second row's, "
         f"{meta['train_seconds'] / 60:.1f} min in all "
-        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}).",
+        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}). "
+        "The third row fine-tunes the second's students towards the first row's search and "
+        "acts without it (expert iteration, conf/experiment/dart_search.yaml: its settings "
+        "chosen on the validation maps; its training includes the students').",
         "",
         *rows_markdown(rows),
     ]
@@ -361,8 +364,8 @@ def summary_markdown(table: dict) -> str:
         f"{searched['mean']:.1f} and {searched['validation_mean']:.1f}, against the sweep's "
         f"{hand['mean']:.1f} and {hand['validation_mean']:.1f}. Fine-tuned towards that search "
         f"(expert iteration, `+experiment=dart_search`), the five act almost as well without "
-        f"it: {expert['mean']:.1f} and {expert['validation_mean']:.1f}, at a quarter of its "
-        "time a step (`make reproduce-table PROFILE=beyond`; "
+        f"it: {expert['mean']:.1f} and {expert['validation_mean']:.1f}, with no search at test "
+        "time (`make reproduce-table PROFILE=beyond`; "
         "[docs/findings.md](docs/findings.md)).\n"
     )
 
