@@ -174,9 +174,21 @@ def test_speed_options_train_the_same_net(tmp_path, option):
     assert torch.allclose(low, start(obs)[0], atol=0.05)
 
 
+@pytest.fixture
+def one_thread():
+    """torch on one thread for this test, restored after."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.mark.parametrize("arch", ["mlp", "cnn"])
-def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch):
-    """S learners in one batch (one env of S·num_envs rows) are bit for bit S lone runs."""
+def test_learners_trained_together_equal_each_trained_alone(tmp_path, arch, one_thread):
+    """S learners in one batch (one env of S·num_envs rows) are bit for bit S lone runs, on
+    one thread. With two, the MLP's weights differed in the last bits on a 2-core AMD EPYC
+    (2026-12-20; not on the Intel Xeons before). A threaded kernel may split a reduction
+    by its operands' shape or layout, and the batch's rows are slices of a bigger tensor."""
     from rl_mapping.learners.a2c import train_many
 
     env = EnvConfig(size=19, episode_length=12) if arch == "cnn" else None

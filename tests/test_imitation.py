@@ -199,3 +199,14 @@ def test_the_expert_iteration_recipe_pairs_each_student_with_its_own_ensemble():
         SEARCH.horizon,
         SEARCH.distance_cost,
     )
+
+
+def test_a_missing_teacher_is_refused_naming_its_key_before_the_run_writes(tmp_path):
+    from rl_mapping.checkpoint import CheckpointError
+    from rl_mapping.experiments.runs import preflight
+
+    app = tiny_app()
+    app.algo = DaggerConfig(teacher="checkpoint", teacher_path=str(tmp_path / "nothing"))
+    with pytest.raises(CheckpointError, match=r"algo\.teacher_path: checkpoint .* does not exist"):
+        preflight(app, tmp_path / "run", "cpu")
+    assert not (tmp_path / "run").exists()

@@ -91,8 +91,11 @@ def load_agent(
     """
     if (Path(path) / ENSEMBLE_FILE).is_file():
         return load_ensemble(Path(path) / ENSEMBLE_FILE, env_cfg, device, transfer)
-    file = checkpoint.resolve(path)
-    state = checkpoint.load(file, device)
+    try:
+        file = checkpoint.resolve(path)
+        state = checkpoint.load(file, device)
+    except CheckpointError as err:  # name the setting the path came from
+        raise CheckpointError(f"{key}: {err}") from None
 
     try:
         app = validate(state["config"], TrainApp)

@@ -135,7 +135,8 @@ def train_many(
     each learner its own net, optimizer and checkpoints in its run dir. The apps must differ
     in their seed only. Each learner computes exactly what it would alone (its ops see the
     same inputs, and the env's rows do not depend on the batch), so S learners together give
-    bit for bit S lone runs, in one env step per step instead of S. Returns each learner's
+    bit for bit S lone runs on one thread (tested; on several, a threaded kernel may round the
+    last bits another way), in one env step per step instead of S. Returns each learner's
     (net, summary).
     `update_fn`: the learner's update (`a2c.update`, `ppo.update`; required).
     """
