@@ -12,10 +12,9 @@ levers, each a row: the students fine-tuned towards that search (expert iteratio
 one student alone; DAgger imitation of the receding-horizon planner (the recipe before); the
 same with the paper's two channels only; and that followed by PPO fine-tuning. Every approach
 is evaluated on the same 1000 held-out maps as Table 1; the planners' rows come from the same
-cached baseline runs. Writes
-results/beyond/table.json and .md (Table 1's schema), learning_curves.png (held-out return
-against training wall-clock and episodes), rollout.gif of the best seed, and each run's
-records in results/beyond/runs/<row>/.
+cached baseline runs. Writes results/beyond/table.json and .md (Table 1's schema),
+learning_curves.png (held-out return against training wall-clock and episodes), rollout.gif of
+the best seed, and each run's records in results/beyond/runs/<row>/.
 
 TRAIN=1 trains every learned row (finished runs reused from the cache; about 4 h here from
 nothing). TRAIN=0 trains nothing: the shipped agents (models/dart, dart_ensemble*, dart_search*,
@@ -116,9 +115,8 @@ RECORDS = {
 }
 SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
 SIGNALS["dart_ensemble_search"] = SIGNALS["dart_search_ensemble"] = "imitation+search"
-WEIGHTS = {"dart_ensemble": "dart_ensemble", "dart_ensemble3": "dart_ensemble3"}
+WEIGHTS = {name: name for name in ("dart_ensemble", "dart_ensemble3", "dart", "dagger")}
 WEIGHTS["dart_search_ensemble"] = EXPERT_FOLDERS[1]
-WEIGHTS |= {"dart": "dart", "dagger": "dagger"}
 # The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
 # 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
 VALIDATION_SEED = 1

@@ -161,12 +161,9 @@ def make_teacher(app: TrainApp, device: str):
     net.eval().requires_grad_(False)
     if algo.teacher_search_weight == 0:
         return agent_policy(net)
-    weight, horizon, cost = (
-        algo.teacher_search_weight,
-        algo.teacher_horizon,
-        algo.teacher_distance_cost,
+    return Searched(
+        net, algo.teacher_search_weight, algo.teacher_horizon, algo.teacher_distance_cost
     )
-    return Searched(net, weight, horizon, cost)
 
 
 def held_out(net, app: TrainApp, device) -> float:
