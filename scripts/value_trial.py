@@ -135,7 +135,13 @@ def fit(ensemble: int, epochs: int, samples: int, tag: str = "", seed: int = 0) 
     """V on the ensemble's data: Adam, the squared error at each sample's end cell; the last
     10% of the maps held out for the error printed each epoch."""
     torch.manual_seed(seed)
-    data = torch.load(OUT / f"data{ensemble}{tag}.pt")
+    if tag == "pooled":  # the three ensembles' data (no detours) side by side: 3× the maps
+        parts = [torch.load(OUT / f"data{e}.pt") for e in range(3)]
+        keys = ("features", "pose", "leaf", "target")
+        data = {k: torch.cat([p[k] for p in parts], 1) for k in keys}
+        data["times"] = parts[0]["times"]
+    else:
+        data = torch.load(OUT / f"data{ensemble}{tag}.pt")
     S, B = data["target"].shape
     T = RECIPE.env.episode_length
     held = B // 10
@@ -236,7 +242,7 @@ def main() -> None:
     f = sub.add_parser("fit")
     f.add_argument("--ensemble", type=int, default=0)
     f.add_argument("--epochs", type=int, default=3)
-    f.add_argument("--tag", default="", help="d: the data with detours")
+    f.add_argument("--tag", default="", help="d: the data with detours; pooled: ensembles 0–2's")
     f.add_argument("--samples", type=int, default=100_000, help="drawn anew each epoch")
     g = sub.add_parser("grid")
     g.add_argument("--ensemble", type=int, default=0)
