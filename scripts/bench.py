@@ -241,6 +241,10 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
         )
         if batch <= 64:  # where op overhead, not bandwidth, bounds a step
             rows[-1]["step_observe_compiled"] = env_rate(batch, device, True, n, compiled=True)
+        if batch == 1 and not gpu:  # the ceiling of compiling: one fused kernel a step
+            from scripts.speed_probes import fused_rate  # (a probe of the default env only)
+
+            rows[-1]["step_observe_fused_probe"] = fused_rate(n, tries)[0]
         if batch == 1:  # the threads lever: tiny ops in one thread (a process per core)
             threads = torch.get_num_threads()
             torch.set_num_threads(1)

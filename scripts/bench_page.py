@@ -31,6 +31,13 @@ def env_lines(r: dict) -> list[str]:
             lines.append(
                 f"| {row['batch']:,}, torch.compile (a lever) | | {rate:,.0f} | {ratio} | |"
             )
+        if "step_observe_fused_probe" in row:
+            rate = row["step_observe_fused_probe"]
+            ratio = times(rate / ref) if ref else "n/a"
+            lines.append(
+                f"| {row['batch']:,}, one fused compiled kernel (a probe: scripts/speed_probes.py) "
+                f"| | {rate:,.0f} | {ratio} | |"
+            )
         if "step_observe_one_thread" in row:
             rate = row["step_observe_one_thread"]
             ratio = times(rate / ref) if ref else "n/a"

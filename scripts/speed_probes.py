@@ -68,8 +68,9 @@ def fused_tables(env: MappingEnv) -> tuple[torch.Tensor, ...]:
     )
 
 
-def one_env(steps: int = 2000) -> dict[str, float]:
-    """µs a step + observation at B = 1: eager, the bench's compiled lever, the fused kernel."""
+def fused_rate(steps: int = 1000, tries: int = 3) -> tuple[float, float]:
+    """Env-steps/s of the fused kernel at B = 1 (the best of `tries`), after checking it
+    against the env over as many steps → (rate, the rewards' largest difference)."""
     cfg = EnvConfig(episode_length=steps + 20)
     env, fused = MappingEnv(cfg, 1), MappingEnv(cfg, 1)
     env.reset(seed=0)
@@ -93,23 +94,31 @@ def one_env(steps: int = 2000) -> dict[str, float]:
         reward_error = max(reward_error, float((got - reward).abs().max()))
         if not (torch.equal(out, out_fused) and torch.equal(st.logodds, env.logodds)):
             raise AssertionError(f"the fused kernel left the env at step {t}")
-    fused.reset(seed=0)
-    st = fused.state
-    assert st is not None
-    state = (st.occupied, st.logodds, st.features, st.was_read, st.cell)
-    start = time.perf_counter()
-    for t in range(steps):
-        moves = fused.move_offsets.index_select(0, actions[t])
-        noise = st.sensor_noise[:, t].reshape(1, -1)
-        compiled(*state, moves, noise, tables, out_fused)
-    fused_us = (time.perf_counter() - start) / steps * 1e6
+    best = 0.0
+    for _ in range(tries):
+        fused.reset(seed=0)
+        st = fused.state
+        assert st is not None
+        state = (st.occupied, st.logodds, st.features, st.was_read, st.cell)
+        start = time.perf_counter()
+        for t in range(steps):
+            moves = fused.move_offsets.index_select(0, actions[t])
+            noise = st.sensor_noise[:, t].reshape(1, -1)
+            compiled(*state, moves, noise, tables, out_fused)
+        best = max(best, steps / (time.perf_counter() - start))
+    return best, reward_error
+
+
+def one_env(steps: int = 2000) -> dict[str, float]:
+    """µs a step + observation at B = 1: eager, the bench's compiled lever, the fused kernel."""
     cpu = torch.device("cpu")
+    rate, error = fused_rate(steps)
     return {
         "reference": 1e6 / max(reference_rate(300) or 0.0 for _ in range(3)),
         "eager": 1e6 / max(env_rate(1, cpu, True, steps) for _ in range(3)),
         "compiled_methods": 1e6 / env_rate(1, cpu, True, steps, compiled=True),
-        "fused_compiled": fused_us,
-        "fused_reward_error": reward_error,
+        "fused_compiled": 1e6 / rate,
+        "fused_reward_error": error,
     }
 
 
