@@ -10,6 +10,14 @@ def times(ratio: float) -> str:
     return f"{ratio:.1f}×" if ratio < 10 else f"{ratio:,.0f}×"
 
 
+# The env rows' levers, in the table's order: record key → label.
+LEVERS = {
+    "step_observe_compiled": "torch.compile (a lever)",
+    "step_observe_fused_probe": "one fused compiled kernel (a probe: scripts/speed_probes.py)",
+    "step_observe_one_thread": "one thread (a lever)",
+}
+
+
 def env_lines(r: dict) -> list[str]:
     """The env table: each batch's rates and their ratio to the reference, the levers' rows."""
     ref = r["reference_steps_per_second"]
@@ -25,23 +33,11 @@ def env_lines(r: dict) -> list[str]:
             f"| {row['reset_seconds'] * 1e3:,.0f} ms |"
         )
     for row in r["env"]:
-        if "step_observe_compiled" in row:
-            rate = row["step_observe_compiled"]
-            ratio = times(rate / ref) if ref else "n/a"
-            lines.append(
-                f"| {row['batch']:,}, torch.compile (a lever) | | {rate:,.0f} | {ratio} | |"
-            )
-        if "step_observe_fused_probe" in row:
-            rate = row["step_observe_fused_probe"]
-            ratio = times(rate / ref) if ref else "n/a"
-            lines.append(
-                f"| {row['batch']:,}, one fused compiled kernel (a probe: scripts/speed_probes.py) "
-                f"| | {rate:,.0f} | {ratio} | |"
-            )
-        if "step_observe_one_thread" in row:
-            rate = row["step_observe_one_thread"]
-            ratio = times(rate / ref) if ref else "n/a"
-            lines.append(f"| {row['batch']:,}, one thread (a lever) | | {rate:,.0f} | {ratio} | |")
+        for key, lever in LEVERS.items():
+            if key in row:
+                rate = row[key]
+                ratio = times(rate / ref) if ref else "n/a"
+                lines.append(f"| {row['batch']:,}, {lever} | | {rate:,.0f} | {ratio} | |")
     if ref:
         lines.append(f"| reference (1 map, Python) | {ref:,.0f} | | 1× | |")
     for name, rate in r.get("env_variants_step_observe_1024", {}).items():
