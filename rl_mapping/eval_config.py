@@ -11,6 +11,10 @@ from dataclasses import dataclass, field
 
 from rl_mapping.config import POLICY_NAMES, EnvConfig, check, check_choice, check_device
 
+# The horizon planner's terminal pulls (policy.pull; rl_mapping.policies.horizon): towards the
+# nearest cell still worth a visit, or the richest window of entropy still worth reading.
+PULLS = ("nearest", "richest")
+
 
 @dataclass
 class PolicyConfig:
@@ -22,10 +26,17 @@ class PolicyConfig:
     # agents: plan ahead, acting on logits / temperature + search_weight × the horizon
     # planner's score of each move (policy.horizon, policy.distance_cost); 0: the net alone
     search_weight: float = 0.0
+    # agents' search: β at the episode's last step, linear in t from search_weight at the first
+    # (None: search_weight throughout)
+    search_weight_final: float | None = None
     transfer: bool = False  # agents: allow an env other than the training one (same shapes)
     utility: str = "gain"  # frontier: best expected "gain" − distance, or the "nearest" new cell
     horizon: int = 3  # horizon: length of the move sequences scored
     distance_cost: float = 0.1  # frontier (gain), horizon: nats per step to reach new ground
+    # horizon, agents' search: the terminal pull, towards the "nearest" cell still worth a visit
+    # or the "richest" window of entropy still worth reading (less distance_cost a step to it)
+    pull: str = "nearest"
+    truncate: bool = False  # horizon, agents' search: the last H − 1 steps plan the moves left
     carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
     mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
 
@@ -33,6 +44,13 @@ class PolicyConfig:
         check_choice("policy.name", self.name, [*POLICY_NAMES, "checkpoint"])
         check_choice("policy.utility", self.utility, ["nearest", "gain"])
         check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
+        check_choice("policy.pull", self.pull, list(PULLS))
+        check(
+            self.pull == "nearest" or self.distance_cost > 0,
+            "policy.distance_cost",
+            self.distance_cost,
+            "a number > 0 with policy.pull=richest (its cost a step to the target)",
+        )
         check(
             0 <= self.distance_cost < math.inf,
             "policy.distance_cost",
@@ -75,6 +93,13 @@ class PolicyConfig:
             "policy.search_weight",
             self.search_weight,
             "0 unless policy=checkpoint (a trained net's search; policy=horizon is the planner)",
+        )
+        final = self.search_weight_final
+        check(
+            final is None or (self.search_weight > 0 and 0 <= final < math.inf),
+            "policy.search_weight_final",
+            final,
+            "null, or a finite number >= 0 with policy.search_weight > 0 (the search's β at t = T)",
         )
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")

@@ -153,3 +153,25 @@ def test_multiagent_table_smoke(tmp_path):
     myopic = table["rows"]["myopic"]
     assert myopic[0]["mean"] < myopic[1]["mean"]  # two drones map more than one
     assert "| Myopic |" in (tmp_path / "multiagent.md").read_text()
+
+
+def test_evaluate_a_checkpoint_with_the_timed_search(trained, tmp_path):
+    """The beyond table's first row's overrides, as a user types them (a tiny checkpoint)."""
+    proc = run(
+        "evaluate.py",
+        "policy=checkpoint",
+        f"policy.path={trained}",
+        "env.size=6",
+        "env.episode_length=20",
+        "eval.episodes=5",
+        "policy.search_weight=1",
+        "policy.search_weight_final=4",
+        "policy.horizon=2",
+        "policy.distance_cost=0.3",
+        "policy.pull=richest",
+        "policy.truncate=true",
+        f"hydra.run.dir={tmp_path}",
+    )
+    assert "horizon-2 search at weight 1 to 4 (richest pull, truncated)" in proc.stdout
+    proc = run("evaluate.py", "policy=horizon", "policy.pull=far", check=False)
+    assert proc.returncode != 0 and "policy.pull" in proc.stderr and "richest" in proc.stderr

@@ -150,9 +150,7 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
         net, trained, file = load_agent(app.policy.path, app.env, device, app.policy.transfer)
         cfg = app.policy
         if cfg.search_weight > 0:
-            policy: Any = Searched(
-                net, cfg.search_weight, cfg.horizon, cfg.distance_cost, cfg.greedy, cfg.temperature
-            )
+            policy: Any = Searched.from_config(net, cfg)
         else:
             policy = agent_policy(net, cfg.greedy, cfg.temperature)
         members = getattr(net, "members", None)
@@ -160,7 +158,11 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
         t = cfg.temperature
         mode = "greedy" if cfg.greedy else "sampled" if t == 1 else f"sampled at T={t:g}"
         if cfg.search_weight > 0:
-            mode += f", horizon-{cfg.horizon} search at weight {cfg.search_weight:g}"
+            final = cfg.search_weight_final
+            weight = f"{cfg.search_weight:g}" + ("" if final is None else f" to {final:g}")
+            mode += f", horizon-{cfg.horizon} search at weight {weight}"
+            if cfg.pull != "nearest" or cfg.truncate:
+                mode += f" ({cfg.pull} pull{', truncated' if cfg.truncate else ''})"
         name = f"{arch} ({mode})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
     else:

@@ -42,7 +42,9 @@ class Searched:
     planner. The net's policy is the prior, the search its correction: a move that π rates
     e^β times likelier per nat of planned gain. One draw per drone and step from the episode's
     own stream (env.action_noise), as `agent_policy`. The planner's failed-move memory records
-    the move made."""
+    the move made. With `weight_final`, β grows (or falls) linearly in t from `weight` at the
+    first step to `weight_final` at the last; `pull` and `truncate` are the planner's
+    (`Horizon`)."""
 
     def __init__(
         self,
@@ -52,9 +54,34 @@ class Searched:
         distance_cost: float = 0.1,
         greedy: bool = False,
         temperature: float = 1.0,
+        weight_final: float | None = None,
+        pull: str = "nearest",
+        truncate: bool = False,
     ):
         self.net, self.weight, self.greedy, self.temperature = net, weight, greedy, temperature
-        self.planner = Horizon(horizon, distance_cost)
+        self.weight_final = weight_final
+        self.planner = Horizon(horizon, distance_cost, pull, truncate)
+
+    @classmethod
+    def from_config(cls, net, cfg) -> Searched:
+        """The search of evaluate.py's `policy` group (a PolicyConfig with search_weight > 0)."""
+        return cls(
+            net,
+            cfg.search_weight,
+            cfg.horizon,
+            cfg.distance_cost,
+            cfg.greedy,
+            cfg.temperature,
+            cfg.search_weight_final,
+            cfg.pull,
+            cfg.truncate,
+        )
+
+    def weight_at(self, env: MappingEnv) -> float:
+        """β at this step: `weight`, or on the line from it (t = 0) to `weight_final` (t = T)."""
+        if self.weight_final is None:
+            return self.weight
+        return (self.weight_final - self.weight) / env.episode_length * env.t + self.weight
 
     @property
     def bumps(self):
@@ -68,7 +95,7 @@ class Searched:
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.planner.bumps.update(env)
         logits, _ = self.net(env.observe())
-        logits = logits / self.temperature + self.weight * self.planner.move_scores(env)
+        logits = logits / self.temperature + self.weight_at(env) * self.planner.move_scores(env)
         if self.greedy:
             actions = logits.argmax(1)
         else:

@@ -9,6 +9,7 @@ sensor.
 from __future__ import annotations
 
 import itertools
+import math
 
 import torch
 import torch.nn.functional as F
@@ -16,6 +17,7 @@ import torch.nn.functional as F
 from rl_mapping.env import belief
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.sensors import LocalSensor
+from rl_mapping.eval_config import PULLS
 from rl_mapping.policies.baselines import bfs, first_best
 from rl_mapping.policies.planners import (
     FAR,
@@ -37,6 +39,28 @@ FAILED_MOVE_COST = 1e3
 # `move_scores` floors a move's score this many nats below the best move's: far below any
 # gain a sequence can make, finite where a failed move's cost would swamp a policy's logits.
 SCORE_FLOOR = -50.0
+
+
+def richest_value(
+    entropy: torch.Tensor, ok: torch.Tensor, worth: float, cost: float, radius: int
+) -> torch.Tensor:
+    """The `richest` pull's value of standing on each cell `[B, N, N]` float64: the best, over
+    the passable cells y, of m(y) − `cost` · (passable steps from x to y), where m(y) is the
+    entropy above `worth` nats in y's sensor window; −1e9 on impassable cells. `entropy`,
+    `ok` `[B, N, N]`. Exact: a target more than max m / cost steps away is worth less than
+    standing still (m ≥ 0), so that many rounds of relaxation reach the fixed point."""
+    k = 2 * radius + 1
+    rich = torch.where(entropy > worth, entropy, 0.0)
+    mass = F.avg_pool2d(rich[:, None], k, 1, radius, count_include_pad=True)[:, 0] * (k * k)
+    value = torch.where(ok, mass, -1e9)
+    for _ in range(math.ceil(k * k * math.log(2) / cost) + 1):
+        p = F.pad(value, (1, 1, 1, 1), value=-1e9)
+        best = torch.maximum(
+            torch.maximum(p[:, :-2, 1:-1], p[:, 2:, 1:-1]),
+            torch.maximum(p[:, 1:-1, :-2], p[:, 1:-1, 2:]),
+        )
+        value = torch.where(ok, torch.maximum(value, best - cost), -1e9)
+    return value
 
 
 def move_sequences(horizon: int) -> torch.Tensor:
@@ -61,16 +85,32 @@ class Horizon:
     readings drawn under the posterior with the prior. The terminal value
     −`distance_cost`·(steps from the sequence's end to the nearest passable cell whose entropy
     is still above WORTH_NATS) pulls the drone towards unexplored space when nothing near is
-    worth a visit.
+    worth a visit; with `pull="richest"` the terminal is instead `richest_value` of the end
+    cell (the most entropy still worth reading in one window, less `distance_cost` per step to
+    it), so that the drone heads for the largest unread patch, not the nearest unread cell.
+    With `truncate`, the episode's last H − 1 steps score only the moves left, with no
+    terminal (a sequence's moves past the episode's end gain nothing).
     A sequence with a move into a cell believed impassable ranks below every sequence with
     fewer (FAILED_MOVE_COST): staying put to read again is never worth a step here, and
     without the cost the planner would put off moving forever. Ties go to the lowest
     sequence (so to the lowest first action).
     """
 
-    def __init__(self, horizon: int = 3, distance_cost: float = 0.1):
+    def __init__(
+        self,
+        horizon: int = 3,
+        distance_cost: float = 0.1,
+        pull: str = "nearest",
+        truncate: bool = False,
+    ):
+        if pull not in PULLS:
+            raise ValueError(f"pull={pull!r}: choose one of {PULLS}")
+        if pull == "richest" and not distance_cost > 0:
+            raise ValueError(f"pull='richest' needs distance_cost > 0, got {distance_cost}")
         self.horizon = horizon
         self.distance_cost = distance_cost
+        self.pull, self.truncate = pull, truncate
+        self.worth_nats = WORTH_NATS  # the terminal pull's targets: cells above this entropy
         self.bumps = Bumps()
 
     def reset(self, env: MappingEnv) -> None:
@@ -89,6 +129,16 @@ class Horizon:
         self.centre = reach * side + reach
         rel = torch.arange(-reach, reach + 1, device=env.device)
         self.patch_rel = (rel[:, None], rel[None, :])
+        # the last steps' planners: horizon h with h steps left, one failed-move memory for all
+        self.ends = {h: Horizon(h, 0.0) for h in range(1, H)} if self.truncate else {}
+        for end in self.ends.values():
+            end.reset(env)
+            end.bumps = self.bumps
+
+    def active(self, env: MappingEnv) -> Horizon:
+        """The planner of this step: itself, or with `truncate` in the episode's last H − 1
+        steps the one whose horizon is the steps left."""
+        return self.ends.get(env.episode_length - env.t, self)
 
     def patch(self, grid: torch.Tensor, pose: torch.Tensor, outside: float) -> torch.Tensor:
         """The `(2·reach + 1)²` cells of `grid` `[B, N, N]` around each pose, flattened;
@@ -107,13 +157,17 @@ class Horizon:
         logodds, pose = env.belief_logodds.double(), env.pose
         blocked = self.bumps.blocked
         ok = passable(logodds, self.logit, blocked)
-        unexplored = belief.entropy_from_logodds(logodds) > WORTH_NATS
-        # exact wherever a sequence can end: within H moves of the drone
-        here = one_hot(env.cell_index(), env.size)
-        worth = bfs(unexplored & ok, ok, until=here, beyond=self.horizon).clamp(max=FAR)
+        entropy = belief.entropy_from_logodds(logodds)
+        if self.pull == "nearest":  # exact wherever a sequence can end: within H moves
+            here = one_hot(env.cell_index(), env.size)
+            worth = entropy > self.worth_nats
+            to_go = bfs(worth & ok, ok, until=here, beyond=self.horizon).clamp(max=FAR)
+            pull = -self.distance_cost * self.patch(to_go, pose, FAR)
+        else:
+            value = richest_value(entropy, ok, self.worth_nats, self.distance_cost, sensor.radius)
+            pull = self.patch(value, pose, 0.0)
         lo = self.patch(logodds, pose, torch.inf)  # [B, S²]
         ok_patch = self.patch(ok.to(torch.uint8), pose, 0).bool()
-        to_go = self.patch(worth, pose, FAR)
 
         # Play every sequence: positions [B, Q, H] as patch indices.
         B, (Q, H) = len(pose), self.sequences.shape
@@ -139,23 +193,27 @@ class Horizon:
             drop_k = expected_drop(lo, k, sensor.logodds_step, sensor.accuracy, p_true)
             gain = torch.where(counts == k, drop_k[:, None, :], gain)
         gain = torch.where(landed, belief.entropy_from_logodds(lo)[:, None, :], gain)
-        terminal = to_go.gather(1, pos[..., -1])
-        return gain.sum(-1) - self.distance_cost * terminal - FAILED_MOVE_COST * failures
+        terminal = pull.gather(1, pos[..., -1])
+        if self.pull == "nearest":  # each pull's order of sums: its records' bits
+            return gain.sum(-1) + terminal - FAILED_MOVE_COST * failures
+        return gain.sum(-1) - FAILED_MOVE_COST * failures + terminal
 
     def move_scores(self, env: MappingEnv) -> torch.Tensor:
         """Each first move's best sequence score minus the best of all, in nats `[B, 4]`
         float32 (0 for the best move, ≤ 0 else; at most SCORE_FLOOR below it, so that a move
         into a cell believed impassable stays finite). Call after `bumps.update(env)`."""
-        scores = self.scores(env)  # [B, Q]
-        first = self.sequences[:, 0].expand(len(scores), -1)
+        planner = self.active(env)
+        scores = planner.scores(env)  # [B, Q]
+        first = planner.sequences[:, 0].expand(len(scores), -1)
         best = torch.full((len(scores), 4), -torch.inf, dtype=scores.dtype, device=env.device)
         best = best.scatter_reduce(1, first, scores, "amax")
         return (best - best.max(1, keepdim=True).values).clamp(min=SCORE_FLOOR).float()
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.bumps.update(env)
-        best = first_best(self.scores(env))
-        actions = self.sequences[best, 0]
+        planner = self.active(env)
+        best = first_best(planner.scores(env))
+        actions = planner.sequences[best, 0]
         ok = passable(env.belief_logodds, self.logit, self.bumps.blocked)
         actions = unless_trapped(env, actions, ok, self.bumps.blocked)
         self.bumps.record(env, actions)

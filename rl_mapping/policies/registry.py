@@ -24,7 +24,7 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "frontier_classic": lambda cfg: baselines.frontier,
     "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost")),
     "sweep": lambda cfg: Sweep(**options(cfg, "carry_on")),
-    "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost")),
+    "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost", "pull", "truncate")),
     "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on")),
     "sweep_replan": lambda cfg: Sweep(replan=True),
     "oracle_sweep_replan": lambda cfg: Sweep(oracle=True, replan=True),
