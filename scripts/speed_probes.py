@@ -17,6 +17,7 @@ performance.md): how far each could go, measured in one run, one thread, beside 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import torch
 from torch import nn
@@ -68,20 +69,48 @@ def fused_tables(env: MappingEnv) -> tuple[torch.Tensor, ...]:
     )
 
 
-def fused_rate(steps: int = 1000, tries: int = 3) -> tuple[float, float]:
+class FusedStep(nn.Module):
+    """`fused_step` as a module, for torch.export."""
+
+    def forward(self, *args):
+        return fused_step(*args)
+
+
+def ahead_of_time(example: tuple) -> Callable[..., torch.Tensor]:
+    """`fused_step` compiled ahead of time by AOTInductor (torch.export, then one C++ library
+    for this machine, ~30 s): a call runs it without torch.compile's guards. `example`: its
+    arguments (shapes and dtypes are fixed from them)."""
+    import tempfile
+
+    from torch import _inductor
+
+    exported = torch.export.export(FusedStep(), tuple(a.clone() for a in example[:5]) + example[5:])
+    folder = tempfile.mkdtemp(prefix="fused_aoti_")
+    package = _inductor.aoti_compile_and_package(exported, package_path=f"{folder}/fused.pt2")
+    return _inductor.aoti_load_package(package)
+
+
+def fused_rate(steps: int = 1000, tries: int = 3, aot: bool = False) -> tuple[float, float]:
     """Env-steps/s of the fused kernel at B = 1 (the best of `tries`), after checking it
-    against the env over as many steps → (rate, the rewards' largest difference)."""
+    against the env over as many steps → (rate, the rewards' largest difference). `aot`:
+    compiled ahead of time (`ahead_of_time`) instead of by torch.compile."""
     cfg = EnvConfig(episode_length=steps + 20)
     env, fused = MappingEnv(cfg, 1), MappingEnv(cfg, 1)
     env.reset(seed=0)
     fused.reset(seed=0)
     tables = fused_tables(fused)
-    compiled = torch.compile(fused_step, fullgraph=True, dynamic=False)
     actions = torch.randint(4, (steps + 20, 1), generator=torch.Generator().manual_seed(0))
     out = torch.empty(1, 2, cfg.window, cfg.window)
     out_fused = torch.empty_like(out)
     st = fused.state
     assert st is not None
+    if aot:
+        moves = fused.move_offsets.index_select(0, actions[0])
+        state = (st.occupied, st.logodds, st.features, st.was_read, st.cell)
+        compiled = ahead_of_time((*state, moves, st.sensor_noise[:, 0].reshape(1, -1), tables,
+                                  out_fused))  # fmt: skip
+    else:
+        compiled = torch.compile(fused_step, fullgraph=True, dynamic=False)
     reward_error = 0.0
     for t in range(steps + 20):  # the fused kernel against the env, bit for bit
         reward, _ = env.step(actions[t])
@@ -113,12 +142,14 @@ def one_env(steps: int = 2000) -> dict[str, float]:
     """µs a step + observation at B = 1: eager, the bench's compiled lever, the fused kernel."""
     cpu = torch.device("cpu")
     rate, error = fused_rate(steps)
+    aot_rate, aot_error = fused_rate(steps, aot=True)
     return {
         "reference": 1e6 / max(reference_rate(300) or 0.0 for _ in range(3)),
         "eager": 1e6 / max(env_rate(1, cpu, True, steps) for _ in range(3)),
         "compiled_methods": 1e6 / env_rate(1, cpu, True, steps, compiled=True),
         "fused_compiled": 1e6 / rate,
-        "fused_reward_error": error,
+        "fused_ahead_of_time": 1e6 / aot_rate,
+        "fused_reward_error": max(error, aot_error),
     }
 
 

@@ -1,5 +1,6 @@
 """scripts/speed_probes.py: the probes compute what the library does."""
 
+import pytest
 import torch
 
 from rl_mapping.config import ArchConfig, EnvConfig
@@ -36,3 +37,9 @@ def test_stacked_logits_are_each_nets_own():
             stacked = speed_probes.stacked_logits(layers, heads, obs, 3)
         torch.testing.assert_close(stacked, lone, rtol=1e-5, atol=1e-5)
         assert not torch.equal(lone[:2], lone[2:4])  # three nets, not one
+
+
+@pytest.mark.slow  # AOTInductor builds a C++ library: ~30 s
+def test_the_ahead_of_time_kernel_matches_the_env_bit_for_bit():
+    rate, reward_error = speed_probes.fused_rate(steps=30, tries=1, aot=True)  # checks as it goes
+    assert rate > 0 and reward_error < 1e-5
