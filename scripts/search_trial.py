@@ -11,6 +11,10 @@ and its paired gap to the carry-on sweep.
         against the carry-on sweep, map for map, on the test, validation and eval.seed 12345 maps
     python -m scripts.search_trial outside [--row dart_search_ensemble]
         a row's shipped ensembles acting alone on eval.seed 12345 (its eval_seed12345.json)
+    python -m scripts.search_trial record --row dart_ensemble_timed_search --ensemble E SEED …
+        a search row's records of ensemble E on the maps of each eval seed (1: validation,
+        0: test, 12345: a set no choice used), as `make reproduce-table PROFILE=beyond` makes
+        and reuses them (beyond.search_result)
 """
 
 from __future__ import annotations
@@ -18,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -25,6 +30,7 @@ import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.experiments import beyond
 from rl_mapping.experiments.beyond import COMMITTED, RECIPE, RECORDS, VALIDATION_SEED, WEIGHTS
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
@@ -71,6 +77,20 @@ def outside(row: str) -> None:
         print(f"{row} seed {e} on eval.seed {OUTSIDE_SEED}: {result['mean']:.2f}", flush=True)
 
 
+def record(row: str, ensemble: int, seeds: list[int]) -> None:
+    folder = f"models/dart_ensemble/seed{ensemble}"
+    members = json.loads((Path(folder) / "eval.json").read_text())["members"]
+    run = {"config": {"seed": ensemble, "members": members}, "run_dir": folder}
+    for seed in seeds:
+        start = time.perf_counter()
+        result = beyond.search_result(run, seed, "cpu", row)
+        print(
+            f"{row} ensemble {ensemble} on eval.seed {seed}: {result['mean']:.2f} "
+            f"({time.perf_counter() - start:.0f} s)",
+            flush=True,
+        )
+
+
 def paired(row: str = "dart_ensemble_search") -> None:
     sweep = PolicyConfig(name="sweep", carry_on=True)
     for seed, name in MAP_SETS.items():
@@ -108,6 +128,10 @@ def main() -> None:
     rows = sorted(k for k in RECORDS if k.startswith("dart_"))
     p = sub.add_parser("paired")
     p.add_argument("--row", default="dart_ensemble_search", choices=rows)
+    r = sub.add_parser("record")
+    r.add_argument("--row", default="dart_ensemble_timed_search", choices=sorted(beyond.SEARCHES))
+    r.add_argument("--ensemble", type=int, default=0)
+    r.add_argument("seeds", type=int, nargs="+", help="eval seeds")
     o = sub.add_parser("outside")
     o.add_argument("--row", default="dart_search_ensemble", choices=sorted(WEIGHTS))
     args = parser.parse_args()
@@ -115,6 +139,8 @@ def main() -> None:
     with torch.no_grad():
         if args.command == "grid":
             grid(args.maps, args.ensemble, args.settings, args.folder)
+        elif args.command == "record":
+            record(args.row, args.ensemble, args.seeds)
         elif args.command == "outside":
             outside(args.row)
         else:

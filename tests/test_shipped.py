@@ -81,12 +81,13 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
 
 
-@pytest.mark.slow  # a horizon-4 search each step: ~1 min a seed
+@pytest.mark.slow  # a horizon-4 search each step: ~1 min a seed and row
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_the_search_row_reproduces_its_records(seed):
-    """models/dart_ensemble/seed<e> acting with beyond.SEARCH gives, map for map, the first 10
-    returns of the test and validation records behind the first row, and those records were
-    made with that search and those students."""
+@pytest.mark.parametrize("row", ["dart_ensemble_search", "dart_ensemble_timed_search"])
+def test_the_search_rows_reproduce_their_records(seed, row):
+    """models/dart_ensemble/seed<e> acting with beyond.SEARCHES[row] gives, map for map, the
+    first 10 returns of the test and validation records behind that row, and those records
+    were made with that search and those students."""
     import json
 
     import torch
@@ -98,20 +99,35 @@ def test_the_search_row_reproduces_its_records(seed):
     try:
         folder = MODELS / "dart_ensemble" / f"seed{seed}"
         net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
-        records = MODELS.parent / "results" / "beyond" / "runs" / "dart_ensemble_search"
+        records = MODELS.parent / "results" / "beyond" / "runs" / beyond.RECORDS[row]
         members = json.loads((folder / "eval.json").read_text())["members"]
+        search = beyond.SEARCHES[row]
         for eval_seed, name in ((0, "eval.json"), (beyond.VALIDATION_SEED, "eval_validation.json")):
             recorded = json.loads((records / f"seed{seed}" / name).read_text())
             assert recorded["members"] == members and recorded["seed"] == eval_seed
-            assert recorded["search"] == {
-                "search_weight": beyond.SEARCH.search_weight,
-                "horizon": beyond.SEARCH.horizon,
-                "distance_cost": beyond.SEARCH.distance_cost,
-            }
-            result = evaluate(beyond.search_policy(net), beyond.RECIPE.env, 10, eval_seed)
+            assert recorded["search"] == beyond.search_settings(search)
+            result = evaluate(beyond.search_policy(net, search), beyond.RECIPE.env, 10, eval_seed)
             assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
     finally:
         torch.set_num_threads(threads)
+
+
+def test_the_plain_search_keeps_the_name_of_its_records():
+    """The plain row's records name its search by three settings (so they stay reused); the
+    timed row's add the options it sets, and its evaluate.py overrides name them all."""
+    from rl_mapping.experiments import beyond
+
+    assert beyond.search_settings(beyond.SEARCH) == {
+        "search_weight": 2.0,
+        "horizon": 4,
+        "distance_cost": 0.3,
+    }
+    timed = beyond.search_settings(beyond.TIMED)
+    assert timed["search_weight_final"] == 4.0 and timed["pull"] == "richest" and timed["truncate"]
+    assert beyond.search_overrides(beyond.TIMED) == (
+        "policy.search_weight=1 policy.search_weight_final=4 policy.horizon=4 "
+        "policy.distance_cost=0.3 policy.pull=richest policy.truncate=true"
+    )
 
 
 @pytest.mark.slow  # 3 ensembles of 5

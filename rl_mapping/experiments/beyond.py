@@ -36,6 +36,8 @@ from rl_mapping.config import (
     EnvConfig,
 )
 from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.experiments.beyond_pages import search_gain, summary_markdown, table_markdown
 from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, read as beyond.<NAME> too)
     COMMITTED,
     DART,
@@ -48,6 +50,7 @@ from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, rea
     RECIPE,
     SEARCH,
     SMALL_ENSEMBLE,
+    TIMED,
     TWO_CHANNELS,
     ensemble_runs,
     expert_folders,
@@ -65,10 +68,8 @@ from rl_mapping.experiments.study import (
     PLANNERS,
     TEST_SEED,
     Study,
-    best_planner,
     evaluate_command,
     planner_row,
-    rows_markdown,
 )
 from rl_mapping.experiments.tables import time_to
 from rl_mapping.learners.acting import Searched, agent_policy
@@ -78,10 +79,13 @@ from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.runinfo import provenance, write_json
 
 LABELS_OF = {
+    "dart_ensemble_timed_search": f"{ENSEMBLE} DART students acting as one + a timed horizon-"
+    f"{TIMED.horizon} search (weight {TIMED.search_weight:g} → {TIMED.search_weight_final:g} "
+    "over the episode, richest-window pull; ours)",
     "dart_ensemble_search": f"{ENSEMBLE} DART students acting as one + a horizon-{SEARCH.horizon} "
     f"search on their logits (weight {SEARCH.search_weight:g}; ours)",
     "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
-    "dart_search_ensemble": f"{ENSEMBLE} DART students fine-tuned towards the first row's "
+    "dart_search_ensemble": f"{ENSEMBLE} DART students fine-tuned towards the second row's "
     "search (expert iteration), acting as one without it (ours)",
     "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
     "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
@@ -104,6 +108,7 @@ ROWS = (  # the planner rows (study.PLANNERS' names)
 # Where each row's records are kept (results/beyond/runs/<folder>/seed<s>/), its signal,
 # and its shipped weights (None: a lever whose weights were not shipped).
 RECORDS = {
+    "dart_ensemble_timed_search": "dart_ensemble_timed_search",
     "dart_ensemble_search": "dart_ensemble_search",
     "dart_ensemble": "dart_ensemble",
     "dart_search_ensemble": "dart_search_ensemble",
@@ -114,7 +119,12 @@ RECORDS = {
     "dagger_ppo": "ppo",
 }
 SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
-SIGNALS["dart_ensemble_search"] = SIGNALS["dart_search_ensemble"] = "imitation+search"
+SIGNALS |= dict.fromkeys(
+    ("dart_ensemble_timed_search", "dart_ensemble_search", "dart_search_ensemble"),
+    "imitation+search",
+)
+# The search rows: the recipe's ensembles searching as each PolicyConfig says.
+SEARCHES = {"dart_ensemble_timed_search": TIMED, "dart_ensemble_search": SEARCH}
 WEIGHTS = {name: name for name in ("dart_ensemble", "dart_ensemble3", "dart", "dagger")}
 WEIGHTS["dart_search_ensemble"] = EXPERT_FOLDERS[1]
 # The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
@@ -146,21 +156,40 @@ def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict
     return result
 
 
-def search_policy(net) -> Searched:
-    """An ensemble acting as the first row does (SEARCH)."""
-    return Searched(net, SEARCH.search_weight, SEARCH.horizon, SEARCH.distance_cost)
+def search_policy(net, search: PolicyConfig = SEARCH) -> Searched:
+    """An ensemble acting as a search row does (SEARCH: the plain one)."""
+    return Searched.from_config(net, search)
 
 
-def search_result(run: dict, seed: int, device: str) -> dict:
-    """Ensemble `run` acting with SEARCH on the 1000 maps of eval seed `seed`, kept in
-    results/beyond/runs/dart_ensemble_search/seed<e>/ (eval.json: the test maps;
-    eval_validation.json; eval_seed<seed>.json: any other) and reused while it names the same
-    students and search: an evaluation takes ~10 min a seed here, and tests/test_shipped.py
-    replays its first maps."""
-    folder = COMMITTED / "runs" / RECORDS["dart_ensemble_search"] / f"seed{run['config']['seed']}"
+TIMING = ("search_weight_final", "pull", "truncate")  # the timed row's options
+
+
+def search_settings(search: PolicyConfig) -> dict[str, Any]:
+    """The settings that name a search in its records: weight, horizon and distance cost, and
+    each timing option it sets (so the plain row's records keep their name)."""
+    names = ["search_weight", "horizon", "distance_cost"]
+    names += [k for k in TIMING if getattr(search, k) != getattr(PolicyConfig(), k)]
+    return {k: getattr(search, k) for k in names}
+
+
+def search_overrides(search: PolicyConfig) -> str:
+    """evaluate.py's overrides of `search`, e.g. policy.search_weight=2 policy.horizon=4 …"""
+    settings = search_settings(search)
+    order = ["search_weight", "search_weight_final", "horizon", "distance_cost", "pull"]
+    words = [f"policy.{k}={settings[k]:g}" if isinstance(settings[k], float) else
+             f"policy.{k}={settings[k]}" for k in order if k in settings]  # fmt: skip
+    return " ".join(words + (["policy.truncate=true"] if settings.get("truncate") else []))
+
+
+def search_result(run: dict, seed: int, device: str, name: str = "dart_ensemble_search") -> dict:
+    """Ensemble `run` acting as search row `name` on the 1000 maps of eval seed `seed`, kept
+    in results/beyond/runs/<row>/seed<e>/ (eval.json: the test maps; eval_validation.json;
+    eval_seed<seed>.json: any other) and reused while it names the same students and search:
+    an evaluation takes ~10 min a seed here, and tests/test_shipped.py replays its first maps."""
+    folder = COMMITTED / "runs" / RECORDS[name] / f"seed{run['config']['seed']}"
     names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
     path = folder / names.get(seed, f"eval_seed{seed}.json")
-    search = {k: getattr(SEARCH, k) for k in ("search_weight", "horizon", "distance_cost")}
+    search = search_settings(SEARCHES[name])
     members = run["config"]["members"]
     if path.is_file():
         cached = json.loads(path.read_text())
@@ -168,30 +197,26 @@ def search_result(run: dict, seed: int, device: str) -> dict:
             return cached
     net, _, _ = load_agent(run["run_dir"], RECIPE.env, device)
     which = {TEST_SEED: "test", VALIDATION_SEED: "validation"}.get(seed, f"eval.seed {seed}")
-    desc = f"ensemble {run['config']['seed']} + search ({which} maps)"
-    result = evaluate(
-        search_policy(net), RECIPE.env, 1000, seed, device=device, progress=True, desc=desc
-    )
+    desc = f"ensemble {run['config']['seed']} + {name} ({which} maps)"
+    policy = search_policy(net, SEARCHES[name])
+    result = evaluate(policy, RECIPE.env, 1000, seed, device=device, progress=True, desc=desc)
     write_json(path, {**result, "search": search, "members": members})
     return result
 
 
-def search_row(ensembles: list[dict], device: str) -> dict[str, Any]:
-    """The first row: the recipe's ensembles with SEARCH, its settings chosen on the
-    validation maps (the students' recipe, before the protocol, on the test maps)."""
-    test = [search_result(run, TEST_SEED, device) for run in ensembles]
-    valid = [search_result(run, VALIDATION_SEED, device)["mean"] for run in ensembles]
-    name = "dart_ensemble_search"
-    overrides = (
-        f"policy.search_weight={SEARCH.search_weight:g} policy.horizon={SEARCH.horizon} "
-        f"policy.distance_cost={SEARCH.distance_cost:g}"
-    )
+def search_row(ensembles: list[dict], device: str, name: str = "dart_ensemble_search") -> dict:
+    """A search row: the recipe's ensembles searching as SEARCHES[name] says, its settings
+    chosen on the validation maps (the students' recipe, before the protocol, on the test
+    maps)."""
+    test = [search_result(run, TEST_SEED, device, name) for run in ensembles]
+    valid = [search_result(run, VALIDATION_SEED, device, name)["mean"] for run in ensembles]
+    overrides = search_overrides(SEARCHES[name])
     return {
         "approach": name,
         "label": LABELS_OF[name],
         "setting": "paper",
         "signal": SIGNALS[name],
-        "selected_on": VALIDATION_SEED,  # the search's weight and horizon
+        "selected_on": VALIDATION_SEED,  # the search's settings
         "students_selected_on": TEST_SEED,  # the DART recipe, before the protocol
         "eval_seed": TEST_SEED,
         **pooled(test),
@@ -271,103 +296,6 @@ def agent_rows(
     return rows
 
 
-def table_markdown(table: dict) -> str:
-    meta, rows = table["meta"], table["rows"]
-    lines = [
-        f"Every approach on the same {meta['maps']} test maps (Table 1's, eval.seed "
-        f"{TEST_SEED}) and {meta['maps']} validation maps (eval.seed "
-        f"{meta['validation_seed']}), device {meta['device']}, git {meta['git'][:12]}, "
-        f"{meta['date']}. Every learned row: {meta['seeds']} training seeds, sampling from π "
-        "(greedy beside some). **Selected on the test maps:** these recipes (DART, 5 students, "
-        "noise 0.1, the channels) were chosen on eval.seed 0 before the validation protocol; "
-        "the validation column is the re-check. The first row adds a search to the second's "
-        "agents (`policy.search_weight`, `policy.horizon`: chosen on the validation maps, "
-        "results/beyond/trials.md); its training is the second row's, "
-        f"{meta['train_seconds'] / 60:.1f} min in all "
-        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}). "
-        "The third row fine-tunes the second's students towards the first row's search and "
-        "acts without it (expert iteration, conf/experiment/dart_search.yaml: its settings "
-        "chosen on the validation maps; its training includes the students').",
-        "",
-        *rows_markdown(rows),
-    ]
-    learned = rows[0]
-    timed = next(r for r in rows if r.get("time_to"))
-    hand = best_planner(rows)
-    gap = f"{learned['mean'] - hand['mean']:+.2f} from it on the test maps"
-    if learned.get("validation_mean") is not None:
-        gap += f", {learned['validation_mean'] - hand['validation_mean']:+.2f} on validation"
-    lines += [
-        "",
-        f"Ceiling: {meta['bound']:.2f} nats (`python -m rl_mapping.policies.bound`). "
-        f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f} "
-        f"(validation {hand['validation_mean']:.2f}); the learned agent is {gap}.",
-        "",
-    ]
-    gain = meta.get("search_gain")
-    if gain:
-        lines += [
-            "What the search buys the five students acting as one (its row minus theirs, same "
-            "maps, per seed): "
-            + "; ".join(
-                f"{which} {g['mean']:+.2f} ± {g['std']:.2f} "
-                f"({' / '.join(f'{x:+.2f}' for x in g['seeds'])})"
-                for which, g in gain.items()
-            )
-            + ".",
-            "",
-        ]
-    lines += [
-        f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
-        "curve first reaches it, per seed): "
-        + "; ".join(
-            f"{name} ({PAPER_MARKS[name]:.1f}): "
-            + ", ".join("never" if t is None else f"{t:.0f} s" for t in times)
-            for name, times in timed["time_to"].items()
-        )
-        + ".",
-    ]
-    return "\n".join(lines) + "\n"
-
-
-def search_gain(rows: list[dict]) -> dict[str, Any]:
-    """What the search buys the ensemble it searches with: per seed, its mean minus the
-    ensemble's on the same maps (test and validation), and their mean and spread."""
-    by = {r["approach"]: r for r in rows}
-    searched, alone = by["dart_ensemble_search"], by["dart_ensemble"]
-    gains: dict[str, Any] = {}
-    for which, key in (("test", "seed_means"), ("validation", "validation_seed_means")):
-        seeds = np.subtract(searched[key], alone[key])
-        gains[which] = {
-            "seeds": seeds.tolist(),
-            "mean": float(seeds.mean()),
-            "std": float(seeds.std()),
-        }
-    return gains
-
-
-def summary_markdown(table: dict) -> str:
-    """README's paragraph on the beyond table (a generated block: no number typed by hand)."""
-    rows = table["rows"]
-    by = {r["approach"]: r for r in rows}
-    searched, alone, hand = by["dart_ensemble_search"], by["dart_ensemble"], best_planner(rows)
-    expert = by["dart_search_ensemble"]
-    gain = table["meta"]["search_gain"]
-    return (
-        f"Beyond both: five DART students of the carry-on sweep, acting as one, score "
-        f"{alone['mean']:.1f} on Table 1's maps ({alone['validation_mean']:.1f} on validation "
-        f"maps). A horizon-{SEARCH.horizon} search on their logits (`policy.search_weight="
-        f"{SEARCH.search_weight:g}`, chosen on validation) adds {gain['test']['mean']:+.1f} "
-        f"(seeds {', '.join(f'{g:+.1f}' for g in gain['test']['seeds'])}): "
-        f"{searched['mean']:.1f} and {searched['validation_mean']:.1f}, against the sweep's "
-        f"{hand['mean']:.1f} and {hand['validation_mean']:.1f}. Fine-tuned towards that search "
-        f"(expert iteration, `+experiment=dart_search`), the five act almost as well without "
-        f"it: {expert['mean']:.1f} and {expert['validation_mean']:.1f}, with no search at test "
-        "time (`make reproduce-table PROFILE=beyond`; "
-        "[docs/findings.md](docs/findings.md)).\n"
-    )
-
-
 def main(args, device: str) -> None:
     """Train the recipe and its levers for `args.seeds` seeds (cached runs reused), or with
     `args.train` 0 evaluate the shipped agents; evaluate them beside the planners, write
@@ -384,7 +312,7 @@ def main(args, device: str) -> None:
     together = ensembles[ENSEMBLE]
     expert = expert_students(students, folders[ENSEMBLE], args, device, root)
     experts = ensemble_runs(expert, expert_folders(args, root), device, shipped=not args.train)
-    rows = [search_row(together, device)]
+    rows = [search_row(together, device, name) for name in SEARCHES]
     rows += agent_rows(together, device, "dart_ensemble", RECIPE.env, with_greedy=False)
     rows += [expert_row(experts, device)]
     small = ensembles[SMALL_ENSEMBLE]
@@ -434,10 +362,10 @@ def main(args, device: str) -> None:
     plot_beyond_curves(runs, rows, out / "learning_curves.png")
     best = max(together, key=lambda r: r["mean"])
     net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
-    frames = episode_frames(search_policy(net), device, env_cfg=RECIPE.env)  # the first row
+    frames = episode_frames(search_policy(net, TIMED), device, env_cfg=RECIPE.env)  # the first row
     save_gif(frames[::2], out / "rollout.gif")
     meta["wall_seconds"] = time.perf_counter() - start
-    meta["search_gain"] = search_gain(rows)
+    meta["search_gain"] = {name: search_gain(rows, name) for name in SEARCHES}
     table = {"meta": meta, "rows": rows}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))

@@ -42,6 +42,11 @@ ENSEMBLE_FOLDERS = {ENSEMBLE: "dart_ensemble", SMALL_ENSEMBLE: "dart_ensemble3"}
 SEARCH = PolicyConfig(
     name="checkpoint", path="models/dart_ensemble", search_weight=2.0, horizon=4, distance_cost=0.3
 )
+# The same ensembles with the search re-timed (ours): β from 1 at the first step to 4 at the
+# last (the search greedy late, not early), the terminal pull towards the richest unread window
+# rather than the nearest unread cell, and the last three steps planning only the moves left.
+# Chosen on the validation maps (results/beyond/trials.md, "When the search gains").
+TIMED = replace(SEARCH, search_weight=1.0, search_weight_final=4.0, pull="richest", truncate=True)
 # Expert iteration (ours): each student fine-tuned by DART towards its own ensemble searching
 # (SEARCH as the teacher, from the student's own weights): conf/experiment/dart_search.yaml.
 # Its students and their ensembles ship in models/<EXPERT_FOLDERS>/seed<s>/.
