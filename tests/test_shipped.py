@@ -248,8 +248,8 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     root = MODELS.parent / "results" / "beyond"
     runs = beyond.recorded_runs(root / "runs" / "dart")
     rows = json.loads((root / "table.json").read_text())["rows"]
-    first = ["dart_ensemble_search", "dart_ensemble", "dart_search_ensemble"]
-    assert [r["approach"] for r in rows[:3]] == first
+    first = ["dart_ensemble_timed_search", "dart_ensemble_search", "dart_ensemble"]
+    assert [r["approach"] for r in rows[:4]] == [*first, "dart_search_ensemble"]
     assert all(r["evals"] for r in runs)
     figures.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
