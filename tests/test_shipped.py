@@ -415,3 +415,17 @@ def test_the_expert_row_is_chosen_on_validation_and_names_its_shipped_weights(
     assert row["mean"] == 11.0 and row["validation_mean"] == 21.0 and row["seeds"] == 3
     assert row["train_seconds"] == 300.0
     assert "policy.path=models/dart_search_ensemble/seed0" in row["evaluate"]
+
+
+def test_the_beyond_pages_are_their_table():
+    """results/beyond/table.md and summary.md (README's paragraph) are beyond_pages' rendering of
+    table.json: no figure on them is typed by hand."""
+    import json
+
+    from rl_mapping.experiments.beyond_pages import summary_markdown, table_markdown
+
+    root = MODELS.parent / "results" / "beyond"
+    table = json.loads((root / "table.json").read_text())
+    assert table_markdown(table) == (root / "table.md").read_text()
+    assert summary_markdown(table) == (root / "summary.md").read_text()
+    assert table["rows"][0]["evaluate"] in summary_markdown(table)

@@ -7,13 +7,14 @@ from typing import Any
 
 import numpy as np
 
+from rl_mapping.experiments.beyond_runs import SEARCH, TIMED
 from rl_mapping.experiments.study import PAPER_MARKS, TEST_SEED, best_planner, rows_markdown
 
 ALONE = "dart_ensemble"  # the ensembles that both search rows search with
-TIMED, PLAIN = "dart_ensemble_timed_search", "dart_ensemble_search"
+TIMED_ROW, PLAIN_ROW = "dart_ensemble_timed_search", "dart_ensemble_search"
 
 
-def search_gain(rows: list[dict], name: str = PLAIN) -> dict[str, Any]:
+def search_gain(rows: list[dict], name: str = PLAIN_ROW) -> dict[str, Any]:
     """What search row `name` buys the ensemble it searches with: per seed, its mean minus
     the ensemble's on the same maps (test and validation), and their mean and spread."""
     by = {r["approach"]: r for r in rows}
@@ -31,8 +32,8 @@ def search_gain(rows: list[dict], name: str = PLAIN) -> dict[str, Any]:
 
 def gain_line(name: str, gain: dict[str, Any]) -> str:
     return (
-        f"What the {'timed ' if name == TIMED else ''}search buys the five students acting as one "
-        "(its row minus theirs, same maps, per seed): "
+        f"What the {'timed ' if name == TIMED_ROW else ''}search buys the five students acting "
+        "as one (its row minus theirs, same maps, per seed): "
         + "; ".join(
             f"{which} {g['mean']:+.2f} ± {g['std']:.2f} "
             f"({' / '.join(f'{x:+.2f}' for x in g['seeds'])})"
@@ -95,7 +96,7 @@ def summary_markdown(table: dict) -> str:
     """README's paragraph on the beyond table (a generated block: no number typed by hand)."""
     rows = table["rows"]
     by = {r["approach"]: r for r in rows}
-    timed, plain, alone = by[TIMED], by[PLAIN], by[ALONE]
+    timed, plain, alone = by[TIMED_ROW], by[PLAIN_ROW], by[ALONE]
     expert, hand = by["dart_search_ensemble"], best_planner(rows)
     gain = table["meta"]["search_gain"]
     test_gap = timed["mean"] - hand["mean"]
@@ -103,14 +104,16 @@ def summary_markdown(table: dict) -> str:
     return (
         f"Beyond both: five DART students of the carry-on sweep, acting as one, score "
         f"{alone['mean']:.1f} on Table 1's maps ({alone['validation_mean']:.1f} on validation "
-        f"maps). A horizon-4 search on their logits (`policy.search_weight=2`, chosen on "
-        f"validation) adds {gain[PLAIN]['test']['mean']:+.1f}: {plain['mean']:.1f} and "
+        f"maps). A horizon-{SEARCH.horizon} search on their logits (`policy.search_weight="
+        f"{SEARCH.search_weight:g}`, chosen on validation) adds "
+        f"{gain[PLAIN_ROW]['test']['mean']:+.1f}: {plain['mean']:.1f} and "
         f"{plain['validation_mean']:.1f}, against the sweep's {hand['mean']:.1f} and "
         f"{hand['validation_mean']:.1f}. That search front-loads: it runs ahead of the sweep "
         "mid-episode and spends its lead in the last 50 steps, flying over ground it has read "
-        "(results/beyond/trials.md). Re-timed (its weight from 1 at the first step to 4 at the "
-        "last, its pull towards the richest unread window, the last steps planning only the "
-        f"moves left; chosen on validation), the same students score {timed['mean']:.1f} and "
+        f"(results/beyond/trials.md). Re-timed (its weight from {TIMED.search_weight:g} "
+        f"at the first step to {TIMED.search_weight_final:g} at the last, its pull "
+        "towards the richest unread window, the last steps planning only the moves left; chosen "
+        f"on validation), the same students score {timed['mean']:.1f} and "
         f"{timed['validation_mean']:.1f} (seeds "
         f"{', '.join(f'{m:.1f}' for m in timed['seed_means'])}), {test_gap:+.1f} and "
         f"{valid_gap:+.1f} from the sweep. Fine-tuned towards the plain search (expert "
