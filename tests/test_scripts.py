@@ -11,6 +11,7 @@ from tests.helpers import ROOT, TINY
 pytestmark = pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 
 TINY = [*TINY, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
+TINY_ENV = ["env.size=6", "env.episode_length=20"]  # the tiny checkpoint's env (TINY's)
 
 
 def run(script, *args, check=True):
@@ -69,8 +70,7 @@ def test_evaluate_checkpoint_and_mismatch(trained, tmp_path):
         "evaluate.py",
         "policy=checkpoint",
         f"policy.path={trained}",
-        "env.size=6",
-        "env.episode_length=20",
+        *TINY_ENV,
         "eval.episodes=10",
         f"hydra.run.dir={tmp_path}",
     )
@@ -161,8 +161,7 @@ def test_evaluate_a_checkpoint_with_the_timed_search(trained, tmp_path):
         "evaluate.py",
         "policy=checkpoint",
         f"policy.path={trained}",
-        "env.size=6",
-        "env.episode_length=20",
+        *TINY_ENV,
         "eval.episodes=5",
         "policy.search_weight=1",
         "policy.search_weight_final=4",

@@ -161,24 +161,38 @@ def search_policy(net, search: PolicyConfig = SEARCH) -> Searched:
     return Searched.from_config(net, search)
 
 
-TIMING = ("search_weight_final", "pull", "truncate")  # the timed row's options
+# A search's settings in evaluate.py's order; the timing options (after the first three) name
+# a search only where it sets them, so the plain row's records keep their name.
+SEARCH_KEYS = (
+    "search_weight",
+    "search_weight_final",
+    "horizon",
+    "distance_cost",
+    "pull",
+    "truncate",
+)
 
 
 def search_settings(search: PolicyConfig) -> dict[str, Any]:
-    """The settings that name a search in its records: weight, horizon and distance cost, and
-    each timing option it sets (so the plain row's records keep their name)."""
-    names = ["search_weight", "horizon", "distance_cost"]
-    names += [k for k in TIMING if getattr(search, k) != getattr(PolicyConfig(), k)]
-    return {k: getattr(search, k) for k in names}
+    """The settings that name a search in its records (and its evaluate.py overrides)."""
+    default = PolicyConfig()
+    return {
+        k: getattr(search, k)
+        for k in SEARCH_KEYS
+        if k in ("search_weight", "horizon", "distance_cost")
+        or getattr(search, k) != getattr(default, k)
+    }
 
 
 def search_overrides(search: PolicyConfig) -> str:
     """evaluate.py's overrides of `search`, e.g. policy.search_weight=2 policy.horizon=4 …"""
-    settings = search_settings(search)
-    order = ["search_weight", "search_weight_final", "horizon", "distance_cost", "pull"]
-    words = [f"policy.{k}={settings[k]:g}" if isinstance(settings[k], float) else
-             f"policy.{k}={settings[k]}" for k in order if k in settings]  # fmt: skip
-    return " ".join(words + (["policy.truncate=true"] if settings.get("truncate") else []))
+
+    def text(value: Any) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+    return " ".join(f"policy.{k}={text(v)}" for k, v in search_settings(search).items())
 
 
 def search_result(run: dict, seed: int, device: str, name: str = "dart_ensemble_search") -> dict:
