@@ -24,6 +24,7 @@ from typing import Any
 import torch
 
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
+from rl_mapping.env import fused
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.learners.a2c import train, train_many
 from rl_mapping.policies.evaluation import evaluate
@@ -49,13 +50,20 @@ def reset_seconds(batch: int, device: torch.device) -> float:
 
 
 def env_rate(
-    batch: int, device: torch.device, observe: bool, steps: int, compiled=False, **env_options
+    batch: int,
+    device: torch.device,
+    observe: bool,
+    steps: int,
+    compiled=False,
+    kernel: str | None = None,
+    **env_options,
 ) -> float:
     """Env-steps per second (batch × steps / s; with D drones, drone-steps) over `steps` steps
-    after a warm-up (which compiles, with `compiled`: the step's maths and the observation
-    through torch.compile, a lever measured, not the default); the reset is not timed."""
+    after a warm-up (which compiles, with `compiled`: the eager step's maths and the
+    observation through torch.compile, a lever measured, not the default); the reset is not
+    timed. `kernel`: MappingEnv's (None: the default, "auto", which fuses small batches)."""
     cfg = EnvConfig(episode_length=steps + 20, **env_options)
-    env = MappingEnv(cfg, batch, device)
+    env = MappingEnv(cfg, batch, device, "eager" if compiled else kernel)
     if compiled:
         env._advance = torch.compile(env._advance, dynamic=False)  # type: ignore[method-assign]
         env.observer = torch.compile(env.observer, dynamic=False)  # type: ignore[assignment]
@@ -239,12 +247,12 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
                 "reset_seconds": reset_seconds(batch, device),
             }
         )
+        if batch <= fused.FUSED_ROWS and not gpu:  # the default there is the fused kernel
+            rows[-1]["step_observe_eager"] = max(
+                env_rate(batch, device, True, n, kernel="eager") for _ in range(tries)
+            )
         if batch <= 64:  # where op overhead, not bandwidth, bounds a step
             rows[-1]["step_observe_compiled"] = env_rate(batch, device, True, n, compiled=True)
-        if batch == 1 and not gpu:  # the ceiling of compiling: one fused kernel a step
-            from scripts.speed_probes import fused_rate  # (a probe of the default env only)
-
-            rows[-1]["step_observe_fused_probe"] = fused_rate(n, tries)[0]
         if batch == 1:  # the threads lever: tiny ops in one thread (a process per core)
             threads = torch.get_num_threads()
             torch.set_num_threads(1)

@@ -12,7 +12,8 @@ def times(ratio: float) -> str:
 
 # The env rows' levers, in the table's order: record key → label.
 LEVERS = {
-    "step_observe_compiled": "torch.compile (a lever)",
+    "step_observe_eager": "eager (RL_MAPPING_KERNEL=eager; the default above 8 envs)",
+    "step_observe_compiled": "eager under torch.compile (a lever)",
     "step_observe_fused_probe": "one fused compiled kernel (a probe: scripts/speed_probes.py)",
     "step_observe_one_thread": "one thread (a lever)",
 }
@@ -68,6 +69,13 @@ def markdown(r: dict) -> str:
         "",
         *env_lines(r),
     ]
+    if any("step_observe_eager" in row for row in r["env"]):
+        lines += [
+            "",
+            "Batches of up to 8 envs with the default options step and observe through one "
+            "kernel built ahead of time (rl_mapping/env/fused.py; the same numbers bit for bit); "
+            "the eager rows beside them are the same env with RL_MAPPING_KERNEL=eager.",
+        ]
     options = r.get("train_options_samples_per_second", {})
     lines += [
         "",

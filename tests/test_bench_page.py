@@ -17,13 +17,18 @@ def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_
         "step_observe_compiled": 2500.0,
         "step_observe_one_thread": 1500.0,
         "step_observe_fused_probe": 3100.0,
+        "step_observe_eager": 1200.0,
     }
-    assert "| 1, torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
+    assert "| 1, eager under torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
     assert "| 1, one thread (a lever) | | 1,500 | 1.5× | |" in markdown(record)
     assert (
         "| 1, one fused compiled kernel (a probe: scripts/speed_probes.py) | | 3,100 | 3.1× |"
         in (markdown(record))
     )
+    assert "| 1, eager (RL_MAPPING_KERNEL=eager; the default above 8 envs) | | 1,200 | 1.2× |" in (
+        markdown(record)
+    )
+    assert "through one kernel built ahead of time" in markdown(record)
     assert times(1.19) == "1.2×" and times(106.4) == "106×"
 
 

@@ -21,8 +21,8 @@ def test_fused_update_with_one_drone_is_the_single_agent_step():
     D > 1 takes gives, for one drone, exactly the single-agent step (itself checked against
     tests/reference.py in test_env.py): same rewards, belief and observations, bit for bit."""
     cfg = EnvConfig(size=10, episode_length=30, num_actions=6)
-    single, fused = MappingEnv(cfg, 4), MappingEnv(cfg, 4)
-    fused.repeats = True
+    single, fused = MappingEnv(cfg, 4, kernel="eager"), MappingEnv(cfg, 4, kernel="eager")
+    fused.repeats = True  # (the eager path: the kernel has no repeats)
     single.reset(seed=2)
     fused.reset(seed=2)
     assert single.rows == 4 and single.observe().shape == (4, 2, 19, 19)

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 import torch
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env import belief
+from rl_mapping.env import belief, fused, inputs
 from rl_mapping.env.observation import Observer
 from rl_mapping.env.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.env.sensors import NUM_HEADINGS, SENSORS
@@ -58,7 +58,17 @@ class MappingEnv:
     seeds = StateField[torch.Tensor]()
     t = StateField[int]()
 
-    def __init__(self, cfg: EnvConfig, num_envs: int, device: str | torch.device = "cpu"):
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        num_envs: int,
+        device: str | torch.device = "cpu",
+        kernel: str | None = None,
+    ):
+        """kernel: "auto" (the default, or $RL_MAPPING_KERNEL): small batches of the default
+        options step through one compiled kernel (rl_mapping/env/fused.py: the same numbers
+        bit for bit), the rest eagerly; "eager": always eagerly; "fused": the kernel or an
+        error saying why not."""
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: an integer >= 1")
         if not isinstance(cfg, EnvConfig):
@@ -103,6 +113,9 @@ class MappingEnv:
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices
         self.seed: int | Sequence[int] | None = None
         self.state: EnvState | None = None  # set by reset
+        self.kernel = fused.choose(self, kernel)
+        self._fused: fused.FusedKernel | None = None  # built or loaded on the first step
+        self._observed: tuple[EnvState, int] | None = None  # the state `_next_obs` shows
 
     # ------------------------------------------------------------------ reset
     def reset(
@@ -140,11 +153,11 @@ class MappingEnv:
         for s in seeds:
             if isinstance(s, bool) or not isinstance(s, int) or s not in SEED_RANGE:
                 raise ValueError(f"seed={s!r} is not allowed: an integer in [0, 2**30)")
-        episodes = self._check_episodes(episodes)
+        episodes = inputs.checked_episodes(episodes, B)
         if maps is not None:
-            maps = self._check_maps(maps)
+            maps = inputs.checked_maps(maps, B, N)
         if poses is not None:
-            poses = self._check_poses(poses, maps)
+            poses = inputs.checked_poses(poses, maps, B, D, N)
 
         draws = draw_episodes(
             self.cfg, seeds, episodes.tolist(), K, self.turning, maps is None, poses is None
@@ -215,11 +228,28 @@ class MappingEnv:
             raise RuntimeError("the episode is over (or never started): call reset() first")
         actions, moves = self._move_offsets(actions)
         st = self.state
-        noise = st.sensor_noise[:, st.t].reshape(self.num_envs, -1)
-        reward = self._advance(st, actions, moves, noise)
+        if self.kernel == "fused" and self._fused is None:
+            self._start_fused()
+        if self._fused is not None:  # the step and the next observation in one call
+            drop = self._fused(st, moves, self._time_index[st.t], self._next_obs)
+            reward = drop.sum(1)  # eager torch's order of the sum, as in _advance
+            self._observed = (st, st.t + 1)
+        else:
+            noise = st.sensor_noise[:, st.t].reshape(self.num_envs, -1)
+            reward = self._advance(st, actions, moves, noise)
         st.t += 1
         done = torch.full((self.rows,), st.t >= self.episode_length, device=self.device)
         return reward, done
+
+    def _start_fused(self) -> None:
+        """Load (or build, once per machine) the fused kernel; eager if that failed."""
+        self._fused = fused.load(self)
+        if self._fused is None:
+            self.kernel = "eager"
+            return
+        W = self.cfg.window
+        self._next_obs = torch.empty(self.rows, self.channels, W, W)
+        self._time_index = list(torch.arange(self.episode_length)[:, None])  # t as [1] tensors
 
     def _advance(
         self, st: EnvState, actions: torch.Tensor, moves: torch.Tensor, noise: torch.Tensor
@@ -298,6 +328,9 @@ class MappingEnv:
             )
         elif out.device != self.device:
             raise ValueError(f"out is on {out.device}: expected {self.device}")
+        seen = self._observed
+        if seen is not None and seen[0] is self.state and seen[1] == self.state.t:
+            return out.copy_(self._next_obs)  # the fused step wrote it
         return self.observer(self.state, out)
 
     def _interior(self, grid: torch.Tensor) -> torch.Tensor:
@@ -389,54 +422,6 @@ class MappingEnv:
                 f"actions must lie in [0, {self.num_actions - 1}], got "
                 f"min {int(actions.min())}, max {int(actions.max())}"
             ) from None
-
-    def _check_episodes(self, episodes: Sequence[int] | torch.Tensor | None) -> torch.Tensor:
-        if episodes is None:
-            return torch.arange(self.num_envs)
-        episodes = torch.as_tensor(episodes).cpu()
-        if episodes.is_floating_point() or episodes.dtype == torch.bool:
-            raise ValueError(f"episodes has dtype {episodes.dtype}: expected integers")
-        episodes = episodes.long()
-        if episodes.shape != (self.num_envs,):
-            raise ValueError(
-                f"episodes has shape {tuple(episodes.shape)}: expected ({self.num_envs},)"
-            )
-        if bool((episodes < 0).any()) or bool((episodes >= 2**32).any()):
-            raise ValueError("episodes must lie in [0, 2**32)")
-        return episodes
-
-    def _check_maps(self, maps: torch.Tensor) -> torch.Tensor:
-        maps = torch.as_tensor(maps)  # numpy arrays too
-        if maps.is_meta:
-            raise ValueError("maps is a meta tensor (no data): pass real bool maps")
-        expected = (self.num_envs, self.size, self.size)
-        if tuple(maps.shape) != expected:
-            raise ValueError(f"maps has shape {tuple(maps.shape)}: expected {expected}")
-        if maps.dtype != torch.bool:
-            raise ValueError(f"maps has dtype {maps.dtype}: expected torch.bool")
-        return maps
-
-    def _check_poses(self, poses: torch.Tensor, maps: torch.Tensor | None) -> torch.Tensor:
-        poses = torch.as_tensor(poses)  # numpy arrays and lists too
-        if poses.is_meta:
-            raise ValueError("poses is a meta tensor (no data): pass real (row, col) values")
-        if tuple(poses.shape) != (self.rows, 2):
-            raise ValueError(
-                f"poses has shape {tuple(poses.shape)}: expected ({self.rows}, 2), one per drone"
-            )
-        if poses.is_floating_point() or poses.dtype == torch.bool:
-            raise ValueError(f"poses has dtype {poses.dtype}: expected integers (row, col)")
-        poses = poses.cpu().long()
-        if bool((poses < 0).any()) or bool((poses >= self.size).any()):
-            raise ValueError(f"poses must lie in [0, {self.size - 1}] (row, col)")
-        if maps is None:
-            raise ValueError("poses given without maps: a drawn map may be occupied there")
-        envs = torch.arange(self.num_envs).repeat_interleave(self.num_agents)
-        on_occupied = maps.cpu()[envs, poses[:, 0], poses[:, 1]]
-        if bool(on_occupied.any()):
-            b = int(on_occupied.nonzero()[0, 0])
-            raise ValueError(f"poses[{b}]={poses[b].tolist()} is on an occupied cell")
-        return poses
 
 
 EnvState.check_fields(MappingEnv)
