@@ -40,7 +40,8 @@ MappingEnv = Any
 
 KERNELS = ("auto", "eager", "fused")
 # `auto` fuses batches of at most this many rows: one kernel a step wins below it, eager
-# torch's vectorised ops above (measured on a 2-core AMD EPYC: 2.9× eager at B = 4, 0.5× at 16).
+# torch's vectorised ops above (step + observe, one thread, 2-core AMD EPYC: 3.5× eager at
+# B = 1, 2.5× at 4, 1.06× at 8; an earlier static-shape build ran at 0.5× eager at 16).
 FUSED_ROWS = 8
 CHECK_STEPS = 40  # steps of a two-env episode checked bit for bit before first use
 
