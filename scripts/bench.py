@@ -237,8 +237,8 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
     rows = []
     for batch in batches:
         n = steps if batch > 1 else 5 * steps
-        # B = 1 takes ~1 s a figure: the best of three (as for the reference) against noise
-        tries = 3 if batch == 1 else 1
+        # B = 1 takes ~1 s a figure: the best of five (the reference's too) against noise
+        tries = 5 if batch == 1 else 1
         rows.append(
             {
                 "batch": batch,
@@ -272,7 +272,7 @@ def env_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, Any]:
     for name, env_options in variants.items():
         env_variants[name] = env_rate(1024, device, True, steps, **env_options)
         print(f"env B= 1024, {name}: step+observe {env_variants[name]:>12,.0f}/s")
-    reference = max(reference_rate(60 if quick else 300) or 0.0 for _ in range(3)) or None
+    reference = max(reference_rate(60 if quick else 300) or 0.0 for _ in range(5)) or None
     if reference:
         print(f"reference env (1 map, Python loops): {reference:,.0f} steps/s")
     return {

@@ -87,19 +87,23 @@ def fused_step(
     return new_cell, drop
 
 
+# The EnvConfig fields the kernel follows (through the env's tables), or that only `reset` or
+# another sensor reads. Every other field must keep its default: a new option runs eagerly
+# until the kernel learns it.
+FOLLOWED = {"size", "map", "prior", "sensor_radius", "sensor_accuracy", "sensor_range",
+            "sensor_fov", "episode_length", "num_actions"}  # fmt: skip
+
+
 def unsupported(env: MappingEnv) -> str | None:
     """Why `fused_step` cannot run `env` (None: it can)."""
-    cfg = env.cfg
-    reasons = {
-        "env.sensor": cfg.sensor != "local",
-        "env.num_agents": cfg.num_agents != 1,
-        "env.time_channel": cfg.time_channel,
-        "env.bump_channel": cfg.bump_channel,
-        "env.visited_channel": cfg.visited_channel,
-        "env.coord_channels": cfg.coord_channels,
-        "the device": env.device.type != "cpu",
-    }
-    bad = [key for key, value in reasons.items() if value]
+    cfg, default = env.cfg, type(env.cfg)()
+    bad = [
+        f"env.{f}"
+        for f in vars(cfg)
+        if f not in FOLLOWED and getattr(cfg, f) != getattr(default, f)
+    ]
+    if env.device.type != "cpu":
+        bad.append("the device")
     if bad or env.turning or env.repeats or env.fixed_tables[1].shape[-1] > 0:
         keys = ", ".join(bad) or "the sensor"
         return f"the fused kernel runs the default options on the CPU only ({keys} differ)"
@@ -154,7 +158,7 @@ def library_path() -> Path:
 
 
 def cache_key() -> str:
-    """What the built library depends on: this code, torch and the processor."""
+    """What the built library depends on: the kernel's code, torch and the processor."""
     try:
         cpu = next(
             line
@@ -164,7 +168,7 @@ def cache_key() -> str:
     except (OSError, StopIteration):
         cpu = platform.processor()
     parts = (
-        inspect.getsource(sys.modules[__name__]),
+        _KERNEL_CODE,
         torch.__version__,
         platform.machine(),
         cpu,
@@ -201,7 +205,9 @@ def build(env: MappingEnv, path: Path) -> None:
     )  # fmt: skip
     args = tuple(a.clone() if isinstance(a, torch.Tensor) else a for a in example_arguments(env))
     path.parent.mkdir(parents=True, exist_ok=True)
-    with warnings.catch_warnings():
+    # One thread: a batch of ≤ 8 rows is too small to share (an OpenMP region costs more than
+    # it saves), and the library is then the same whichever thread count built it.
+    with warnings.catch_warnings(), _inductor.config.patch({"cpp.threads": 1}):
         warnings.simplefilter("ignore")  # torch.export's deprecation notices
         exported = torch.export.export(_Step(), args, dynamic_shapes=shapes)
         with tempfile.TemporaryDirectory(dir=path.parent) as scratch:
@@ -320,3 +326,7 @@ def _loaded(env: MappingEnv, path: Path) -> Any:
                 stacklevel=4,
             )
             return None
+
+
+# The code the library is built from (read once: a comment elsewhere does not rebuild it).
+_KERNEL_CODE = "".join(inspect.getsource(f) for f in (fused_step, example_arguments, build))
