@@ -30,7 +30,7 @@ from rl_mapping.learners.a2c import train, train_many
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
-from scripts.bench_page import markdown
+from scripts.bench_page import headline, markdown
 
 
 def sync(device: torch.device) -> None:
@@ -406,6 +406,7 @@ def main() -> None:
     out = Path(args.out)
     write_json(out / "bench.json", result)
     (out / "bench.md").write_text(markdown(result))
+    (out / "bench_headline.md").write_text(headline(result))
     print(markdown(result))
 
 

@@ -62,6 +62,28 @@ def slice_line(measured: dict, predicted: dict[str, float]) -> str:
     )
 
 
+def headline(r: dict) -> str:
+    """README's "Fast" line: the one-env and 1,024-env rates against the Python reference and
+    the hours `make train-paper` takes, from the same record."""
+    ref, rows = r["reference_steps_per_second"], {row["batch"]: row for row in r["env"]}
+    side, measured = r.get("paper_side_by_side_update_seconds"), r.get("paper_slice")
+    hours = ""
+    if measured:
+        worst = max(measured["update_seconds"].values()) * 150_000 / 3600
+        hours = (
+            f"; a {measured['updates']:,}-update slice puts `make train-paper` at ≈ {worst:.1f} h"
+        )
+    elif side:
+        hours = f"; `make train-paper` predicted ≈ {max(side.values()) * 150_000 / 3600:.1f} h"
+    return (
+        "- **Fast**: all envs live in `[B, …]` tensors stepped in lock-step, with no Python loop "
+        "over envs or cells and no host sync in `step`; one env steps and observes "
+        f"{times(rows[1]['step_observe'] / ref)} as fast as a per-cell Python reference, 1,024 at "
+        f"{times(rows[1024]['step_observe'] / ref)}{hours} (`make bench`, {r['date'][:10]}, "
+        f"{r['device']}; [docs/performance.md](docs/performance.md)).\n"
+    )
+
+
 def markdown(r: dict) -> str:
     lines = [
         f"Measured by `make bench` on {r['date']} ({r['device']}, {r['cpu_threads']} threads, "
@@ -144,4 +166,6 @@ if __name__ == "__main__":  # re-render results/bench.md from results/bench.json
     import json
 
     results = REPO / "results"
-    (results / "bench.md").write_text(markdown(json.loads((results / "bench.json").read_text())))
+    record = json.loads((results / "bench.json").read_text())
+    (results / "bench.md").write_text(markdown(record))
+    (results / "bench_headline.md").write_text(headline(record))

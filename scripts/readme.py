@@ -14,6 +14,7 @@ ROOT = REPO
 # page → {block name → generated file}
 BLOCKS = {
     "README.md": {
+        "bench-headline": "results/bench_headline.md",
         "table": "results/table.md",
         "rl-table": "results/rl/table.md",
         "beyond-summary": "results/beyond/summary.md",

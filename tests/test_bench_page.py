@@ -2,7 +2,7 @@
 
 import json
 
-from scripts.bench_page import markdown, times
+from scripts.bench_page import headline, markdown, times
 from tests.helpers import ROOT
 
 
@@ -40,3 +40,17 @@ def test_a_measured_slice_is_shown_beside_the_prediction_of_its_run():
     assert "mlp 110.0 ms an update (predicted 100.0, +10%)" in page
     assert "cnn 190.0 ms an update (predicted 200.0, -5%)" in page
     assert "takes ≈ 7.9 h" in page  # 150,000 × 0.190 s
+
+
+def test_the_readme_headline_reads_its_figures_from_the_record():
+    record = json.loads((ROOT / "results" / "bench.json").read_text())
+    record["reference_steps_per_second"] = 1000.0
+    for row in record["env"]:
+        row["step_observe"] = {1: 3500.0, 1024: 77_000.0}.get(row["batch"], 1.0)
+    record["paper_side_by_side_update_seconds"] = {"mlp": 0.050, "cnn": 0.090}
+    record.pop("paper_slice", None)
+    line = headline(record)
+    assert "one env steps and observes 3.5× as fast" in line and "1,024 at 77×" in line
+    assert "`make train-paper` predicted ≈ 3.8 h" in line  # 150,000 × 0.090 s
+    record["paper_slice"] = {"updates": 10000, "update_seconds": {"mlp": 0.05, "cnn": 0.072}}
+    assert "a 10,000-update slice puts `make train-paper` at ≈ 3.0 h" in headline(record)

@@ -151,3 +151,11 @@ def test_a_kernel_that_differs_from_the_eager_env_is_not_used(monkeypatch):
     with pytest.warns(UserWarning, match="differs from the eager env .the reward at step 0"):
         env = stepped(2)
     assert env.kernel == "eager"
+
+
+def test_a_cache_folder_that_cannot_be_written_leaves_the_env_eager(tmp_path, monkeypatch):
+    blocked = tmp_path / "a file"
+    blocked.write_text("not a folder")
+    fresh_cache(monkeypatch, blocked)
+    with pytest.warns(UserWarning, match="cannot be used.*RL_MAPPING_CACHE"):
+        assert stepped().kernel == "eager"

@@ -4,8 +4,8 @@ At B = 1 a step and an observation are ~40 tiny tensor ops, and eager torch pays
 ~5–10 µs an op on a CPU: the time is the framework's, not the arithmetic. `fused_step` is the
 env's step (`MappingEnv._advance`) and its observation (`Observer`, gathered through the window
 tables) for the default options, written as one pure function of tensors. AOTInductor
-(torch.export, then one C++ library) builds it ahead of time, once per machine, torch version,
-and map / sensor shape, into a cache folder, so that a call skips torch.compile's guards too.
+(torch.export, then one C++ library, every size symbolic) builds it ahead of time, once per
+machine and torch version, into a cache folder, so that a call skips torch.compile's guards.
 
 It is an implementation of the same maths, not a model change: the library is checked against
 the eager env bit for bit (states, observations, rewards) before a process first uses it, and
@@ -285,7 +285,15 @@ def load(env: MappingEnv) -> FusedKernel | None:
     config against the eager env (None: that failed; warned)."""
     path = library_path()
     if str(path) not in _LOADED:
-        _LOADED[str(path)] = _loaded(env, path)
+        try:
+            _LOADED[str(path)] = _loaded(env, path)
+        except OSError as error:  # a cache folder that cannot be written
+            warnings.warn(
+                f"the fused kernel's cache {path.parent} cannot be used ({error}); the env "
+                "runs eagerly (set RL_MAPPING_CACHE to a writable folder)",
+                stacklevel=3,
+            )
+            _LOADED[str(path)] = None
     runner = _LOADED[str(path)]
     if runner is None:
         return None
