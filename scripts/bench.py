@@ -311,7 +311,9 @@ def training_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, 
             seconds = paper_update_seconds(arch, learners, device, 10 if quick else 60)
             paper.setdefault(arch, {})[str(learners)] = seconds
             print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
-    side_by_side = {} if gpu else side_by_side_update_seconds(10 if quick else 60)
+    # 300 updates (~40 s): on this VM 60 updates' pace swung by a quarter between runs whose
+    # 10,000-update slices agreed within 5%
+    side_by_side = {} if gpu else side_by_side_update_seconds(10 if quick else 300)
     for arch, seconds in side_by_side.items():
         print(f"paper setting side by side, {arch} × 3: {seconds * 1e3:.1f} ms per update")
     return {

@@ -18,7 +18,10 @@ padded) a cell can be read more than once in a step; the readings are then summe
 log-odds (independent readings multiply likelihoods), and the cell's entropy drop is counted
 once. Drones fly: two may share a cell (a move into another drone's cell is allowed), but not
 enter a building. It has no Python loop over envs or cells and no host
-sync, so it runs unchanged on a GPU.
+sync, so it runs unchanged on a GPU. Up to 8 envs of the default options on the CPU step
+through one compiled kernel instead (rl_mapping/env/fused.py: the same numbers bit for bit),
+which also writes the next observation; `observe` copies it while the state is the one that
+step left.
 """
 
 from __future__ import annotations
