@@ -3,7 +3,8 @@ thread, beside today's code.
 
 1. The one-env step: the eager env, the bench's compiled lever (the env's own methods under
    torch.compile) and the default, one kernel a step built ahead of time
-   (rl_mapping/env/fused.py), against the Python reference.
+   (rl_mapping/env/fused.py), against the Python reference; then fused over eager at
+   B = 1, 2, 4 and 8 (where `fused.FUSED_ROWS` stops).
 2. Stacked learners. `stacked_logits` gives S CNN-MLP or MLP nets' logits in one grouped
    convolution or batched matmul a layer (their weights stacked), against S batch-1 forwards;
    `restack` is the copy of the weights that each update would need.
@@ -34,6 +35,20 @@ def one_env(steps: int = 2000) -> dict[str, float]:
         "compiled_methods": 1e6 / env_rate(1, cpu, True, steps, compiled=True),
         "fused (the default)": 1e6 / max(env_rate(1, cpu, True, steps) for _ in range(3)),
     }
+
+
+def crossover(batches=(1, 2, 4, 8), steps: int = 1200) -> dict[int, float]:
+    """Step + observe of the fused path over the eager one at each batch (the best of three
+    each): where `fused.FUSED_ROWS` should stop."""
+    cpu = torch.device("cpu")
+    best = {
+        kernel: {
+            b: max(env_rate(b, cpu, True, steps // b, kernel=kernel) for _ in range(3))
+            for b in batches
+        }
+        for kernel in ("fused", "eager")
+    }
+    return {b: best["fused"][b] / best["eager"][b] for b in batches}
 
 
 def stacked_logits(layers, heads, obs: torch.Tensor, S: int) -> torch.Tensor:
@@ -108,6 +123,8 @@ def main() -> None:
     for name, value in us.items():
         ratio = us["reference"] / value
         print(f"B = 1, {name}: {value:.0f} µs a step (+ observation), {ratio:.2f}× the reference")
+    ratios = ", ".join(f"B = {b} {r:.2f}×" for b, r in crossover().items())
+    print(f"the fused path over the eager one: {ratios}")
     for arch, b in (("cnn", 1), ("cnn", 16), ("mlp", 1), ("mlp", 16)):
         row = stacked_row(arch, b, 3, 300)
         print(

@@ -40,8 +40,8 @@ MappingEnv = Any
 
 KERNELS = ("auto", "eager", "fused")
 # `auto` fuses batches of at most this many rows: one kernel a step wins below it, eager
-# torch's vectorised ops above (step + observe, one thread, 2-core AMD EPYC: 3.5× eager at
-# B = 1, 2.5× at 4, 1.06× at 8; an earlier static-shape build ran at 0.5× eager at 16).
+# torch's vectorised ops above (`python -m scripts.speed_probes`, one thread, 2-core AMD EPYC:
+# 3.8× eager at B = 1, 2.5× at 2, 1.8× at 4, 1.3× at 8; a static-shape build ran at 0.5× at 16).
 FUSED_ROWS = 8
 CHECK_STEPS = 40  # steps of a two-env episode checked bit for bit before first use
 
@@ -240,6 +240,7 @@ def check(kernel: FusedKernel, env: MappingEnv) -> str | None:
             ("reward", reward, drop.sum(1)),
             ("observation", out, out_fused),
             ("belief", eager.logodds, st.logodds),
+            ("belief's features", eager.features, st.features),
             ("cell", eager.cell, st.cell),
             ("coverage", eager.was_read, st.was_read),
         ):
