@@ -34,8 +34,8 @@ install: .venv/.torch-$(TORCH)
 test: install      # the edit-test loop: everything but the tests marked slow (~1 min)
 	OMP_NUM_THREADS=1 $(PY) -m pytest -m "not slow" -n auto  # a process a core, one thread each
 
-test-all: install  # the full suite, as CI runs it (the 15 slowest tests named at the end)
-	$(PY) -m pytest --durations=15
+test-all: install  # the full suite, as CI runs it (~7 min; the 15 slowest tests named at the end)
+	OMP_NUM_THREADS=1 $(PY) -m pytest -n auto --durations=15  # 10.6 min on one process
 
 lint: install
 	$(PY) -m ruff check .

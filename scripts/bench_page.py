@@ -46,6 +46,29 @@ def env_lines(r: dict) -> list[str]:
     return lines
 
 
+def floor_line(paper: dict, device: str) -> str:
+    """The paper profile's floor on this machine: the two batches of 3 learners, each timed
+    alone, their work shared perfectly over the cores (the device string's "N cores")."""
+    alone = {arch: by_count.get("3") for arch, by_count in paper.items()}
+    cores = int(device.split(" cores")[0].rsplit(" ", 1)[-1]) if " cores" in device else 0
+    if cores < 1 or None in alone.values() or len(alone) < 2:
+        return ""
+    shared = min(cores, 3 * len(alone))  # no more cores than learners
+    floor = sum(alone.values()) / shared
+    hours = floor * 150_000 / 3600
+    parts = " + ".join(f"{seconds * 1e3:.1f} ({arch} × 3)" for arch, seconds in alone.items())
+    return (
+        f"The floor: the batches alone take {parts} ms of a core an update; shared perfectly "
+        f"over {shared} cores that is {floor * 1e3:.1f} ms an update, "
+        f"≈ {hours:.1f} h, "
+        + (
+            f"so ≤ 3 h needs {hours / 3:.2f}× less work an update."
+            if hours > 3
+            else "so ≤ 3 h needs the learners' work shared that evenly."
+        )
+    )
+
+
 def slice_line(measured: dict, predicted: dict[str, float]) -> str:
     """The measured slice of `make train-paper` beside the prediction of the same run."""
     n, seconds = measured["updates"], measured["update_seconds"]
@@ -156,6 +179,9 @@ def markdown(r: dict) -> str:
                 "",
                 f"`make train-paper` (the paper profile's 6 learners): ≈ {hours:.1f} h here.",
             ]
+        floor = floor_line(paper, r["device"])
+        if side and floor:
+            lines += ["", floor]
         measured = r.get("paper_slice")
         if side and measured:
             lines += ["", slice_line(measured, side)]

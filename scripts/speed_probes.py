@@ -8,6 +8,9 @@ thread, beside today's code.
 2. Stacked learners. `stacked_logits` gives S CNN-MLP or MLP nets' logits in one grouped
    convolution or batched matmul a layer (their weights stacked), against S batch-1 forwards;
    `restack` is the copy of the weights that each update would need.
+3. Where a paper-profile update goes (one learner, one env): its 20 batch-1 acting calls
+   (eager, through torch.compile, and with oneDNN's convolutions off) and its A2C update
+   (the bootstrap, forward and backward of 20 observations, the clip and the Adam step).
 
     python -m scripts.speed_probes
 """
@@ -20,6 +23,9 @@ import torch
 from torch import nn
 
 from rl_mapping.config import ArchConfig
+from rl_mapping.learners.a2c import a2c_loss
+from rl_mapping.learners.acting import act
+from rl_mapping.learners.learner import adam
 from rl_mapping.learners.nets import build
 from scripts.bench import env_rate, reference_rate
 
@@ -97,6 +103,11 @@ def timed(fn, calls: int) -> float:
     return (time.perf_counter() - start) / calls * 1e6
 
 
+def best(fn, calls: int, repeats: int = 3) -> float:
+    """The fastest of `repeats` windows of `timed` (this VM's pace drifts within a run)."""
+    return min(timed(fn, calls) for _ in range(repeats))
+
+
 @torch.no_grad()
 def stacked_row(arch: str, b: int, S: int, calls: int) -> dict[str, float]:
     """µs of S forwards (separate, as the rollout runs them) against one stacked pass."""
@@ -113,6 +124,49 @@ def stacked_row(arch: str, b: int, S: int, calls: int) -> dict[str, float]:
         "restack": timed(lambda: restack(nets), 50),
         "max_logit_difference": float((stacked_logits(layers, heads, obs, S) - lone).abs().max()),
     }
+
+
+@torch.no_grad()
+def acting_row(arch: str, calls: int) -> dict[str, float]:
+    """µs of one batch-1 `act` (forward, softmax, draw) as training runs it, through
+    torch.compile, and with oneDNN off (aten's own convolutions); each path's largest logit
+    difference from the default."""
+    net, obs, noise = build(ArchConfig(name=arch), 49, 4), torch.randn(1, 2, 49, 49), torch.rand(1)
+    compiled = torch.compile(net)
+    logits = net(obs)[0]
+    row = {
+        "eager": best(lambda: act(net, obs, noise), calls),
+        "compiled": best(lambda: act(compiled, obs, noise), calls),
+        "compiled_difference": float((compiled(obs)[0] - logits).abs().max()),
+    }
+    enabled = torch.backends.mkldnn.enabled  # the flag set once, not a context a call (~400 µs)
+    torch.backends.mkldnn.enabled = False
+    try:
+        row["no_onednn"] = best(lambda: act(net, obs, noise), calls)
+        row["no_onednn_difference"] = float((net(obs)[0] - logits).abs().max())
+    finally:
+        torch.backends.mkldnn.enabled = enabled
+    return row
+
+
+def update_ms(arch: str, calls: int = 40) -> float:
+    """ms of one A2C update of one learner at the paper's setting: V of the 21st observation,
+    forward and backward of 20, the gradient clip and the fused Adam step."""
+    net = build(ArchConfig(name=arch), 49, 4)
+    optimizer = adam(net.parameters(), 1e-4)
+    obs, actions, returns = torch.randn(21, 2, 49, 49), torch.randint(4, (20,)), torch.randn(20)
+
+    def update():
+        with torch.no_grad():
+            net(obs[20:])
+        logits, values = net(obs[:20])
+        loss, _ = a2c_loss(logits, values, actions, returns, 0.5, 0.001)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(list(net.parameters()), 50.0)
+        optimizer.step()
+
+    return best(update, calls) / 1e3
 
 
 def main() -> None:
@@ -132,6 +186,15 @@ def main() -> None:
             f"stacked {row['stacked']:.0f} µs ({row['separate'] / row['stacked']:.2f}×), "
             "restacking the weights "
             f"{row['restack']:.0f} µs, logits differ by ≤ {row['max_logit_difference']:.1e}"
+        )
+    for arch in ("cnn", "mlp"):
+        row, update = acting_row(arch, 300), update_ms(arch)
+        print(
+            f"one {arch} learner's update: 20 acting calls {20 * row['eager'] / 1e3:.1f} ms "
+            f"({row['eager']:.0f} µs each), its A2C update {update:.1f} ms; acting through "
+            f"torch.compile {row['compiled']:.0f} µs (logits differ by "
+            f"{row['compiled_difference']:.1e}), without oneDNN {row['no_onednn']:.0f} µs "
+            f"(by {row['no_onednn_difference']:.1e})"
         )
 
 

@@ -54,3 +54,18 @@ def test_the_readme_headline_reads_its_figures_from_the_record():
     assert "`make train-paper` predicted ≈ 3.8 h" in line  # 150,000 × 0.090 s
     record["paper_slice"] = {"updates": 10000, "update_seconds": {"mlp": 0.05, "cnn": 0.072}}
     assert "a 10,000-update slice puts `make train-paper` at ≈ 3.0 h" in headline(record)
+
+
+def test_the_floor_shares_the_batches_work_over_the_cores():
+    record = json.loads((ROOT / "results" / "bench.json").read_text())
+    record["paper_update_seconds"] = {"mlp": {"3": 0.060}, "cnn": {"3": 0.120}}
+    record["device"] = "AMD EPYC, 2 cores"
+    page = markdown(record)
+    assert "60.0 (mlp × 3) + 120.0 (cnn × 3) ms of a core an update" in page
+    assert "over 2 cores that is 90.0 ms an update, ≈ 3.8 h, so ≤ 3 h needs 1.25× less" in page
+    record["paper_update_seconds"] = {"mlp": {"3": 0.040}, "cnn": {"3": 0.080}}
+    assert "60.0 ms an update, ≈ 2.5 h, so ≤ 3 h needs the learners' work shared" in (
+        markdown(record)
+    )
+    record["device"] = "a GPU"  # no core count: no floor
+    assert "The floor" not in markdown(record)
