@@ -309,8 +309,8 @@ def training_section(device: torch.device, gpu: bool, quick: bool) -> dict[str, 
     for arch in ("mlp", "cnn"):
         for learners in (1, 3):
             # the batches of 3 give the floor (bench_page.floor_line): 300 updates, as below
-            updates = 10 if quick else (300 if learners == 3 else 60)
-            seconds = paper_update_seconds(arch, learners, device, updates)
+            timed = 10 if quick else (300 if learners == 3 else 60)
+            seconds = paper_update_seconds(arch, learners, device, timed)
             paper.setdefault(arch, {})[str(learners)] = seconds
             print(f"paper setting, {arch} × {learners}: {seconds * 1e3:.1f} ms per update")
     # 300 updates (~40 s): on this VM 60 updates' pace swung by a quarter between runs whose

@@ -139,13 +139,12 @@ def acting_row(arch: str, calls: int) -> dict[str, float]:
         "compiled": best(lambda: act(compiled, obs, noise), calls),
         "compiled_difference": float((compiled(obs)[0] - logits).abs().max()),
     }
-    enabled = torch.backends.mkldnn.enabled  # the flag set once, not a context a call (~400 µs)
-    torch.backends.mkldnn.enabled = False
+    before = torch.backends.mkldnn.set_flags(False)  # once, not a context a call (~400 µs)
     try:
         row["no_onednn"] = best(lambda: act(net, obs, noise), calls)
         row["no_onednn_difference"] = float((net(obs)[0] - logits).abs().max())
     finally:
-        torch.backends.mkldnn.enabled = enabled
+        torch.backends.mkldnn.set_flags(*before)
     return row
 
 
