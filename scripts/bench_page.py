@@ -48,7 +48,9 @@ def env_lines(r: dict) -> list[str]:
 
 def floor_line(paper: dict, device: str) -> str:
     """The paper profile's floor on this machine: the two batches of 3 learners, each timed
-    alone, their work shared perfectly over the cores (the device string's "N cores")."""
+    alone (in the bench's process, whose threads may use every core, so each takes at least
+    its time of a core), their work shared perfectly over the cores (the device string's
+    "N cores"): a lower bound on the hours of any schedule of the same work."""
     alone = {arch: by_count.get("3") for arch, by_count in paper.items()}
     cores = int(device.split(" cores")[0].rsplit(" ", 1)[-1]) if " cores" in device else 0
     if cores < 1 or None in alone.values() or len(alone) < 2:
@@ -56,10 +58,11 @@ def floor_line(paper: dict, device: str) -> str:
     shared = min(cores, 3 * len(alone))  # no more cores than learners
     floor = sum(alone.values()) / shared
     hours = floor * 150_000 / 3600
-    parts = " + ".join(f"{seconds * 1e3:.1f} ({arch} × 3)" for arch, seconds in alone.items())
+    parts = " and ".join(f"{seconds * 1e3:.1f} ({arch} × 3)" for arch, seconds in alone.items())
     return (
-        f"The floor: the batches alone take {parts} ms of a core an update; shared perfectly "
-        f"over {shared} cores that is {floor * 1e3:.1f} ms an update, "
+        f"The floor: each batch alone takes {parts} ms an update, so at least that much of a "
+        f"core's time; shared perfectly over {shared} cores that is ≥ {floor * 1e3:.1f} ms an "
+        "update, "
         f"≈ {hours:.1f} h, "
         + (
             f"so ≤ 3 h needs {hours / 3:.2f}× less work an update."

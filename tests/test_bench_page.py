@@ -61,10 +61,10 @@ def test_the_floor_shares_the_batches_work_over_the_cores():
     record["paper_update_seconds"] = {"mlp": {"3": 0.060}, "cnn": {"3": 0.120}}
     record["device"] = "AMD EPYC, 2 cores"
     page = markdown(record)
-    assert "60.0 (mlp × 3) + 120.0 (cnn × 3) ms of a core an update" in page
-    assert "over 2 cores that is 90.0 ms an update, ≈ 3.8 h, so ≤ 3 h needs 1.25× less" in page
+    assert "each batch alone takes 60.0 (mlp × 3) and 120.0 (cnn × 3) ms an update" in page
+    assert "over 2 cores that is ≥ 90.0 ms an update, ≈ 3.8 h, so ≤ 3 h needs 1.25× less" in page
     record["paper_update_seconds"] = {"mlp": {"3": 0.040}, "cnn": {"3": 0.080}}
-    assert "60.0 ms an update, ≈ 2.5 h, so ≤ 3 h needs the learners' work shared" in (
+    assert "≥ 60.0 ms an update, ≈ 2.5 h, so ≤ 3 h needs the learners' work shared" in (
         markdown(record)
     )
     record["device"] = "a GPU"  # no core count: no floor
