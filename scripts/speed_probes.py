@@ -17,15 +17,17 @@ thread, beside today's code.
 
 from __future__ import annotations
 
+import tempfile
 import time
+from pathlib import Path
 
 import torch
 from torch import nn
 
-from rl_mapping.config import ArchConfig
-from rl_mapping.learners.a2c import a2c_loss
+from rl_mapping.config import ArchConfig, TrainApp, TrainConfig
+from rl_mapping.learners import a2c
 from rl_mapping.learners.acting import act
-from rl_mapping.learners.learner import adam
+from rl_mapping.learners.learner import Progress, Rollout, make_learner
 from rl_mapping.learners.nets import build
 from scripts.bench import env_rate, reference_rate
 
@@ -149,23 +151,20 @@ def acting_row(arch: str, calls: int) -> dict[str, float]:
 
 
 def update_ms(arch: str, calls: int = 40) -> float:
-    """ms of one A2C update of one learner at the paper's setting: V of the 21st observation,
-    forward and backward of 20, the gradient clip and the fused Adam step."""
-    net = build(ArchConfig(name=arch), 49, 4)
-    optimizer = adam(net.parameters(), 1e-4)
-    obs, actions, returns = torch.randn(21, 2, 49, 49), torch.randint(4, (20,)), torch.randn(20)
-
-    def update():
-        with torch.no_grad():
-            net(obs[20:])
-        logits, values = net(obs[:20])
-        loss, _ = a2c_loss(logits, values, actions, returns, 0.5, 0.001)
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(list(net.parameters()), 50.0)
-        optimizer.step()
-
-    return best(update, calls) / 1e3
+    """ms of one learner's A2C update at the paper's setting (the library's `a2c.update`: V of
+    the 21st observation, the returns, forward and backward of 20, the clip, the Adam step)."""
+    app = TrainApp(arch=ArchConfig(name=arch), train=TrainConfig(progress=False))
+    with tempfile.TemporaryDirectory() as tmp:
+        learner = make_learner(app, Path(tmp), slice(0, 1), torch.device("cpu"))
+    n = app.train.n_steps
+    rollout = Rollout(
+        torch.randn(n + 1, 1, 2, 49, 49),
+        torch.randint(4, (n, 1)),
+        torch.rand(n, 1),
+        torch.zeros(n, 1, dtype=torch.bool),
+    )
+    progress = Progress()
+    return best(lambda: a2c.update(learner, rollout, learner.run_dir, progress), calls) / 1e3
 
 
 def main() -> None:
