@@ -13,7 +13,7 @@ EPISODES ?= 4000
 # build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
+.PHONY: install test test-all lint format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -88,3 +88,9 @@ multiagent: install
 
 clean:
 	rm -rf outputs multirun .pytest_cache
+
+# The planners' settings chosen on each setting's validation maps (conf/table/tuning.yaml),
+# two settings at a time with one thread each: results/tuning/<setting>.json and README.md.
+tune: install
+	echo paper maze range drones2 drones4 | tr ' ' '\n' | xargs -P 2 -I{} $(PY) -m rl_mapping.experiments.tuning --setting {}
+	$(PY) -m rl_mapping.experiments.tuning --render

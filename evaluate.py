@@ -5,15 +5,24 @@ conf/evaluate.yaml). Prints one summary line and writes eval.json into the run d
 from __future__ import annotations
 
 import sys
+
+from rl_mapping.cli import refuse_early
+from rl_mapping.eval_config import EvalApp
+
+if __name__ == "__main__":  # before torch and Hydra load: a misspelt key is refused at once
+    refuse_early(sys.argv[1:], EvalApp)
+
 from pathlib import Path
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal
+from rl_mapping.cli import (
+    existing_run_kept,
+    no_dir_left_on_refusal,
+)
 from rl_mapping.compose import register_schemas, validate
-from rl_mapping.eval_config import EvalApp
 from rl_mapping.experiments.runs import eval_run, exit_codes, set_threads
 from rl_mapping.runinfo import say
 
@@ -31,7 +40,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    with exit_codes():  # a misspelt key or group option: one line, before Hydra composes
-        check_overrides(sys.argv[1:], EvalApp)
-        check_disk(sys.argv[1:])
-    main()
+    with existing_run_kept(sys.argv[1:], "evaluate.log"):
+        main()

@@ -9,6 +9,13 @@ mean of the last 100 training episodes). Continue a run with `train.resume=<its 
 from __future__ import annotations
 
 import sys
+
+from rl_mapping.cli import refuse_early
+from rl_mapping.config import TrainApp
+
+if __name__ == "__main__":  # before torch and Hydra load: a misspelt key is refused at once
+    refuse_early(sys.argv[1:], TrainApp)
+
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,9 +23,13 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import check_disk, check_overrides, no_dir_left_on_refusal, remove_if_empty
+from rl_mapping.cli import (
+    existing_run_kept,
+    no_dir_left_on_refusal,
+    remove_if_empty,
+)
 from rl_mapping.compose import register_schemas, validate
-from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.config import ConfigError
 from rl_mapping.experiments.runs import exit_codes, set_threads, train_run
 from rl_mapping.hardware import resolve_device
 from rl_mapping.runinfo import say
@@ -45,6 +56,18 @@ def run_dir_of(app: TrainApp, hydra_dir: Path) -> tuple[TrainApp, Path]:
 register_schemas()  # every default lives in rl_mapping/config.py's dataclasses
 
 
+def check_kernel(app: TrainApp) -> None:
+    """RL_MAPPING_KERNEL=fused refused before the run starts when a batch the run steps (its
+    training envs, its held-out evaluations) is one the kernel cannot run."""
+    from rl_mapping.env import fused
+
+    cfg, drones = app.train, app.env.num_agents
+    evals = max(cfg.eval_episodes, cfg.eval_maps if cfg.eval_every else 0)
+    rows = max(cfg.num_envs, min(evals, 1000)) * drones  # evaluations batch 1000 maps
+    what = "this run's envs (train.num_envs, its evaluations' batches × env.num_agents)"
+    fused.check_request(app.env, rows, resolve_device(app.device), what)
+
+
 def announce(app: TrainApp, run_dir: Path) -> None:
     """The run's budget in one line before it starts (and, for the ResNet on a CPU, that it
     needs a GPU to be practical); the loop adds an estimate after its first updates."""
@@ -67,6 +90,7 @@ def main(cfg: DictConfig) -> None:
     hydra_dir = Path(HydraConfig.get().runtime.output_dir)
     with no_dir_left_on_refusal(hydra_dir), exit_codes():
         app, run_dir = run_dir_of(validate(cfg, TrainApp), hydra_dir)
+        check_kernel(app)
         set_threads(app.threads)
         announce(app, run_dir)
         train_run(app, run_dir)
@@ -76,7 +100,5 @@ def main(cfg: DictConfig) -> None:
 
 
 if __name__ == "__main__":
-    with exit_codes():  # a misspelt key or group option: one line, before Hydra composes
-        check_overrides(sys.argv[1:], TrainApp)
-        check_disk(sys.argv[1:])
-    main()
+    with existing_run_kept(sys.argv[1:], "train.log"):
+        main()

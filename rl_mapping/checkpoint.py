@@ -147,6 +147,11 @@ def resolve(path: str | Path) -> Path:
         found = candidates(path)
         if not found:
             raise CheckpointError(f"run dir {path} has no checkpoints in {CHECKPOINT_DIR}/")
+        final = path / CHECKPOINT_DIR / FINAL
+        if final.is_file() and _point_of(final) == (-1, -1):  # never an older one in silence
+            older = next((p for p in found if p != final), None)
+            hint = f"; to evaluate an older one, pass it: policy.path={older}" if older else ""
+            raise CheckpointError(f"{final} is unreadable (truncated or corrupt){hint}")
         return found[0]
     return path
 

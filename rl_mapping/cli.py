@@ -131,3 +131,47 @@ def no_dir_left_on_refusal(run_dir: Path) -> Iterator[None]:
         if stop.code == 2:
             remove_if_empty(run_dir)
         raise
+
+
+HYDRA_FILES = (".hydra/config.yaml", ".hydra/hydra.yaml", ".hydra/overrides.yaml")
+
+
+@contextmanager
+def existing_run_kept(argv: list[str], log: str) -> Iterator[None]:
+    """A command pointed at an existing dir (`hydra.run.dir=<dir>`, e.g. a refused resume)
+    leaves it as it was when it is refused (exit 2): Hydra writes its .hydra/*.yaml and the
+    `log` there before any check runs, so their bytes are kept and put back."""
+    target = next((a.split("=", 1)[1] for a in argv if a.startswith("hydra.run.dir=")), None)
+    run_dir = Path(target) if target else None
+    kept: dict[Path, bytes | None] = {}
+    if run_dir is not None and run_dir.is_dir():
+        for name in (*HYDRA_FILES, log):
+            path = run_dir / name
+            kept[path] = path.read_bytes() if path.is_file() else None
+    try:
+        yield
+    except SystemExit as stop:
+        if stop.code == 2:
+            for path, data in kept.items():
+                if data is None:
+                    path.unlink(missing_ok=True)
+                else:
+                    path.write_bytes(data)
+        raise
+
+
+def refuse_early(argv: list[str], schema: type) -> None:
+    """The checks that need no torch, run before train.py and evaluate.py import it: a
+    misspelt key or group option (exit 2) or a full disk (exit 1), in one line, in well under
+    a second instead of after the ~3 s of importing torch and Hydra."""
+    import sys
+
+    try:
+        check_overrides(argv, schema)
+        check_disk(argv)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    except OSError as err:
+        print(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
+        sys.exit(1)

@@ -48,6 +48,22 @@ POLICY_NAMES = (  # policies.POLICIES
 )
 
 
+# What hand-made policies need of the env (the others run with any sensor and drones); a
+# sweep splits its lanes between drones for the local sensor only (sweeps.team_lanes).
+ONE_DRONE = ("horizon", "sweep_replan", "oracle_sweep_replan")
+LOCAL_SENSOR = ("infogain", "horizon", "sweep_replan", "oracle_sweep_replan")
+
+
+def policy_env_problem(name: str, num_agents: int, sensor: str) -> str | None:
+    """Why policy `name` cannot run with `num_agents` drones and `sensor` (None: it can)."""
+    if name in ONE_DRONE and num_agents != 1:
+        return f"policy {name} plans for one drone: got env.num_agents={num_agents}"
+    local_only = LOCAL_SENSOR + (("sweep", "oracle_sweep") if num_agents > 1 else ())
+    if name in local_only and sensor != "local":
+        return f"policy {name} needs env.sensor=local here, not {sensor!r}"
+    return None
+
+
 def check_registry(registry: str, keys, names: tuple[str, ...]) -> None:
     """Refuse, at import, a registry whose keys are not the names config.py checks against."""
     if tuple(keys) != names:
@@ -345,7 +361,8 @@ class DaggerConfig:
         check(0 <= weight < math.inf, "algo.teacher_search_weight", weight, "a finite number >= 0")
         unless = "0 unless algo.teacher=checkpoint (a planner teacher plans already)"
         check(weight == 0 or learned, "algo.teacher_search_weight", weight, unless)
-        check(self.teacher_horizon >= 1, "algo.teacher_horizon", self.teacher_horizon, ">= 1")
+        horizon = self.teacher_horizon  # the horizon planner's (policy.horizon): 4·3^(H−1) rows
+        check(1 <= horizon <= 5, "algo.teacher_horizon", horizon, "an integer in [1, 5]")
         cost = self.teacher_distance_cost
         check(0 <= cost < math.inf, "algo.teacher_distance_cost", cost, "a finite number >= 0")
         check_init(self.init)
@@ -416,35 +433,17 @@ class TrainApp:
         check_device(self.device)
         train, algo, env = self.train, self.algo, self.env
         if train.stagger:
-            check(
-                algo.name != "dagger",
-                "train.stagger",
-                True,
-                "false with algo=dagger (its episodes run in lock-step, behind the teacher)",
-            )
-            check(
-                getattr(algo, "init", None) is None,
-                "train.stagger",
-                True,
-                "false with algo.init (the staggered trainer starts from scratch)",
-            )
+            why = "false with algo=dagger (its episodes run in lock-step, behind the teacher)"
+            check(algo.name != "dagger", "train.stagger", True, why)
+            why = "false with algo.init (the staggered trainer starts from scratch)"
+            check(getattr(algo, "init", None) is None, "train.stagger", True, why)
         samples = train.num_envs * train.n_steps * env.num_agents
         if isinstance(algo, PPOConfig):
-            check(
-                algo.minibatches <= samples,
-                "algo.minibatches",
-                algo.minibatches,
-                f"at most the rollout's samples, train.num_envs × train.n_steps × "
-                f"env.num_agents = {samples}",
-            )
-        single = ("sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan")
-        if isinstance(algo, DaggerConfig):
-            check(
-                (algo.teacher not in single and algo.teacher_search_weight == 0)
-                or (env.num_agents == 1 and env.sensor == "local"),
-                "algo.teacher",
-                algo.teacher,
-                f"a teacher that runs with env.num_agents={env.num_agents}, "
-                f"env.sensor={env.sensor}: {algo.teacher} plans for one drone with the local "
-                "sensor (frontier, myopic, infogain and random run with any)",
-            )
+            why = f"at most the rollout's samples, train.num_envs × train.n_steps × env.num_agents = {samples}"  # noqa: E501
+            check(algo.minibatches <= samples, "algo.minibatches", algo.minibatches, why)
+        if isinstance(algo, DaggerConfig):  # a teacher's search is the local horizon's
+            teacher = "horizon" if algo.teacher_search_weight > 0 else algo.teacher
+            problem = policy_env_problem(teacher, env.num_agents, env.sensor)
+            anywhere = [p for p in POLICY_NAMES if policy_env_problem(p, 2, "range") is None]
+            why = f"a teacher that runs with env.num_agents={env.num_agents}, env.sensor={env.sensor}: {problem} ({', '.join(anywhere)} run with any)"  # noqa: E501
+            check(problem is None, "algo.teacher", algo.teacher, why)

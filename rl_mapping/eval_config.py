@@ -7,19 +7,57 @@ the env is config.py's EnvConfig, the same as training's.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
-from rl_mapping.config import POLICY_NAMES, EnvConfig, check, check_choice, check_device
+from rl_mapping.config import (
+    POLICY_NAMES,
+    EnvConfig,
+    check,
+    check_choice,
+    check_device,
+    policy_env_problem,
+)
 
 # The horizon planner's terminal pulls (policy.pull; rl_mapping.policies.horizon): towards the
 # nearest cell still worth a visit, or the richest window of entropy still worth reading.
 PULLS = ("nearest", "richest")
+# The options of the `policy` group each policy reads (rl_mapping.policies.registry builds it
+# from them); one set away from its default on a policy that does not read it is refused.
+SEARCH_OPTIONS = ("horizon", "distance_cost", "pull", "truncate")
+POLICY_OPTIONS: dict[str, tuple[str, ...]] = {
+    "frontier": ("utility", "distance_cost", "claim_radius"),
+    "sweep": ("carry_on", "lane_spacing"),
+    "oracle_sweep": ("carry_on", "lane_spacing"),
+    "horizon": SEARCH_OPTIONS,
+    "checkpoint": ("path", "greedy", "temperature", "search_weight", "search_weight_final"),
+    "python": ("target",),
+}
+# Policies that are not in the registry: a trained net, and your own (policies.custom).
+OUTSIDE_REGISTRY = ("checkpoint", "python")
+# Options of every hand-made policy (registry.make_policy) and of every agent.
+HAND_MADE_OPTIONS = ("mistakes",)
+AGENT_OPTIONS = ("transfer",)
+# The largest search weight β whose planner scores stay finite in float32: β × SCORE_FLOOR
+# (−50 nats, rl_mapping.policies.horizon) ≥ −float32 max / 2, leaving room for the logits.
+FLOAT32_MAX = 3.4028234663852886e38
+MAX_SEARCH_WEIGHT = FLOAT32_MAX / 2 / 50.0
+
+
+def options_read(cfg: PolicyConfig) -> tuple[str, ...]:
+    """The options `cfg`'s policy reads: its own, the search's when an agent searches."""
+    own = POLICY_OPTIONS.get(cfg.name, ())
+    if cfg.name == "checkpoint":
+        return (*own, *AGENT_OPTIONS, *(SEARCH_OPTIONS if cfg.search_weight > 0 else ()))
+    if cfg.name == "python":  # your own: built from its target alone
+        return own
+    return (*own, *HAND_MADE_OPTIONS)
 
 
 @dataclass
 class PolicyConfig:
     name: str = "myopic"  # a policy of rl_mapping.policies.registry.POLICIES, or "checkpoint"
     path: str | None = None  # checkpoint file or run dir, for name=checkpoint
+    target: str | None = None  # name=python: your policy, "file.py:Name" or "module:Name"
     greedy: bool = False  # agents: argmax instead of sampling from π (the paper samples)
     # agents: sample from softmax(logits / temperature); 1 is π itself, greedy its limit at 0
     temperature: float = 1.0
@@ -37,11 +75,17 @@ class PolicyConfig:
     # or the "richest" window of entropy still worth reading (less distance_cost a step to it)
     pull: str = "nearest"
     truncate: bool = False  # horizon, agents' search: the last H − 1 steps plan the moves left
+    # frontier, several drones: cells within this of a target taken are worth 0 to the others
+    claim_radius: int = 2
     carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
+    # sweeps: lanes this many cells apart (null: the sensor's, 2r + 1 local, reach + 1 range)
+    lane_spacing: int | None = None
     mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
 
     def __post_init__(self) -> None:
-        check_choice("policy.name", self.name, [*POLICY_NAMES, "checkpoint"])
+        check_choice("policy.name", self.name, [*POLICY_NAMES, *OUTSIDE_REGISTRY])
+        if self.name == "python":
+            check(bool(self.target), "policy.target", self.target, "file.py:Name or module:Name")
         check_choice("policy.utility", self.utility, ["nearest", "gain"])
         check(1 <= self.horizon <= 5, "policy.horizon", self.horizon, "an integer in [1, 5]")
         check_choice("policy.pull", self.pull, list(PULLS))
@@ -56,6 +100,15 @@ class PolicyConfig:
             "policy.distance_cost",
             self.distance_cost,
             "a finite number >= 0",
+        )
+        claim = self.claim_radius
+        check(0 <= claim <= 64, "policy.claim_radius", claim, "an integer in [0, 64]")
+        spacing = self.lane_spacing
+        check(
+            spacing is None or (1 <= spacing <= 64 and self.name in ("sweep", "oracle_sweep")),
+            "policy.lane_spacing",
+            spacing,
+            "null, or an integer in [1, 64] with policy=sweep or oracle_sweep",
         )
         check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
         check(
@@ -83,10 +136,12 @@ class PolicyConfig:
             "1 unless policy=checkpoint samples (not with policy.greedy=true)",
         )
         check(
-            0 <= self.search_weight < math.inf,
+            0 <= self.search_weight <= MAX_SEARCH_WEIGHT,
             "policy.search_weight",
             self.search_weight,
-            "a finite number >= 0 (0: no search)",
+            f"a number in [0, {MAX_SEARCH_WEIGHT:.3g}] (0: no search; the bound keeps β × the "
+            "planner's scores finite in float32, and any β far above the logits acts as the "
+            "planner)",
         )
         check(
             self.search_weight == 0 or self.name == "checkpoint",
@@ -96,13 +151,37 @@ class PolicyConfig:
         )
         final = self.search_weight_final
         check(
-            final is None or (self.search_weight > 0 and 0 <= final < math.inf),
+            final is None or (self.search_weight > 0 and 0 <= final <= MAX_SEARCH_WEIGHT),
             "policy.search_weight_final",
             final,
-            "null, or a finite number >= 0 with policy.search_weight > 0 (the search's β at t = T)",
+            f"null, or a number in [0, {MAX_SEARCH_WEIGHT:.3g}] with policy.search_weight > 0 "
+            "(the search's β at t = T)",
         )
         if self.name == "checkpoint":
             check(bool(self.path), "policy.path", self.path, "a checkpoint file or run dir")
+        self.check_read()
+
+    def check_read(self) -> None:
+        """Refuse an option set away from its default that this policy never reads (it would
+        be recorded in eval.json as if it applied)."""
+        read = options_read(self)
+        for f in fields(PolicyConfig):
+            if f.name == "name" or f.name in read:
+                continue
+            value, base = getattr(self, f.name), f.default
+            if value != base:
+                reads = ", ".join(f"policy.{k}" for k in read) or "none of the options"
+                search = (
+                    "; an agent reads the search options only with policy.search_weight > 0"
+                    if self.name == "checkpoint" and f.name in SEARCH_OPTIONS
+                    else ""
+                )
+                check(
+                    False,
+                    f"policy.{f.name}",
+                    value,
+                    f"{base!r} with policy={self.name}, which reads {reads}{search}",
+                )
 
 
 @dataclass
@@ -145,3 +224,6 @@ class EvalApp:
 
     def __post_init__(self) -> None:
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
+        if self.policy.name not in OUTSIDE_REGISTRY:
+            problem = policy_env_problem(self.policy.name, self.env.num_agents, self.env.sensor)
+            check(problem is None, "policy", self.policy.name, f"{problem}")

@@ -283,3 +283,32 @@ def test_a_learned_row_times_its_held_out_curve_to_the_marks():
     line = curve_line({"approach": "mlp", **got})
     assert line is not None and "myopic (251): 2 min, never" in line and "best point 260.0" in line
     assert curve([{"evals": evals}, {}]) == {}  # a seed without a curve: no line
+
+
+def test_tensorboard_steps_carry_on_across_a_resume_for_every_tag(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from rl_mapping.learners.tb import Logger
+
+    def steps(folder) -> dict[str, list[int]]:
+        acc = EventAccumulator(str(folder)).Reload()
+        return {tag: [e.step for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
+
+    straight = Logger(tmp_path / "a", {})
+    train(tiny_app(episodes=64), tmp_path / "a", straight)
+    straight.close()
+    first, second = Logger(tmp_path / "b" / "first", {}), Logger(tmp_path / "b" / "second", {})
+    train(tiny_app(episodes=32), tmp_path / "b", first)
+    first.close()
+    train(tiny_app(episodes=64, resume=True), tmp_path / "b", second)
+    second.close()
+    whole, before, after = (
+        steps(tmp_path / "a"),
+        steps(tmp_path / "b/first"),
+        steps(tmp_path / "b/second"),
+    )
+    assert {"charts/sps", "charts/lr", "charts/grad_norm", "charts/episode_return"} <= set(whole)
+    assert any(tag.startswith("losses/") for tag in whole)
+    for tag, all_steps in whole.items():
+        assert before[tag] + after[tag] == all_steps, tag  # the resumed curve goes on
+        assert min(after[tag]) > max(before[tag]), tag

@@ -82,10 +82,21 @@ def test_a_heavy_search_overrules_the_logits_and_a_light_one_does_not():
 
 @pytest.mark.parametrize("value", [-1.0, math.inf, math.nan])
 def test_a_search_weight_outside_zero_to_infinity_names_the_key(value):
-    with pytest.raises(ConfigError, match=r"policy\.search_weight.*>= 0"):
+    with pytest.raises(ConfigError, match=r"policy\.search_weight.*a number in \[0, "):
         PolicyConfig(name="checkpoint", path="x", search_weight=value)
 
 
 def test_a_search_weight_needs_a_trained_net():
     with pytest.raises(ConfigError, match=r"policy\.search_weight.*checkpoint"):
         PolicyConfig(name="horizon", search_weight=2.0)
+
+
+def test_a_tiny_temperature_draws_the_argmax_instead_of_nan():
+    from rl_mapping.learners.acting import tempered
+
+    logits = torch.tensor([[0.5, 2.0, -1.0, 1.9], [3.0, 3.0, 0.0, -2.0]])
+    tiny = torch.softmax(tempered(logits, 1e-300), dim=1)
+    assert torch.equal(tiny, torch.tensor([[0, 1.0, 0, 0], [0.5, 0.5, 0, 0]]))
+    assert torch.equal(tempered(logits, 0.37), logits / 0.37)  # bit for bit where finite
+    net = lambda obs: (logits, None)  # noqa: E731
+    assert act(net, None, torch.tensor([0.99, 0.2]), temperature=1e-300).tolist() == [1, 0]

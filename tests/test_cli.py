@@ -64,3 +64,37 @@ def test_an_algo_key_is_checked_against_the_chosen_algorithm():
         check_overrides(["algo.clip=0.3"], TrainApp)  # a2c by default
     with pytest.raises(ConfigError, match="not a key of the config"):
         check_overrides(["algo.clip=0.3"], EvalApp)
+
+
+def test_a_refused_resume_leaves_the_run_dir_as_it_was(tmp_path):
+    run_dir = tmp_path / "run"
+    first = run("train.py", *TINY, "train.episodes=16", "train.eval_episodes=0",
+                f"hydra.run.dir={run_dir}")  # fmt: skip
+    assert first.returncode == 0, first.stderr
+    before = {p: p.read_bytes() for p in run_dir.rglob("*") if p.is_file()}
+    refused = run("train.py", *TINY, "env.size=7", "train.episodes=32", "train.resume=true",
+                  f"hydra.run.dir={run_dir}")  # fmt: skip
+    assert refused.returncode == 2 and "env.size=6 but this run has 7" in refused.stderr
+    after = {p: p.read_bytes() for p in run_dir.rglob("*") if p.is_file()}
+    assert after == before  # .hydra/*.yaml and train.log are the first run's
+
+
+def test_a_kernel_that_cannot_run_the_command_is_refused_before_its_run_dir(tmp_path):
+    import os
+
+    run_dir = tmp_path / "run"
+    env = {**os.environ, "RL_MAPPING_KERNEL": "fused"}
+    proc = subprocess.run(
+        [sys.executable, "train.py", *TINY, "train.num_envs=16", f"hydra.run.dir={run_dir}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300, env=env,
+    )  # fmt: skip
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert "RL_MAPPING_KERNEL='fused' is not possible" in proc.stderr and not run_dir.exists()
+    env["RL_MAPPING_KERNEL"] = "bogus"
+    proc = subprocess.run(
+        [sys.executable, "evaluate.py", "policy=random", "eval.episodes=2",
+         f"hydra.run.dir={run_dir}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300, env=env,
+    )  # fmt: skip
+    assert proc.returncode == 2 and "RL_MAPPING_KERNEL='bogus' is not allowed" in proc.stderr
+    assert not run_dir.exists()

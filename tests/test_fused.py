@@ -4,6 +4,7 @@ the choice of path, its errors, and a build that fails or a cache file that is b
 
 import shutil
 import warnings
+from pathlib import Path
 
 import pytest
 import torch
@@ -159,3 +160,59 @@ def test_a_cache_folder_that_cannot_be_written_leaves_the_env_eager(tmp_path, mo
     fresh_cache(monkeypatch, blocked)
     with pytest.warns(UserWarning, match="cannot be used.*RL_MAPPING_CACHE"):
         assert stepped().kernel == "eager"
+
+
+# ---------------------------------------------------------------- reliability, round four
+def test_a_requested_kernel_is_checked_from_the_config_before_a_run(monkeypatch):
+    from rl_mapping.config import ConfigError
+
+    monkeypatch.setenv("RL_MAPPING_KERNEL", "bogus")
+    with pytest.raises(ConfigError, match="RL_MAPPING_KERNEL='bogus' is not allowed"):
+        fused.check_request(EnvConfig(), 1)
+    monkeypatch.setenv("RL_MAPPING_KERNEL", "fused")
+    with pytest.raises(ConfigError, match="at most 8 envs, not 16"):
+        fused.check_request(EnvConfig(), 16, what="train.num_envs")
+    with pytest.raises(ConfigError, match="env.bump_channel"):
+        fused.check_request(EnvConfig(bump_channel=True), 1)
+    fused.check_request(EnvConfig(), 8)  # what the kernel runs passes
+    monkeypatch.setenv("RL_MAPPING_KERNEL", "auto")
+    fused.check_request(EnvConfig(bump_channel=True), 1000)  # auto: eager where it must
+
+
+def test_an_empty_cache_variable_is_unset_not_the_current_directory(monkeypatch):
+    monkeypatch.setenv("RL_MAPPING_CACHE", "")
+    monkeypatch.setenv("XDG_CACHE_HOME", " ")
+    assert fused.cache_folder() == Path.home() / ".cache" / "rl_mapping" / "kernels"
+
+
+def test_a_foreign_library_that_loads_but_fails_to_run_leaves_the_env_eager(monkeypatch):
+    fresh_cache(monkeypatch, fused.cache_folder().parent)  # keep the suite's library
+
+    def foreign(kernel, env):
+        raise RuntimeError("expected 10 inputs, got 9")
+
+    monkeypatch.setattr(fused, "check", foreign)
+    with pytest.warns(UserWarning, match="failed to run.*RuntimeError.*runs eagerly"):
+        env = stepped()
+    assert env.kernel == "eager"
+
+
+def test_a_demanded_kernel_that_cannot_load_is_an_error_not_a_silent_fallback(monkeypatch):
+    from rl_mapping.config import ConfigError
+
+    monkeypatch.setattr(fused, "load", lambda env: None)
+    env = MappingEnv(EnvConfig(episode_length=5), 1, kernel="fused")
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match="kernel='fused'.*could not be built, loaded or checked"):
+        env.step(torch.zeros(1, dtype=torch.long))
+    auto = MappingEnv(EnvConfig(episode_length=5), 1)  # auto: eager
+    auto.reset(seed=0)
+    auto.step(torch.zeros(1, dtype=torch.long))
+    assert auto.kernel == "eager"
+
+
+def test_actions_on_another_device_are_refused_before_any_kernel():
+    env = MappingEnv(EnvConfig(episode_length=5), 1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="actions is on meta: expected the env's device, cpu"):
+        env.step(torch.zeros(1, dtype=torch.long, device="meta"))

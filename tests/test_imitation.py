@@ -210,3 +210,25 @@ def test_a_missing_teacher_is_refused_naming_its_key_before_the_run_writes(tmp_p
     with pytest.raises(CheckpointError, match=r"algo\.teacher_path: checkpoint .* does not exist"):
         preflight(app, tmp_path / "run", "cpu")
     assert not (tmp_path / "run").exists()
+
+
+def test_a_teacher_that_cannot_run_in_the_env_is_refused_before_the_run():
+    from rl_mapping.config import TrainApp
+
+    for env, teacher in [
+        (EnvConfig(sensor="range", num_actions=6), "infogain"),
+        (EnvConfig(num_agents=2), "horizon"),
+    ]:
+        with pytest.raises(ConfigError, match="algo.teacher.*(needs env.sensor=local|one drone)"):
+            TrainApp(env=env, algo=DaggerConfig(teacher=teacher))
+    with pytest.raises(ConfigError, match=r"algo.teacher_horizon=1000.*\[1, 5\]"):
+        DaggerConfig(teacher_horizon=1000)
+
+
+def test_dagger_trains_several_drones_with_the_teacher_drawn_per_episode(tmp_path):
+    env = EnvConfig(size=6, episode_length=20, num_agents=2)
+    app = tiny_app(env, episodes=16, num_envs=8)
+    app.arch.name = "egocentric"
+    app.algo = DaggerConfig(teacher="infogain", beta_episodes=8, teacher_noise=0.2)
+    net, summary = train(app, tmp_path)
+    assert math.isfinite(summary["last100_mean"]), summary.keys()

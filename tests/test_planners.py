@@ -14,17 +14,9 @@ from rl_mapping.policies.baselines import expected_cell_gain, frontier, frontier
 from rl_mapping.policies.bound import read_drops, spread, upper_bound
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.horizon import SCORE_FLOOR, Horizon, move_sequences
-from rl_mapping.policies.planners import (
-    Bumps,
-    Sweep,
-    expected_drop,
-    first_pattern,
-    lanes,
-    passable,
-    prior_logit,
-    sweep_patterns,
-)
+from rl_mapping.policies.planners import Bumps, expected_drop, passable, prior_logit
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.policies.sweeps import Sweep, first_pattern, lanes, sweep_patterns
 from tests.helpers import set_belief
 
 L = math.log(4.0)  # one reading of the paper's sensor
@@ -235,7 +227,7 @@ def test_planners_beat_the_first_frontier_and_the_oracle_beats_them():
 
 
 def test_single_drone_planners_refuse_what_they_do_not_plan_for():
-    for name in ("sweep", "horizon"):
+    for name in ("sweep_replan", "horizon"):  # a sweep splits its lanes instead
         env = MappingEnv(EnvConfig(size=6, num_agents=2), 2)
         env.reset(seed=0)
         with pytest.raises(ValueError, match="num_agents=2"):

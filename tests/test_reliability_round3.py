@@ -49,7 +49,7 @@ def one_line_refusal(proc, key):
         (dict(train=TrainConfig(stagger=True), algo=DaggerConfig()), "stagger"),
         (dict(algo=PPOConfig(minibatches=1000)), "algo.minibatches"),
         (
-            dict(env=EnvConfig(num_agents=2), algo=DaggerConfig(teacher="sweep")),
+            dict(env=EnvConfig(num_agents=2), algo=DaggerConfig(teacher="horizon")),
             "algo.teacher",
         ),
     ],

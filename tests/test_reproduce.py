@@ -107,3 +107,20 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     assert module.shipped_runs("cnn", "cpu", 20) == []  # nothing shipped: no row
     refused = reproduce(tmp_path, "--ship", "1")  # smoke runs never overwrite models/
     assert refused.returncode != 0 and "SHIP=1" in refused.stderr
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--profile", "rl", "--maze", "1"], "MAZE=1 with PROFILE=rl is not allowed"),
+        (["--profile", "rl", "--train-only", "mlp"], "--train-only mlp with --profile rl"),
+    ],
+)
+def test_flags_a_profile_would_ignore_are_refused(monkeypatch, argv, message):
+    import sys
+
+    from rl_mapping.experiments import reproduce
+
+    monkeypatch.setattr(sys, "argv", ["reproduce", *argv])
+    with pytest.raises(SystemExit, match=message):
+        reproduce.parse_args()

@@ -72,3 +72,29 @@ def test_the_progress_bar_never_runs_past_its_total_when_the_pace_changes():
         assert bar.n <= bar.total
         assert str(bar)  # formats (tqdm drops a total the position has passed)
     assert verify.bar_position(100.0, 100.0, 0.5) == (50, 50.0)
+
+
+def test_a_nan_or_a_missing_return_is_a_difference_never_a_match(results, capsys):
+    assert verify.compare([1.0, 2.0], [1.0, 2.0]) == 0.0
+    assert verify.compare([1.0, float("nan")], [1.0, 2.0]) == float("inf")
+    assert verify.compare([1.0, 2.0], [1.0, None]) == float("inf")
+    assert verify.compare([1.0, 2.0], [1.0]) == float("inf")  # fewer committed maps
+    record = json.loads((results / "returns.json").read_text())
+    record["returns"]["random"]["returns"][1] = float("nan")
+    (results / "returns.json").write_text(json.dumps(record))
+    assert verify.main(["--maps", "4"]) == 1
+    assert "FAILED" in capsys.readouterr().out
+
+
+def test_a_corrupt_or_missing_record_is_one_line_naming_the_file(results):
+    from rl_mapping.config import ConfigError
+
+    (results / "returns.json").write_text("{not json")
+    with pytest.raises(ConfigError, match="returns.json: not valid JSON"):
+        verify.checks(results)
+    (results / "returns.json").write_text(json.dumps({"seed": 0}))
+    with pytest.raises(ConfigError, match="not a returns.json"):
+        verify.checks(results)
+    write_results(results, learned=True)
+    with pytest.raises(ConfigError, match="eval.json: no such file"):
+        verify.checks(results, models=results / "no_models")

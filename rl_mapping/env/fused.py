@@ -150,8 +150,12 @@ class _Step(torch.nn.Module):
 
 
 def cache_folder() -> Path:
-    default = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "rl_mapping"
-    return Path(os.environ.get("RL_MAPPING_CACHE", default)) / "kernels"
+    """$RL_MAPPING_CACHE/kernels, else ~/.cache/rl_mapping/kernels (an empty or blank
+    $RL_MAPPING_CACHE or $XDG_CACHE_HOME counts as unset: never the current directory)."""
+    xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
+    default = Path(xdg or Path.home() / ".cache") / "rl_mapping"
+    chosen = os.environ.get("RL_MAPPING_CACHE", "").strip()
+    return Path(chosen or default) / "kernels"
 
 
 def library_path() -> Path:
@@ -264,17 +268,61 @@ def _locked(path: Path):
         yield
 
 
-def choose(env: MappingEnv, kernel: str | None) -> str:
-    """ "eager" or "fused" for `env` given `kernel` (None: $RL_MAPPING_KERNEL, default "auto")."""
+def requested(kernel: str | None = None) -> tuple[str, str]:
+    """(the kernel asked for, where it was asked: "kernel" or "RL_MAPPING_KERNEL"); an
+    unknown name is refused in one line (ConfigError)."""
+    from rl_mapping.config import ConfigError
+
     source = "kernel" if kernel is not None else "RL_MAPPING_KERNEL"
     kernel = kernel if kernel is not None else os.environ.get("RL_MAPPING_KERNEL", "auto")
     if kernel not in KERNELS:
-        raise ValueError(f"{source}={kernel!r} is not allowed: choose one of {KERNELS}")
+        raise ConfigError(f"{source}={kernel!r} is not allowed: choose one of {KERNELS}")
+    return kernel, source
+
+
+def config_problem(cfg, rows: int, device: str = "cpu") -> str | None:
+    """Why the fused kernel cannot run `rows` envs of `cfg` on `device`, judged from the
+    config alone (train.py and evaluate.py refuse RL_MAPPING_KERNEL=fused with it before a
+    run dir is made); None when it can."""
+    default = type(cfg)()
+    bad = [
+        f"env.{f}"
+        for f in vars(cfg)
+        if f not in FOLLOWED and getattr(cfg, f) != getattr(default, f)
+    ]
+    if cfg.sensor != "local":
+        bad.append("env.sensor")
+    if device != "cpu":
+        bad.append("the device")
+    if bad:
+        return (
+            f"the fused kernel runs the default options on the CPU only ({', '.join(bad)} differ)"
+        )
+    if rows > FUSED_ROWS:
+        return f"the fused kernel runs at most {FUSED_ROWS} envs, not {rows}"
+    return None
+
+
+def check_request(cfg, rows: int, device: str = "cpu", what: str = "envs") -> None:
+    """Refuse at start (ConfigError) an $RL_MAPPING_KERNEL that cannot run `rows` `what`."""
+    from rl_mapping.config import ConfigError
+
+    kernel, source = requested()
+    why_not = config_problem(cfg, rows, device) if kernel == "fused" else None
+    if why_not is not None:
+        raise ConfigError(f"{source}='fused' is not possible for {what}: {why_not}")
+
+
+def choose(env: MappingEnv, kernel: str | None) -> str:
+    """ "eager" or "fused" for `env` given `kernel` (None: $RL_MAPPING_KERNEL, default "auto")."""
+    from rl_mapping.config import ConfigError
+
+    kernel, source = requested(kernel)
     why_not = unsupported(env)
     if why_not is None and env.rows > FUSED_ROWS:
         why_not = f"the fused kernel runs at most {FUSED_ROWS} envs, not {env.rows}"
     if kernel == "fused" and why_not is not None:
-        raise ValueError(f"{source}='fused' is not possible here: {why_not}")
+        raise ConfigError(f"{source}='fused' is not possible here: {why_not}")
     return "fused" if kernel != "eager" and why_not is None else "eager"
 
 
@@ -302,7 +350,10 @@ def load(env: MappingEnv) -> FusedKernel | None:
     kernel = FusedKernel(runner, fused_tables(env))
     config = (str(path), repr(env.cfg))
     if config not in _CHECKED:
-        _CHECKED[config] = check(kernel, env)
+        try:
+            _CHECKED[config] = check(kernel, env)
+        except Exception as error:  # a loadable but foreign library: its call fails
+            _CHECKED[config] = f"it failed to run ({type(error).__name__}: {str(error)[:200]})"
         if _CHECKED[config] is not None:
             warnings.warn(
                 f"the fused kernel differs from the eager env ({_CHECKED[config]}) with "

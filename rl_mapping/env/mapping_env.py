@@ -117,6 +117,7 @@ class MappingEnv:
         self.seed: int | Sequence[int] | None = None
         self.state: EnvState | None = None  # set by reset
         self.kernel = fused.choose(self, kernel)
+        self._kernel_demanded = fused.requested(kernel)[0] == "fused"  # the kernel or an error
         self._fused: fused.FusedKernel | None = None  # built or loaded on the first step
         self._observed: tuple[EnvState, int] | None = None  # the state `_next_obs` shows
 
@@ -248,6 +249,14 @@ class MappingEnv:
         """Load (or build, once per machine) the fused kernel; eager if that failed."""
         self._fused = fused.load(self)
         if self._fused is None:
+            if self._kernel_demanded:
+                from rl_mapping.config import ConfigError
+
+                raise ConfigError(
+                    f"kernel='fused' (or RL_MAPPING_KERNEL=fused): the kernel in "
+                    f"{fused.cache_folder()} could not be built, loaded or checked (the warning "
+                    "above says why); use kernel='auto' to run eagerly instead"
+                )
             self.kernel = "eager"
             return
         W = self.cfg.window
@@ -414,6 +423,11 @@ class MappingEnv:
         if actions.shape != (self.rows,):
             raise ValueError(
                 f"actions has shape {tuple(actions.shape)}: expected ({self.rows},), one per drone"
+            )
+        here, there = self.device, actions.device  # metadata, no sync: before a kernel runs
+        if there.type != here.type or (here.index is not None and there.index != here.index):
+            raise ValueError(
+                f"actions is on {actions.device}: expected the env's device, {self.device}"
             )
         if actions.dtype not in (torch.int64, torch.int32, torch.int16, torch.int8, torch.uint8):
             raise ValueError(f"actions has dtype {actions.dtype}: expected an integer dtype")

@@ -68,6 +68,32 @@ def occupancy_prior(cfg: EnvConfig) -> float:
     return cfg.prior
 
 
+def cell_prior(cfg: EnvConfig) -> torch.Tensor | None:
+    """Each cell's marginal occupancy probability under a prior with structure, `[N, N]`
+    float64; None for a prior that gives every cell the same `occupancy_prior` (bernoulli).
+
+    Prim's maze (what the agent learns from its training mazes, and a planner may read): a
+    room (even row, even column) is always free; a wall between two rooms (one coordinate
+    odd) is open with probability (rooms − 1) / (walls between rooms), since the rooms form
+    a spanning tree; every other cell (odd, odd, or past the last room) is always a wall.
+    """
+    if cfg.map != "prims":
+        return None
+    n = cfg.size
+    idx = torch.arange(n)
+    even_r, even_c = (idx[:, None] % 2 == 0), (idx[None, :] % 2 == 0)
+    room = even_r & even_c
+    last = 2 * ((n - 1) // 2)  # the last room's row (and column)
+    inside_r, inside_c = (idx[:, None] <= last), (idx[None, :] <= last)
+    between = ((even_r & ~even_c) | (~even_r & even_c)) & inside_r & inside_c
+    rooms = int(room.sum())
+    p_open = (rooms - 1) / int(between.sum())
+    prob = torch.ones(n, n, dtype=torch.float64)
+    prob[between] = 1.0 - p_open
+    prob[room] = 0.0
+    return prob
+
+
 # Priors whose start pose is drawn among the free cells; for the others the start is drawn
 # over all cells and then forced free (released code), which would open a hole in a maze.
 START_ON_FREE = {"prims"}

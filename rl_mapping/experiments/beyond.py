@@ -97,6 +97,7 @@ ROWS = (  # the planner rows (study.PLANNERS' names)
     "oracle_sweep",
     "sweep_carry_on",
     "sweep",
+    "horizon4",
     "horizon",
     "frontier",
     "frontier_classic",

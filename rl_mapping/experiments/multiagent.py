@@ -12,24 +12,51 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 from rl_mapping import checkpoint
 from rl_mapping.config import EnvConfig
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.cache import baseline_run
 from rl_mapping.experiments.reproduce import Budget, arch_run
 from rl_mapping.experiments.tables import LABELS
+from rl_mapping.experiments.tuning import PLANNERS as TUNABLE
+from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
-from rl_mapping.runinfo import provenance, short_revision, write_json
+from rl_mapping.runinfo import provenance, read_json, short_revision, write_json
 
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
     "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
 }
+
+
+# The planners of the table, by row key (tuning.PLANNERS; those that plan for one drone or one
+# sensor say so by not running: they are left out), tuned per D where a grid exists.
+PLANNERS = (
+    "sweep_carry_on",
+    "frontier",
+    "frontier_nearest",
+    "myopic",
+    "infogain",
+    "frontier_classic",
+    "random",
+)
+SETTING_OF = {1: "paper", 2: "drones2", 4: "drones4"}  # conf/table/tuning.yaml
+
+
+def planners_at(drones: int, sensor: str) -> dict[str, PolicyConfig]:
+    """The table's planners for D drones: tuned for D where a setting has a grid (the local
+    sensor), else at their defaults; `frontier_nearest` is the frontier without assigned
+    targets (each drone to its nearest new cell: the uncoordinated rule)."""
+    keys = tuple(k for k in PLANNERS if k != "frontier_nearest")
+    setting = SETTING_OF.get(drones) if sensor == "local" else None
+    found = planners_for(setting, keys) if setting else {k: TUNABLE[k] for k in keys}
+    return {**found, "frontier_nearest": PolicyConfig(name="frontier", utility="nearest")}
 
 
 def checkpoint_returns(run_dir: Path, env: EnvConfig, maps: int, device: str) -> dict:
@@ -55,6 +82,18 @@ def table_markdown(table: dict) -> str:
         f"sharing, A2C, {meta.get('num_envs', 1)} lock-step envs)."
         if meta["episodes"]
         else "No learned rows (--episodes 0)."
+    )
+    source = meta.get("learned_from")
+    if source:
+        learned += (
+            f" The MLP rows (the paper-era comparison) are kept from {source['file']} (git "
+            f"{short_revision(source['git'])}, {source['date']}), not re-run; the planners ran "
+            "anew, each at the options its D's validation grid chose (results/tuning/)."
+        )
+    learned += (
+        " With D > 1 the sweep splits its lanes between the drones (sweeps.team_lanes) and the "
+        "frontier assigns targets drone by drone (planners.assigned_moves): the coordinated "
+        "planners; the nearest-cell frontier is the uncoordinated rule."
     )
     lines = [
         f"{meta['sensor_note']} {meta['maps']} held-out maps per cell, the same for every "
@@ -100,7 +139,7 @@ def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: P
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    styles = {"mlp": "-", "myopic": "--", "frontier": "-.", "random": ":"}  # the rest: table only
+    styles = {"mlp": "-", "myopic": "--", "sweep_carry_on": "-.", "random": ":"}  # the rest: table
     fig, ax = plt.subplots(figsize=(9.5, 4.2))
     for name, per_count in curves.items():
         if name not in styles:
@@ -120,6 +159,44 @@ def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: P
     plt.close(fig)
 
 
+def run_counts(args, names: list[str], kept: dict | None, device: str, root: Path, base):
+    """Every approach for each D of `args.agents`: → (rows, entropy curves, the MLPs'
+    training seconds, their checkpoints' returns by D), an earlier record's MLP rows
+    (`kept`) taken as they were."""
+    rows: dict[str, list[dict | None]] = {name: [] for name in names}
+    curves: dict[str, list[list[float] | None]] = {name: [] for name in names}
+    train_seconds = []
+    snapshots: dict[int, dict[str, float]] = {}
+    for d in args.agents:
+        env = replace(base, num_agents=d)
+        planners = planners_at(d, args.sensor)
+        for name in names:
+            if name == "mlp" and kept is not None:  # an earlier record's rows, as they were
+                i = kept["meta"]["agents"].index(d)
+                rows[name].append(kept["rows"]["mlp"][i])
+                curves[name].append(kept["entropy_curves"]["mlp"][i])
+                train_seconds.append(kept["meta"]["train_seconds"][i])
+                snapshots[d] = kept["snapshots"].get(str(d), {})
+                continue
+            if name == "mlp":
+                budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
+                # run dirs keep their first names (k: drones), so cached runs are reused
+                result = arch_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
+                train_seconds.append(result.get("train_seconds", 0.0))
+            else:
+                policy = planners[name]
+                result = baseline_run(policy.name, device, root, args.maps, env, policy)
+            curves[name].append(result["entropy_curve"])
+            cell = {key: result[key] for key in ("mean", "std", "ci95", "coverage")}
+            rows[name].append(cell)
+            if name == "mlp":  # the policy while it trained, averaged over many updates
+                cell["last100"] = [result["last100_mean"], result["last100_std"]]
+                snapshots[d] = checkpoint_returns(
+                    Path(result["run_dir"]), env, args.snapshot_maps, device
+                )
+    return rows, curves, train_seconds, snapshots
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sensor", default="local", choices=sorted(SENSOR_ENVS))
@@ -133,6 +210,12 @@ def main() -> None:
     parser.add_argument("--device", default="auto")
     parser.add_argument("--out", default="results")
     parser.add_argument("--root", default="outputs/multiagent")
+    parser.add_argument(
+        "--keep-learned",
+        default=None,
+        help="with --episodes 0: the MLP rows of this earlier record (e.g. results/"
+        "multiagent.json), kept as they were and labelled so, beside planners run anew",
+    )
     args = parser.parse_args()
     if min(args.agents) < 1 or args.episodes < 0 or min(args.maps, args.snapshot_maps) < 1:
         raise SystemExit("--agents must be >= 1, --episodes >= 0, --maps and --snapshot-maps >= 1")
@@ -141,35 +224,19 @@ def main() -> None:
     root, out = Path(args.root), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     base = SENSOR_ENVS[args.sensor]
-    names = ["mlp", "myopic", "infogain", "frontier_classic", "frontier", "random"]
+    names = ["mlp", *PLANNERS]
     if args.sensor != "local":
-        names.remove("infogain")  # closed form for the local sensor only
-    if args.episodes == 0:
+        names = [n for n in names if n not in ("infogain", "sweep_carry_on")]  # local only
+    kept = read_json(args.keep_learned) if args.keep_learned else None
+    if args.episodes == 0 and kept is None:
         names.remove("mlp")
-    rows: dict[str, list[dict | None]] = {name: [] for name in names}
-    curves: dict[str, list[list[float] | None]] = {name: [] for name in names}
-    train_seconds = []
-    snapshots: dict[int, dict[str, float]] = {}
-    for d in args.agents:
-        env = replace(base, num_agents=d)
-        for name in names:
-            if name == "mlp":
-                budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
-                # run dirs keep their first names (k: drones), so cached runs are reused
-                result = arch_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
-                train_seconds.append(result.get("train_seconds", 0.0))
-            else:
-                result = baseline_run(name, device, root, args.maps, env)
-            curves[name].append(result["entropy_curve"])
-            cell = {key: result[key] for key in ("mean", "std", "ci95", "coverage")}
-            rows[name].append(cell)
-            if name == "mlp":  # the policy while it trained, averaged over many updates
-                cell["last100"] = [result["last100_mean"], result["last100_std"]]
-                snapshots[d] = checkpoint_returns(
-                    Path(result["run_dir"]), env, args.snapshot_maps, device
-                )
+    rows, curves, train_seconds, snapshots = run_counts(args, names, kept, device, root, base)
     if "mlp" not in names:
         train_seconds = [0.0 for _ in args.agents]
+    if kept is not None and [d for d in args.agents if d not in kept["meta"]["agents"]]:
+        raise SystemExit(
+            f"--keep-learned {args.keep_learned} has no rows for some of {args.agents}"
+        )
 
     suffix = "" if args.sensor == "local" else f"_{args.sensor}"
     sensor_note = (
@@ -179,14 +246,23 @@ def main() -> None:
         "turning by 30°, occluded by buildings)."
     )
     meta = {
+        "learned_from": (
+            {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
+            if kept
+            else None
+        ),
+        "planner_options": {
+            str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
+            for d in args.agents
+        },
         "sensor": args.sensor,
         "sensor_note": sensor_note,
         "agents": args.agents,
         "maps": args.maps,
         "snapshot_maps": args.snapshot_maps,
         "steps": base.episode_length,
-        "episodes": args.episodes,
-        "num_envs": args.num_envs,
+        "episodes": kept["meta"]["episodes"] if kept else args.episodes,
+        "num_envs": kept["meta"]["num_envs"] if kept else args.num_envs,
         "train_seconds": train_seconds,
         **provenance(device),
         "wall_seconds": time.perf_counter() - start,

@@ -14,17 +14,19 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.cache import app_run, baseline_run, batch_runs
 from rl_mapping.experiments.figures import plot_environment, plot_learning_curves
 from rl_mapping.experiments.recipes import recipe
 from rl_mapping.experiments.shipping import ship, shipped_runs
 from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
+from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.experiments.verify import RETURNS_FILE
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
@@ -35,9 +37,11 @@ from rl_mapping.policies.registry import make_policy
 from rl_mapping.runinfo import provenance, write_json
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
-BASELINE_NAMES = (
+BASELINE_NAMES = (  # Table 1's planner rows: keys of tuning.PLANNERS, at the paper's tuning
     "oracle_sweep",
+    "sweep_carry_on",
     "sweep",
+    "horizon4",
     "horizon",
     "frontier",
     "frontier_classic",
@@ -144,8 +148,8 @@ def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) 
                 "budget": f"trained {run['episodes_trained']} episodes on bernoulli",
             }
         )
-    for name in BASELINE_NAMES:
-        result = baseline_run(name, device, root, maps, env)
+    for name, policy in planners_for("maze", BASELINE_NAMES).items():
+        result = baseline_run(policy.name, device, root, maps, env, policy)
         rows.append(
             {
                 "approach": name,
@@ -214,6 +218,18 @@ def parse_args() -> argparse.Namespace:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
+    own = ("beyond", "rl", "settings")  # profiles with their own tables and recipes
+    if args.maze and args.profile in own:
+        raise SystemExit(
+            f"MAZE=1 with PROFILE={args.profile} is not allowed: the maze-prior table is Table "
+            "1's (PROFILE=paper|quick|smoke); PROFILE=settings has the maze setting"
+        )
+    if args.train_only and args.profile in own:
+        raise SystemExit(
+            f"--train-only {args.train_only} with --profile {args.profile} is not allowed: it "
+            "trains Table 1's architectures (paper|quick|smoke); train a recipe's seed with "
+            "`python train.py +experiment=<recipe> seed=S`"
+        )
     if args.ship and (args.profile not in ("paper", "beyond", "rl", "settings") or not args.train):
         raise SystemExit(
             f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
@@ -251,10 +267,15 @@ def arch_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], lis
     return runs, rows
 
 
-def baseline_row(name: str, result: dict) -> dict[str, Any]:
-    """A hand-made policy's row: its cached evaluation without the per-map lists."""
+def baseline_row(name: str, result: dict, policy: PolicyConfig | None = None) -> dict[str, Any]:
+    """A hand-made policy's row: its cached evaluation without the per-map lists, labelled
+    with the options its tuning chose (`study.tuned_note`)."""
+    from rl_mapping.experiments.study import tuned_note
+
     row = {k: v for k, v in result.items() if k not in ("returns", "entropy_curve")}
-    return {"approach": name, **row, "maps": result["episodes"], "budget": "no training"}
+    label = LABELS.get(name, name) + (tuned_note(name, policy) if policy else "")
+    budget = "no training" + ("; options chosen on validation maps" if "[" in label else "")
+    return {"approach": name, **row, "label": label, "maps": result["episodes"], "budget": budget}
 
 
 def verdict(rows: list[dict], myopic: dict) -> tuple[dict | None, str | None]:
@@ -321,9 +342,13 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     maps = 30 if args.profile == "smoke" else 1000
     # baselines depend on the env and the maps only: one cache for every profile
-    baselines = {n: baseline_run(n, device, Path(args.root), maps) for n in BASELINE_NAMES}
+    policies = planners_for("paper", BASELINE_NAMES)
+    baselines = {
+        n: baseline_run(p.name, device, Path(args.root), maps, policy=p)
+        for n, p in policies.items()
+    }
     runs, rows = arch_rows(args, device, root)
-    rows += [baseline_row(name, baselines[name]) for name in BASELINE_NAMES]
+    rows += [baseline_row(name, baselines[name], policies[name]) for name in BASELINE_NAMES]
     best, sentence = verdict(rows, baselines["myopic"])
     meta = {
         "profile": args.profile,
@@ -351,7 +376,11 @@ def main() -> None:
     (out / "table.md").write_text(table_markdown(table))
     # each planner's per-map returns: what `make verify` compares a fresh evaluation with
     planner_returns = {
-        name: {"returns": baselines[name]["returns"], "seconds": baselines[name]["seconds"]}
+        name: {
+            "returns": baselines[name]["returns"],
+            "seconds": baselines[name]["seconds"],
+            "policy_config": asdict(policies[name]),
+        }
         for name in BASELINE_NAMES
     }
     write_json(out / RETURNS_FILE, {"seed": 0, "maps": maps, "returns": planner_returns})

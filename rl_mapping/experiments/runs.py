@@ -144,6 +144,10 @@ def _evaluate(app: TrainApp, run_dir: Path, logger: Logger, net, result: dict) -
 def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
     """Evaluate a baseline or a checkpoint on held-out maps, write eval.json."""
     device = resolve_device(app.eval.device)
+    from rl_mapping.env import fused
+
+    rows = min(app.eval.batch_size, app.eval.episodes) * app.env.num_agents
+    fused.check_request(app.env, rows, device, "eval.batch_size × env.num_agents envs")
     extra: dict[str, Any] = {}
     if app.policy.name == "checkpoint":
         assert app.policy.path is not None  # PolicyConfig checks it
@@ -165,6 +169,11 @@ def eval_run(app: EvalApp, run_dir: Path) -> dict[str, Any]:
                 mode += f" ({cfg.pull} pull{', truncated' if cfg.truncate else ''})"
         name = f"{arch} ({mode})"
         extra = {"checkpoint": str(file), "trained_config": asdict(trained)}
+    elif app.policy.name == "python":
+        from rl_mapping.policies.custom import load_policy
+
+        assert app.policy.target is not None  # PolicyConfig checks it
+        policy, name = load_policy(app.policy.target), app.policy.target
     else:
         policy, name = make_policy(app.policy.name, app.policy), app.policy.name
         if name in ORACLES:

@@ -26,7 +26,6 @@ from rl_mapping.experiments.recipes import recipe
 from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     MAPS,
-    PLANNERS,
     RESULTS,
     TEST_SEED,
     Study,
@@ -39,6 +38,7 @@ from rl_mapping.experiments.study import (
     shipped_runs,
     time_to_line,
 )
+from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.runinfo import provenance, write_json
 
@@ -51,14 +51,14 @@ SETTINGS = {
         recipe="ppo_maze",
         label="PPO from reward alone on Prim's mazes (ours)",
         committed=COMMITTED / "maze",
-        planners=PLANNERS,
+        planners=planners_for("maze"),
         setting="maze",
     ),
     "range": Study(
         recipe="ppo_range",
         label="PPO from reward alone with the range sensor (ours)",
         committed=COMMITTED / "range",
-        planners=PLANNERS,
+        planners=planners_for("range"),
         setting="range",
     ),
 }

@@ -24,6 +24,8 @@ from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.cache import baseline_run
 from rl_mapping.experiments.shipping import SHIPPED
 from rl_mapping.experiments.tables import LABELS, time_to
+from rl_mapping.experiments.tuning import PLANNERS as PLANNERS_AT_DEFAULTS
+from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
@@ -36,18 +38,8 @@ PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
 MAPS = 1000
 RESULTS = REPO / "results"
 # Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
-# in its row); the carry-on sweep is a configured sweep.
-PLANNERS = {
-    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
-    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
-    "sweep": PolicyConfig(name="sweep"),
-    "horizon": PolicyConfig(name="horizon"),
-    "frontier": PolicyConfig(name="frontier"),
-    "frontier_classic": PolicyConfig(name="frontier_classic"),
-    "myopic": PolicyConfig(name="myopic"),
-    "infogain": PolicyConfig(name="infogain"),
-    "random": PolicyConfig(name="random"),
-}
+# in its row), at the paper env's tuned settings (results/tuning/paper.json).
+PLANNERS = planners_for("paper")
 
 
 @dataclass(frozen=True)
@@ -268,6 +260,7 @@ def planner_row(
     from rl_mapping.policies.registry import ORACLES
 
     label = LABELS.get(name, name) + (" (oracle)" if policy.name in ORACLES else "")
+    label += tuned_note(name, policy)
     row: dict[str, Any] = {
         "approach": name,
         "label": label,
@@ -298,6 +291,8 @@ def planner_row(
         "validation_mean": valid["mean"],
         "validation_maps": valid["episodes"],
         "coverage": test["coverage"],
+        "seconds": test["seconds"],
+        "policy_config": asdict(policy),
     }
 
 
@@ -357,12 +352,12 @@ def rows_markdown(rows: list[dict]) -> list[str]:
     """The table's header and one line per row (a planner that cannot run says why)."""
     lines = [
         "| Approach | signal | test: mean ± std | 95% CI | 10th pct | across seeds (min–max) | "
-        "validation mean | training s |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "validation mean | coverage | s a map | training s |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         if "cannot_run" in r:
-            lines.append(f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||")
+            lines.append(f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||||")
             continue
         seeds = (
             f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
@@ -372,12 +367,30 @@ def rows_markdown(rows: list[dict]) -> list[str]:
         valid = f"{r['validation_mean']:.2f}" if r.get("validation_mean") is not None else "–"
         train = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
         label = r["label"] + (" **(selected on validation)**" if r.get("selected") else "")
+        coverage = f"{r['coverage']:.3f}" if r.get("coverage") is not None else "–"
+        cost = seconds_per_map(r)
         lines.append(
             f"| {label} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
             f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {r['p10']:.1f} | {seeds} | {valid} | "
-            f"{train} |"
+            f"{coverage} | {'–' if cost is None else f'{cost:.3f}'} | {train} |"
         )
     return lines
+
+
+def tuned_note(name: str, policy: PolicyConfig) -> str:
+    """ " [distance_cost=0.02]": the options a row runs that differ from its planner's
+    defaults (tuning.PLANNERS), i.e. those its setting's validation grid chose."""
+    base = asdict(PLANNERS_AT_DEFAULTS.get(name, PolicyConfig(name=policy.name)))
+    changed = {k: v for k, v in asdict(policy).items() if base.get(k) != v}
+    return " [" + ", ".join(f"{k}={v}" for k, v in changed.items()) + "]" if changed else ""
+
+
+def seconds_per_map(row: dict) -> float | None:
+    """A row's evaluation seconds a test map (a learned row's: over its seeds' evaluations,
+    each seed counted)."""
+    if row.get("seconds") is None or not row.get("maps"):
+        return None
+    return row["seconds"] / (row["maps"] * row.get("seeds", 1))
 
 
 def time_to_line(study: Study, row: dict) -> str:

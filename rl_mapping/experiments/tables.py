@@ -25,12 +25,20 @@ LABELS = {
     "infogain": "Info gain (exact, ours)",
     "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
     "frontier": "Frontier (prior-aware, collision memory, gain − distance; ours)",
-    "sweep": "Sweep (lanes 3 apart; ours)",
+    "frontier_nearest": "Frontier, each drone to its nearest new cell (ours)",
+    "sweep": "Sweep (boustrophedon lanes, then frontier; ours)",
     "sweep_carry_on": "Sweep, carrying on past the lane cells a detour skipped (ours)",
+    "horizon4": "Receding horizon H=4, richest-window pull, truncated at the end (ours)",
     "horizon": "Receding horizon H=3 (ours)",
     "oracle_sweep": "Oracle sweep (knows the true map)",
     "random": "Random",
 }
+
+
+def label_of(row: dict) -> str:
+    """A row's label: its own (a planner's, with the options its tuning chose), else the
+    approach's."""
+    return row.get("label") or LABELS.get(row["approach"], row["approach"])
 
 
 # Held-out returns Table 1's agents are timed to (its myopic and first-rule frontier rows).
@@ -156,7 +164,7 @@ def table_markdown(table: dict) -> str:
         paper = PAPER.get(r["approach"]) if r.get("paper_env", True) else None
         if r.get("not_run"):
             cells = [
-                LABELS.get(r["approach"], r["approach"]),
+                label_of(r),
                 "not run",
                 "",
                 "",
@@ -174,7 +182,7 @@ def table_markdown(table: dict) -> str:
                 else ([""] if multi else [])
             )
             cells = [
-                LABELS.get(r["approach"], r["approach"]),
+                label_of(r),
                 f"{r['mean']:.2f} ± {r['std']:.2f}",
                 f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}",
                 str(r["maps"]),
@@ -212,7 +220,7 @@ def detail_markdown(rows: list[dict], meta: dict) -> list[str]:
         for r in detail:
             train_s = r.get("train_seconds")
             head.append(
-                f"| {LABELS.get(r['approach'], r['approach'])} | {r['coverage']:.3f} | "
+                f"| {label_of(r)} | {r['coverage']:.3f} | "
                 f"{r['map_accuracy']:.3f} | "
                 f"{fmt(oracle - r['mean'] if oracle is not None else None)} | "
                 f"{fmt(bound - r['mean'] if bound is not None else None)} | "

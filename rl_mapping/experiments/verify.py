@@ -12,7 +12,6 @@ fast this machine ran that first approach). Exit 1 when a map's return differs.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable
@@ -22,12 +21,13 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from rl_mapping.config import EnvConfig
+from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
-from rl_mapping.runinfo import REPO
+from rl_mapping.runinfo import REPO, read_json
 
 ROOT = REPO
 RESULTS = ROOT / "results"
@@ -49,7 +49,7 @@ class Check:
 
 
 def agent_check(folder: Path) -> Check:
-    record = json.loads((folder / "eval.json").read_text())
+    record = read_json(folder / "eval.json")
     env = EnvConfig(**record["config"]["env"])
 
     def policy():
@@ -60,7 +60,12 @@ def agent_check(folder: Path) -> Check:
 
 
 def planner_check(name: str, record: dict) -> Check:
-    return Check(name, lambda: make_policy(name), EnvConfig(), record["returns"], record["seconds"])
+    """A planner row of returns.json, run with the policy options it was recorded with (its
+    tuned settings; a record without them ran the policy's defaults)."""
+    cfg = PolicyConfig(**record.get("policy_config", {"name": name}))
+    return Check(
+        name, lambda: make_policy(cfg.name, cfg), EnvConfig(), record["returns"], record["seconds"]
+    )
 
 
 def checks(results: Path | None = None, models: Path | None = None) -> list[Check]:
@@ -68,23 +73,39 @@ def checks(results: Path | None = None, models: Path | None = None) -> list[Chec
     results, models = results or RESULTS, models or MODELS
     file = results / RETURNS_FILE
     if not file.is_file():
-        raise SystemExit(f"{file} is missing: `make reproduce-table PUBLISH=1` writes it")
-    planners = json.loads(file.read_text())["returns"]
+        raise ConfigError(f"{file} is missing: `make reproduce-table PUBLISH=1` writes it")
+    planners = read_json(file).get("returns")
+    if not isinstance(planners, dict):
+        raise ConfigError(f'{file}: no "returns" record of the planners (not a returns.json)')
     found = [planner_check(name, planners[name]) for name in planners]
     found.sort(key=lambda c: c.seconds)
-    table = json.loads((results / "table.json").read_text())
+    table = read_json(results / "table.json")
     for row in table["rows"]:
         if row.get("not_run") or row["approach"] in planners:
             continue
-        for folder in sorted((models / row["approach"]).glob("seed*")):
+        folders = sorted((models / row["approach"]).glob("seed*"))
+        if not folders:
+            raise ConfigError(
+                f"{models / row['approach']}/seed*/eval.json: no such file (Table 1's "
+                f"{row['approach']} row has no shipped agents to check)"
+            )
+        for folder in folders:
             found.append(agent_check(folder))
     return found
 
 
 def compare(returns: list[float], committed: list[float]) -> float:
-    """The largest |difference| of a map's return from the committed one."""
+    """The largest |difference| of a map's return from the committed one; inf where either
+    is missing or not a finite number (NaN never passes as a match)."""
     n = len(returns)
-    return float(np.abs(np.asarray(returns) - np.asarray(committed[:n])).max())
+    try:
+        ours = np.asarray(returns, dtype=np.float64)
+        theirs = np.asarray(committed[:n], dtype=np.float64)
+    except (TypeError, ValueError):
+        return float("inf")
+    if len(theirs) < n or not (np.isfinite(ours).all() and np.isfinite(theirs).all()):
+        return float("inf")
+    return float(np.abs(ours - theirs).max())
 
 
 def bar_position(done: float, recorded: float, factor: float) -> tuple[int, float]:
@@ -152,4 +173,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except ConfigError as err:
+        print(f"verify: {err}", file=sys.stderr)
+        sys.exit(2)

@@ -21,8 +21,19 @@ def act(
     if greedy:
         return logits.argmax(1)
     if temperature != 1.0:  # π's own draws stay bit for bit those of before the option
-        logits = logits / temperature
+        logits = tempered(logits, temperature)
     return sample(torch.softmax(logits, dim=1), uniform)
+
+
+def tempered(logits: torch.Tensor, temperature: float) -> torch.Tensor:
+    """logits / T `[B, A]`, finite for every T > 0: a row that overflows float32 (T tiny
+    beside its logits, e.g. 1e-300) is shifted by its max first, so that its best move gets
+    logit 0 and the rest −inf: the draw is the argmax (exact ties shared), T → 0's limit.
+    Rows that do not overflow are the plain quotient, bit for bit."""
+    scaled = logits / temperature  # T below float32's range is 0 here: inf or NaN
+    # in float64 (where T itself is representable), then back: 0 for the best, −inf else
+    shifted = ((logits.double() - logits.amax(1, keepdim=True).double()) / temperature).float()
+    return torch.where(torch.isfinite(scaled).all(1, keepdim=True), scaled, shifted)
 
 
 def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.0):
@@ -83,6 +94,10 @@ class Searched:
             return self.weight
         return (self.weight_final - self.weight) / env.episode_length * env.t + self.weight
 
+    def working_bytes(self, cfg, batch: int) -> int:
+        """The search's buffers (`Horizon.working_bytes`)."""
+        return self.planner.working_bytes(cfg, batch)
+
     @property
     def bumps(self):
         """The planner's failed-move memory: a DAgger teacher or `Mistaken` records the move
@@ -95,7 +110,8 @@ class Searched:
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.planner.bumps.update(env)
         logits, _ = self.net(env.observe())
-        logits = logits / self.temperature + self.weight_at(env) * self.planner.move_scores(env)
+        logits = tempered(logits, self.temperature) if self.temperature != 1 else logits
+        logits = logits + self.weight_at(env) * self.planner.move_scores(env)
         if self.greedy:
             actions = logits.argmax(1)
         else:

@@ -123,7 +123,7 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
     """One lock-step batch of episodes: act (the teacher w.p. `p_teacher`, else the learner's
     draw from π), store the teacher's label of every state, `algo.replay` steps per env step.
     → (returns `[B]` list, agreement of the learner's draws with the labels, last loss)."""
-    B = env.num_envs
+    B, D = env.num_envs, env.num_agents
     episode_return = torch.zeros(B, device=env.device)
     agree, loss = 0.0, math.nan
     memory = getattr(teacher, "bumps", None)
@@ -132,11 +132,14 @@ def dagger_episodes(env, teacher, net, optimizer, replay, app: TrainApp, gen, p_
         label = teacher(env)
         with torch.no_grad():
             own = act(net, obs, env.action_noise())
-        teacher_acts = torch.rand(B, generator=gen).to(env.device) < p_teacher
+        # who acts is drawn per episode, for all its drones (D = 1: the draws of before)
+        teacher_acts = (torch.rand(B, generator=gen) < p_teacher).repeat_interleave(D)
+        teacher_acts = teacher_acts.to(env.device)
         actions = torch.where(teacher_acts, label, own)
         if app.algo.teacher_noise > 0:  # DART: some of the teacher's moves made at random
-            noisy = (torch.rand(B, generator=gen) < app.algo.teacher_noise).to(env.device)
-            wrong = torch.randint(env.cfg.num_actions, (B,), generator=gen).to(env.device)
+            noisy = (torch.rand(B, generator=gen) < app.algo.teacher_noise).repeat_interleave(D)
+            noisy = noisy.to(env.device)
+            wrong = torch.randint(env.cfg.num_actions, (B * D,), generator=gen).to(env.device)
             actions = torch.where(teacher_acts & noisy, wrong, actions)
         if memory is not None:  # the teacher remembers the move actually made
             memory.record(env, actions)

@@ -110,10 +110,16 @@ class Progress:
 
     episodes: int = 0  # per learner
     updates: int = 0
-    samples: int = 0  # per learner
+    samples: int = 0  # per learner, taken by this process (its samples per second)
+    samples_per_update: int = 0  # per learner: n_steps × its env rows
     eval_seconds: float = 0.0
     start: float = 0.0  # perf_counter when this process began training
     earlier_seconds: float = 0.0  # training seconds of the processes this run resumed from
+
+    def env_steps(self) -> int:
+        """Samples (env steps, one per drone row) of each learner over the whole run, a resumed
+        one included: TensorBoard's step for the update curves, restored with `updates`."""
+        return self.updates * self.samples_per_update
 
     def process_seconds(self) -> float:
         """Training wall-clock of this process so far, held-out evaluations excluded."""

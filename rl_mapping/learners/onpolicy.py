@@ -158,6 +158,7 @@ def train_many(
         disable=not cfg.progress,
     )
     progress.start = clock = time.perf_counter()
+    progress.samples_per_update = cfg.n_steps * (env.rows // len(learners))
     first_update = progress.updates
 
     with StopRequested() as stop:
@@ -171,7 +172,7 @@ def train_many(
             bar.update(progress.episodes - before)
             stats = [update_fn(learner, rollout, learner.run_dir, progress) for learner in learners]
             progress.updates += 1
-            progress.samples += cfg.n_steps * (env.rows // len(learners))
+            progress.samples += progress.samples_per_update
             rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
             log_update(learners, stats, progress, lr, clock, bar)
             if progress.updates == first_update + ETA_UPDATES:
@@ -320,7 +321,7 @@ def log_update(learners, stats, progress: Progress, lr: float, clock: float, bar
         return
     elapsed = time.perf_counter() - clock - progress.eval_seconds
     sps = progress.samples / elapsed if elapsed > 0 else 0.0
-    step = progress.samples  # env steps of each learner (samples, one per drone row)
+    step = progress.env_steps()  # of the whole run: a resumed run's curves carry on
     for learner, stat in zip(learners, stats, strict=True):
         if learner.logger:
             log = learner.logger

@@ -168,6 +168,6 @@ def stop_after_update(env, learners, progress, episode_return, signum) -> None:
         save(learner, progress, path, mid)
     raise Stopped(
         f"stopped at episode {progress.episodes}, update {progress.updates}; resume with "
-        f"train.resume={learners[0].run_dir} (or train.resume=true with the same hydra.run.dir)",
+        f"python train.py <the same overrides> train.resume={learners[0].run_dir}",
         signum,
     )

@@ -130,6 +130,7 @@ def train(
         total=cfg.episodes, unit="ep", desc=f"{app.arch.name} staggered", disable=not cfg.progress
     )
     progress.start = clock = time.perf_counter()
+    progress.samples_per_update = cfg.n_steps * E
     while progress.episodes < cfg.episodes:
         lr = learning_rate(cfg, progress.episodes)
         for group in learner.optimizer.param_groups:
@@ -139,7 +140,7 @@ def train(
         bar.update(progress.episodes - before)
         stats = update_fn(learner, rollout, learner.run_dir, progress)
         progress.updates += 1
-        progress.samples += cfg.n_steps * E
+        progress.samples += progress.samples_per_update
         rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
         log_update([learner], [stats], progress, lr, clock, bar)
         if progress.episodes > before:

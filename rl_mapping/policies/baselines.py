@@ -48,10 +48,13 @@ def box_sum(grid: torch.Tensor, radius: int) -> torch.Tensor:
     return total
 
 
-def at_targets(env: MappingEnv, grid: torch.Tensor, outside: float, moves: int) -> torch.Tensor:
-    """Value of `grid` `[B, N, N]` at the cell each of the first `moves` actions of each drone
-    aims at (`outside` where it leaves the map) → `[B·D, moves]`."""
-    padded = F.pad(env.rows_of(grid), (1, 1, 1, 1), value=outside)
+def at_targets(
+    env: MappingEnv, grid: torch.Tensor, outside: float, moves: int, per_row: bool = False
+) -> torch.Tensor:
+    """Value of `grid` `[B, N, N]` (or each drone's own `[B·D, N, N]` with `per_row`) at the
+    cell each of the first `moves` actions of each drone aims at (`outside` where it leaves
+    the map) → `[B·D, moves]`."""
+    padded = F.pad(grid if per_row else env.rows_of(grid), (1, 1, 1, 1), value=outside)
     side = env.size + 2
     deltas = env.moves[:moves]  # [A, 2] (row, col)
     target = env.pose[:, None, :] + deltas[None] + 1  # [B·D, A, 2] in padded coordinates

@@ -88,8 +88,12 @@ def evaluate(
 
     T = env_cfg.episode_length
     B = min(batch_size, episodes)
-    what = f"{B} envs at once (observations and noise)"
-    check_memory(evaluation_bytes(env_cfg, B), "eval.batch_size", what)
+    working = getattr(policy, "working_bytes", None)  # a planner's own buffers
+    planner = working(env_cfg, B) if working is not None else 0
+    what = f"{B} envs at once (observations and noise" + (
+        ", the planner's search)" if planner else ")"
+    )
+    check_memory(evaluation_bytes(env_cfg, B) + planner, "eval.batch_size", what)
     if not 1 <= episodes <= len(EVAL_EPISODES):
         raise ValueError(f"episodes={episodes}: the held-out range has {len(EVAL_EPISODES)} maps")
     returns, coverage, accuracy = [], [], []

@@ -21,12 +21,13 @@ from rl_mapping.eval_config import PULLS
 from rl_mapping.policies.baselines import bfs, first_best
 from rl_mapping.policies.planners import (
     FAR,
+    SETTLED_LOGIT,
     Bumps,
     expected_drop,
     one_hot,
     passable,
     prior_logit,
-    require_single_local,
+    require_env,
     unless_trapped,
 )
 
@@ -48,12 +49,16 @@ def richest_value(
     the passable cells y, of m(y) − `cost` · (passable steps from x to y), where m(y) is the
     entropy above `worth` nats in y's sensor window; −1e9 on impassable cells. `entropy`,
     `ok` `[B, N, N]`. Exact: a target more than max m / cost steps away is worth less than
-    standing still (m ≥ 0), so that many rounds of relaxation reach the fixed point."""
+    standing still (m ≥ 0), so that many rounds of relaxation reach the fixed point; and no
+    shortest path in an N×N grid has more than N² − 1 steps, so never more than N² rounds (a
+    tiny cost, 1e-300, would otherwise ask for 1e301)."""
     k = 2 * radius + 1
     rich = torch.where(entropy > worth, entropy, 0.0)
     mass = F.avg_pool2d(rich[:, None], k, 1, radius, count_include_pad=True)[:, 0] * (k * k)
     value = torch.where(ok, mass, -1e9)
-    for _ in range(math.ceil(k * k * math.log(2) / cost) + 1):
+    cells = entropy.shape[-1] * entropy.shape[-2]
+    reach = k * k * math.log(2) / cost  # inf for a cost that underflows the division
+    for _ in range(cells if reach >= cells else math.ceil(reach) + 1):
         p = F.pad(value, (1, 1, 1, 1), value=-1e9)
         best = torch.maximum(
             torch.maximum(p[:, :-2, 1:-1], p[:, 2:, 1:-1]),
@@ -113,10 +118,20 @@ class Horizon:
         self.worth_nats = WORTH_NATS  # the terminal pull's targets: cells above this entropy
         self.bumps = Bumps()
 
+    def working_bytes(self, cfg, batch: int) -> int:
+        """The peak of `scores`' buffers for `batch` envs of `cfg`: per env and sequence, the
+        patch's read counts (float32), gains (float64, twice while one replaces the other),
+        a mask and the landed cells (bool) over S² = (2(H + r) + 1)² cells, and the reads'
+        indices (int64) and ones (float32) over H·K cells."""
+        H, r = self.horizon, cfg.sensor_radius
+        side, K = 2 * (H + r) + 1, (2 * r + 1) ** 2
+        Q = 4 * 3 ** (H - 1)
+        return batch * Q * ((4 + 8 + 8 + 1 + 1) * side * side + (8 + 4) * H * K)
+
     def reset(self, env: MappingEnv) -> None:
-        require_single_local(env, "horizon")
+        require_env(env, "horizon")
         self.bumps.reset(env)
-        self.logit = prior_logit(env.cfg)
+        self.logit = prior_logit(env.cfg, env.device)
         H, radius = self.horizon, env.sensor.radius  # type: ignore[attr-defined]
         self.reach = reach = H + radius  # patch radius around the drone
         side = 2 * reach + 1
@@ -187,7 +202,10 @@ class Horizon:
         landed = torch.zeros(B, Q, lo.shape[1], dtype=torch.bool, device=env.device)
         landed.scatter_(2, pos, True)
 
-        p_true = belief.logodds_to_prob(lo + self.logit)
+        logit = self.logit  # a structured prior's cells: patched like the belief
+        if isinstance(logit, torch.Tensor):
+            logit = self.patch(logit.expand(B, -1, -1), pose, SETTLED_LOGIT)
+        p_true = belief.logodds_to_prob(lo + logit)
         gain = torch.zeros(B, Q, lo.shape[1], dtype=torch.float64, device=env.device)
         for k in range(1, H + 1):
             drop_k = expected_drop(lo, k, sensor.logodds_step, sensor.accuracy, p_true)

@@ -17,13 +17,12 @@ Policies with memory are objects with `reset(env)` (called by the harness after 
 `env.reset`) and `__call__(env) -> actions [B·D]`; their state is `[B, ...]` tensors tied to
 the episodes of the batch, so returns do not depend on the batch size. Every search is a
 batched breadth-first search (`bfs`): repeated min-plus relaxation of the whole grid, no Python
-loop over envs or cells. The sweep and the horizon planner are for one drone
-(env.num_agents = 1) and the local sensor; frontier works with several drones.
+loop over envs or cells. The sweeps are in rl_mapping.policies.sweeps, the horizon planner
+in rl_mapping.policies.horizon; frontier works with several drones.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import torch
@@ -31,7 +30,7 @@ import torch
 from rl_mapping.config import EnvConfig
 from rl_mapping.env import belief
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.env.maps import occupancy_prior
+from rl_mapping.env.maps import cell_prior, occupancy_prior
 from rl_mapping.env.sensors import LocalSensor
 from rl_mapping.policies.baselines import (
     UNCERTAIN_LOGODDS,
@@ -44,27 +43,41 @@ from rl_mapping.policies.baselines import (
 
 # A distance standing for "unreachable" where inf would tie or poison arithmetic.
 FAR = 1e6
+# The logit of a cell the prior settles (a maze's room or lattice wall): finite, so that a
+# belief of ±inf (the own cell, the outside) adds to it without NaN; σ(±30) is 1e-13 from 0/1.
+SETTLED_LOGIT = 30.0
 
 
 # ---------------------------------------------------------------------- pure maths
-def prior_logit(cfg: EnvConfig) -> float:
-    """logit of the map prior's mean occupancy (paper: log(0.1 / 0.9) = −2.197), clamped so
-    that a prior of 0 or 1 stays finite."""
-    p = min(max(occupancy_prior(cfg), 1e-6), 1.0 - 1e-6)
-    return math.log(p / (1.0 - p))
+def prior_logit(cfg: EnvConfig, device: torch.device | str = "cpu") -> float | torch.Tensor:
+    """logit of the map prior's occupancy: one number where every cell has the same prior
+    (paper: log(0.1 / 0.9) = −2.197, clamped so that a prior of 0 or 1 stays finite), else
+    each cell's `[N, N]` float64 on `device` (a maze's lattice: rooms −30, walls +30).
+
+    A planner may read the map family's prior (the config names it), never the true map."""
+    cells = cell_prior(cfg)
+    if cells is None:
+        p = min(max(occupancy_prior(cfg), 1e-6), 1.0 - 1e-6)
+        return math.log(p / (1.0 - p))
+    logit = torch.log(cells / (1.0 - cells)).clamp(-SETTLED_LOGIT, SETTLED_LOGIT)  # ±inf: ±30
+    return logit.to(device)
 
 
-def passable(logodds: torch.Tensor, logit: float, blocked: torch.Tensor) -> torch.Tensor:
+def passable(
+    logodds: torch.Tensor, logit: float | torch.Tensor, blocked: torch.Tensor
+) -> torch.Tensor:
     """Cells believed free on the most likely map, judged from the posterior with the prior:
-    `logodds + logit < 0` and no failed move into them. `[...]`, `[...]` bool → `[...]` bool.
+    `logodds + logit < 0` and no failed move into them. `[..., N, N]`, a float or `[N, N]`,
+    `[..., N, N]` bool → `[..., N, N]` bool.
     (+inf, the outside or a certain building, is never passable.)"""
     return (logodds + logit < 0) & ~blocked
 
 
-def towards(env: MappingEnv, dist: torch.Tensor) -> torch.Tensor:
-    """The move to the neighbour with the smallest `dist` `[B, N, N]`; ties to the lowest
-    action, action 0 when no neighbour is reachable. → `[B·D]` long."""
-    return first_best(-at_targets(env, dist, torch.inf, 4).clamp(max=FAR))
+def towards(env: MappingEnv, dist: torch.Tensor, per_row: bool = False) -> torch.Tensor:
+    """The move to the neighbour with the smallest `dist` `[B, N, N]` (each drone's own
+    `[B·D, N, N]` with `per_row`); ties to the lowest action, action 0 when no neighbour is
+    reachable. → `[B·D]` long."""
+    return first_best(-at_targets(env, dist, torch.inf, 4, per_row).clamp(max=FAR))
 
 
 def unless_trapped(
@@ -149,14 +162,14 @@ class Bumps:
         self._pose = None
 
 
-def require_single_local(env: MappingEnv, name: str) -> None:
-    from rl_mapping.config import ConfigError
+def require_env(env: MappingEnv, name: str) -> None:
+    """Refuse (ConfigError, one line) an env that policy `name` cannot plan for
+    (config.policy_env_problem: one drone, the local sensor)."""
+    from rl_mapping.config import ConfigError, policy_env_problem
 
-    if env.num_agents != 1 or not isinstance(env.sensor, LocalSensor):
-        raise ConfigError(
-            f"policy {name} plans for one drone with the local sensor: got "
-            f"env.num_agents={env.num_agents}, env.sensor={env.cfg.sensor!r}"
-        )
+    problem = policy_env_problem(name, env.num_agents, env.cfg.sensor)
+    if problem is not None:
+        raise ConfigError(problem)
 
 
 # ---------------------------------------------------------------------- frontier
@@ -171,7 +184,7 @@ def nearest_uncertain(env: MappingEnv, ok: torch.Tensor, blocked: torch.Tensor) 
     return towards(env, dist)
 
 
-def pose_value(env: MappingEnv, logit: float) -> torch.Tensor:
+def pose_value(env: MappingEnv, logit: float | torch.Tensor) -> torch.Tensor:
     """Expected entropy drop of standing on each cell once: its own entropy (it becomes known
     free) plus one reading of each other cell of the window, read under the posterior with
     the prior. `[B, N, N]`."""
@@ -190,26 +203,34 @@ class Frontier:
     utility "gain" (the default): go to the cell with the best expected drop of standing
     there (`pose_value`) minus `distance_cost` nats per step of the shortest path to it (one
     drone, local sensor; otherwise "nearest"). "nearest": go to the nearest cell no reading
-    has settled yet. A sensor that turns first looks around (`baselines.look_around`). The
+    has settled yet. Several drones (gain) take their targets in index order, each cell
+    within `claim_radius` of a target already taken worth nothing to the later ones
+    (`assigned_moves`), so that they spread out. A sensor that turns first looks around
+    (`baselines.look_around`) and goes to the nearest new cell. The
     old rule (passable: log-odds ≤ 0, no memory) is `baselines.frontier`
     (policy=frontier_classic).
     """
 
-    def __init__(self, utility: str = "gain", distance_cost: float = 0.1):
+    def __init__(self, utility: str = "gain", distance_cost: float = 0.1, claim_radius: int = 2):
         self.utility = utility
         self.distance_cost = distance_cost
+        self.claim_radius = claim_radius
         self.bumps = Bumps()
 
     def reset(self, env: MappingEnv) -> None:
         self.bumps.reset(env)
-        self.logit = prior_logit(env.cfg)
+        self.logit = prior_logit(env.cfg, env.device)
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         self.bumps.update(env)
         blocked = self.bumps.blocked
         ok = passable(env.belief_logodds, self.logit, blocked)
-        if self.utility == "gain" and env.num_agents == 1 and not env.turning:
-            move = best_target_move(env, ok, pose_value(env, self.logit), self.distance_cost)
+        if self.utility == "gain" and not env.turning:
+            value = pose_value(env, self.logit)
+            if env.num_agents == 1:
+                move = best_target_move(env, ok, value, self.distance_cost)
+            else:
+                move = assigned_moves(env, ok, value, self.distance_cost, self.claim_radius)
         else:
             move = nearest_uncertain(env, ok, blocked)
         move = unless_trapped(env, move, ok, blocked)
@@ -230,160 +251,23 @@ def best_target_move(
     return towards(env, bfs(one_hot(target, N), ok, until=one_hot(env.cell_index(), N)))
 
 
-# ---------------------------------------------------------------------- sweep
-def lanes(size: int, radius: int) -> list[int]:
-    """Lane rows of a sweep: 2r + 1 apart from row r, so that each row is within r of one
-    lane, and the last row if the spacing leaves it out (N = 25, r = 1: 1, 4, ..., 22, 24)."""
-    rows = list(range(radius, size, 2 * radius + 1))
-    if rows[-1] + radius < size - 1:
-        rows.append(size - 1)
-    return rows
-
-
-def sweep_patterns(size: int, radius: int) -> torch.Tensor:
-    """The eight boustrophedon orders of the lane cells, `[8, M]` flat cell indices.
-
-    Pattern 4·transpose + 2·mirror + flip: lanes along rows (transpose 0) or columns, taken
-    from the top (mirror 0) or the bottom, the first lane run left to right (flip 0) or right
-    to left, each next lane in the other direction.
-    """
-    base = lanes(size, radius)
-    patterns = []
-    for transpose, mirror, flip in itertools.product((0, 1), repeat=3):
-        cells = []
-        for i, lane in enumerate(base):
-            row = size - 1 - lane if mirror else lane
-            cols = list(range(size))
-            if (i + flip) % 2:
-                cols.reverse()
-            cells += [(c, row) if transpose else (row, c) for c in cols]
-        patterns.append([r * size + c for r, c in cells])
-    return torch.tensor(patterns)
-
-
-def first_pattern(patterns: torch.Tensor, pose: torch.Tensor, size: int) -> torch.Tensor:
-    """For each start pose `[B, 2]`, the pattern whose first lane cell is nearest (Manhattan),
-    ties to the lowest pattern. → `[B]` long."""
-    first = patterns[:, 0].to(pose.device)
-    rows, cols = first // size, first % size
-    dist = (pose[:, :1] - rows).abs() + (pose[:, 1:] - cols).abs()  # [B, 8]
-    return first_best(-dist.double())
-
-
-class Sweep:
-    """Boustrophedon sweep over lanes 2r + 1 apart, then frontier.
-
-    At reset each episode takes the sweep pattern whose first lane cell is nearest its start.
-    Each step the next lane cell still worth visiting (not known free, passable, reachable)
-    becomes the target, and the drone takes a shortest path to it around believed buildings;
-    a lane cell passed over as impassable or unreachable is skipped for good. When the lanes
-    are done, `Frontier` takes over. With `carry_on` (ours; off by default, the tables'
-    sweep), standing on a lane cell less than one lane spacing (2r + 1) past the next one (a
-    detour around a building came out there) moves the sweep on past it, instead of back to
-    the cells the detour skipped. With `replan`, nothing of its progress is kept: each step
-    takes the pattern whose remaining lane cells make the shortest tour from the drone (a
-    teacher whose every decision a student can see the grounds of). `oracle=True` judges
-    passability from the true map (the sensing stays noisy): the reference for what perfect
-    knowledge of the map is worth.
-    """
-
-    def __init__(self, oracle: bool = False, carry_on: bool = False, replan: bool = False):
-        self.oracle = oracle
-        self.carry_on = carry_on
-        self.replan = replan
-        self.frontier = Frontier()
-        self.bumps = self.frontier.bumps  # one memory, shared with the fallback
-
-    def reset(self, env: MappingEnv) -> None:
-        require_single_local(env, "oracle_sweep" if self.oracle else "sweep")
-        self.frontier.reset(env)
-        radius = env.sensor.radius  # type: ignore[attr-defined]
-        self.spacing = 2 * radius + 1
-        self.patterns = sweep_patterns(env.size, radius).to(env.device)
-        self.pattern = first_pattern(self.patterns, env.pose, env.size)
-        self.next = torch.zeros(env.num_envs, dtype=torch.long, device=env.device)
-        self.unreachable = torch.zeros(
-            env.num_envs, env.size**2, dtype=torch.bool, device=env.device
-        )
-
-    def replanned(self, env: MappingEnv, ok: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """The pattern whose remaining lane cells (not known free, passable, not found
-        unreachable) make the shortest tour from the drone (Manhattan steps, in the pattern's
-        order), and its first remaining cell: → target cells `[B]`, whether any is left `[B]`."""
-        N, B = env.size, env.num_envs
-        cells = self.patterns  # [8, M]
-        P, M = cells.shape
-        flat_lo = env.belief_logodds.flatten(1)
-        remaining = (
-            (flat_lo[:, cells] > -torch.inf) & ok.flatten(1)[:, cells] & ~self.unreachable[:, cells]
-        )  # [B, 8, M]
-        order = torch.arange(M, device=env.device)
-        last = torch.where(remaining, order, -1).cummax(-1).values  # last remaining index <= j
-        prev = torch.cat([torch.full_like(last[..., :1], -1), last[..., :-1]], -1)
-        rows, cols = (cells // N).expand(B, P, M), (cells % N).expand(B, P, M)
-        prev_c = prev.clamp(min=0)
-        hop = (rows - rows.gather(2, prev_c)).abs() + (cols - cols.gather(2, prev_c)).abs()
-        tour = torch.where(remaining & (prev >= 0), hop, 0).sum(-1).double()  # [B, 8]
-        first = remaining.to(torch.uint8).argmax(-1)  # [B, 8]
-        pose = env.pose
-        start = (rows.gather(2, first[..., None])[..., 0] - pose[:, :1]).abs() + (
-            cols.gather(2, first[..., None])[..., 0] - pose[:, 1:]
-        ).abs()
-        left = remaining.any(-1)
-        tour = torch.where(left, tour + start, torch.inf)
-        pattern = first_best(-tour)  # [B]
-        target = cells[pattern, first.gather(1, pattern[:, None])[:, 0]]
-        return target, left.any(-1)
-
-    def __call__(self, env: MappingEnv) -> torch.Tensor:
-        self.bumps.update(env)
-        N, logodds = env.size, env.belief_logodds
-        if self.oracle:
-            ok = ~env.maps
-        else:
-            ok = passable(logodds, self.frontier.logit, self.bumps.blocked)
-        here = one_hot(env.cell_index(), N)
-        if self.replan:
-            target, left = self.replanned(env, ok)
-            dist = bfs(one_hot(target, N), ok, until=here)
-            reachable = torch.isfinite(dist[here])
-            stuck = (left & ~reachable)[:, None]  # a lane cell it cannot reach: skipped for good
-            at = target[:, None]
-            self.unreachable.scatter_(1, at, self.unreachable.gather(1, at) | stuck)
-            return self.follow(env, dist, left & reachable, ok)
-        lane_cells = self.patterns[self.pattern]  # [B, M]
-        order = torch.arange(lane_cells.shape[1], device=env.device)
-        lane_belief = logodds.flatten(1).gather(1, lane_cells)
-        if self.carry_on:  # a lane cell stood on just ahead moves the sweep on past it
-            ahead = (order >= self.next[:, None]) & (order < self.next[:, None] + self.spacing)
-            stood = (lane_belief == -torch.inf) & ahead
-            furthest = torch.where(stood, order, -1).amax(1)
-            self.next = torch.maximum(self.next, furthest + 1)
-        worth = (
-            (lane_belief > -torch.inf)
-            & ok.flatten(1).gather(1, lane_cells)
-            & (order >= self.next[:, None])
-        )
-        left = worth.any(1)
-        self.next = torch.where(left, worth.to(torch.uint8).argmax(1), lane_cells.shape[1])
-        target = lane_cells.gather(1, self.next.clamp(max=lane_cells.shape[1] - 1)[:, None])[:, 0]
-        dist = bfs(one_hot(target, N), ok, until=here)
-        # A lane cell the drone cannot reach is skipped for good (from the next step on).
-        reachable = torch.isfinite(dist[here])
-        self.next = torch.where(left & ~reachable, self.next + 1, self.next)
-        left = left & reachable
-        return self.follow(env, dist, left, ok)
-
-    def follow(
-        self, env: MappingEnv, dist: torch.Tensor, left: torch.Tensor, ok: torch.Tensor
-    ) -> torch.Tensor:
-        """Along `dist` to the target where a lane cell is `left`, else frontier's nearest
-        uncertain cell; never into a trap; the move noted for the collision memory."""
-        actions = towards(env, dist)
-        if not bool(left.all()):
-            done = nearest_uncertain(env, ok, self.bumps.blocked)
-            actions = torch.where(left, actions, done)
-        if not self.oracle:
-            actions = unless_trapped(env, actions, ok, self.bumps.blocked)
-        self.bumps.record(env, actions)
-        return actions
+def assigned_moves(
+    env: MappingEnv, ok: torch.Tensor, value: torch.Tensor, distance_cost: float, claim: int
+) -> torch.Tensor:
+    """Several drones' moves towards targets assigned one drone at a time: drone d takes the
+    cell maximising value − distance_cost·steps from it, then every cell within `claim`
+    (Chebyshev) of that target is worth 0 to the drones after it, so that two drones do not
+    chase the same ground. value, ok `[B, N, N]` → `[B·D]`. A loop over the D drones."""
+    N, D = env.size, env.num_agents
+    cells = env.episode_of_row(env.cell_index())  # [B, D]
+    dists = []
+    for d in range(D):
+        here = one_hot(cells[:, d], N)
+        steps = bfs(here, ok)
+        reach = torch.isfinite(steps) & (steps > 0)
+        target = torch.where(reach, value - distance_cost * steps, -FAR).flatten(1).argmax(1)
+        goal = one_hot(target, N)
+        dists.append(bfs(goal, ok, until=here))
+        claimed = box_sum(goal.to(value.dtype), claim) > 0
+        value = torch.where(claimed, 0.0, value)
+    return towards(env, torch.stack(dists, 1).flatten(0, 1), per_row=True)

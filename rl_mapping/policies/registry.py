@@ -15,17 +15,18 @@ import torch
 from rl_mapping.config import POLICY_NAMES, check_registry
 from rl_mapping.policies import baselines
 from rl_mapping.policies.horizon import Horizon
-from rl_mapping.policies.planners import Frontier, Sweep
+from rl_mapping.policies.planners import Frontier
+from rl_mapping.policies.sweeps import Sweep
 
 POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "myopic": lambda cfg: baselines.myopic,  # cfg: a PolicyConfig, or None
     "infogain": lambda cfg: baselines.infogain,
     "random": lambda cfg: baselines.random,
     "frontier_classic": lambda cfg: baselines.frontier,
-    "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost")),
-    "sweep": lambda cfg: Sweep(**options(cfg, "carry_on")),
+    "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost", "claim_radius")),
+    "sweep": lambda cfg: Sweep(**options(cfg, "carry_on", "lane_spacing")),
     "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost", "pull", "truncate")),
-    "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on")),
+    "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on", "lane_spacing")),
     "sweep_replan": lambda cfg: Sweep(replan=True),
     "oracle_sweep_replan": lambda cfg: Sweep(oracle=True, replan=True),
 }
@@ -58,6 +59,10 @@ class Mistaken:
     def __init__(self, policy: baselines.Policy, share: float):
         self.policy, self.share = policy, share
         self.memory = getattr(policy, "bumps", None)
+
+    def working_bytes(self, cfg, batch: int) -> int:
+        working = getattr(self.policy, "working_bytes", None)
+        return working(cfg, batch) if working is not None else 0
 
     def reset(self, env) -> None:
         reset = getattr(self.policy, "reset", None)

@@ -1,0 +1,59 @@
+# Every setting's planners tuned like a learner's levers: each grid point evaluated on the
+# setting's validation maps (eval.seed `validation_seed`), the best mean chosen; the test maps
+# (eval.seed 0) are never read here. `make tune` writes results/tuning/<setting>.json (every
+# point: mean, std, seconds a map) and results/tuning/README.md; the tables build each
+# planner row from `base` + its chosen point (rl_mapping.experiments.tuning.tuned).
+validation_seed: 1
+maps: 200
+settings:
+  paper:  # the paper's prior and local sensor, one drone
+    env: {}
+    planners:
+      horizon4:  # the no-net H=4 search with the richest pull and truncation
+        base: {name: horizon, horizon: 4, pull: richest, truncate: true}
+        grid: {distance_cost: [0.1, 0.2, 0.3, 0.5]}
+      frontier:
+        base: {name: frontier}
+        grid: {distance_cost: [0.05, 0.1, 0.2]}
+  maze:  # Prim's mazes; planners read the maze family's lattice prior (maps.cell_prior)
+    env: {map: prims}
+    planners:
+      frontier:
+        base: {name: frontier}
+        grid: {distance_cost: [0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.4]}
+      sweep_carry_on:
+        base: {name: sweep, carry_on: true}
+        grid: {lane_spacing: [2, 3, 4]}
+      horizon:
+        base: {name: horizon}
+        grid: {distance_cost: [0.05, 0.1, 0.3]}
+  range:  # the fan sensor (5 cells, 90°, occluded, turning by 30°)
+    env: {sensor: range, num_actions: 6}
+    planners:
+      sweep_carry_on:
+        base: {name: sweep, carry_on: true}
+        grid: {lane_spacing: [4, 5, 6, 7]}
+      sweep:
+        base: {name: sweep}
+        grid: {lane_spacing: [4, 5, 6, 7]}
+      oracle_sweep:
+        base: {name: oracle_sweep, carry_on: true}
+        grid: {lane_spacing: [4, 5, 6]}
+  drones2:  # two drones sharing one belief, the paper's prior and sensor
+    env: {num_agents: 2}
+    planners:
+      sweep_carry_on:  # the lanes split between the drones (planners.team_lanes)
+        base: {name: sweep, carry_on: true}
+        grid: {lane_spacing: [2, 3, 4]}
+      frontier:  # targets assigned drone by drone (planners.assigned_moves)
+        base: {name: frontier}
+        grid: {claim_radius: [0, 2, 4], distance_cost: [0.02, 0.05, 0.1, 0.2]}
+  drones4:
+    env: {num_agents: 4}
+    planners:
+      sweep_carry_on:
+        base: {name: sweep, carry_on: true}
+        grid: {lane_spacing: [2, 3, 4]}
+      frontier:
+        base: {name: frontier}
+        grid: {claim_radius: [0, 2, 4], distance_cost: [0.02, 0.05, 0.1, 0.2]}

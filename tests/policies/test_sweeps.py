@@ -1,0 +1,137 @@
+"""rl_mapping/policies/planners.py: the fan sensor's sweep, tuned lane spacings, the maze
+prior in the planners and several drones' assigned targets, on cases worked by hand."""
+
+import math
+
+import torch
+
+from rl_mapping.config import EnvConfig
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.policies.planners import (
+    SETTLED_LOGIT,
+    Frontier,
+    assigned_moves,
+    passable,
+    prior_logit,
+)
+from rl_mapping.policies.sweeps import (
+    Sweep,
+    fan_lanes,
+    fan_sweep_patterns,
+    lanes,
+    sweep_lanes,
+    sweep_patterns,
+    turn_steps,
+    turn_towards,
+)
+
+
+def test_fan_lanes_by_hand():
+    assert fan_lanes(25, 6) == ([0, 6, 12, 18, 24], [21, 15, 9, 3])
+    assert fan_lanes(25, 5) == ([0, 5, 10, 15, 20], [22, 17, 12, 7, 2])
+    assert fan_lanes(10, 4) == ([0, 4, 8], [6, 2])  # 8 + 2 = 10 is off the map
+
+
+def test_fan_patterns_face_the_unswept_side():
+    assert fan_lanes(7, 4) == ([0, 4], [6, 2])
+    cells, headings = fan_sweep_patterns(7, 4)
+    assert cells.shape == headings.shape == (8, 4 * 7)
+    # pattern 0 (rows, from the top, first lane left to right): row 0 → facing south (9)
+    assert cells[0, :7].tolist() == list(range(7))
+    assert headings[0, :14].tolist() == [9] * 14
+    assert cells[0, 7:14].tolist() == [4 * 7 + c for c in reversed(range(7))]
+    assert headings[0, 14:].tolist() == [3] * 14  # back up on rows 6 and 2, facing north
+    assert cells[0, 14:21].tolist() == [6 * 7 + c for c in range(7)]
+    assert cells[0, 21:].tolist() == [2 * 7 + c for c in reversed(range(7))]
+    # mirrored (from the bottom): row 6 first, facing north; transposed: columns, east/west
+    assert cells[2, 0].item() == 6 * 7 and headings[2, 0].item() == 3
+    assert cells[4, :7].tolist() == [r * 7 for r in range(7)] and headings[4, 0].item() == 0
+    for p in range(8):  # every pattern visits each lane cell once
+        assert len(set(cells[p].tolist())) == cells.shape[1]
+
+
+def test_turns_go_the_short_way():
+    heading = torch.tensor([0, 0, 0, 9, 3])
+    wanted = torch.tensor([3, 9, 6, 0, 3])
+    assert turn_steps(heading, wanted).tolist() == [3, 3, 6, 3, 0]
+    assert turn_towards(heading, wanted)[:4].tolist() == [4, 5, 4, 4]  # 4: +30°, 5: −30°
+
+
+def test_lane_spacing_of_the_local_sweep():
+    assert torch.equal(sweep_lanes(25, 1, 3), sweep_patterns(25, 1))  # the default, bit for bit
+    assert lanes(25, 1, 4) == [1, 5, 9, 13, 17, 21, 24]
+
+
+def range_env(poses, headings, maps=None, size=12, length=40):
+    cfg = EnvConfig(size=size, sensor="range", num_actions=6, episode_length=length)
+    env = MappingEnv(cfg, len(poses))
+    if maps is None:
+        maps = torch.zeros(len(poses), size, size, dtype=torch.bool)
+    env.reset(seed=0, maps=maps, poses=torch.tensor(poses))
+    env.heading = torch.tensor(headings)
+    return env
+
+
+def first_pattern_of(env):
+    sweep = Sweep(lane_spacing=6)
+    sweep.reset(env)
+    return sweep.pattern.item()
+
+
+def test_the_range_sweep_turns_to_its_lane_heading_then_runs_the_lane():
+    # at the corner facing west: pattern 0 (row 0, facing south: 3 turns) is nearer than
+    # pattern 4 (column 0, facing east: 6 turns); facing east it would take pattern 4
+    assert first_pattern_of(range_env([[0, 0]], [0])) == 4
+    env = range_env([[0, 0]], [6])
+    sweep = Sweep(lane_spacing=6)
+    sweep.reset(env)
+    assert sweep.pattern.item() == 0
+    actions = []
+    for _ in range(6):
+        a = sweep(env)
+        actions.append(a.item())
+        env.step(a)
+    assert actions == [4, 4, 4, 2, 2, 2]  # three left turns to south, then along row 0
+    assert env.heading.item() == 9 and env.pose.tolist() == [[0, 3]]
+
+
+def test_the_range_sweep_gains_on_the_frontier_and_the_oracle_on_both():
+    from rl_mapping.policies.evaluation import evaluate
+
+    cfg = EnvConfig(sensor="range", num_actions=6)
+    sweep = evaluate(Sweep(carry_on=True, lane_spacing=5), cfg, 12, seed=7, progress=False)
+    front = evaluate(Frontier(), cfg, 12, seed=7, progress=False)
+    oracle = evaluate(Sweep(True, True, lane_spacing=5), cfg, 12, seed=7, progress=False)
+    assert sweep["mean"] > front["mean"] + 40  # ~376 against ~283 on 200 validation maps
+    assert oracle["mean"] >= sweep["mean"]
+
+
+def test_planners_read_the_maze_lattice_not_the_true_maze():
+    cfg = EnvConfig(size=5, map="prims")
+    logit = prior_logit(cfg)
+    assert isinstance(logit, torch.Tensor) and logit.shape == (5, 5)
+    assert logit[0, 0] == -SETTLED_LOGIT and logit[1, 1] == SETTLED_LOGIT
+    assert abs(logit[0, 1].item() - math.log(0.5)) < 1e-9  # p = 1/3: log((1/3) / (2/3))
+    # a lattice wall is impassable before any reading; a room is passable even after one
+    # "occupied" reading (+1.39) and the own cell (−inf) stays finite-safe
+    lo = torch.zeros(5, 5)
+    lo[0, 2] = math.log(4)
+    lo[0, 0] = -math.inf
+    ok = passable(lo, logit, torch.zeros(5, 5, dtype=torch.bool))
+    assert not ok[1, 1] and ok[0, 2] and ok[0, 0] and ok[0, 1]
+    assert not torch.isnan(lo + logit).any()
+
+
+def test_two_drones_do_not_chase_the_same_ground():
+    # both drones at (4, 4) of a free 9×9 map; worth: 5 at (4, 7), 4 at (4, 6), 3 at (4, 1)
+    size = 9
+    env = MappingEnv(EnvConfig(size=size, num_agents=2, episode_length=30), 1)
+    maps = torch.zeros(1, size, size, dtype=torch.bool)
+    env.reset(seed=0, maps=maps, poses=torch.tensor([[4, 4], [4, 4]]))
+    value = torch.zeros(1, size, size, dtype=torch.float64)
+    value[0, 4, 7], value[0, 4, 6], value[0, 4, 1] = 5.0, 4.0, 3.0
+    ok = torch.ones(1, size, size, dtype=torch.bool)
+    # drone 0 takes (4, 7) (right: 2); with claim 0 drone 1 takes the next best, (4, 6), also
+    # right; with claim 2 that cell is within 2 of a taken target: it goes left (3)
+    assert assigned_moves(env, ok, value, 0.1, 0).tolist() == [2, 2]
+    assert assigned_moves(env, ok, value, 0.1, 2).tolist() == [2, 3]
