@@ -15,15 +15,21 @@ from typing import Any
 REPO = Path(__file__).resolve().parent.parent
 
 
+# What `-dirty` does not look at: the generated records and pages. A table written while an
+# earlier one of the same command changed results/ was still made by the committed code.
+NOT_CODE = (":(exclude)results", ":(exclude)docs", ":(exclude)README.md")
+
+
 def git_revision() -> str:
-    """`git describe`-like revision of the code, with `-dirty` when the tree has changes."""
+    """`git describe`-like revision of the code, with `-dirty` when the code (anything but
+    results/, docs/ and README.md) has uncommitted changes."""
     root = REPO
     try:
         rev = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, check=True
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", ".", *NOT_CODE],
             cwd=root,
             capture_output=True,
             text=True,
