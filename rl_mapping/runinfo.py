@@ -154,3 +154,28 @@ def say(message: str, file=None) -> None:
 
     print(message, file=file or sys.stdout, flush=True)
     logging.getLogger("rl_mapping").info(message)
+
+
+def duration(seconds: float) -> str:
+    """A span in the unit a person reads: 42 s, 2.5 min, 3.1 h, 2.4 days."""
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 90 * 60:
+        return f"{seconds / 60:.1f} min"
+    if seconds < 48 * 3600:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.1f} days"
+
+
+def busy_note() -> str:
+    """ " (the machine is busy: load 6.3 on 2 cores; idle, it runs faster)" when the 1-minute
+    load average is above the core count, else ""."""
+    import os
+
+    try:
+        load, cores = os.getloadavg()[0], os.cpu_count() or 1
+    except OSError:
+        return ""
+    if load <= cores:
+        return ""
+    return f" (the machine is busy: load {load:.1f} on {cores} cores; idle, it runs faster)"

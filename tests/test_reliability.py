@@ -92,7 +92,7 @@ def test_sigint_saves_a_checkpoint_then_resume_matches(tmp_path, uninterrupted):
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
-    assert "train.resume=true" in err
+    assert f"train.resume={run_dir}" in err  # one resume instruction, the one usage.md gives
     proc = start_train(run_dir, 400)
     out, err = proc.communicate(timeout=300)
     assert proc.returncode == 0, err

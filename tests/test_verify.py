@@ -57,22 +57,28 @@ def test_maps_out_of_range_are_refused():
     assert stop.value.code == 2
 
 
-def test_the_progress_bar_never_runs_past_its_total_when_the_pace_changes():
-    # The case `make verify` met: a slow start (pace 2×), then fast approaches (pace 0.5×):
-    # the bar's position, at this pace, must stay within the re-estimated total.
-    import io
+def test_the_estimate_is_the_recorded_rest_at_this_machines_pace():
+    pace = verify.Pace(recorded_total=100.0)
+    assert pace.factor == 1.0 and pace.left() == 100.0
+    pace.add(recorded=10.0, took=20.0)  # twice as slow as the table's machine
+    assert pace.factor == 2.0 and pace.left() == 180.0
+    pace.add(recorded=90.0, took=90.0)
+    assert pace.left() == 0.0
 
-    from tqdm import tqdm
 
-    recorded, done = 100.0, 0.0
-    bar = tqdm(total=100, bar_format="{n:.0f}/{total:.0f} s", disable=False, file=io.StringIO())
-    for expected, factor in [(10.0, 2.0), (30.0, 1.2), (40.0, 0.6), (20.0, 0.5)]:
-        done += expected
-        bar.total, bar.n = verify.bar_position(done, recorded, factor)
-        assert bar.n <= bar.total
-        assert str(bar)  # formats (tqdm drops a total the position has passed)
-    assert verify.bar_position(100.0, 100.0, 0.5) == (50, 50.0)
+def test_a_check_in_chunks_gives_the_returns_of_one_run(results):
+    check = verify.checks(results)[0]
+    whole = evaluate(check.policy(), check.env, 4)["returns"]
+    verify.CHUNK, chunk = 3, verify.CHUNK
+    try:
+        from tqdm import tqdm
 
+        with tqdm(total=4, disable=True) as bar:
+            first = verify.run_check(check, 1, verify.Pace(1.0), bar)
+            rest = verify.run_check(check, 4, verify.Pace(1.0), bar, first=1, returns=first)
+    finally:
+        verify.CHUNK = chunk
+    assert rest == whole
 
 def test_a_nan_or_a_missing_return_is_a_difference_never_a_match(results, capsys):
     assert verify.compare([1.0, 2.0], [1.0, 2.0]) == 0.0

@@ -27,7 +27,7 @@ from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
-from rl_mapping.runinfo import REPO, read_json
+from rl_mapping.runinfo import REPO, busy_note, duration, read_json
 
 ROOT = REPO
 RESULTS = ROOT / "results"
@@ -108,13 +108,44 @@ def compare(returns: list[float], committed: list[float]) -> float:
     return float(np.abs(ours - theirs).max())
 
 
-def bar_position(done: float, recorded: float, factor: float) -> tuple[int, float]:
-    """The progress bar's (total, position) in seconds of evaluation on this machine: the
-    recorded seconds (all, and those of the approaches done) times this machine's pace so far.
-    The position never passes the total (tqdm drops a total it has passed, and the bar's
-    format would then fail on it), however the pace changes between approaches."""
-    total = round(recorded * factor)
-    return total, min(done * factor, float(total))
+CHUNK = 50  # maps evaluated at a time: the bar and the estimate move during each approach
+CALIBRATION_MAPS = 20  # the first maps of the fastest approach, timed before anything is said
+
+
+class Pace:
+    """This machine's pace against the table's: seconds measured over seconds recorded, over
+    everything run so far; the estimate of what is left is the recorded rest times it."""
+
+    def __init__(self, recorded_total: float):
+        self.recorded_total, self.recorded_done, self.spent = recorded_total, 0.0, 0.0
+
+    def add(self, recorded: float, took: float) -> None:
+        self.recorded_done += recorded
+        self.spent += took
+
+    @property
+    def factor(self) -> float:
+        return self.spent / self.recorded_done if self.recorded_done > 0 else 1.0
+
+    def left(self) -> float:
+        """Seconds still to go on this machine."""
+        return max(self.recorded_total - self.recorded_done, 0.0) * self.factor
+
+
+def run_check(check: Check, maps: int, pace: Pace, bar, first: int = 0, returns=None):
+    """`check`'s policy on maps first..maps−1 in CHUNKs, the bar and the pace moved after each
+    → its returns on maps 0..maps−1 (`returns`: those of maps 0..first−1, run already)."""
+    returns = list(returns or [])
+    policy = check.policy()
+    for start in range(first, maps, CHUNK):
+        n = min(CHUNK, maps - start)
+        began = time.perf_counter()
+        result = evaluate(policy, check.env, n, 0, device="cpu", start=start)
+        pace.add(check.seconds * n / 1000, time.perf_counter() - began)
+        returns += result["returns"]
+        bar.update(n)
+        bar.set_postfix_str(f"{check.label}; about {duration(pace.left())} left")
+    return returns
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -124,42 +155,40 @@ def main(argv: list[str] | None = None) -> int:
     if not 1 <= args.maps <= 1000:
         parser.error(f"--maps {args.maps} is not allowed: an integer in [1, 1000]")
     todo = checks()
+    # calibrate on the fastest approach that is not all overhead (≥ 10 s for 1000 maps)
+    todo.insert(0, todo.pop(next((i for i, c in enumerate(todo) if c.seconds >= 10), 0)))
     recorded = sum(c.seconds for c in todo) * args.maps / 1000
+    pace = Pace(recorded)
     print(
         f"verify: {len(todo)} approaches of Table 1 on the first {args.maps} of its 1000 "
-        f"held-out maps, each map's return against the committed one (recorded evaluation "
-        f"time {recorded / 60:.1f} min on the table's machine); nothing in the repo is written"
+        f"held-out maps, each map's return against the committed one; nothing in the repo is "
+        f"written. Calibrating on {min(CALIBRATION_MAPS, args.maps)} maps of {todo[0].label} ...",
+        flush=True,
     )
-    start, worst, said = time.perf_counter(), 0.0, False
-    spent = expected_so_far = 0.0
     bar = tqdm(
-        total=round(recorded),
+        total=len(todo) * args.maps,
         desc="verify",
+        unit="map",
         file=sys.stdout,
-        bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s of evaluation [{elapsed}<{remaining}]",
+        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} maps [{elapsed}] {postfix}",
+    )
+    start, worst = time.perf_counter(), 0.0
+    calibrated = run_check(todo[0], min(CALIBRATION_MAPS, args.maps), pace, bar)
+    tqdm.write(
+        f"estimate on this machine: {duration(pace.left() + pace.spent)} in all "
+        f"({pace.factor:.2f}× the table's recorded {recorded / 60:.1f} min){busy_note()}; "
+        "Ctrl-C stops it (nothing to keep: it writes nothing)"
     )
     for i, check in enumerate(todo):
-        began = time.perf_counter()
-        result = evaluate(check.policy(), check.env, args.maps, 0, device="cpu")
-        took = time.perf_counter() - began
-        expected = check.seconds * args.maps / 1000
-        spent, expected_so_far = spent + took, expected_so_far + expected
-        # this machine's pace against the table's, over what ran so far (the first, fastest
-        # approaches are mostly overhead: the estimate waits for a few seconds of them)
-        factor = spent / expected_so_far if expected_so_far > 0 else 1.0
-        if not said and expected_so_far >= 10.0:
-            estimate = recorded * factor
-            tqdm.write(f"estimate on this machine: {estimate / 60:.1f} min in all")
-            said = True
-        bar.total, bar.n = bar_position(expected_so_far, recorded, factor)
-        delta = compare(result["returns"], check.committed)
+        done = calibrated if i == 0 else []
+        returns = run_check(check, args.maps, pace, bar, first=len(done), returns=done)
+        delta = compare(returns, check.committed)
         worst = max(worst, delta)
         verdict = "matches map for map" if delta <= TOLERANCE else f"DIFFERS (max Δ {delta:.4f})"
         tqdm.write(
-            f"[{i + 1}/{len(todo)}] {check.label:34s} {result['mean']:7.2f} "
+            f"[{i + 1}/{len(todo)}] {check.label:34s} {np.mean(returns):7.2f} "
             f"(committed {np.mean(check.committed[: args.maps]):7.2f}): {verdict}"
         )
-        bar.refresh()
     bar.close()
     wall = time.perf_counter() - start
     ok = worst <= TOLERANCE
@@ -178,3 +207,8 @@ if __name__ == "__main__":
     except ConfigError as err:
         print(f"verify: {err}", file=sys.stderr)
         sys.exit(2)
+    except KeyboardInterrupt:
+        print(
+            "\nverify: stopped by Ctrl-C; it writes nothing, so nothing was lost", file=sys.stderr
+        )
+        sys.exit(130)

@@ -20,7 +20,7 @@ from rl_mapping.config import TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.observation import observation_channels
 from rl_mapping.learners.nets import ActorCritic, build
-from rl_mapping.runinfo import say
+from rl_mapping.runinfo import duration, say
 
 
 class NonFiniteError(RuntimeError):
@@ -66,6 +66,7 @@ class StopRequested:
     def __init__(self):
         self.requested = False
         self.signum = signal.SIGINT
+        self.update_seconds: float | None = None  # the loop's last update, for the message
         self._previous = {}
 
     def __enter__(self):
@@ -80,7 +81,11 @@ class StopRequested:
         if self.requested:  # a second signal: stop now
             raise KeyboardInterrupt
         self.requested, self.signum = True, signum
-        say(f"\n{signal.Signals(signum).name}: saving a checkpoint after this update ...")
+        took = "" if self.update_seconds is None else f" (~{duration(self.update_seconds)})"
+        say(
+            f"\n{signal.Signals(signum).name}: saving a checkpoint after this update{took}; "
+            "press Ctrl-C again to stop at once, keeping the last checkpoint saved"
+        )
 
     def __exit__(self, *exc):
         for sig, handler in self._previous.items():

@@ -41,7 +41,7 @@ from rl_mapping.learners.resuming import (
     start_from,
     stop_after_update,
 )
-from rl_mapping.runinfo import say, write_json
+from rl_mapping.runinfo import busy_note, duration, say, write_json
 
 
 def start_batch(env: MappingEnv, learners: list[Learner], progress: Progress, out) -> None:
@@ -161,6 +161,7 @@ def train_many(
     progress.samples_per_update = cfg.n_steps * (env.rows // len(learners))
     first_update = progress.updates
 
+    said, update_start = False, clock
     with StopRequested() as stop:
         while progress.episodes < cfg.episodes and progress.updates != max_updates:
             lr = learning_rate(cfg, progress.episodes)
@@ -175,8 +176,12 @@ def train_many(
             progress.samples += progress.samples_per_update
             rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
             log_update(learners, stats, progress, lr, clock, bar)
-            if progress.updates == first_update + ETA_UPDATES:
-                say_estimate(cfg, env.episode_length, progress, time.perf_counter() - clock)
+            now = time.perf_counter()
+            stop.update_seconds, update_start = now - update_start, now
+            done = progress.updates - first_update
+            if not said and (done >= ETA_UPDATES or now - clock >= ETA_SECONDS):
+                say_estimate(cfg, env.episode_length, progress, now - clock, done)
+                said = True
             if env.t == 0:  # an episode boundary
                 at_boundary(learners, progress, evaluations, checkpoints)
             if stop.requested:
@@ -186,19 +191,23 @@ def train_many(
     return finish(learners, progress)
 
 
-ETA_UPDATES = 20  # updates timed for the one-line estimate of the whole run
+# The one-line estimate of the whole run comes after this many updates, or after this many
+# seconds of training if that is sooner (a ResNet on a CPU: after its first update).
+ETA_UPDATES = 20
+ETA_SECONDS = 10.0
 
 
-def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float) -> None:
+def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float, updates: int):
     """One line, early in a run: how long the rest of `train.episodes` will take at the pace
-    of the last ETA_UPDATES updates (the progress bar's ETA needs whole episodes)."""
-    per_update = seconds / ETA_UPDATES
+    of its first `updates` updates (the progress bar's ETA needs whole episodes), in the
+    unit a person reads, and whether the machine is busy."""
+    per_update = seconds / max(updates, 1)
     left = (cfg.episodes - progress.episodes) / cfg.num_envs * episode_length / cfg.n_steps
-    hours = left * per_update / 3600
     say(
-        f"estimate: {hours:.1f} h for the remaining {cfg.episodes - progress.episodes:,} "
-        f"episodes ({left:,.0f} updates at {per_update * 1000:.0f} ms, timed on the first "
-        f"{ETA_UPDATES}); train.episodes sets the budget"
+        f"estimate: {duration(left * per_update)} for the remaining "
+        f"{cfg.episodes - progress.episodes:,} episodes ({left:,.0f} updates at "
+        f"{per_update * 1000:,.0f} ms, timed on the first {updates}){busy_note()}; "
+        "train.episodes sets the budget"
     )
 
 

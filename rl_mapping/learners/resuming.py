@@ -166,8 +166,10 @@ def stop_after_update(env, learners, progress, episode_return, signum) -> None:
             }
         path = checkpoint.update_path(learner.run_dir, progress.episodes, progress.updates)
         save(learner, progress, path, mid)
+    size = path.stat().st_size
+    kept = f"; kept {path.name} ({size / 2**20:,.0f} MB)" if size > 100 * 2**20 else ""
     raise Stopped(
-        f"stopped at episode {progress.episodes}, update {progress.updates}; resume with "
+        f"stopped at episode {progress.episodes}, update {progress.updates}{kept}; resume with "
         f"python train.py <the same overrides> train.resume={learners[0].run_dir}",
         signum,
     )

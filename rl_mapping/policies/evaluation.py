@@ -76,8 +76,11 @@ def evaluate(
     device: str = "cpu",
     progress: bool = False,
     desc: str = "eval",
+    start: int = 0,
 ) -> dict[str, Any]:
-    """Run `policy` for full episodes on held-out maps 0..episodes−1 of `seed`.
+    """Run `policy` for full episodes on held-out maps start..start+episodes−1 of `seed`
+    (a map's return does not depend on the others run beside it, so a range can be cut into
+    pieces: `make verify` does, to show progress in maps).
 
     Returns a dict with per-episode `returns`, their summary (`summarize`), `entropy_curve`
     (mean belief entropy after each step, nats, with H(b_0) first), mean `coverage` (fraction
@@ -94,16 +97,19 @@ def evaluate(
         ", the planner's search)" if planner else ")"
     )
     check_memory(evaluation_bytes(env_cfg, B) + planner, "eval.batch_size", what)
-    if not 1 <= episodes <= len(EVAL_EPISODES):
-        raise ValueError(f"episodes={episodes}: the held-out range has {len(EVAL_EPISODES)} maps")
+    if not (1 <= episodes and 0 <= start and start + episodes <= len(EVAL_EPISODES)):
+        raise ValueError(
+            f"maps {start}..{start + episodes - 1}: the held-out range has {len(EVAL_EPISODES)}"
+        )
     returns, coverage, accuracy = [], [], []
     curve = torch.zeros(T + 1, dtype=torch.float64, device=device)
-    start = time.perf_counter()
+    began = time.perf_counter()
     bar = tqdm(total=episodes * T, unit="step", unit_scale=True, desc=desc, disable=not progress)
     for first in range(0, episodes, batch_size):
         n = min(batch_size, episodes - first)
         env = MappingEnv(env_cfg, n, device)
-        env.reset(seed=seed, episodes=[eval_episode(i) for i in range(first, first + n)])
+        maps = range(start + first, start + first + n)
+        env.reset(seed=seed, episodes=[eval_episode(i) for i in maps])
         reset = getattr(policy, "reset", None)
         if reset is not None:  # a policy with memory starts afresh with the episodes
             reset(env)
@@ -128,7 +134,7 @@ def evaluate(
         "entropy_curve": (curve / episodes).cpu().tolist(),
         "coverage": float(torch.cat(coverage).mean()),
         "map_accuracy": float(torch.cat(accuracy).mean()),
-        "seconds": time.perf_counter() - start,
+        "seconds": time.perf_counter() - began,
     }
 
 
