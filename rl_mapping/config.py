@@ -143,7 +143,9 @@ class EnvConfig:
             self.num_agents,
             f"an integer in [1, env.size² = {self.size**2}]",
         )
-        check_choice("env.map", self.map, PRIOR_NAMES)
+        yours = self.map.startswith("file:") and len(self.map) > 5  # read at the first reset
+        maps = [*PRIOR_NAMES, "file:<a .npy or .png, or a folder of them>"]
+        check(self.map in PRIOR_NAMES or yours, "env.map", self.map, f"choose one of {maps}")
         check_choice("env.sensor", self.sensor, SENSOR_NAMES)
         check(
             self.sensor not in TURNING_SENSORS or self.num_actions == 6,

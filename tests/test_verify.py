@@ -80,6 +80,7 @@ def test_a_check_in_chunks_gives_the_returns_of_one_run(results):
         verify.CHUNK = chunk
     assert rest == whole
 
+
 def test_a_nan_or_a_missing_return_is_a_difference_never_a_match(results, capsys):
     assert verify.compare([1.0, 2.0], [1.0, 2.0]) == 0.0
     assert verify.compare([1.0, float("nan")], [1.0, 2.0]) == float("inf")

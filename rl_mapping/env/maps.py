@@ -7,7 +7,9 @@ with that episode's own generator, so episode k's map depends only on (seed, k).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
+from pathlib import Path
 
 import torch
 
@@ -58,6 +60,80 @@ def prims(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
 PRIORS: dict[str, Prior] = {"bernoulli": bernoulli, "prims": prims}
 check_registry("maps.PRIORS", PRIORS, PRIOR_NAMES)
 
+# `env.map=file:<path>`: your own occupancy grids (one file or a folder of them).
+FILE_PREFIX = "file:"
+MAP_SUFFIXES = (".npy", ".png")
+
+
+def map_files(path: Path) -> list[Path]:
+    """The map files of `path`: itself, or a folder's .npy and .png files in name order."""
+    if path.is_dir():
+        return sorted(p for p in path.iterdir() if p.suffix.lower() in MAP_SUFFIXES)
+    return [path]
+
+
+def read_map_file(path: Path, size: int) -> torch.Tensor:
+    """One file's maps `[K, N, N]` bool (True = occupied). A .npy holds `[N, N]` or `[K, N, N]`
+    of 0/1 (or bools); a PNG is one map, dark pixels (gray < 0.5) occupied. A file of another
+    size, other values or no free cell is refused in one line naming it (ConfigError)."""
+    import numpy as np
+
+    from rl_mapping.config import ConfigError
+
+    try:
+        if path.suffix.lower() == ".png":
+            import matplotlib.image
+
+            pixels = np.asarray(matplotlib.image.imread(path), dtype=np.float64)
+            gray = pixels[..., :3].mean(-1) if pixels.ndim == 3 else pixels
+            array = (gray < 0.5)[None]
+        else:
+            array = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, SyntaxError) as err:
+        raise ConfigError(f"env.map=file:{path}: cannot be read ({err})") from None
+    if array.ndim == 2:
+        array = array[None]
+    if array.ndim != 3 or array.shape[1:] != (size, size):
+        raise ConfigError(
+            f"env.map=file:{path}: maps of shape {array.shape[-2:]}, not env.size={size} "
+            f"({size}×{size}; set env.size to the maps' size)"
+        )
+    if not np.isin(array, (0, 1)).all():
+        raise ConfigError(f"env.map=file:{path}: values other than 0 (free) and 1 (occupied)")
+    maps = torch.from_numpy(array.astype(bool))
+    if (maps.flatten(1).all(1)).any():
+        raise ConfigError(f"env.map=file:{path}: a map with no free cell to start on")
+    return maps
+
+
+@functools.cache
+def file_maps(spec: str, size: int) -> torch.Tensor:
+    """Every map of `env.map=file:<path>` `[K, N, N]` bool, read once a process."""
+    from rl_mapping.config import ConfigError
+
+    path = Path(spec[len(FILE_PREFIX) :]).expanduser()
+    files = map_files(path) if path.exists() else []
+    if not files:
+        raise ConfigError(f"env.map={spec}: no such file, or a folder without .npy or .png maps")
+    return torch.cat([read_map_file(f, size) for f in files])
+
+
+def from_file(cfg: EnvConfig, generator: torch.Generator) -> torch.Tensor:
+    """One of your maps, drawn uniformly by the episode's own generator. `[N, N]`."""
+    maps = file_maps(cfg.map, cfg.size)
+    return maps[int(torch.randint(len(maps), (), generator=generator))].clone()
+
+
+def check_maps(cfg: EnvConfig) -> None:
+    """Read (and check) your maps before a run starts, so a bad file is refused at once."""
+    if cfg.map.startswith(FILE_PREFIX):
+        file_maps(cfg.map, cfg.size)
+
+
+def prior_of(cfg: EnvConfig) -> Prior:
+    """The prior `cfg.map` names: a registered one, or your maps (`file:<path>`)."""
+    return from_file if cfg.map.startswith(FILE_PREFIX) else PRIORS[cfg.map]
+
 
 def occupancy_prior(cfg: EnvConfig) -> float:
     """Mean fraction of occupied cells under the prior `cfg.map` (planners judge passability
@@ -65,6 +141,8 @@ def occupancy_prior(cfg: EnvConfig) -> float:
     if cfg.map == "prims":
         rooms = ((cfg.size + 1) // 2) ** 2
         return 1.0 - (2 * rooms - 1) / cfg.size**2
+    if cfg.map.startswith(FILE_PREFIX):  # your maps' share of occupied cells
+        return float(file_maps(cfg.map, cfg.size).float().mean())
     return cfg.prior
 
 
@@ -97,3 +175,9 @@ def cell_prior(cfg: EnvConfig) -> torch.Tensor | None:
 # Priors whose start pose is drawn among the free cells; for the others the start is drawn
 # over all cells and then forced free (released code), which would open a hole in a maze.
 START_ON_FREE = {"prims"}
+
+
+def starts_on_free(cfg: EnvConfig) -> bool:
+    """Whether the start is drawn among free cells (mazes, your maps: forcing a cell free
+    would change the map)."""
+    return cfg.map in START_ON_FREE or cfg.map.startswith(FILE_PREFIX)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import torch
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.env.maps import PRIORS, START_ON_FREE
+from rl_mapping.env.maps import prior_of, starts_on_free
 from rl_mapping.env.sensors import NUM_HEADINGS
 
 TRAIN_EPISODES = range(0, 2**31)
@@ -94,7 +94,7 @@ def draw_episodes(
     """
     D, N, T, K = cfg.num_agents, cfg.size, cfg.episode_length, cells_read
     B = len(episodes)
-    prior, start_on_free = PRIORS[cfg.map], cfg.map in START_ON_FREE
+    prior, start_on_free = prior_of(cfg), starts_on_free(cfg)
     maps, cells, headings = [], [], []
     # [B, T, D, K]: with D = 1 the same draws, in the same order, as a [B, T, K] tensor.
     sensor_noise = torch.empty(B, T, D, K)

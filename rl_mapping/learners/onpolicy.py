@@ -20,6 +20,7 @@ from tqdm import tqdm
 from rl_mapping import checkpoint
 from rl_mapping.config import TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.maps import check_maps
 from rl_mapping.env.observation import observation_channels
 from rl_mapping.env.seeding import train_episode
 from rl_mapping.hardware import check_memory, resolve_device
@@ -224,6 +225,7 @@ def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: li
     """The shared env and one Learner per app (resumed if asked), after checking that they
     may be batched and that their buffers fit in memory. → (env, learners, progress)."""
     check_batchable(apps)
+    check_maps(apps[0].env)
     cfg, S, first = apps[0].train, len(apps), apps[0]
     W, rows = first.env.window, S * cfg.num_envs * first.env.num_agents
     inputs = observation_channels(first.env) * W * W

@@ -87,7 +87,10 @@ def evaluate(
     of cells read at least once) and mean `map_accuracy` (cells whose most likely state is the
     true one) at the end, and `seconds`.
     """
+    from rl_mapping.env.maps import check_maps
     from rl_mapping.hardware import check_memory
+
+    check_maps(env_cfg)
 
     T = env_cfg.episode_length
     B = min(batch_size, episodes)

@@ -1,9 +1,12 @@
 """rl_mapping/env/maps.py: the priors' per-cell marginals, checked against sampled maps."""
 
+import numpy as np
+import pytest
 import torch
 
-from rl_mapping.config import EnvConfig
-from rl_mapping.env.maps import cell_prior, occupancy_prior, prims
+from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.maps import cell_prior, file_maps, occupancy_prior, prims
 
 
 def test_the_bernoulli_prior_has_no_structure():
@@ -38,3 +41,45 @@ def test_the_maze_marginals_match_sampled_mazes_and_the_mean():
         settled = (prob == 0) | (prob == 1)
         assert torch.equal(freq[settled], prob[settled])  # rooms and lattice walls: always
         assert (freq[~settled] - prob[~settled]).abs().max() < 0.12  # the rest: on average
+
+
+# ---------------------------------------------------------------- your own maps (env.map=file:)
+
+
+def test_your_maps_from_npy_and_png_are_the_episodes_maps(tmp_path):
+    import matplotlib.image
+
+    two = np.zeros((2, 6, 6), dtype=np.uint8)
+    two[0, 1:3, 1:3] = 1
+    two[1, 4, :] = 1
+    np.save(tmp_path / "a.npy", two)
+    matplotlib.image.imsave(tmp_path / "b.png", 1 - two[0], cmap="gray")  # dark = occupied
+    maps = file_maps(f"file:{tmp_path}", 6)
+    assert maps.shape == (3, 6, 6) and torch.equal(maps[2], maps[0])  # a.npy's two, then b.png
+    cfg = EnvConfig(size=6, map=f"file:{tmp_path}", episode_length=5)
+    env = MappingEnv(cfg, 8)
+    env.reset(seed=3)
+    for b in range(8):  # each episode's map is one of the files', its start on a free cell
+        assert any(torch.equal(env.maps[b], m) for m in maps)
+        assert not env.maps[b][tuple(env.pose[b].tolist())]
+    again = MappingEnv(cfg, 8)
+    again.reset(seed=3)
+    assert torch.equal(again.maps, env.maps)  # a pure function of (seed, episode)
+
+
+@pytest.mark.parametrize(
+    "array, message",
+    [
+        (np.zeros((5, 5)), "not env.size=6"),
+        (np.full((6, 6), 2), "values other than 0"),
+        (np.ones((6, 6)), "no free cell"),
+    ],
+)
+def test_a_bad_map_file_is_one_line_naming_it(tmp_path, array, message):
+    np.save(tmp_path / "m.npy", array)
+    with pytest.raises(ConfigError, match=f"env.map=file:.*m.npy.*{message}|{message}"):
+        file_maps(f"file:{tmp_path / 'm.npy'}", 6)
+    with pytest.raises(ConfigError, match="no such file"):
+        file_maps(f"file:{tmp_path / 'absent'}", 6)
+    with pytest.raises(ConfigError, match="env.map='file:'"):
+        EnvConfig(map="file:")
