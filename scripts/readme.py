@@ -18,8 +18,10 @@ BLOCKS = {
         "table": "results/table.md",
         "rl-table": "results/rl/table.md",
         "beyond-summary": "results/beyond/summary.md",
+        "claims": "results/claims_short.md",
     },
     "docs/findings.md": {
+        "claims": "results/claims.md",
         "beyond-table": "results/beyond/table.md",
         "ablations": "results/ablations.md",
     },

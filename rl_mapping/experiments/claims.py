@@ -40,6 +40,9 @@ def best_planner(rows: list[dict]) -> dict:
     return max(planners, key=lambda r: r["mean"])
 
 
+SHORT: list[str] = []  # the same comparisons, one clause each (results/claims_short.md)
+
+
 def sentence(what: str, learned: dict, rows: list[dict], caveat: str = "") -> str:
     """'<what>: <learned> 319.8 (CI …) ties/beats/falls below <best planner> 334.1 (CI …).'"""
     planner = best_planner(rows)
@@ -54,6 +57,10 @@ def sentence(what: str, learned: dict, rows: list[dict], caveat: str = "") -> st
         if hand_made(r) and "oracle" not in r["approach"] and verdict(learned, r) == "beats"
     ]
     tail = f"; it beats {', '.join(beaten)}" if beaten and beaten != [planner["approach"]] else ""
+    SHORT.append(
+        f"{what}: {learned['mean']:.1f} {verdict(learned, planner)} {planner['approach']}'s "
+        f"{planner['mean']:.1f}" + (" (its students chosen on the test maps)" if caveat else "")
+    )
     return (
         f"- **{what}**: {show(learned)} {verdict(learned, planner)} the best planner, "
         f"{show(planner)}{tail}.{caveat}"
@@ -73,11 +80,12 @@ def table_claims(results: Path = RESULTS) -> list[str]:
     if chosen:
         lines.append(sentence("Reward alone (results/rl)", chosen, rl))
     beyond = read_json(results / "beyond" / "table.json")["rows"]
-    for r in ran(beyond):
-        if not hand_made(r):
-            picked = "" if r.get("selected_on") else " Its recipe was chosen on the test maps."
-            lines.append(sentence(f"Beyond ({r['signal']})", r, beyond, picked))
-            break
+    learned = [r for r in ran(beyond) if not hand_made(r)]
+    if learned:  # the first row is the table's headline
+        on_test = any(r.get("selected_on") == 0 for r in learned)
+        picked = " The students under it were chosen on the test maps." if on_test else ""
+        what = f"Beyond ({learned[0]['signal'].replace('+', ' + ')}, a hybrid)"
+        lines.append(sentence(what, learned[0], beyond, picked))
     settings = read_json(results / "settings" / "table.json")
     for name in settings["meta"]["settings"]:
         rows = [r for r in settings["rows"] if r["setting"] == name]
@@ -113,6 +121,19 @@ def markdown(results: Path = RESULTS) -> str:
     return "\n".join([head, "", *table_claims(results), *multiagent_claims(results)]) + "\n"
 
 
+def short() -> str:
+    """One line: each table's best learned row against its best planner (for the README)."""
+    SHORT.clear()
+    markdown()
+    return (
+        "Each learned row against the best planner of its table (95% CIs; "
+        "[results/claims.md](results/claims.md), `python -m rl_mapping.experiments.claims`): "
+        + "; ".join(SHORT)
+        + ".\n"
+    )
+
+
 if __name__ == "__main__":
     (RESULTS / "claims.md").write_text(markdown())
+    (RESULTS / "claims_short.md").write_text(short())
     print(markdown())
