@@ -311,8 +311,8 @@ def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool
     return who
 
 
-def main() -> None:
-    args = parse_args()
+def main(args=None) -> None:
+    args = args or parse_args()
     start = time.perf_counter()
     device = resolve_device(args.device)
     if args.profile == "beyond":
@@ -388,8 +388,43 @@ def main() -> None:
     print(f"wrote {out}/" + ("" if args.publish else " (PUBLISH=1 rewrites results/ instead)"))
 
 
+def announce(args) -> None:
+    """Before any work: what the command will do and how long its committed table took to
+    make (and where), with a note when this machine is busy."""
+    from rl_mapping.runinfo import REPO, busy_note, duration, read_json
+
+    committed = REPO / ("results" if args.profile == "paper" else f"results/{args.profile}")
+    what = "trains what is not cached, then evaluates" if args.train else "evaluates"
+    line = f"reproduce-table PROFILE={args.profile} TRAIN={args.train}: {what} every row"
+    line += f" into {args.out}"
+    table = committed / "table.json"
+    if table.is_file():
+        meta = read_json(table).get("meta", {})
+        if meta.get("wall_seconds"):
+            line += (
+                f"; the committed table took {duration(meta['wall_seconds'])} to make "
+                f"({meta.get('device', '?')}, {'trained' if meta.get('trained') else 'evaluated'}"
+                ", cached runs reused)"
+            )
+    print(line + busy_note() + "; Ctrl-C stops it, keeping every finished evaluation", flush=True)
+
+
+def remove_empty(folder: Path) -> None:
+    """An output folder a stopped command made and never wrote into is not left behind."""
+    try:
+        folder.rmdir()  # only if empty
+    except OSError:
+        pass
+
+
 if __name__ == "__main__":
     from rl_mapping.experiments.runs import exit_codes
 
     with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
-        main()
+        cli_args = parse_args()
+        announce(cli_args)
+        try:
+            main(cli_args)
+        except KeyboardInterrupt:
+            remove_empty(Path(cli_args.out))
+            raise
