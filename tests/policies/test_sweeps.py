@@ -135,3 +135,30 @@ def test_two_drones_do_not_chase_the_same_ground():
     # right; with claim 2 that cell is within 2 of a taken target: it goes left (3)
     assert assigned_moves(env, ok, value, 0.1, 0).tolist() == [2, 2]
     assert assigned_moves(env, ok, value, 0.1, 2).tolist() == [2, 3]
+
+
+def test_two_drones_split_the_lanes_into_bands_nearest_first():
+    from rl_mapping.policies.sweeps import team_lanes
+
+    size = 7  # local lanes: rows 1, 4, 6 (and mirrored 5, 2, 0); bands of ⌈7/2⌉ = 4 rows
+    patterns = sweep_patterns(size, 1)
+    # drone 0 at the bottom-left corner, drone 1 at the top-left: each takes the band it is in
+    pose = torch.tensor([[6, 0], [0, 0]])
+    cells = team_lanes(patterns, pose, size, 2)
+    assert cells.shape[0] == 2
+    rows0, rows1 = set((cells[0] // size).tolist()), set((cells[1] // size).tolist())
+    assert max(rows1) < 4 <= min(rows0)  # drone 1 the top band, drone 0 the bottom one
+    # drone 1 starts on lane row 1 (top-down); drone 0 on lane row 5, the mirrored lanes'
+    # first (1 step away, where the top-down band's row 4 is 2)
+    assert cells[1, 0].item() == 1 * size + 0 and cells[0, 0].item() == 5 * size + 0
+    # the bands cover every lane cell of the chosen direction between them
+    pattern_cells = {c for p in (0, 2) for c in patterns[p].tolist()}
+    assert set(cells.flatten().tolist()) <= pattern_cells
+
+
+def test_a_team_sweep_beats_its_drones_alone():
+    from rl_mapping.policies.evaluation import evaluate
+
+    team = evaluate(Sweep(carry_on=True), EnvConfig(num_agents=2), 8, seed=5, progress=False)
+    nearest = evaluate(Frontier(utility="nearest"), EnvConfig(num_agents=2), 8, seed=5)
+    assert team["mean"] > nearest["mean"] + 10  # ~416 against ~392 on 200 validation maps
