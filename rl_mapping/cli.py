@@ -120,6 +120,13 @@ def remove_if_empty(run_dir: Path) -> None:
     left = [p for p in run_dir.iterdir() if p.name != ".hydra" and not p.name.endswith(".log")]
     if not left:
         shutil.rmtree(run_dir, ignore_errors=True)
+        for parent in run_dir.parents:  # outputs/eval/<policy>/ made for it alone, too
+            if parent.name == "outputs" or "outputs" not in parent.parts:
+                break
+            try:
+                parent.rmdir()  # only while empty
+            except OSError:
+                break
 
 
 @contextmanager

@@ -142,7 +142,8 @@ def run_lock(run_dir: str | Path) -> Iterator[None]:
         handle.flush()
         try:
             yield
-        finally:
+        finally:  # no lock file left behind, however the run ended (while still holding it)
+            (path / ".lock").unlink(missing_ok=True)
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 

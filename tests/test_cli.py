@@ -98,3 +98,18 @@ def test_a_kernel_that_cannot_run_the_command_is_refused_before_its_run_dir(tmp_
     )  # fmt: skip
     assert proc.returncode == 2 and "RL_MAPPING_KERNEL='bogus' is not allowed" in proc.stderr
     assert not run_dir.exists()
+
+
+def test_a_refusal_removes_the_empty_folders_made_for_it_inside_outputs(tmp_path):
+    from rl_mapping.cli import remove_if_empty
+
+    run = tmp_path / "outputs" / "eval" / "checkpoint" / "2026-12-21_07-00-00"
+    (run / ".hydra").mkdir(parents=True)
+    (tmp_path / "outputs" / "eval" / "myopic").mkdir()  # another policy's: kept
+    remove_if_empty(run)
+    assert not (tmp_path / "outputs" / "eval" / "checkpoint").exists()
+    assert (tmp_path / "outputs" / "eval" / "myopic").is_dir()
+    mine = tmp_path / "mine" / "run"  # outside outputs/: only the run dir goes
+    mine.mkdir(parents=True)
+    remove_if_empty(mine)
+    assert not mine.exists() and (tmp_path / "mine").is_dir()
