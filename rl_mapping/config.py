@@ -143,9 +143,9 @@ class EnvConfig:
             self.num_agents,
             f"an integer in [1, env.size² = {self.size**2}]",
         )
-        yours = self.map.startswith("file:") and len(self.map) > 5  # read at the first reset
-        maps = [*PRIOR_NAMES, "file:<a .npy or .png, or a folder of them>"]
-        check(self.map in PRIOR_NAMES or yours, "env.map", self.map, f"choose one of {maps}")
+        yours = self.map.startswith("file:") and len(self.map) > 5  # read before the run
+        maps = f"choose one of {[*PRIOR_NAMES, 'file:<a .npy or .png, or a folder of them>']}"
+        check(self.map in PRIOR_NAMES or yours, "env.map", self.map, maps)
         check_choice("env.sensor", self.sensor, SENSOR_NAMES)
         check(
             self.sensor not in TURNING_SENSORS or self.num_actions == 6,
@@ -430,7 +430,6 @@ class TrainApp:
         elif not isinstance(self.algo, A2CConfig | DaggerConfig):
             raise ConfigError(f"algo is a {type(self.algo).__name__}: one of {ALGO_NAMES}")
         check(0 <= self.seed < 2**30, "seed", self.seed, "an integer in [0, 2**30)")
-
         check(self.threads >= 0, "threads", self.threads, "an integer >= 0 (0: torch's default)")
         check_device(self.device)
         train, algo, env = self.train, self.algo, self.env

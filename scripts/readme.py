@@ -15,7 +15,7 @@ ROOT = REPO
 BLOCKS = {
     "README.md": {
         "bench-headline": "results/bench_headline.md",
-        "table": "results/table.md",
+        "table": "results/table.json",  # rendered without its second table (tables.py)
         "rl-table": "results/rl/table.md",
         "beyond-summary": "results/beyond/summary.md",
         "claims": "results/claims_short.md",
@@ -42,6 +42,17 @@ def splice(text: str, name: str, body: str) -> str:
     return pattern.sub(lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), text)
 
 
+def rendered(path) -> str:
+    """A block's text: a page as it is, or a table's JSON as its page without the detail."""
+    if path.suffix == ".json":
+        import json
+
+        from rl_mapping.experiments.tables import table_markdown
+
+        return table_markdown(json.loads(path.read_text()), detail=False)
+    return path.read_text()
+
+
 def main() -> None:
     for page, blocks in BLOCKS.items():
         readme = ROOT / page
@@ -49,7 +60,7 @@ def main() -> None:
         for name, source in blocks.items():
             path = ROOT / source
             if path.is_file():
-                text = splice(text, name, path.read_text())
+                text = splice(text, name, rendered(path))
         readme.write_text(text)
 
 

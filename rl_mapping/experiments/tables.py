@@ -138,7 +138,9 @@ def by_arch_minutes(meta: dict) -> str:
     return ": " + ", ".join(parts) if parts else ""
 
 
-def table_markdown(table: dict) -> str:
+def table_markdown(table: dict, detail: bool = True) -> str:
+    """The table's page; `detail=False`: without the second table (coverage, map accuracy,
+    gaps, seconds), as the README shows it beside a link to the whole page."""
     rows, meta = table["rows"], table["meta"]
     header = meta.get("header") or (
         f"Profile **{meta['profile']}**, device {meta['device']}, this command's wall time "
@@ -199,7 +201,11 @@ def table_markdown(table: dict) -> str:
     curves = [line for line in map(curve_line, rows) if line]
     if curves:
         head += ["", " ".join(curves)]
-    head += detail_markdown(rows, meta)
+    if detail:
+        head += detail_markdown(rows, meta)
+    else:
+        head += ["", "Coverage, map accuracy, the gaps to the oracle and the ceiling, and each "
+                 "row's seconds: [results/table.md](results/table.md)."]  # fmt: skip
     return "\n".join(head) + "\n"
 
 
