@@ -82,8 +82,9 @@ ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h
 	$(PY) -m rl_mapping.experiments.ablations
 	$(PY) -m scripts.readme
 
+# EPISODES=0 KEEP=results/multiagent.json: the planners anew beside the MLP rows of that record
 multiagent: install
-	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES)
+	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES) $(if $(KEEP),--keep-learned $(KEEP))
 	$(PY) -m scripts.readme
 
 clean:

@@ -39,15 +39,19 @@ def test_marks_are_the_settings_own_planners():
 
 @pytest.mark.slow
 def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
-    planners = {"myopic": PolicyConfig(name="myopic"), "sweep": PolicyConfig(name="sweep")}
+    planners = {
+        "myopic": PolicyConfig(name="myopic"),
+        "sweep": PolicyConfig(name="sweep"),
+        "infogain": PolicyConfig(name="infogain"),
+    }
     for name, study in settings.SETTINGS.items():
         monkeypatch.setitem(settings.SETTINGS, name, settings.replace(study, planners=planners))
     args = Namespace(train=1, seeds=1, out=str(tmp_path / "r"), root=str(tmp_path / "o"))
     settings.main(args, "cpu", overrides=TINY, maps=4)
     table = json.loads((tmp_path / "r" / "table.json").read_text())
     by = {(r["setting"], r["approach"]): r for r in table["rows"]}
-    assert "local sensor" in by["range", "sweep"]["cannot_run"]
-    assert "mean" in by["maze", "sweep"]  # the sweep runs in a maze
+    assert "env.sensor=local" in by["range", "infogain"]["cannot_run"]
+    assert "mean" in by["maze", "sweep"] and "mean" in by["range", "sweep"]  # the fan sweep
     for name in ("maze", "range"):
         learned = [r for r in table["rows"] if r["setting"] == name][0]
         assert learned["selected"] and learned["signal"] == "reward" and learned["maps"] == 4
