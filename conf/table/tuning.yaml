@@ -56,4 +56,4 @@ settings:
         grid: {lane_spacing: [2, 3, 4]}
       frontier:
         base: {name: frontier}
-        grid: {claim_radius: [0, 2, 4], distance_cost: [0.02, 0.05, 0.1, 0.2]}
+        grid: {claim_radius: [0, 2, 4], distance_cost: [0.005, 0.01, 0.02, 0.05, 0.1, 0.2]}  # 0.02 was the edge
