@@ -72,11 +72,13 @@ def announce(app: TrainApp, run_dir: Path) -> None:
     """The run's budget in one line before it starts (and, for the ResNet on a CPU, that it
     needs a GPU to be practical); the loop adds an estimate after its first updates."""
     cfg = app.train
-    updates = cfg.episodes // cfg.num_envs * app.env.episode_length // cfg.n_steps
+    batches = -(-cfg.episodes // cfg.num_envs)  # lock-step batches: a last one is whole
+    updates = batches * app.env.episode_length // cfg.n_steps
     device = resolve_device(app.device)
     say(
-        f"training {app.arch.name} ({app.algo.name}) for {cfg.episodes:,} episodes × "
-        f"{cfg.num_envs} env(s), {updates:,} updates, on {device}; run dir {run_dir}"
+        f"training {app.arch.name} ({app.algo.name}) for {batches * cfg.num_envs:,} episodes "
+        f"({batches:,} batches × {cfg.num_envs} env(s)), {updates:,} updates, on {device}; "
+        f"run dir {run_dir}"
     )
     if app.arch.name in ("resnet", "resnet32") and device == "cpu":
         say(

@@ -24,7 +24,7 @@ def test_train_says_its_budget_an_estimate_and_where_it_went(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     out = proc.stdout
-    assert f"run dir {run_dir}" in out and "40 episodes × 8 env(s), 20 updates" in out
+    assert f"run dir {run_dir}" in out and "40 episodes (5 batches × 8 env(s)), 20 updates" in out
     assert "estimate:" in out and f"done: {run_dir}" in out
 
 

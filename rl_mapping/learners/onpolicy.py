@@ -151,8 +151,9 @@ def train_many(
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
+    left = cfg.episodes - progress.episodes  # whole lock-step batches: the last one rounds up
     bar = tqdm(
-        total=cfg.episodes,
+        total=progress.episodes + -(-left // cfg.num_envs) * cfg.num_envs,
         initial=progress.episodes,
         unit="ep",
         desc=f"{apps[0].arch.name} ×{len(apps)}",  # two batches side by side tell apart
