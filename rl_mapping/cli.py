@@ -13,7 +13,7 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from rl_mapping.config import ALGOS, ConfigError
-from rl_mapping.runinfo import REPO
+from rl_mapping.runinfo import REPO, say
 
 CONF = REPO / "conf"
 
@@ -167,18 +167,27 @@ def existing_run_kept(argv: list[str], log: str) -> Iterator[None]:
         raise
 
 
+@contextmanager
+def refusals(*more: type[Exception]) -> Iterator[None]:
+    """A refused command in one line on stderr: a bad config (or one of `more`, e.g. a bad
+    checkpoint) exits 2, a file-system error (full disk, read-only dir) 1. Needs no torch:
+    `refuse_early` runs it before the imports, `runs.exit_codes` around the whole run."""
+    import sys
+
+    try:
+        yield
+    except (ConfigError, *more) as err:
+        say(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+    except OSError as err:
+        say(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
+        sys.exit(1)
+
+
 def refuse_early(argv: list[str], schema: type) -> None:
     """The checks that need no torch, run before train.py and evaluate.py import it: a
     misspelt key or group option (exit 2) or a full disk (exit 1), in one line, in well under
     a second instead of after the ~3 s of importing torch and Hydra."""
-    import sys
-
-    try:
+    with refusals():
         check_overrides(argv, schema)
         check_disk(argv)
-    except ConfigError as err:
-        print(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
-    except OSError as err:
-        print(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
-        sys.exit(1)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from rl_mapping.experiments import study
 from rl_mapping.experiments.tables import label_of
 from rl_mapping.runinfo import REPO, read_json
 
@@ -32,12 +33,11 @@ def ran(rows: list[dict]) -> list[dict]:
 
 
 def hand_made(row: dict) -> bool:
-    return row.get("signal", "hand-made") == "hand-made"
+    return row["signal"] == "hand-made"
 
 
 def best_planner(rows: list[dict]) -> dict:
-    planners = [r for r in ran(rows) if hand_made(r) and "oracle" not in r["approach"]]
-    return max(planners, key=lambda r: r["mean"])
+    return study.best_planner(ran(rows))
 
 
 SHORT: list[str] = []  # the same comparisons, one clause each (results/claims_short.md)
@@ -70,8 +70,12 @@ def sentence(what: str, learned: dict, rows: list[dict], caveat: str = "") -> st
 def table_claims(results: Path = RESULTS) -> list[str]:
     """One sentence per table (per setting, per number of drones) that has a learned row."""
     lines: list[str] = []
-    paper = read_json(results / "table.json")["rows"]
-    learned = [r for r in ran(paper) if r["approach"] in ("resnet", "cnn", "mlp")]
+    archs = ("resnet", "cnn", "mlp")  # Table 1's rows carry no signal: its learned rows
+    paper = [
+        {**r, "signal": "reward" if r["approach"] in archs else "hand-made"}
+        for r in read_json(results / "table.json")["rows"]
+    ]
+    learned = [r for r in ran(paper) if r["approach"] in archs]
     if learned:
         best = max(learned, key=lambda r: r["mean"])
         lines.append(sentence("Table 1 (the paper's A2C)", best, paper))

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
+from rl_mapping.cli import refusals
 from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.render import episode_gif
@@ -218,16 +219,11 @@ def exit_codes() -> Iterator[None]:
     stop by signal 128 + signal (SIGINT 130, SIGTERM 143), a file system error (full disk,
     read-only dir) 1, each with one line on stderr instead of a traceback."""
     try:
-        yield
-    except (ConfigError, checkpoint.CheckpointError) as err:
-        say(f"error: {err}", file=sys.stderr)
-        sys.exit(2)
+        with refusals(checkpoint.CheckpointError):  # exit 2 or 1 (cli.refusals)
+            yield
     except NonFiniteError as err:
         say(f"error: {err}", file=sys.stderr)
         sys.exit(3)
-    except OSError as err:
-        say(f"error: {err.strerror or err} ({err.filename or 'a file'})", file=sys.stderr)
-        sys.exit(1)
     except KeyboardInterrupt as err:
         signum = int(getattr(err, "signum", 2))
         what = {2: "SIGINT (Ctrl-C)", 15: "SIGTERM"}.get(signum, f"signal {signum}")
