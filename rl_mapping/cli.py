@@ -174,9 +174,10 @@ def refusals(*more: type[Exception]) -> Iterator[None]:
     `refuse_early` runs it before the imports, `runs.exit_codes` around the whole run."""
     import sys
 
+    refused: tuple[type[Exception], ...] = (ConfigError, *more)
     try:
         yield
-    except (ConfigError, *more) as err:
+    except refused as err:
         say(f"error: {err}", file=sys.stderr)
         sys.exit(2)
     except OSError as err:
