@@ -2,8 +2,8 @@
 
 Hydra composes `conf/*.yaml`; `compose.validate(cfg, Schema)` merges the result into the schema,
 so an unknown key or a wrong type fails with the key's full name, and each dataclass's
-`__post_init__` checks ranges, naming the key, the value and what is allowed. The bottom layer:
-it imports nothing of the package, and every module may import it.
+`__post_init__` checks ranges, naming the key, the value and what is allowed. It imports only
+names.py (the registries' names), and every module may import it.
 """
 
 from __future__ import annotations
@@ -12,6 +12,17 @@ import math
 import re
 from dataclasses import asdict, dataclass, field, fields
 from typing import Any
+
+from rl_mapping.names import (
+    ARCH_NAMES,
+    OBSERVATIONS,
+    POLICY_NAMES,
+    PRIOR_NAMES,
+    SENSOR_NAMES,
+    TURNING_SENSORS,
+    parse_levels,
+    policy_env_problem,
+)
 
 
 class ConfigError(ValueError):
@@ -27,54 +38,19 @@ def check(ok: bool, key: str, value: Any, allowed: str) -> None:
         raise ConfigError(f"{key}={value!r} is not allowed: {allowed}")
 
 
-# The registries' names. They live here, at the bottom layer, so that config.py imports
-# nothing of the package; each registry checks at import that its keys are exactly these
-# (`check_registry`): a new map prior, sensor, net or policy is added there and named here.
-PRIOR_NAMES = ("bernoulli", "prims")  # maps.PRIORS
-SENSOR_NAMES = ("local", "range")  # sensors.SENSORS
-TURNING_SENSORS = ("range",)  # sensors with a heading (they need the turn actions)
-ARCH_NAMES = ("egocentric", "cnn_released", "mlp", "cnn", "resnet", "resnet32")  # nets.ARCHS
-POLICY_NAMES = (  # policies.POLICIES
-    "myopic",
-    "infogain",
-    "random",
-    "frontier_classic",
-    "frontier",
-    "sweep",
-    "horizon",
-    "oracle_sweep",
-    "sweep_replan",
-    "oracle_sweep_replan",
-)
-
-
-# What hand-made policies need of the env (the others run with any sensor and drones); a
-# sweep splits its lanes between drones for the local sensor only (sweeps.team_lanes).
-ONE_DRONE = ("horizon", "sweep_replan", "oracle_sweep_replan")
-LOCAL_SENSOR = ("infogain", "horizon", "sweep_replan", "oracle_sweep_replan")
-
-
-def policy_env_problem(name: str, num_agents: int, sensor: str) -> str | None:
-    """Why policy `name` cannot run with `num_agents` drones and `sensor` (None: it can)."""
-    if name in ONE_DRONE and num_agents != 1:
-        return f"policy {name} plans for one drone: got env.num_agents={num_agents}"
-    local_only = LOCAL_SENSOR + (("sweep", "oracle_sweep") if num_agents > 1 else ())
-    if name in local_only and sensor != "local":
-        return f"policy {name} needs env.sensor=local here, not {sensor!r}"
-    return None
-
-
-def check_registry(registry: str, keys, names: tuple[str, ...]) -> None:
-    """Refuse, at import, a registry whose keys are not the names config.py checks against."""
-    if tuple(keys) != names:
-        raise RuntimeError(
-            f"{registry} has {sorted(keys)} but rl_mapping/config.py names {sorted(names)}: "
-            "add the new entry's name there too"
-        )
-
-
 def check_choice(key: str, value: str, choices: dict | list | tuple) -> None:
     check(value in choices, key, value, f"choose one of {sorted(choices)}")
+
+
+def check_levels(levels: str, window: int) -> None:
+    """env.levels: comma-separated "<side>x<scale>" squares, each centred in the window
+    (side·scale odd) and inside it (side·scale <= 2N − 1)."""
+    allowed = f'"<side>x<scale>,..." (e.g. "15x1,7x7"), each side·scale odd and <= {window}'
+    try:
+        spans = [side * scale for side, scale in parse_levels(levels)]
+    except ValueError:
+        spans = [0]
+    check(all(s % 2 == 1 and s <= window for s in spans), "env.levels", levels, allowed)
 
 
 @dataclass
@@ -107,6 +83,11 @@ class EnvConfig:
     # Liu et al. 2018): the centred window shows the map's edge only when the drone is near it,
     # so without them a policy cannot tell which row it is on (a sweep's lanes depend on it).
     coord_channels: bool = False
+    # What `observe` writes (ours): "window", the centred (2N−1)² window (the paper's); or
+    # "multiscale", what the egocentric net reads of it: `levels`, each "<side>x<scale>" the
+    # centred side·scale cells mean-pooled in scale×scale blocks (observation.multiscale).
+    observation: str = "window"
+    levels: str = "15x1,7x7"
 
     def __post_init__(self) -> None:
         check(2 <= self.size <= MAX_SIZE, "env.size", self.size, f"an integer in [2, {MAX_SIZE}]")
@@ -147,6 +128,9 @@ class EnvConfig:
         maps = f"choose one of {[*PRIOR_NAMES, 'file:<a .npy or .png, or a folder of them>']}"
         check(self.map in PRIOR_NAMES or yours, "env.map", self.map, maps)
         check_choice("env.sensor", self.sensor, SENSOR_NAMES)
+        check_choice("env.observation", self.observation, OBSERVATIONS)
+        if self.observation == "multiscale":
+            check_levels(self.levels, self.window)
         check(
             self.sensor not in TURNING_SENSORS or self.num_actions == 6,
             "env.num_actions",
@@ -164,10 +148,12 @@ class EnvConfig:
 class ArchConfig:
     name: str = "mlp"  # from rl_mapping.learners.nets.ARCHS
     hidden: int = 256  # width of the shared feature vector (paper: 256)
+    init: str = "default"  # torch's layers' own, or "orthogonal" (CleanRL's: nets.orthogonal_init)
 
     def __post_init__(self) -> None:
         check_choice("arch.name", self.name, ARCH_NAMES)
         check(self.hidden >= 1, "arch.hidden", self.hidden, "an integer >= 1")
+        check_choice("arch.init", self.init, ("default", "orthogonal"))
 
 
 # Train keys a resumed run may change: how long it runs and what it records, never what
@@ -198,6 +184,8 @@ class TrainConfig:
     lr: float = 1e-4
     lr_decay: float = 0.5  # the learning rate is multiplied by this ...
     lr_decay_every: int = 5_000  # ... every this many episodes
+    lr_schedule: str = "step"  # the halvings above, or "linear": to 0 at train.episodes
+    adam_eps: float = 1e-8  # Adam's ε (torch's default; CleanRL's PPO: 1e-5)
     max_grad_norm: float = 50.0
     entropy_coef: float = 0.001
     value_coef: float = 1.0
@@ -237,6 +225,8 @@ class TrainConfig:
             value = getattr(self, key)
             check(value >= 1, f"train.{key}", value, "an integer >= 1")
         check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
+        check_choice("train.lr_schedule", self.lr_schedule, ("step", "linear"))
+        check(self.adam_eps > 0, "train.adam_eps", self.adam_eps, "a number > 0")
         check(self.keep_checkpoints >= 0, "train.keep_checkpoints", self.keep_checkpoints, ">= 0")
         check(
             self.average_last == 0 or self.average_last >= 2,
@@ -438,6 +428,13 @@ class TrainApp:
             check(algo.name != "dagger", "train.stagger", True, why)
             why = "false with algo.init (the staggered trainer starts from scratch)"
             check(getattr(algo, "init", None) is None, "train.stagger", True, why)
+        if env.observation == "multiscale":
+            why = "arch=egocentric with env.observation=multiscale (the only net that reads it)"
+            check(self.arch.name == "egocentric", "arch.name", self.arch.name, why)
+            why = "false with env.observation=multiscale (the staggered trainer stores windows)"
+            check(not train.stagger, "train.stagger", train.stagger, why)
+            why = "a2c or ppo with env.observation=multiscale (DAgger's buffer stores windows)"
+            check(algo.name != "dagger", "algo", algo.name, why)
         samples = train.num_envs * train.n_steps * env.num_agents
         if isinstance(algo, PPOConfig):
             why = f"at most the rollout's samples, train.num_envs × train.n_steps × env.num_agents = {samples}"  # noqa: E501

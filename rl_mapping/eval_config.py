@@ -9,14 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, fields
 
-from rl_mapping.config import (
-    POLICY_NAMES,
-    EnvConfig,
-    check,
-    check_choice,
-    check_device,
-    policy_env_problem,
-)
+from rl_mapping.config import EnvConfig, check, check_choice, check_device
+from rl_mapping.names import POLICY_NAMES, policy_env_problem
 
 # The horizon planner's terminal pulls (policy.pull; rl_mapping.policies.horizon): towards the
 # nearest cell still worth a visit, or the richest window of entropy still worth reading.

@@ -145,7 +145,7 @@ def test_perfect_sensor_makes_read_cells_certain():
     env.reset(seed=0)
     for a in random_actions(20, 8):
         env.step(a)
-    read = env._interior(env.was_read)
+    read = env.grid.interior(env.was_read)
     assert ((env.belief == 0) | (env.belief == 1))[read].all()
     assert torch.equal(env.belief[read] == 1, env.maps[read])
     assert not torch.isnan(env.belief).any()
@@ -172,7 +172,7 @@ def test_observation_shape_scaling_and_centring():
         assert obs[b, 0, 4, 4] == -1.0  # own cell: probability 0
     assert obs.min() >= -1 and obs.max() <= 1
     # the windowed view equals the fill-and-scatter definition, bit for bit
-    reference = belief.centre(env._interior(env.features), env.pose, belief.OUTSIDE_FEATURES)
+    reference = belief.centre(env.grid.interior(env.features), env.pose, belief.OUTSIDE_FEATURES)
     assert torch.equal(obs, reference)
     out = torch.empty(3, 2, 9, 9)
     assert env.observe(out) is out and torch.equal(out, obs)

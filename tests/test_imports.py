@@ -83,8 +83,9 @@ def test_no_module_imports_a_folder_above_its_own():
     assert not upward, upward
 
 
-def test_config_imports_nothing_of_the_package():
-    assert imports_of(PACKAGE / "config.py") == set()
+def test_config_imports_only_the_names_and_they_nothing():
+    assert imports_of(PACKAGE / "names.py") == set()
+    assert imports_of(PACKAGE / "config.py") == {"names"}
 
 
 def test_no_module_is_longer_than_450_lines_and_a2c_not_over_250():
@@ -99,7 +100,7 @@ def test_the_readme_is_a_front_door_of_at_most_200_lines():
 
 
 def test_the_registries_are_the_names_config_checks_against():
-    from rl_mapping import config
+    from rl_mapping import names as config
     from rl_mapping.env.maps import PRIORS
     from rl_mapping.env.sensors import SENSORS, TURNING
     from rl_mapping.learners.nets import ARCHS

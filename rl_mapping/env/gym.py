@@ -25,14 +25,14 @@ from gymnasium.vector.utils import batch_space
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.env.observation import observation_channels
+from rl_mapping.env.observation import observation_shape
 from rl_mapping.env.seeding import SEED_RANGE, train_episode
 
 ENV_ID = "rl_mapping/DisasterMapping-v0"
 
 
 def _spaces(cfg: EnvConfig) -> tuple[spaces.Box, spaces.Discrete]:
-    shape = (observation_channels(cfg), cfg.window, cfg.window)
+    shape = observation_shape(cfg)
     return spaces.Box(-1.0, 1.0, shape, dtype=np.float32), spaces.Discrete(cfg.num_actions)
 
 

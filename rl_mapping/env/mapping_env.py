@@ -2,7 +2,7 @@
 
 Each episode has D = `num_agents` drones (default 1: the paper) sharing one map and one belief.
 Policies see one row per drone, env-major (row b·D + d is drone d of episode b): observations
-`[B·D, C, 2N−1, 2N−1]`, actions `[B·D]`; with D = 1 a row is an episode.
+`[B·D, C, 2N−1, 2N−1]` (or their multi-scale view), actions `[B·D]`; D = 1: a row an episode.
 
 The map is stored padded by a border of `pad` cells (at least the sensor's reach) that stand
 for the outside: occupied, and known occupied in the belief (log-odds +inf). A move into the
@@ -16,12 +16,11 @@ drones' cells and headings, the noise streams, t), read as the env's own attribu
 no pass over the whole grid is needed. With several drones (or a sensor whose footprint is
 padded) a cell can be read more than once in a step; the readings are then summed into its
 log-odds (independent readings multiply likelihoods), and the cell's entropy drop is counted
-once. Drones fly: two may share a cell (a move into another drone's cell is allowed), but not
-enter a building. It has no Python loop over envs or cells and no host
-sync, so it runs unchanged on a GPU. Up to 8 envs of the default options on the CPU step
-through one compiled kernel instead (rl_mapping/env/fused.py: the same numbers bit for bit),
-which also writes the next observation; `observe` copies it while the state is the one that
-step left.
+once. Drones fly: two may share a cell, but not enter a building. No Python loop over envs or
+cells and no host sync, so it runs unchanged on a GPU. Up to 8 envs of the default options on
+the CPU step through one compiled kernel instead (rl_mapping/env/fused.py: the same numbers
+bit for bit), which also writes the next observation; `observe` copies it while the state is
+the one that step left.
 """
 
 from __future__ import annotations
@@ -33,11 +32,12 @@ import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env import belief, fused, inputs
-from rl_mapping.env.observation import Observer
+from rl_mapping.env.observation import Observer, multiscale, observation_shape
 from rl_mapping.env.seeding import SEED_RANGE, draw_episodes
 from rl_mapping.env.sensors import NUM_HEADINGS, SENSORS
 from rl_mapping.env.state import EnvState, Grid, StateField
 from rl_mapping.hardware import checked_device
+from rl_mapping.names import parse_levels
 
 # Action order of the released code: 0 = down, 1 = up, 2 = right, 3 = left (row, col deltas);
 # actions 4 and 5 (the released code's ±30° turns) stay put, turn and read again.
@@ -112,6 +112,13 @@ class MappingEnv:
         self.grid = Grid(N, self.pad)
         self.observer = Observer(cfg, sensor, self.grid, self.device)
         self.channels = self.observer.channels
+        self.observation_shape = observation_shape(cfg)  # per drone: [C, W, W] or [F]
+        self.levels = parse_levels(cfg.levels)
+        W = cfg.window  # multiscale: the windows it pools, allocated once
+        multi = cfg.observation == "multiscale"
+        self._window = (
+            torch.empty(self.rows, self.channels, W, W, device=self.device) if multi else None
+        )
         rows = torch.arange(N, device=self.device) + self.pad
         self.interior = (rows[:, None] * P + rows[None, :]).reshape(-1)  # [N²] padded indices
         self.seed: int | Sequence[int] | None = None
@@ -326,28 +333,27 @@ class MappingEnv:
     # ------------------------------------------------------------------ observe
     def observe(self, out: torch.Tensor | None = None) -> torch.Tensor:
         """Each drone's s_t: `[B·D, C, 2N−1, 2N−1]` float32, centred on the drone (at index
-        (N−1, N−1)); the channels are listed in rl_mapping/env/observation.py. `out` (e.g. a slot of
-        rollout storage) is written in place if given."""
-        W = self.cfg.window
+        (N−1, N−1)); the channels are listed in rl_mapping/env/observation.py. With
+        env.observation=multiscale, `[B·D, F]`: those windows' `observation.multiscale` levels.
+        `out` (e.g. a slot of rollout storage) is written in place if given."""
         if self.state is None:
             raise RuntimeError("observe() before reset(): call reset() first")
+        shape = (self.rows, *self.observation_shape)
         if out is None:
-            out = torch.empty(self.rows, self.channels, W, W, device=self.device)
-        elif out.shape != (self.rows, self.channels, W, W) or out.dtype != torch.float32:
+            out = torch.empty(shape, device=self.device)
+        elif out.shape != shape or out.dtype != torch.float32:
             raise ValueError(
-                f"out has shape {tuple(out.shape)} and dtype {out.dtype}: expected "
-                f"{(self.rows, self.channels, W, W)} float32"
+                f"out has shape {tuple(out.shape)} and dtype {out.dtype}: expected {shape} float32"
             )
         elif out.device != self.device:
             raise ValueError(f"out is on {out.device}: expected {self.device}")
+        window = self._window if self._window is not None else out
         seen = self._observed
         if seen is not None and seen[0] is self.state and seen[1] == self.state.t:
-            return out.copy_(self._next_obs)  # the fused step wrote it
-        return self.observer(self.state, out)
-
-    def _interior(self, grid: torch.Tensor) -> torch.Tensor:
-        """`[B, ..., P²]` padded grid → `[B, ..., N, N]` view of the map's cells."""
-        return self.grid.interior(grid)
+            window.copy_(self._next_obs)  # the fused step wrote it
+        else:
+            self.observer(self.state, window)
+        return out if window is out else multiscale(window, self.levels, out)
 
     # ------------------------------------------------------------------ read access
     @property
@@ -363,12 +369,12 @@ class MappingEnv:
     @property
     def maps(self) -> torch.Tensor:
         """True maps `[B, N, N]` bool (True = occupied)."""
-        return self._interior(self.occupied)
+        return self.grid.interior(self.occupied)
 
     @property
     def belief_logodds(self) -> torch.Tensor:
         """Log-odds `[B, N, N]` (−inf: known free)."""
-        return self._interior(self.logodds)
+        return self.grid.interior(self.logodds)
 
     @property
     def belief(self) -> torch.Tensor:
@@ -386,7 +392,7 @@ class MappingEnv:
 
     def coverage(self) -> torch.Tensor:
         """Fraction of map cells read at least once `[B]`."""
-        return self._interior(self.was_read).float().mean((1, 2))
+        return self.grid.interior(self.was_read).float().mean((1, 2))
 
     def map_accuracy(self) -> torch.Tensor:
         """Fraction of cells whose most likely state (p > 0.5: occupied) is the true one `[B]`."""

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import torch
 
-from rl_mapping.config import PRIOR_NAMES, EnvConfig, check_registry
+from rl_mapping.config import EnvConfig
+from rl_mapping.names import PRIOR_NAMES, check_registry
 
 Prior = Callable[["EnvConfig", torch.Generator], torch.Tensor]
 

@@ -19,6 +19,7 @@ from rl_mapping.config import EnvConfig
 from rl_mapping.env import belief
 from rl_mapping.env.sensors import SENSORS, Sensor
 from rl_mapping.env.state import EnvState, Grid
+from rl_mapping.names import parse_levels
 
 # Batches of at most this many drones centre their channels by gathering (see Observer).
 GATHER_ROWS = 2  # the crossover measured on a 2-core Xeon: gathers win at 1–2 rows, scatters from 4
@@ -33,6 +34,36 @@ def observation_channels(cfg: EnvConfig) -> int:
     extra = int(turning) + int(cfg.time_channel) + int(cfg.bump_channel)
     extra += int(cfg.visited_channel) + 2 * int(cfg.coord_channels)
     return 2 + extra + int(cfg.num_agents > 1)
+
+
+def observation_shape(cfg: EnvConfig) -> tuple[int, ...]:
+    """What `MappingEnv.observe` writes per drone: `(C, W, W)` for env.observation=window,
+    `(C·Σ side²,)` for env.observation=multiscale."""
+    C, W = observation_channels(cfg), cfg.window
+    if cfg.observation == "window":
+        return (C, W, W)
+    return (C * sum(side * side for side, _ in parse_levels(cfg.levels)),)
+
+
+def multiscale(
+    window: torch.Tensor, levels: tuple[tuple[int, int], ...], out: torch.Tensor | None = None
+) -> torch.Tensor:
+    """The multi-scale view of centred windows: window `[R, C, W, W]` → `[R, C·Σ side²]`, each
+    level's centred side·scale square mean-pooled in scale×scale blocks, flattened channel by
+    channel, levels in order (("15x1,7x7"): the 15×15 crop, then the whole 49×49 window as 7×7
+    means, which is what the egocentric net reads). Written into `out` if given."""
+    R, W = window.shape[0], window.shape[-1]
+    parts = []
+    for side, scale in levels:
+        span = side * scale
+        start = (W - span) // 2
+        square = window[:, :, start : start + span, start : start + span]
+        if scale > 1:  # the blocks tile the square exactly (twice as fast as a reshape-mean)
+            square = torch.nn.functional.avg_pool2d(square, scale)
+        parts.append(square.reshape(R, -1))
+    if out is None:
+        return torch.cat(parts, 1)
+    return torch.cat(parts, 1, out=out)
 
 
 def coordinates(pose: torch.Tensor, size: int) -> torch.Tensor:

@@ -18,7 +18,8 @@ from typing import Protocol
 
 import torch
 
-from rl_mapping.config import SENSOR_NAMES, TURNING_SENSORS, EnvConfig, check_registry
+from rl_mapping.config import EnvConfig
+from rl_mapping.names import SENSOR_NAMES, TURNING_SENSORS, check_registry
 
 # Headings are multiples of 30° (the released code's turns), counter-clockwise from east
 # (+col); actions 4 and 5 turn by ±30°.

@@ -172,14 +172,18 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
 
 
 def train_seed(
-    seed: int, device: str = "cpu", root: str = "outputs/reproduce", lever: str | None = None
+    seed: int,
+    device: str = "cpu",
+    root: str = "outputs/reproduce",
+    lever: str | None = None,
+    recipe_name: str = RECIPE,
 ) -> dict:
-    """Seed `seed` of the recipe (with a lever's overrides) in the profile's cache: the exact
+    """Seed `seed` of a recipe (with a lever's overrides) in the profile's cache: the exact
     run TRAIN=1 makes (reused when finished, resumed when interrupted). `make train-rl` runs
     the recipe's seeds side by side."""
     extra = LEVERS[lever] if lever else ()
-    app = recipe(RECIPE, f"seed={seed}", f"device={device}", *extra)
-    name = f"{RECIPE}-{lever}" if lever else RECIPE
+    app = recipe(recipe_name, f"seed={seed}", f"device={device}", *extra)
+    name = f"{recipe_name}-{lever}" if lever else recipe_name
     run = app_run(app, Path(root) / "rl", f"{name}-seed{seed}")
     if lever:  # its validation result and curve, committed for levers.md
         keep_run_records([run], COMMITTED / "levers" / lever, ("eval.json", "train_returns.json"))
@@ -293,10 +297,14 @@ if __name__ == "__main__":
     )
     parser.add_argument("--lever", choices=sorted(LEVERS), default=None)
     parser.add_argument("--root", default="outputs/reproduce")
+    parser.add_argument("--recipe", default=RECIPE, help="a conf/experiment/ name")
     args = parser.parse_args()
     torch.set_num_threads(1)  # one process a core: `make train-rl`
     with exit_codes():
         if args.compare_averaging:
             compare_averaging(root=args.root, lever=args.lever)
         else:
-            print(train_seed(args.train_seed, root=args.root, lever=args.lever)["mean"])
+            run = train_seed(
+                args.train_seed, root=args.root, lever=args.lever, recipe_name=args.recipe
+            )
+            print(run["mean"])

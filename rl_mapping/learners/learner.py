@@ -28,24 +28,29 @@ class NonFiniteError(RuntimeError):
 
 
 def learning_rate(cfg, episodes_done: int) -> float:
-    """lr · decay^⌊episodes / every⌋ (paper: 1e-4, halved every 5k episodes). A pure function of
-    the episode count, so the schedule needs no state of its own in a checkpoint."""
+    """The learning rate after `episodes_done` episodes. train.lr_schedule=step: lr ·
+    decay^⌊episodes / every⌋ (paper: 1e-4, halved every 5k episodes); linear: lr · (1 −
+    episodes / train.episodes), 0 at the end (CleanRL's anneal_lr, counted in episodes). A pure
+    function of the episode count, so the schedule needs no state of its own in a checkpoint."""
+    if cfg.lr_schedule == "linear":
+        return cfg.lr * max(0.0, 1.0 - episodes_done / cfg.episodes)
     return cfg.lr * cfg.lr_decay ** (episodes_done // cfg.lr_decay_every)
 
 
-def adam(parameters, lr: float) -> torch.optim.Adam:
+def adam(parameters, lr: float, eps: float = 1e-8) -> torch.optim.Adam:
     """Adam as one fused kernel per step: the same update up to float rounding, and ~10× faster
     on CPU than the default for-loop implementation for the MLP's 1.2M weights (1.7 against
     17.8 ms a step). A resumed checkpoint keeps the implementation it was trained with
     (`load_state_dict` restores the group's `fused` flag)."""
-    return torch.optim.Adam(parameters, lr=lr, fused=True)
+    return torch.optim.Adam(parameters, lr=lr, eps=eps, fused=True)
 
 
 def make_net(app: TrainApp, device: str | torch.device) -> ActorCritic:
     """The actor-critic, initialised from `app.seed` without touching the global RNG."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(app.seed)
-        net = build(app.arch, app.env.window, app.env.num_actions, observation_channels(app.env))
+        channels = observation_channels(app.env)
+        net = build(app.arch, app.env.window, app.env.num_actions, channels, app.env.levels)
     return net.to(device)
 
 
@@ -137,8 +142,8 @@ class Progress:
 
 @dataclass
 class Rollout:
-    """Preallocated storage of one rollout of every row: obs `[n+1, R, C, W, W]`, actions,
-    rewards, dones `[n, R]`."""
+    """Preallocated storage of one rollout of every row: obs `[n+1, R, *obs]` (`[C, W, W]`
+    windows, or `[F]` with env.observation=multiscale), actions, rewards, dones `[n, R]`."""
 
     obs: torch.Tensor
     actions: torch.Tensor
@@ -148,9 +153,9 @@ class Rollout:
     @classmethod
     def empty(cls, n: int, env: MappingEnv, rows: int | None = None) -> Rollout:
         """Storage for `rows` rows like `env`'s (default: all of its rows)."""
-        W, R, device = env.cfg.window, rows or env.rows, env.device
+        R, device = rows or env.rows, env.device
         return cls(
-            torch.empty(n + 1, R, env.channels, W, W, device=device),
+            torch.empty(n + 1, R, *env.observation_shape, device=device),
             torch.empty(n, R, dtype=torch.long, device=device),
             torch.empty(n, R, device=device),
             torch.empty(n, R, dtype=torch.bool, device=device),
@@ -168,7 +173,7 @@ def make_learner(app: TrainApp, run_dir: Path, rows: slice, device, logger=None)
             logits, values = model(obs)
         return logits.float(), values.float()
 
-    optimizer = adam(net.parameters(), app.train.lr)
+    optimizer = adam(net.parameters(), app.train.lr, app.train.adam_eps)
     return Learner(app, run_dir, net, optimizer, forward, rows, logger)
 
 

@@ -130,7 +130,8 @@ def load_agent(
             f"{env_cfg.sensor!r}, num_agents={env_cfg.num_agents}) gives "
             f"{observation_channels(env_cfg)}: a sensor that turns adds one, num_agents > 1 one"
         )
-    net = build(app.arch, app.env.window, app.env.num_actions, channels).to(device)
+    net = build(app.arch, app.env.window, app.env.num_actions, channels, app.env.levels)
+    net = net.to(device)
     try:
         net.load_state_dict(state["model"])
     except RuntimeError as err:

@@ -1,31 +1,38 @@
 """The paper's actor-critics (Architecture Design). Each maps `[B, C, 2N−1, 2N−1]` to action
 logits `[B, A]` and a value `[B]`, through a shared feature vector of size 256.
 
-An architecture is a function `(cfg, channels, window) -> nn.Module` that returns the trunk
-(observation → features); `ARCHS` registers them by name for `train.py arch=<name>`.
+An architecture is a function `(cfg, channels, window, levels) -> nn.Module` that returns the
+trunk (observation → features; `levels`, env.levels, is read by the egocentric net only);
+`ARCHS` registers them by name for `train.py arch=<name>`. `arch.init=orthogonal` initialises
+any of them as CleanRL does (`orthogonal_init`).
 Sizes are computed from the window, not hard-coded to N = 25.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import torch
 from torch import nn
 
-from rl_mapping.config import ARCH_NAMES, ArchConfig, check_registry
+from rl_mapping.config import ArchConfig
+from rl_mapping.env.observation import multiscale
+from rl_mapping.names import ARCH_NAMES, check_registry, parse_levels
+
+DEFAULT_LEVELS = "15x1,7x7"  # env.levels: the egocentric net's two scales
 
 
 def conv_out(size: int, kernel: int, stride: int, padding: int = 0) -> int:
     return (size + 2 * padding - kernel) // stride + 1
 
 
-def mlp(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+def mlp(cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS) -> nn.Module:
     """Flatten → FC 256 → ReLU."""
     return nn.Sequential(nn.Flatten(), nn.Linear(channels * window * window, cfg.hidden), nn.ReLU())
 
 
-def cnn(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+def cnn(cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS) -> nn.Module:
     """Conv 32×3×3 /2 → conv 32×4×4 /2 → conv 32×8×8 /1 (ReLU each) → FC 256 → ReLU.
 
     At N = 25 the map is 49 → 24 → 11 → 4, so the FC reads 32×4×4."""
@@ -59,7 +66,9 @@ class ResidualBlock(nn.Module):
         return torch.relu(x + self.conv2(torch.relu(self.conv1(x))))
 
 
-def resnet(cfg: ArchConfig, channels: int, window: int, width: int = 64) -> nn.Module:
+def resnet(
+    cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS, width: int = 64
+) -> nn.Module:
     """Conv 64×3×3 → ReLU → 6 residual blocks → flatten (64×49×49) → FC 256 → ReLU."""
     return nn.Sequential(
         nn.Conv2d(channels, width, 3, padding=1),
@@ -71,7 +80,9 @@ def resnet(cfg: ArchConfig, channels: int, window: int, width: int = 64) -> nn.M
     )
 
 
-def resnet32(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+def resnet32(
+    cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS
+) -> nn.Module:
     """The released code's ResNet: as `resnet` with 32 filters."""
     return resnet(cfg, channels, window, width=32)
 
@@ -108,39 +119,56 @@ class CnnReleased(nn.Module):
         return self.fc(torch.cat([self.convs(obs), patch], 1))
 
 
-def cnn_released(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
+def cnn_released(
+    cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS
+) -> nn.Module:
     return CnnReleased(cfg, channels, window)
 
 
 class Egocentric(nn.Module):
-    """Multi-scale egocentric trunk (ours): the full-resolution `crop`×`crop` around the drone
-    beside the whole window average-pooled to 7×7 (one cell per 7×7 block at N = 25), both
-    flattened → FC hidden → ReLU → FC hidden → ReLU. Near cells decide the next move, the
-    coarse view says where unexplored space lies; ~10× fewer inputs than the MLP's."""
+    """Multi-scale egocentric trunk (ours): squares around the drone at several scales
+    (env.levels; by default the full-resolution 15×15 crop beside the whole window
+    average-pooled to 7×7, one cell per 7×7 block at N = 25), flattened → FC hidden → ReLU →
+    FC hidden → ReLU. Near cells decide the next move, the coarse view says where unexplored
+    space lies; ~10× fewer inputs than the MLP's. It reads a window `[B, C, W, W]` and pools it
+    itself, or the env's multi-scale observation `[B, F]` (env.observation=multiscale), which
+    is the same view computed once per step instead of in every epoch."""
 
-    def __init__(self, cfg: ArchConfig, channels: int, window: int, crop: int = 15):
+    def __init__(self, cfg: ArchConfig, channels: int, window: int, levels: str = DEFAULT_LEVELS):
         super().__init__()
-        self.crop = min(crop, window)
+        # The default levels on a window keep the original crop and adaptive pool (the
+        # shipped agents' bits; at W = 49 the same means as the reshape-and-mean to rounding).
+        self.original = levels == DEFAULT_LEVELS
+        self.levels = parse_levels(levels)
+        self.crop = min(15, window)
         self.start = (window - self.crop) // 2
         self.pool = nn.AdaptiveAvgPool2d(7)
-        inputs = channels * (self.crop**2 + 49)
+        if self.original:
+            inputs = channels * (self.crop**2 + 49)
+        else:
+            inputs = channels * sum(side * side for side, _ in self.levels)
         self.mlp = nn.Sequential(
             nn.Linear(inputs, cfg.hidden), nn.ReLU(), nn.Linear(cfg.hidden, cfg.hidden), nn.ReLU()
         )
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        """obs `[B, C, W, W]` (drone at the centre) → features `[B, hidden]`."""
+        """obs `[B, C, W, W]` (drone at the centre) or `[B, F]` (already multi-scale) →
+        features `[B, hidden]`."""
+        if obs.dim() == 2:
+            return self.mlp(obs)
+        if not self.original:
+            return self.mlp(multiscale(obs, self.levels))
         a, c = self.start, self.crop
         near = obs[:, :, a : a + c, a : a + c].flatten(1)
         far = self.pool(obs).flatten(1)
         return self.mlp(torch.cat([near, far], 1))
 
 
-def egocentric(cfg: ArchConfig, channels: int, window: int) -> nn.Module:
-    return Egocentric(cfg, channels, window)
+def egocentric(cfg: ArchConfig, channels: int, window: int, levels: str) -> nn.Module:
+    return Egocentric(cfg, channels, window, levels)
 
 
-ARCHS: dict[str, Callable[[ArchConfig, int, int], nn.Module]] = {
+ARCHS: dict[str, Callable[[ArchConfig, int, int, str], nn.Module]] = {
     "egocentric": egocentric,
     "cnn_released": cnn_released,
     "mlp": mlp,
@@ -155,11 +183,20 @@ class ActorCritic(nn.Module):
     """A trunk from `ARCHS` and two heads: FC → logits of π (softmax taken by the caller's
     Categorical) and FC → V."""
 
-    def __init__(self, cfg: ArchConfig, channels: int, window: int, num_actions: int):
+    def __init__(
+        self,
+        cfg: ArchConfig,
+        channels: int,
+        window: int,
+        num_actions: int,
+        levels: str = DEFAULT_LEVELS,
+    ):
         super().__init__()
-        self.trunk = ARCHS[cfg.name](cfg, channels, window)
+        self.trunk = ARCHS[cfg.name](cfg, channels, window, levels)
         self.policy = nn.Linear(cfg.hidden, num_actions)
         self.value = nn.Linear(cfg.hidden, 1)
+        if cfg.init == "orthogonal":
+            orthogonal_init(self)
         # Convolutions run channels-last (NHWC, oneDNN's own layout: no reorder each call): the
         # same maths to float rounding, a third faster for the CNN-MLP's batch-1 forward on
         # this CPU. Only the strides change; the state_dict's shapes and values do not.
@@ -175,8 +212,26 @@ class ActorCritic(nn.Module):
         return self.policy(features), self.value(features)[:, 0]
 
 
-def build(cfg: ArchConfig, env_window: int, num_actions: int, channels: int = 2) -> ActorCritic:
-    return ActorCritic(cfg, channels, env_window, num_actions)
+def orthogonal_init(net: ActorCritic) -> None:
+    """CleanRL's initialisation (after Engstrom et al. 2020): every linear and conv layer
+    orthogonal with gain √2 and zero bias, the policy head with gain 0.01 (π starts near
+    uniform) and the value head with gain 1."""
+    for module in net.modules():
+        if isinstance(module, nn.Linear | nn.Conv2d):
+            nn.init.orthogonal_(module.weight, math.sqrt(2))
+            nn.init.zeros_(module.bias)
+    nn.init.orthogonal_(net.policy.weight, 0.01)
+    nn.init.orthogonal_(net.value.weight, 1.0)
+
+
+def build(
+    cfg: ArchConfig,
+    env_window: int,
+    num_actions: int,
+    channels: int = 2,
+    levels: str = DEFAULT_LEVELS,
+) -> ActorCritic:
+    return ActorCritic(cfg, channels, env_window, num_actions, levels)
 
 
 def num_parameters(net: nn.Module) -> int:

@@ -21,7 +21,7 @@ from rl_mapping import checkpoint
 from rl_mapping.config import TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.maps import check_maps
-from rl_mapping.env.observation import observation_channels
+from rl_mapping.env.observation import observation_shape
 from rl_mapping.env.seeding import train_episode
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learners.acting import act, agent_policy
@@ -215,11 +215,12 @@ def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float, u
 
 def rollout_bytes(app: TrainApp, learners: int = 1) -> int:
     """The rollout storage's bytes for `learners` learners of `app`: float32 observations
-    `[n+1, R, C, W, W]` (every channel and drone) and the int64 actions, float32 rewards and
+    `[n+1, R, *obs]` (every channel and drone) and the int64 actions, float32 rewards and
     bool dones `[n, R]`."""
-    cfg, W = app.train, app.env.window
+    cfg = app.train
     rows = learners * cfg.num_envs * app.env.num_agents
-    return rows * ((cfg.n_steps + 1) * observation_channels(app.env) * W * W * 4 + cfg.n_steps * 13)
+    floats = math.prod(observation_shape(app.env))
+    return rows * ((cfg.n_steps + 1) * floats * 4 + cfg.n_steps * 13)
 
 
 def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):
@@ -228,12 +229,14 @@ def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: li
     check_batchable(apps)
     check_maps(apps[0].env)
     cfg, S, first = apps[0].train, len(apps), apps[0]
-    W, rows = first.env.window, S * cfg.num_envs * first.env.num_agents
-    inputs = observation_channels(first.env) * W * W
+    rows = S * cfg.num_envs * first.env.num_agents
+    shape = observation_shape(first.env)
+    inputs = math.prod(shape)
     check_memory(
         rollout_bytes(first, S),
         "train.num_envs / train.n_steps / env.size",
-        f"the rollout storage ({cfg.n_steps + 1} × {rows} observations of {W}×{W})",
+        f"the rollout storage ({cfg.n_steps + 1} × {rows} observations of "
+        f"{'×'.join(map(str, shape))} floats)",
     )
     check_memory(
         16.0 * S * inputs * first.arch.hidden,

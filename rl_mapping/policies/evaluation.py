@@ -56,14 +56,17 @@ def pooled(results: list[dict[str, Any]]) -> dict[str, Any]:
 
 def evaluation_bytes(env_cfg: EnvConfig, batch: int) -> int:
     """The largest buffers of `batch` envs stepped together: the float32 observations
-    `[B·D, C, W, W]` (every channel) and the episodes' sensor and policy noise
-    `[B, T, D, K + 1]` (K cells read a step)."""
-    from rl_mapping.env.observation import observation_channels
+    `[B·D, C, W, W]` (every channel; the windows a multi-scale observation pools are kept
+    too) and the episodes' sensor and policy noise `[B, T, D, K + 1]` (K cells read a step)."""
+    from rl_mapping.env.observation import observation_channels, observation_shape
     from rl_mapping.env.sensors import SENSORS
 
     W, D, T = env_cfg.window, env_cfg.num_agents, env_cfg.episode_length
     K = SENSORS[env_cfg.sensor](env_cfg).offsets.shape[1]
-    return 4 * batch * D * (observation_channels(env_cfg) * W * W + T * (K + 1))
+    floats = observation_channels(env_cfg) * W * W
+    if env_cfg.observation == "multiscale":
+        floats += math.prod(observation_shape(env_cfg))
+    return 4 * batch * D * (floats + T * (K + 1))
 
 
 @torch.no_grad()

@@ -164,8 +164,9 @@ class Bumps:
 
 def require_env(env: MappingEnv, name: str) -> None:
     """Refuse (ConfigError, one line) an env that policy `name` cannot plan for
-    (config.policy_env_problem: one drone, the local sensor)."""
-    from rl_mapping.config import ConfigError, policy_env_problem
+    (names.policy_env_problem: one drone, the local sensor)."""
+    from rl_mapping.config import ConfigError
+    from rl_mapping.names import policy_env_problem
 
     problem = policy_env_problem(name, env.num_agents, env.cfg.sensor)
     if problem is not None:

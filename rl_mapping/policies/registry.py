@@ -12,7 +12,7 @@ from typing import Any
 
 import torch
 
-from rl_mapping.config import POLICY_NAMES, check_registry
+from rl_mapping.names import POLICY_NAMES, check_registry
 from rl_mapping.policies import baselines
 from rl_mapping.policies.horizon import Horizon
 from rl_mapping.policies.planners import Frontier
