@@ -1,0 +1,175 @@
+"""`make bench`'s reward-recipe section: the PPO recipe's training samples/s on today's path
+(the 49×49 windows stored and pooled in every epoch) against the fast path (the env writes the
+egocentric net's multi-scale view, env.observation=multiscale), with bf16 autocast beside it,
+the round-two recipe (ppo_reward_v2), two processes side by side as `make train-rl` runs them,
+and each recipe's fp32 compute floor: this bench's one-thread matmul rate over the FLOPs a
+sample costs (`flops_per_sample`, counted from the net's layer shapes).
+
+    python -m scripts.bench_recipe          # this section alone, merged into results/bench.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from rl_mapping.config import TrainApp
+from rl_mapping.env.observation import observation_channels, observation_shape
+from rl_mapping.experiments.recipes import recipe
+from rl_mapping.learners.a2c import train
+from rl_mapping.learners.nets import build
+from rl_mapping.runinfo import cpu_name, git_revision, write_json
+
+# name: (recipe, overrides). "full" is today's path, kept as the comparison row.
+PATHS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "full": ("ppo_reward", ()),
+    "fast": ("ppo_reward", ("env.observation=multiscale",)),
+    "fast_bf16": ("ppo_reward", ("env.observation=multiscale", "train.autocast=bf16")),
+    "v2": ("ppo_reward_v2", ()),
+    "v2_bf16": ("ppo_reward_v2", ("train.autocast=bf16",)),
+}
+FLOOR_OF = {"full": "ppo_reward", "fast": "ppo_reward", "v2": "ppo_reward_v2"}
+
+
+def forward_flops(app: TrainApp) -> float:
+    """FLOPs of one forward pass of the recipe's net on one observation: 2 · its MACs
+    (linears: in·out; convs: out_h·out_w·k²·c_in·c_out), counted by hooks."""
+    env = app.env
+    net = build(app.arch, env.window, env.num_actions, observation_channels(env), env.levels)
+    macs = 0
+
+    def count(module, inputs, output):
+        nonlocal macs
+        if isinstance(module, torch.nn.Conv2d):
+            k = module.kernel_size[0] * module.kernel_size[1]
+            macs += output[0].numel() * k * module.in_channels
+        elif isinstance(module, torch.nn.Linear):
+            macs += module.in_features * module.out_features
+
+    hooks = [m.register_forward_hook(count) for m in net.modules()]
+    with torch.no_grad():
+        net(torch.zeros(1, *observation_shape(env)))
+    for hook in hooks:
+        hook.remove()
+    return 2.0 * macs
+
+
+def flops_per_sample(app: TrainApp) -> float:
+    """FLOPs the PPO recipe spends on one sample: the acting forward, the no-grad pass that
+    reads V and log π of the rollout ((n + 1)/n observations a sample), and algo.epochs
+    forward and backward passes (backward ≈ 2 × forward)."""
+    n = app.train.n_steps
+    passes = 1 + (n + 1) / n + 3 * app.algo.epochs
+    return passes * forward_flops(app)
+
+
+def matmul_flops_one_thread(n: int = 2048, repeats: int = 5) -> float:
+    """float32 FLOP/s of an n×n matmul on one thread (the cores' rate a process gets)."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    a, b = torch.randn(n, n), torch.randn(n, n)
+    a @ b
+    best = math.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        a @ b
+        best = min(best, time.perf_counter() - start)
+    torch.set_num_threads(threads)
+    return 2 * n**3 / best
+
+
+def path_rate(name: str, updates: int) -> float:
+    """Training samples/s of path `name` of PATHS on one thread: `updates` updates timed after
+    a 2-update warm-up (no held-out evaluations, no checkpoints but the last)."""
+    recipe_name, overrides = PATHS[name]
+    quiet = ("train.eval_every=0", "train.eval_episodes=0", "train.progress=false")
+    app = recipe(recipe_name, *overrides, *quiet, "train.average_last=0", "threads=1")
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as tmp:
+        train(app, Path(tmp) / "warm-up", max_updates=2)
+        _, result = train(app, Path(tmp) / "run", max_updates=updates)
+    torch.set_num_threads(threads)
+    return result["samples_per_second"]
+
+
+def side_by_side(name: str, updates: int) -> list[float]:
+    """Path `name` in two processes at once, one thread each: samples/s of each."""
+    code = (
+        "import json, sys; from scripts.bench_recipe import path_rate; "
+        f"print(json.dumps(path_rate(sys.argv[1], {updates})))"
+    )
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    jobs = [
+        subprocess.Popen([sys.executable, "-c", code, name], env=env, stdout=subprocess.PIPE)
+        for _ in range(2)
+    ]
+    return [float(job.communicate()[0].decode().strip().splitlines()[-1]) for job in jobs]
+
+
+def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
+    """The section `"reward_recipe"` of results/bench.json."""
+    # ~30 s a path here: the v2 recipe's 7,680-sample updates take ~3 s each
+    updates = {"full": 30, "fast": 30, "fast_bf16": 30, "v2": 10, "v2_bf16": 10}
+    if quick:
+        updates = {k: 2 for k in updates}
+    rates = {}
+    for name, n in updates.items():
+        rates[name] = path_rate(name, n)
+        print(f"reward recipe {name:>9}: {rates[name]:,.0f} samples/s (one thread)")
+    flops = matmul_flops_one_thread()
+    per_sample = {r: flops_per_sample(recipe(r)) for r in set(FLOOR_OF.values())}
+    floors = {r: flops / per_sample[r] for r in per_sample}
+    pair = side_by_side("fast", updates["fast"])
+    print(f"matmul {flops / 1e9:.1f} GFLOP/s on one thread; floors {floors}; side by side {pair}")
+    return {
+        "samples_per_second": rates,
+        "speedup": {
+            "fast": rates["fast"] / rates["full"],
+            "fast_bf16": rates["fast_bf16"] / rates["full"],
+        },
+        "matmul_flops_one_thread": flops,
+        "flops_per_sample": per_sample,
+        "floor_samples_per_second": floors["ppo_reward"],
+        "v2_floor_samples_per_second": floors["ppo_reward_v2"],
+        "floor_fraction": {
+            name: rates[name] / floors[FLOOR_OF[name]] for name in ("full", "fast", "v2")
+        },
+        "side_by_side_fast_samples_per_second": pair,
+        "updates_timed": updates,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--out", default="results")
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    section = reward_recipe_section(args.quick)
+    section["measured"] = {
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "git": git_revision(),
+        "device": cpu_name(),
+        "torch": torch.__version__,
+        "quick": args.quick,
+    }
+    path = Path(args.out) / "bench.json"
+    record = json.loads(path.read_text()) if path.is_file() else {}
+    record["reward_recipe"] = section
+    write_json(path, record)
+    print(json.dumps(section, indent=2))
+
+
+if __name__ == "__main__":
+    main()
