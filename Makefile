@@ -13,7 +13,7 @@ EPISODES ?= 4000
 # build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all lint format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
+.PHONY: install test test-all research-test lint format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -36,6 +36,9 @@ test: install      # the edit-test loop: everything but the tests marked slow (~
 
 test-all: install  # the full suite, as CI runs it (~7 min; the 15 slowest tests named at the end)
 	OMP_NUM_THREADS=1 $(PY) -m pytest -n auto --durations=15  # 10.6 min on one process
+
+research-test: install  # the trials' own tests (research/README.md), outside make test and CI
+	OMP_NUM_THREADS=1 $(PY) -m pytest research/tests -n auto
 
 lint: install
 	$(PY) -m ruff check .
@@ -67,7 +70,7 @@ train-paper: install  # fails if either process fails (e.g. stopped: resumable)
 	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
 	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
-# The rl profile's seeds (conf/experiment/ppo_reward.yaml), two processes at a time with one
+# The rl profile's seeds (conf/experiment/ppo_reward_v2.yaml), two processes at a time with one
 # thread each; resumable, and `make reproduce-table PROFILE=rl` reuses what they finished.
 train-rl: install
 	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reward --train-seed {}

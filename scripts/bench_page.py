@@ -14,7 +14,7 @@ def times(ratio: float) -> str:
 LEVERS = {
     "step_observe_eager": "eager (RL_MAPPING_KERNEL=eager; the default above 8 envs)",
     "step_observe_compiled": "eager under torch.compile (a lever)",
-    "step_observe_fused_probe": "one fused compiled kernel (a probe: scripts/speed_probes.py)",
+    "step_observe_fused_probe": "one fused compiled kernel (a probe: research/speed_probes.py)",
     "step_observe_one_thread": "one thread (a lever)",
 }
 

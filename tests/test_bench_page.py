@@ -22,7 +22,7 @@ def test_the_committed_record_renders_and_a_compiled_row_shows_its_ratio_to_the_
     assert "| 1, eager under torch.compile (a lever) | | 2,500 | 2.5× | |" in markdown(record)
     assert "| 1, one thread (a lever) | | 1,500 | 1.5× | |" in markdown(record)
     assert (
-        "| 1, one fused compiled kernel (a probe: scripts/speed_probes.py) | | 3,100 | 3.1× |"
+        "| 1, one fused compiled kernel (a probe: research/speed_probes.py) | | 3,100 | 3.1× |"
         in (markdown(record))
     )
     assert "| 1, eager (RL_MAPPING_KERNEL=eager; the default above 8 envs) | | 1,200 | 1.2× |" in (

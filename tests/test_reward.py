@@ -74,7 +74,7 @@ def test_time_to_reads_the_first_point_at_the_mark():
 def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
     args = Namespace(train=1, seeds=2, out=str(tmp_path / "results"), root=str(tmp_path / "o"))
     monkeypatch.setattr(reward, "PLANNERS", {"myopic": reward.PLANNERS["myopic"]})
-    reward.main(args, "cpu", overrides=TINY, maps=5)
+    reward.main(args, "cpu", overrides=TINY, maps=5, recipes=("ppo_reward",))
     table = json.loads((tmp_path / "results" / "table.json").read_text())
     rows = {r["approach"]: r for r in table["rows"]}
     learned, greedy, myopic = rows["ppo_reward"], rows["ppo_reward_greedy"], rows["myopic"]
@@ -103,7 +103,11 @@ def test_profile_rows_are_the_runs_own_on_two_map_sets(tmp_path, monkeypatch):
         assert len(list(Path(d).glob("eval_validation_t*.json"))) == len(reward.TEMPERATURES)
     assert "how the agent acts" in (tmp_path / "results" / "levers.md").read_text()
     assert myopic["validation_mean"] != myopic["mean"]
-    for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif"):
+    end = table["meta"]["end_game"]  # entropy removed by step t, agent and planner, same maps
+    assert end["planner"] == "myopic" and end["eval_seed"] == learned["selected_on"]
+    assert [len(c) for c in end["removed"].values()] == [21, 21]  # T + 1 = 21 steps of TINY
+    assert all(c[0] == 0 for c in end["removed"].values())
+    for name in ("table.md", "levers.md", "learning_curves.png", "rollout.gif", "end_game.png"):
         assert (tmp_path / "results" / name).stat().st_size > 0
     assert "validation" in (tmp_path / "results" / "table.md").read_text()
 

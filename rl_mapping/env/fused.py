@@ -40,7 +40,7 @@ MappingEnv = Any
 
 KERNELS = ("auto", "eager", "fused")
 # `auto` fuses batches of at most this many rows: one kernel a step wins below it, eager
-# torch's vectorised ops above (`python -m scripts.speed_probes`, one thread, 2-core AMD EPYC,
+# torch's vectorised ops above (`python -m research.speed_probes`, one thread, 2-core AMD EPYC,
 # three runs: 3.5–5.0× eager at B = 1, 2.5–3.9× at 2, 1.8–3.0× at 4, 1.2–2.0× at 8; a
 # static-shape build ran at 0.5× at 16).
 FUSED_ROWS = 8

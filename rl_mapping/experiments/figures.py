@@ -134,3 +134,30 @@ def plot_beyond_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def plot_end_game(removed: dict[str, list[float]], path: Path, planner: str, maps: int, seed: int):
+    """Entropy removed by step t, the agent and the best planner on the same maps (top), and
+    the agent minus the planner (bottom: where it gains and where it gives back)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    (name, agent_removed), (_, hand_removed) = removed.items()
+    agent, hand = np.asarray(agent_removed), np.asarray(hand_removed)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    top.plot(agent, color="C3", label=f"learned ({name})")
+    top.plot(hand, color="k", label=planner)
+    top.set_ylabel("entropy removed by step t (nats)")
+    top.legend(fontsize=7, loc="lower right")
+    bottom.plot(agent - hand, color="C3")
+    bottom.axhline(0, color="k", lw=0.8)
+    bottom.set_ylabel("learned − planner (nats)")
+    bottom.set_xlabel("step t")
+    top.set_title(f"End game on {maps} validation maps (eval.seed {seed})", fontsize=9)
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -20,11 +20,14 @@ from __future__ import annotations
 
 import json
 import time
+from argparse import Namespace
 from pathlib import Path
+
+import numpy as np
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.render import episode_frames, save_gif
-from rl_mapping.experiments.cache import app_run
+from rl_mapping.experiments.cache import app_run, baseline_run
 from rl_mapping.experiments.recipes import recipe
 from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
@@ -43,13 +46,16 @@ from rl_mapping.experiments.study import (
     rows_markdown,
     shipped_runs,
     time_to_line,
+    validation_result,
+    world,
 )
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.runinfo import provenance, write_json
 
-RECIPE = "ppo_reward"
+RECIPE = "ppo_reward_v2"  # the headline recipe (round two, issue #51)
+FIRST = "ppo_reward"  # round one, kept beside it as a lever with its shipped agents and records
 COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
 # Levers tried against the recipe, each its overrides on top of it: trained by
 # `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
@@ -73,16 +79,31 @@ MARKS = PAPER_MARKS
 TEMPERATURES = (0.8, 0.6, 0.4)
 
 
-def study() -> Study:
-    return Study(
+STUDIES = {
+    RECIPE: Study(
         recipe=RECIPE,
+        label="PPO from reward alone, round two: the limit terminal, γ 0.999, 60-step rollouts, "
+        "egocentric net over 15×15 at 1, 3 and 7 cells, CleanRL's defaults, lr annealed to 0 "
+        "(ours)",
+        committed=COMMITTED / RECIPE,
+        planners=PLANNERS,
+        marks=MARKS,
+        temperatures=TEMPERATURES,
+    ),
+    FIRST: Study(
+        recipe=FIRST,
         label="PPO from reward alone, egocentric net + failed-move, time and visited channels "
         "(ours)",
         committed=COMMITTED,
         planners=PLANNERS,
         marks=MARKS,
         temperatures=TEMPERATURES,
-    )
+    ),
+}
+
+
+def study(name: str = RECIPE) -> Study:
+    return STUDIES[name]
 
 
 def table_markdown(table: dict) -> str:
@@ -110,36 +131,54 @@ def table_markdown(table: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -> None:
-    """Train (or load the shipped) seeds of the recipe, with `overrides` on top (the tests'
-    small budgets), evaluate them and the planners on `maps` maps of both sets, write the
-    table, the curves and a GIF."""
+def recipe_runs(name: str, args, device: str, root: Path, overrides: tuple[str, ...]) -> list:
+    """The seeds of recipe `name`: trained (cached runs reused, an interrupted one resumed)
+    when `args.train`, else the shipped agents' records."""
+    if not args.train:
+        return shipped_runs(study(name), args.seeds)
+    return [
+        app_run(
+            recipe(name, f"seed={s}", f"device={device}", *overrides),
+            root / "rl",
+            f"{name}-seed{s}",
+        )
+        for s in range(args.seeds)
+    ]
+
+
+def main(
+    args,
+    device: str,
+    overrides: tuple[str, ...] = (),
+    maps: int = MAPS,
+    recipes: tuple[str, ...] = (RECIPE, FIRST),
+) -> None:
+    """Train (or load the shipped) seeds of the headline recipe, `recipes[0]`, with
+    `overrides` on top (the tests' small budgets); the older recipes' shipped agents beside
+    it; evaluate them and the planners on `maps` maps of both sets, write the table, the
+    curves, the end-game figure and a GIF."""
     start = time.perf_counter()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     root = Path(args.root)
-    app = recipe(RECIPE, f"device={device}", *overrides)
-    the = study()
-    if args.train:
-        runs = [
-            app_run(
-                recipe(RECIPE, f"seed={s}", f"device={device}", *overrides),
-                root / "rl",
-                f"{RECIPE}-seed{s}",
-            )
-            for s in range(args.seeds)
-        ]
-    else:
-        runs = shipped_runs(the, args.seeds)
-    rows = recipe_rows(the, runs, app, device, maps)
+    headline = recipes[0]
+    app = recipe(headline, f"device={device}", *overrides)
+    runs = recipe_runs(headline, args, device, root, overrides)
+    rows = recipe_rows(study(headline), runs, app, device, maps)
+    runs_of = {headline: runs}
+    for older in recipes[1:]:  # always their shipped agents (TRAIN=1 trains the headline)
+        shipped = Namespace(train=0, seeds=args.seeds)
+        older_app = recipe(older, f"device={device}")
+        runs_of[older] = recipe_runs(older, shipped, device, root, ())
+        rows += recipe_rows(study(older), runs_of[older], older_app, device, maps)
     planners = [
-        planner_row(the, name, policy, app.env, device, root, app.train.eval_seed, maps)
+        planner_row(study(), name, policy, app.env, device, root, app.train.eval_seed, maps)
         for name, policy in PLANNERS.items()
     ]
     rows += planners
     meta = {
         "profile": "rl",
-        "recipe": f"python train.py +experiment={RECIPE}",
+        "recipe": f"python train.py +experiment={headline}",
         "trained": bool(args.train),
         "maps": maps,
         "test_seed": TEST_SEED,
@@ -149,19 +188,23 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
     }
+    committed = study(headline).committed
     if args.train:
         kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
-        keep_run_records(runs, out / "runs", kept)
+        keep_run_records(runs, committed / "runs", kept)
     if getattr(args, "ship", 0):
-        ship(runs, RECIPE)
+        ship(runs, headline)
     title = "PPO from reward alone: return on validation maps during training"
     plot_curves(runs, planners, out / "learning_curves.png", title)
-    best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
+    selected = rows[0]
+    best = max(zip(runs, selected["seed_means"], strict=True), key=lambda pair: pair[1])[0]
     net, _, _ = load_agent(best["run_dir"], app.env, device)
-    policy = acting_policy(net, rows[0]["temperature"])  # as the selected row acts
+    policy = acting_policy(net, selected["temperature"])  # as the selected row acts
     save_gif(episode_frames(policy, device, env_cfg=app.env)[::2], out / "rollout.gif")
+    meta["end_game"] = end_game(study(headline), runs, selected, planners, app, device, out, root)
     meta["wall_seconds"] = time.perf_counter() - start
-    tried = lever_lines(runs, COMMITTED / "levers") + acting_line(rows[0])
+    tried = [*curve_lines(runs_of), *lever_lines(runs_of.get(FIRST, runs), COMMITTED / "levers")]
+    tried += acting_line(selected)
     table = {"meta": meta, "rows": rows, "levers": tried}
     write_json(out / "table.json", table)
     (out / "table.md").write_text(table_markdown(table))
@@ -171,16 +214,62 @@ def main(args, device: str, overrides: tuple[str, ...] = (), maps: int = MAPS) -
     print(levers)
 
 
+def end_game(
+    the: Study,
+    runs: list[dict],
+    selected: dict,
+    planners: list[dict],
+    app,
+    device: str,
+    out: Path,
+    root: Path,
+) -> dict:
+    """Entropy removed by step t on the validation maps: the selected agent (its seeds'
+    mean, acting as the row acts) against the best planner on the same maps, as
+    end_game.png, the curves in the table's meta and TensorBoard scalars (end_game/…, step t)
+    in `root`/rl/end_game. → {"removed": {"agent": [T + 1], "<planner>": [T + 1]}, ...}."""
+    from rl_mapping.experiments.figures import plot_end_game
+    from rl_mapping.learners.tb import Logger
+
+    seed, temperature = app.train.eval_seed, selected["temperature"]
+    maps = selected["maps"]
+    curves = [  # π's own: the run's final evaluation on these maps (its eval.json)
+        run["entropy_curve"]
+        if temperature == 1.0
+        else validation_result(the, run, app.env, seed, device, temperature, maps)["entropy_curve"]
+        for run in runs
+    ]
+    agent = np.mean([np.asarray(c) for c in curves], axis=0)
+    hand = best_planner(planners)
+    policy = PLANNERS[hand["approach"]]
+    env = world(app.env)
+    planner = baseline_run(policy.name, device, root, maps, env=env, policy=policy, seed=seed)
+    theirs = np.asarray(planner["entropy_curve"])
+    removed = {
+        "agent": (agent[0] - agent).tolist(),
+        hand["approach"]: (theirs[0] - theirs).tolist(),
+    }
+    plot_end_game(removed, out / "end_game.png", hand["label"], maps, seed)
+    logger = Logger(root / "rl" / "end_game", {"recipe": the.recipe, "planner": hand["approach"]})
+    for t, (a, b) in enumerate(zip(*removed.values(), strict=True)):
+        logger.scalar("end_game/agent_minus_planner", a - b, t)
+        logger.scalar("end_game/agent_removed", a, t)
+        logger.scalar(f"end_game/{hand['approach']}_removed", b, t)
+    logger.close()
+    return {"removed": removed, "maps": maps, "eval_seed": seed, "planner": hand["approach"]}
+
+
 def train_seed(
     seed: int,
     device: str = "cpu",
     root: str = "outputs/reproduce",
     lever: str | None = None,
-    recipe_name: str = RECIPE,
+    recipe_name: str | None = None,
 ) -> dict:
-    """Seed `seed` of a recipe (with a lever's overrides) in the profile's cache: the exact
-    run TRAIN=1 makes (reused when finished, resumed when interrupted). `make train-rl` runs
-    the recipe's seeds side by side."""
+    """Seed `seed` of a recipe (default the headline's; a lever's overrides go on the first
+    recipe, whose levers they are) in the profile's cache: the exact run TRAIN=1 makes (reused
+    when finished, resumed when interrupted). `make train-rl` runs the seeds side by side."""
+    recipe_name = recipe_name or (FIRST if lever else RECIPE)
     extra = LEVERS[lever] if lever else ()
     app = recipe(recipe_name, f"seed={seed}", f"device={device}", *extra)
     name = f"{recipe_name}-{lever}" if lever else recipe_name
@@ -252,6 +341,29 @@ def averaging_line(path: Path, lever: str | None = None) -> list[str]:
     ]
 
 
+def curve_lines(runs_of: dict[str, list[dict]]) -> list[str]:
+    """The headline recipe's validation curve beside each older recipe's same seed at the same
+    episodes (its levers all at once, against the recipe they change)."""
+    (headline, runs), *older = runs_of.items()
+    lines = []
+    for name, their_runs in older:
+        theirs = {r["config"]["seed"]: r for r in their_runs}
+        for run in runs:
+            seed = run["config"]["seed"]
+            base = {e["episode"]: e["return"] for e in theirs.get(seed, {}).get("evals", [])}
+            points = ", ".join(
+                f"{e['episode']}: {e['return']:.1f}"
+                + (f" ({base[e['episode']]:.1f})" if e["episode"] in base else "")
+                for e in run.get("evals") or []
+            )
+            line = f"- `{headline}` against `{name}` ({name}'s figures in brackets), seed {seed}: "
+            line += f"episode: validation return {points}; final agent {run['mean']:.2f}"
+            if seed in theirs:
+                line += f" ({theirs[seed]['mean']:.2f})"
+            lines.append(line + f" on {run['episodes']} maps, in {run['train_seconds']:.0f} s")
+    return lines
+
+
 def lever_lines(runs: list[dict], levers: Path) -> list[str]:
     """For each lever kept in `levers`/<name>/seed<s>/train_returns.json: its validation
     curve beside the recipe's same seed at the same episodes (a lever stopped early shows
@@ -297,7 +409,7 @@ if __name__ == "__main__":
     )
     parser.add_argument("--lever", choices=sorted(LEVERS), default=None)
     parser.add_argument("--root", default="outputs/reproduce")
-    parser.add_argument("--recipe", default=RECIPE, help="a conf/experiment/ name")
+    parser.add_argument("--recipe", default=None, help=f"a conf/experiment/ name ({RECIPE})")
     args = parser.parse_args()
     torch.set_num_threads(1)  # one process a core: `make train-rl`
     with exit_codes():

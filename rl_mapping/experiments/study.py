@@ -87,11 +87,18 @@ def evaluate_command(folder: str, env: EnvConfig, *, temperature: float = 1.0) -
 
 
 def world(env: EnvConfig) -> EnvConfig:
-    """`env` without the learned agent's extra observation channels: the planners' env (they
-    read the belief, not observations), so their cached evaluations are shared across
-    recipes."""
+    """`env` without the learned agent's extra observation channels and form: the planners'
+    env (they read the belief, not observations), so their cached evaluations are shared
+    across recipes."""
+    default = EnvConfig()
     return replace(
-        env, time_channel=False, bump_channel=False, visited_channel=False, coord_channels=False
+        env,
+        time_channel=False,
+        bump_channel=False,
+        visited_channel=False,
+        coord_channels=False,
+        observation=default.observation,
+        levels=default.levels,
     )
 
 

@@ -219,7 +219,8 @@ def orthogonal_init(net: ActorCritic) -> None:
     for module in net.modules():
         if isinstance(module, nn.Linear | nn.Conv2d):
             nn.init.orthogonal_(module.weight, math.sqrt(2))
-            nn.init.zeros_(module.bias)
+            if module.bias is not None:
+                nn.init.zeros_(module.bias)
     nn.init.orthogonal_(net.policy.weight, 0.01)
     nn.init.orthogonal_(net.value.weight, 1.0)
 

@@ -1,17 +1,17 @@
 """The search row's trials (results/beyond/trials.md): the grid its setting was chosen from,
 and its paired gap to the carry-on sweep.
 
-    python -m scripts.search_trial grid --maps 200 --ensemble 0 4:2:1:0.1 4:2:1:0.3 …
+    python -m research.search_trial grid --maps 200 --ensemble 0 4:2:1:0.1 4:2:1:0.3 …
         H:β:T:dc settings of policy.horizon, policy.search_weight, policy.temperature and
         policy.distance_cost, on the first validation maps (eval.seed 1) of
         models/dart_ensemble/seed<e> (--folder dart_search_ensemble: the expert-iteration
         row's); β = 0 is the ensemble alone (e.g. 3:0:1:0.1)
-    python -m scripts.search_trial paired [--row dart_search_ensemble]
+    python -m research.search_trial paired [--row dart_search_ensemble]
         a row's records (default the search row's, results/beyond/runs/dart_ensemble_search/)
         against the carry-on sweep, map for map, on the test, validation and eval.seed 12345 maps
-    python -m scripts.search_trial outside [--row dart_search_ensemble]
+    python -m research.search_trial outside [--row dart_search_ensemble]
         a row's shipped ensembles acting alone on eval.seed 12345 (its eval_seed12345.json)
-    python -m scripts.search_trial record --row dart_ensemble_timed_search --ensemble E SEED …
+    python -m research.search_trial record --row dart_ensemble_timed_search --ensemble E SEED …
         a search row's records of ensemble E on the maps of each eval seed (1: validation,
         0: test, 12345: a set no choice used), as `make reproduce-table PROFILE=beyond` makes
         and reuses them (beyond.search_result)

@@ -1,12 +1,12 @@
-"""scripts/value_trial.py: the learned terminal reads each sequence's own end cell."""
+"""research/value_trial.py: the learned terminal reads each sequence's own end cell."""
 
 import torch
 from torch import nn
 
+from research import value_trial
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.policies.horizon import Horizon
-from scripts import value_trial
 
 
 class RowOfCell(nn.Module):

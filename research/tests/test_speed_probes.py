@@ -1,10 +1,10 @@
-"""scripts/speed_probes.py: the probes compute what the library does."""
+"""research/speed_probes.py: the probes compute what the library does."""
 
 import torch
 
+from research import speed_probes
 from rl_mapping.config import ArchConfig
 from rl_mapping.learners.nets import build
-from scripts import speed_probes
 
 
 def test_stacked_logits_are_each_nets_own():

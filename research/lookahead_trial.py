@@ -6,7 +6,7 @@ probability, the drone's cell free), the move is made on each, and
     Q(a) = mean_k [ reward_scale · r_k + γ · V(s'_k) ]      (V = 0 after the last step).
 The agent then acts by argmax Q, or samples from π(a|s) · exp((Q(a) − max Q) / τ).
 
-    python -m scripts.lookahead_trial --seed 0 --maps 50      # validation maps (eval.seed 1)
+    python -m research.lookahead_trial --seed 0 --maps 50      # validation maps (eval.seed 1)
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
-"""scripts/lookahead_trial.py: the lookahead simulates moves on maps drawn from the belief and
+"""research/lookahead_trial.py: the lookahead simulates moves on maps drawn from the belief and
 never touches the real episode."""
 
 import torch
 
+from research.lookahead_trial import lookahead_policy
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.learners.learner import make_net
-from scripts.lookahead_trial import lookahead_policy
 from tests.helpers import tiny_app
 
 

@@ -9,9 +9,9 @@ ensemble acting alone, on a map set no choice or table reads), each sample (b_t,
 the return from t+H on as its target, the loss read at x_{t+H} only. One forward a step scores
 every sequence's end cell, so the search costs what the row's does.
 
-    python -m scripts.value_trial collect --ensemble 0 --maps 1000     # logs/value/data0.pt
-    python -m scripts.value_trial fit --ensemble 0                     # logs/value/value0.pt
-    python -m scripts.value_trial grid --ensemble 0 --maps 200 H:β:T:λ …   # validation maps
+    python -m research.value_trial collect --ensemble 0 --maps 1000     # logs/value/data0.pt
+    python -m research.value_trial fit --ensemble 0                     # logs/value/value0.pt
+    python -m research.value_trial grid --ensemble 0 --maps 200 H:β:T:λ …   # validation maps
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
-"""scripts/search_trial.py: the grid's settings reach the search as written."""
+"""research/search_trial.py: the grid's settings reach the search as written."""
 
 import pytest
 
-from scripts import search_trial
+from research import search_trial
 
 
 def test_the_grid_reads_each_setting_as_h_beta_t_and_distance_cost(monkeypatch, capsys):

@@ -12,7 +12,7 @@ thread, beside today's code.
    (eager, through torch.compile, and with oneDNN's convolutions off) and its A2C update
    (the bootstrap, forward and backward of 20 observations, the clip and the Adam step).
 
-    python -m scripts.speed_probes
+    python -m research.speed_probes
 """
 
 from __future__ import annotations
