@@ -188,10 +188,10 @@ def main(
         "bound": upper_bound(EnvConfig()),
         "train_seconds": rows[0]["train_seconds"],
     }
-    committed = study(headline).committed
-    if args.train:
+    if args.train:  # beside the table, where study(headline).committed is for results/rl
         kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
-        keep_run_records(runs, committed / "runs", kept)
+        folder = out / study(headline).committed.relative_to(COMMITTED)
+        keep_run_records(runs, folder / "runs", kept)
     if getattr(args, "ship", 0):
         ship(runs, headline)
     title = "PPO from reward alone: return on validation maps during training"
