@@ -1,14 +1,17 @@
 """train.py and evaluate.py as a newcomer meets them: the budget and an estimate first, the
 run dir at the end, a GIF in the run dir before the evaluation, nothing left by a refusal."""
 
+import json
+import os
 import subprocess
 import sys
 
 import pytest
 
+from rl_mapping.cli import check_overrides, remove_if_empty
+from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.runinfo import run_lock
 from tests.helpers import ROOT, TINY
-
-pytestmark = pytest.mark.slow  # subprocess runs
 
 
 def run(*args):
@@ -17,6 +20,13 @@ def run(*args):
     )
 
 
+def one_line_refusal(proc, key):
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0] and "Traceback" not in proc.stderr, proc.stderr
+
+
+@pytest.mark.slow  # subprocess runs
 def test_train_says_its_budget_an_estimate_and_where_it_went(tmp_path):
     run_dir = tmp_path / "run"
     proc = run(
@@ -28,6 +38,7 @@ def test_train_says_its_budget_an_estimate_and_where_it_went(tmp_path):
     assert "estimate:" in out and f"done: {run_dir}" in out
 
 
+@pytest.mark.slow  # subprocess runs
 def test_evaluate_writes_its_gif_into_the_run_dir_and_names_it(tmp_path):
     run_dir = tmp_path / "eval"
     proc = run(
@@ -42,6 +53,7 @@ def test_evaluate_writes_its_gif_into_the_run_dir_and_names_it(tmp_path):
     assert f"done: {run_dir / 'eval.json'}" in proc.stdout
 
 
+@pytest.mark.slow  # subprocess runs
 def test_a_refused_evaluation_leaves_no_run_dir(tmp_path):
     run_dir = tmp_path / "eval"
     proc = run(
@@ -51,9 +63,9 @@ def test_a_refused_evaluation_leaves_no_run_dir(tmp_path):
     assert not run_dir.exists()
 
 
+@pytest.mark.slow  # subprocess runs
 def test_an_algo_key_is_checked_against_the_chosen_algorithm():
-    from rl_mapping.cli import check_overrides
-    from rl_mapping.config import ConfigError, TrainApp
+    from rl_mapping.config import ConfigError
     from rl_mapping.eval_config import EvalApp
 
     check_overrides(["algo=ppo", "algo.clip=0.3"], TrainApp)
@@ -66,6 +78,7 @@ def test_an_algo_key_is_checked_against_the_chosen_algorithm():
         check_overrides(["algo.clip=0.3"], EvalApp)
 
 
+@pytest.mark.slow  # subprocess runs
 def test_a_refused_resume_leaves_the_run_dir_as_it_was(tmp_path):
     run_dir = tmp_path / "run"
     first = run("train.py", *TINY, "train.episodes=16", "train.eval_episodes=0",
@@ -79,6 +92,7 @@ def test_a_refused_resume_leaves_the_run_dir_as_it_was(tmp_path):
     assert after == before  # .hydra/*.yaml and train.log are the first run's
 
 
+@pytest.mark.slow  # subprocess runs
 def test_a_kernel_that_cannot_run_the_command_is_refused_before_its_run_dir(tmp_path):
     import os
 
@@ -100,6 +114,7 @@ def test_a_kernel_that_cannot_run_the_command_is_refused_before_its_run_dir(tmp_
     assert not run_dir.exists()
 
 
+@pytest.mark.slow  # subprocess runs
 def test_a_refusal_removes_the_empty_folders_made_for_it_inside_outputs(tmp_path):
     from rl_mapping.cli import remove_if_empty
 
@@ -113,3 +128,85 @@ def test_a_refusal_removes_the_empty_folders_made_for_it_inside_outputs(tmp_path
     mine.mkdir(parents=True)
     remove_if_empty(mine)
     assert not mine.exists() and (tmp_path / "mine").is_dir()
+
+
+def test_a_run_dir_takes_one_run_at_a_time(tmp_path):
+    with run_lock(tmp_path):
+        with pytest.raises(ConfigError, match=f"in use by another run \\(pid {os.getpid()}\\)"):
+            with run_lock(tmp_path):
+                pass
+    with run_lock(tmp_path):  # released
+        pass
+
+
+@pytest.mark.slow
+def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
+    base = [*TINY, "train.episodes=16", "train.eval_episodes=0", "threads=1"]
+    root = f"hydra.run.dir={tmp_path}/mlp/seed0/" + "${now:%H-%M-%S-%f}"
+    run("train.py", *base, root)
+    run("train.py", *base, root)  # a second run of the same command gets its own dir
+    dirs = sorted((tmp_path / "mlp" / "seed0").iterdir())
+    assert len(dirs) == 2 and all((d / "checkpoints" / "final.pt").is_file() for d in dirs)
+    proc = run("train.py", *base[:-2], "train.episodes=24", "train.resume=latest", root)
+    assert (
+        f"resumed from {dirs[-1]}" in proc.stdout and "training to train.episodes=24" in proc.stdout
+    )
+    assert json.loads((dirs[-1] / "train_returns.json").read_text())["returns"].__len__() == 24
+    proc = run("train.py", *TINY, "train.resume=/no/such/run", check=False)
+    assert proc.returncode == 2 and "no such run directory" in proc.stderr
+    proc = run(
+        "-c",
+        "from rl_mapping.experiments.runs import set_threads; import torch; set_threads(1); "
+        "print(torch.get_num_threads())",
+    )
+    assert proc.stdout.strip() == "1"
+
+
+def test_a_file_system_error_is_one_line(capsys):
+    from rl_mapping.experiments.runs import exit_codes
+
+    with pytest.raises(SystemExit) as stop:
+        with exit_codes():
+            raise OSError(28, "No space left on device", "/full/disk/x.pt")
+    assert stop.value.code == 1
+    assert capsys.readouterr().err.strip() == "error: No space left on device (/full/disk/x.pt)"
+
+
+def test_run_dirs_of_the_same_second_differ():
+    """Run dirs carry microseconds: two evaluations (or trainings) started in one second
+    never share a dir."""
+    for name in ("config", "evaluate"):
+        text = (ROOT / "conf" / f"{name}.yaml").read_text()
+        assert "${now:%Y-%m-%d_%H-%M-%S-%f}" in text, name
+
+
+def test_a_full_disk_is_refused_before_the_run_dir_is_made(tmp_path, monkeypatch):
+    from collections import namedtuple
+
+    from rl_mapping import cli
+
+    usage = namedtuple("usage", "total used free")
+    monkeypatch.setattr(cli.shutil, "disk_usage", lambda path: usage(1, 1, 2**20))
+    with pytest.raises(OSError, match="no space left") as err:
+        cli.check_disk([f"hydra.run.dir={tmp_path}/new/run"])
+    assert err.value.filename == str(tmp_path)
+
+
+def test_a_refused_runs_empty_hydra_dir_is_removed(tmp_path):
+    (tmp_path / "run" / ".hydra").mkdir(parents=True)
+    (tmp_path / "run" / "train.log").write_text("")
+    remove_if_empty(tmp_path / "run")
+    assert not (tmp_path / "run").exists()
+    (tmp_path / "kept" / "checkpoints").mkdir(parents=True)
+    remove_if_empty(tmp_path / "kept")
+    assert (tmp_path / "kept").exists()
+
+
+@pytest.mark.slow
+def test_train_py_refuses_a_misspelt_key_in_one_line_and_leaves_no_run_dir(tmp_path):
+    run_dir = tmp_path / "run"
+    proc = run("train.py", "train.episods=10", f"hydra.run.dir={run_dir}")
+    one_line_refusal(proc, "train.episods")
+    proc = run("train.py", "algo=ppo", "algo.init=", f"hydra.run.dir={run_dir}")
+    one_line_refusal(proc, "algo.init")
+    assert not run_dir.exists()

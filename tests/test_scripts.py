@@ -8,9 +8,9 @@ import pytest
 
 from tests.helpers import ROOT, TINY
 
-pytestmark = pytest.mark.slow  # subprocess runs of train.py and evaluate.py
-
 TINY = [*TINY, "train.episodes=32", "train.image_every=8", "train.eval_episodes=20"]
+
+
 TINY_ENV = ["env.size=6", "env.episode_length=20"]  # the tiny checkpoint's env (TINY's)
 
 
@@ -31,6 +31,7 @@ def trained(tmp_path_factory):
     return run_dir
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_train_writes_tensorboard_checkpoints_and_eval(trained):
     assert list(trained.glob("events.out.tfevents.*"))
     assert (trained / "checkpoints" / "final.pt").is_file()
@@ -55,6 +56,7 @@ def test_train_writes_tensorboard_checkpoints_and_eval(trained):
     assert "maps/truth_and_belief" in tags["images"]
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_fresh_run_refuses_to_overwrite_and_resume_continues(trained):
     proc = run("train.py", *TINY, f"hydra.run.dir={trained}", check=False)
     assert proc.returncode == 2 and "train.resume=true" in proc.stderr
@@ -65,6 +67,7 @@ def test_fresh_run_refuses_to_overwrite_and_resume_continues(trained):
     assert json.loads((trained / "eval.json").read_text())["episodes_trained"] == 40
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_evaluate_checkpoint_and_mismatch(trained, tmp_path):
     proc = run(
         "evaluate.py",
@@ -87,6 +90,7 @@ def test_evaluate_checkpoint_and_mismatch(trained, tmp_path):
     assert "env.size=6" in proc.stderr and "env.size=25" in proc.stderr
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_evaluate_baseline_and_bad_inputs(tmp_path):
     proc = run("evaluate.py", "policy=random", "eval.episodes=50", f"hydra.run.dir={tmp_path}")
     assert proc.stdout.startswith("random: ") and "over 50 maps" in proc.stdout
@@ -116,6 +120,7 @@ def test_evaluate_baseline_and_bad_inputs(tmp_path):
     assert proc.returncode != 0 and "mlp" in proc.stderr and "resnet" in proc.stderr
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_two_drones_train_and_evaluate_at_other_team_sizes(tmp_path):
     """`python train.py env.num_agents=2` trains; evaluate.py runs the agent with 2 and 4
     drones (policy.transfer) and refuses 1 drone, whose observation lacks a channel."""
@@ -139,6 +144,7 @@ def test_two_drones_train_and_evaluate_at_other_team_sizes(tmp_path):
     assert proc.stdout.startswith("myopic: ")
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_multiagent_table_smoke(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "rl_mapping.experiments.multiagent", "--agents", "1", "2",
@@ -155,6 +161,7 @@ def test_multiagent_table_smoke(tmp_path):
     assert "| Myopic |" in (tmp_path / "multiagent.md").read_text()
 
 
+@pytest.mark.slow  # subprocess runs of train.py and evaluate.py
 def test_evaluate_a_checkpoint_with_the_timed_search(trained, tmp_path):
     """The beyond table's first row's overrides, as a user types them (a tiny checkpoint)."""
     proc = run(
@@ -174,3 +181,25 @@ def test_evaluate_a_checkpoint_with_the_timed_search(trained, tmp_path):
     assert "horizon-2 search at weight 1 to 4 (richest pull, truncated)" in proc.stdout
     proc = run("evaluate.py", "policy=horizon", "policy.pull=far", check=False)
     assert proc.returncode != 0 and "policy.pull" in proc.stderr and "richest" in proc.stderr
+
+
+@pytest.mark.slow
+def test_evaluate_writes_an_annotated_gif_of_the_chosen_map(tmp_path):
+    gif = tmp_path / "sweep.gif"
+    proc = run(
+        "evaluate.py",
+        "policy=sweep",
+        "env.size=8",
+        "env.episode_length=20",
+        "eval.episodes=4",
+        "eval.progress=false",
+        f"render.gif={gif}",
+        "render.episode=2",
+        f"hydra.run.dir={tmp_path}",
+    )
+    from PIL import Image
+
+    image = Image.open(gif)
+    assert image.n_frames == 11  # the start, then every second step
+    returns = json.loads((tmp_path / "eval.json").read_text())["returns"]
+    assert f"(return {returns[2]:.2f})" in proc.stdout  # the GIF's episode is eval.json's

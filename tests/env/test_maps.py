@@ -1,5 +1,7 @@
 """rl_mapping/env/maps.py: the priors' per-cell marginals, checked against sampled maps."""
 
+from collections import deque
+
 import numpy as np
 import pytest
 import torch
@@ -7,6 +9,17 @@ import torch
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.maps import cell_prior, file_maps, occupancy_prior, prims
+
+
+def reachable(free: list[list[bool]], start: tuple[int, int]) -> int:
+    n, seen, todo = len(free), {start}, deque([start])
+    while todo:
+        r, c = todo.popleft()
+        for rr, cc in ((r + 1, c), (r - 1, c), (r, c + 1), (r, c - 1)):
+            if 0 <= rr < n and 0 <= cc < n and free[rr][cc] and (rr, cc) not in seen:
+                seen.add((rr, cc))
+                todo.append((rr, cc))
+    return len(seen)
 
 
 def test_the_bernoulli_prior_has_no_structure():
@@ -41,9 +54,6 @@ def test_the_maze_marginals_match_sampled_mazes_and_the_mean():
         settled = (prob == 0) | (prob == 1)
         assert torch.equal(freq[settled], prob[settled])  # rooms and lattice walls: always
         assert (freq[~settled] - prob[~settled]).abs().max() < 0.12  # the rest: on average
-
-
-# ---------------------------------------------------------------- your own maps (env.map=file:)
 
 
 def test_your_maps_from_npy_and_png_are_the_episodes_maps(tmp_path):
@@ -83,3 +93,24 @@ def test_a_bad_map_file_is_one_line_naming_it(tmp_path, array, message):
         file_maps(f"file:{tmp_path / 'absent'}", 6)
     with pytest.raises(ConfigError, match="env.map='file:'"):
         EnvConfig(map="file:")
+
+
+def test_prims_maze_is_connected_and_a_tree():
+    for size in (25, 10, 7):
+        for seed in range(5):
+            wall = prims(EnvConfig(size=size, map="prims"), torch.Generator().manual_seed(seed))
+            free = (~wall).tolist()
+            cells = [(r, c) for r in range(size) for c in range(size) if free[r][c]]
+            assert reachable(free, cells[0]) == len(cells)
+            rooms = ((size + 1) // 2) ** 2
+            assert len(cells) == 2 * rooms - 1  # a spanning tree: rooms + (rooms − 1) doors
+            assert all(free[r][c] for r in range(0, size, 2) for c in range(0, size, 2))
+
+
+def test_maze_env_starts_on_a_free_cell_without_opening_walls():
+    env = MappingEnv(EnvConfig(map="prims"), 64)
+    env.reset(seed=0)
+    pose = env.pose
+    assert not env.maps[torch.arange(64), pose[:, 0], pose[:, 1]].any()
+    for b in range(3):
+        assert env.maps[b].sum() == 625 - (2 * 169 - 1)

@@ -1,14 +1,19 @@
+"""env/gym.py: the Gymnasium wrapper: spaces, truncation at the limit, seeded replay, typed
+keywords."""
+
 import numpy as np
 import pytest
 import torch
-
-gymnasium = pytest.importorskip("gymnasium")
-
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 import rl_mapping.env.gym as rgym  # noqa: E402
-from rl_mapping.config import EnvConfig  # noqa: E402
+from rl_mapping.config import (
+    ConfigError,
+    EnvConfig,  # noqa: E402
+)
 from rl_mapping.env.mapping_env import MappingEnv  # noqa: E402
+
+gymnasium = pytest.importorskip("gymnasium")
 
 
 def test_registered_env_passes_the_gymnasium_checker():
@@ -81,3 +86,17 @@ def test_actions_and_seeds_that_are_not_integers_in_range_are_refused():
         venv.step([0.5, 1.5, 2.5, 3.9])
     with pytest.raises(ValueError, match="shape"):
         venv.step([0, 1])
+
+
+def test_the_gymnasium_env_types_its_keywords_and_refuses_a_missing_gpu():
+    import gymnasium as gym
+
+    import rl_mapping.env.gym
+
+    env = gym.make(rl_mapping.env.gym.ENV_ID, size="5")  # typed as a Hydra override is
+    assert env.reset(seed=0)[0].shape == (2, 9, 9)
+    with pytest.raises(ConfigError, match="size"):
+        gym.make(rl_mapping.env.gym.ENV_ID, size="five")
+    if not torch.cuda.is_available():
+        with pytest.raises(ConfigError, match="device='cuda'"):
+            rl_mapping.env.gym.DisasterMappingVectorEnv(2, device="cuda")

@@ -15,6 +15,47 @@ from rl_mapping.policies.registry import make_policy
 L4 = math.log(4.0)
 
 
+def corridor_env(accuracy=1.0, heading_before=11):
+    """A 7×7 map, one building at (3, 4); the drone at (3, 1), turned to face east."""
+    cfg = EnvConfig(
+        size=7, sensor="range", num_actions=6, sensor_range=4, sensor_fov=90.0,
+        sensor_accuracy=accuracy, episode_length=5,
+    )  # fmt: skip
+    env = MappingEnv(cfg, 1)
+    maps = torch.zeros(1, 7, 7, dtype=torch.bool)
+    maps[0, 3, 4] = True
+    env.reset(seed=0, maps=maps, poses=torch.tensor([[3, 1]]))
+    env.heading[:] = heading_before
+    return env
+
+
+def reference_step(occupied, logodds, pose, heading, action, noise, sensor, accuracy):
+    """One step of the range-sensor env on plain Python lists (one drone, float64)."""
+    n = len(occupied)
+    moves = ((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0), (0, 0))
+    r, c = pose[0] + moves[action][0], pose[1] + moves[action][1]
+    if 0 <= r < n and 0 <= c < n and not occupied[r][c]:
+        pose = (r, c)
+    heading = (heading + (0, 0, 0, 0, 1, -1)[action]) % NUM_HEADINGS
+    step = math.log(accuracy / (1 - accuracy))
+    cells = fan(sensor.max_range, sensor.fov, heading)
+    for k, (dr, dc) in enumerate(cells):
+        r, c = pose[0] + dr, pose[1] + dc
+        if not (0 <= r < n and 0 <= c < n):
+            continue
+        blocked = False
+        for br, bc in line_of_sight(dr, dc):  # walk the ray from the drone
+            rr, cc = pose[0] + br, pose[1] + bc
+            if not (0 <= rr < n and 0 <= cc < n) or occupied[rr][cc]:
+                blocked = True
+        if blocked or math.isinf(logodds[r][c]):
+            continue
+        right = noise[k] < accuracy
+        logodds[r][c] += step if (occupied[r][c] == right) else -step
+    logodds[pose[0]][pose[1]] = -math.inf
+    return pose, heading
+
+
 def test_fan_by_hand():
     # East (heading 0), range 2, 90°: every cell centre within 2 and within 45° of +col
     # ((±1, 2) lie at √5 > 2).
@@ -44,20 +85,6 @@ def test_tables_are_padded_with_the_own_cell():
         assert int(sensor.valid[h].sum()) == len(cells)
         assert sensor.offsets[h, : len(cells)].tolist() == [list(c) for c in cells]
         assert (sensor.offsets[h, len(cells) :] == 0).all()  # padding: (0, 0)
-
-
-def corridor_env(accuracy=1.0, heading_before=11):
-    """A 7×7 map, one building at (3, 4); the drone at (3, 1), turned to face east."""
-    cfg = EnvConfig(
-        size=7, sensor="range", num_actions=6, sensor_range=4, sensor_fov=90.0,
-        sensor_accuracy=accuracy, episode_length=5,
-    )  # fmt: skip
-    env = MappingEnv(cfg, 1)
-    maps = torch.zeros(1, 7, 7, dtype=torch.bool)
-    maps[0, 3, 4] = True
-    env.reset(seed=0, maps=maps, poses=torch.tensor([[3, 1]]))
-    env.heading[:] = heading_before
-    return env
 
 
 def test_a_ray_stops_at_the_first_building():
@@ -92,33 +119,6 @@ def test_noisy_readings_move_seen_cells_by_log4_and_leave_hidden_ones():
             right = bool(noise[k] < 0.8)
             says_occupied = ((r, c) == (3, 4)) == right
             assert l[r, c].item() == pytest.approx(L4 if says_occupied else -L4)
-
-
-def reference_step(occupied, logodds, pose, heading, action, noise, sensor, accuracy):
-    """One step of the range-sensor env on plain Python lists (one drone, float64)."""
-    n = len(occupied)
-    moves = ((1, 0), (-1, 0), (0, 1), (0, -1), (0, 0), (0, 0))
-    r, c = pose[0] + moves[action][0], pose[1] + moves[action][1]
-    if 0 <= r < n and 0 <= c < n and not occupied[r][c]:
-        pose = (r, c)
-    heading = (heading + (0, 0, 0, 0, 1, -1)[action]) % NUM_HEADINGS
-    step = math.log(accuracy / (1 - accuracy))
-    cells = fan(sensor.max_range, sensor.fov, heading)
-    for k, (dr, dc) in enumerate(cells):
-        r, c = pose[0] + dr, pose[1] + dc
-        if not (0 <= r < n and 0 <= c < n):
-            continue
-        blocked = False
-        for br, bc in line_of_sight(dr, dc):  # walk the ray from the drone
-            rr, cc = pose[0] + br, pose[1] + bc
-            if not (0 <= rr < n and 0 <= cc < n) or occupied[rr][cc]:
-                blocked = True
-        if blocked or math.isinf(logodds[r][c]):
-            continue
-        right = noise[k] < accuracy
-        logodds[r][c] += step if (occupied[r][c] == right) else -step
-    logodds[pose[0]][pose[1]] = -math.inf
-    return pose, heading
 
 
 @pytest.mark.parametrize("prior", [0.1, 0.3])
@@ -198,3 +198,9 @@ def test_a_reach_beyond_the_map_fits():
         env.step((env.action_noise() * 6).long())
         obs = env.observe()
     assert obs.shape == (2, 3, 7, 7) and not torch.isnan(obs).any()
+
+
+def test_the_range_sensors_reach_is_bounded():
+    with pytest.raises(ConfigError, match="env.sensor_range"):
+        EnvConfig(size=30, sensor="range", num_actions=6, sensor_range=50)
+    EnvConfig(size=30, sensor="range", num_actions=6, sensor_range=32)

@@ -3,7 +3,11 @@
 import numpy as np
 import pytest
 
-from rl_mapping.policies.evaluation import pooled, summarize
+from rl_mapping.config import EnvConfig
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.policies.evaluation import evaluation_bytes, pooled, summarize
+
+ALL_CHANNELS = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
 
 
 def test_summarize_by_hand():
@@ -26,3 +30,17 @@ def test_seeds_pool_map_by_map_beside_the_spread_of_their_means_by_hand():
     assert row["p10"] == pytest.approx(np.percentile([1, 3, 5, 7], 10))  # 1.6
     assert row["coverage"] == pytest.approx(0.6) and row["seconds"] == 3.0
     assert "map_accuracy" not in row  # only what every seed recorded
+
+
+@pytest.mark.parametrize(
+    "env",
+    [
+        EnvConfig(size=7, num_agents=2, **ALL_CHANNELS),
+        EnvConfig(size=7, sensor="range", num_actions=6, sensor_range=3),
+    ],
+)
+def test_the_evaluation_estimate_is_the_envs_buffers(env):
+    built = MappingEnv(env, 3, "cpu")
+    built.reset(seed=0)
+    allocated = built.observe().nbytes + built.sensor_noise.nbytes + built.policy_noise.nbytes
+    assert evaluation_bytes(env, 3) == allocated

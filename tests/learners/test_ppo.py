@@ -1,3 +1,5 @@
+"""ppo.py: GAE and the clipped loss against sums by hand, terminal targets, short runs."""
+
 import math
 from dataclasses import replace
 
@@ -5,10 +7,20 @@ import pytest
 import torch
 
 from rl_mapping import checkpoint
-from rl_mapping.config import ConfigError, PPOConfig, TrainApp, algo_config
+from rl_mapping.config import (
+    ConfigError,
+    PPOConfig,
+    TrainApp,
+    algo_config,
+)
 from rl_mapping.learners.a2c import nstep_returns, train, train_many
 from rl_mapping.learners.ppo import gae, ppo_loss, update
 from tests.helpers import tiny_app
+
+
+def ppo_app(**algo) -> TrainApp:
+    app = tiny_app()
+    return replace(app, algo=PPOConfig(**algo))
 
 
 def test_gae_by_hand():
@@ -68,11 +80,6 @@ def test_ppo_loss_at_ratio_one_is_the_policy_gradient_loss():
     assert stats["clip_fraction"].item() == 0.0
 
 
-def ppo_app(**algo) -> TrainApp:
-    app = tiny_app()
-    return replace(app, algo=PPOConfig(**algo))
-
-
 def test_ppo_trains_checkpoints_and_resumes_exactly(tmp_path):
     _, straight = train_many([ppo_app()], [tmp_path / "a"], update_fn=update)[0]
     assert straight["episodes_trained"] == 32
@@ -120,3 +127,13 @@ def test_ppo_config_errors_name_the_key():
         algo_config({"name": "dagger", "clip": 0.1})  # a PPO key, not at its default
     with pytest.raises(ConfigError, match="train.reward_scale"):
         tiny_app(reward_scale=0.0)
+
+
+def test_terminal_targets_by_hand():
+    # rewards 1, 2, 3 ending the episode (done at t = 2): with λ = 1 the targets are the
+    # discounted sums to the end whatever V says past it; γ = 0.5
+    rewards = torch.tensor([[1.0], [2.0], [3.0]])
+    values = torch.tensor([[10.0], [20.0], [30.0]])
+    dones = torch.tensor([[False], [False], [True]])
+    _, returns = gae(rewards, values, dones, torch.tensor([99.0]), 0.5, 1.0)
+    assert returns[:, 0].tolist() == [1 + 0.5 * 2 + 0.25 * 3, 2 + 0.5 * 3, 3.0]

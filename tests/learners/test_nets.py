@@ -1,8 +1,16 @@
+"""nets.py: each architecture's shapes and sizes, the released CNN by hand, CleanRL's
+initialisation, the egocentric net on windows and on the multi-scale view."""
+
+from dataclasses import replace
+
 import pytest
 import torch
 
-from rl_mapping.config import ArchConfig
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.learners.learner import make_learner
 from rl_mapping.learners.nets import ARCHS, build, num_parameters
+from tests.helpers import tiny_app
 
 
 def expected_parameters(name: str, n: int, actions: int = 4) -> int:
@@ -69,10 +77,42 @@ def test_the_released_training_profile():
     from hydra import compose, initialize_config_dir
 
     from rl_mapping.compose import validate
-    from rl_mapping.config import TrainApp
     from tests.helpers import ROOT
 
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
         app = validate(compose("config", ["train=released", "arch=cnn_released"]), TrainApp)
     assert (app.train.lr, app.train.episodes, app.train.num_envs) == (3e-4, 20_000, 1)
     assert (app.arch.name, app.arch.hidden) == ("cnn_released", 64)
+
+
+def test_orthogonal_init_and_adam_eps_as_cleanrl():
+    app = replace(tiny_app(), arch=ArchConfig(name="mlp", init="orthogonal"))
+    app = replace(app, train=replace(app.train, adam_eps=1e-5))
+    learner = make_learner(app, None, slice(0, 8), torch.device("cpu"))
+    net = learner.net
+    hidden = net.trunk[1].weight  # [256, 2·11²]: orthonormal columns (the fewer) times √2
+    gram = hidden.T @ hidden
+    assert torch.allclose(gram, 2 * torch.eye(gram.shape[0]), atol=1e-4)
+    policy = net.policy.weight  # [A, 256], gain 0.01
+    assert torch.allclose(policy @ policy.T, 1e-4 * torch.eye(4), atol=1e-8)
+    assert torch.allclose(net.value.weight.norm(), torch.tensor(1.0))
+    assert all(
+        float(m.bias.detach().abs().max()) == 0 for m in (net.trunk[1], net.policy, net.value)
+    )
+    assert learner.optimizer.param_groups[0]["eps"] == 1e-5
+
+
+def test_the_egocentric_net_reads_the_window_or_the_envs_multiscale_view():
+    cfg = EnvConfig(observation="multiscale", levels="15x1,15x3,7x7")
+    window_env, multi_env = MappingEnv(replace(cfg, observation="window"), 2), MappingEnv(cfg, 2)
+    for env in (window_env, multi_env):
+        env.reset(3)
+    net = build(ArchConfig(name="egocentric"), 49, 4, 2, cfg.levels)
+    assert net.trunk.mlp[0].in_features == 2 * (225 + 225 + 49)
+    for a, b in zip(net(window_env.observe()), net(multi_env.observe()), strict=True):
+        assert torch.equal(a, b)  # the same pooling op on the same windows
+    default = build(ArchConfig(name="egocentric"), 49, 4, 2)  # the shipped agents' path
+    multi_default = MappingEnv(EnvConfig(observation="multiscale"), 2)
+    multi_default.reset(3)
+    logits, _ = default(window_env.observe())
+    assert torch.allclose(logits, default(multi_default.observe())[0], atol=1e-6)

@@ -3,18 +3,22 @@ of the members' logits by hand, one member's ensemble is that member map for map
 ensemble files are refused naming what is wrong."""
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 import torch
 
+from rl_mapping import checkpoint
 from rl_mapping.checkpoint import CheckpointError
+from rl_mapping.config import EnvConfig, PPOConfig, TrainApp
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent, write_ensemble
 from rl_mapping.learners.nets import Ensemble
 from rl_mapping.policies.evaluation import evaluate
+from tests.helpers import ROOT
 
-MODELS = Path(__file__).resolve().parent.parent / "models"
+MODELS = Path(__file__).resolve().parents[2] / "models"
 
 
 class Constant(torch.nn.Module):
@@ -89,3 +93,33 @@ def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
     app = replace(RECIPE, algo=PPOConfig(init=str(folder)))
     with pytest.raises(CheckpointError, match="is an ensemble: start from one of its members"):
         start_from(SimpleNamespace(app=app, net=None), "cpu")
+
+
+def test_ensembles_that_nest_or_grow_without_bound_are_refused(tmp_path):
+    member = ROOT / "models" / "mlp" / "seed0"
+    (tmp_path / "self").mkdir()
+    (tmp_path / "self" / "ensemble.json").write_text(json.dumps({"members": ["."]}))
+    write_ensemble(tmp_path / "a", [member])
+    (tmp_path / "b").mkdir()
+    (tmp_path / "b" / "ensemble.json").write_text(json.dumps({"members": ["../a"]}))
+    for folder in ("self", "b"):
+        with pytest.raises(checkpoint.CheckpointError, match="is an ensemble itself"):
+            load_agent(str(tmp_path / folder), EnvConfig(), "cpu")
+    many = {"members": [str(member)] * 33}
+    (tmp_path / "many").mkdir()
+    (tmp_path / "many" / "ensemble.json").write_text(json.dumps(many))
+    with pytest.raises(checkpoint.CheckpointError, match="at most 32"):
+        load_agent(str(tmp_path / "many"), EnvConfig(), "cpu")
+
+
+def test_an_init_of_another_env_names_every_key_and_no_evaluate_option(tmp_path):
+    app = TrainApp(algo=PPOConfig(init=str(ROOT / "models" / "dart" / "seed0")))
+    app = replace(app, arch=replace(app.arch, name="egocentric"), device="cpu")
+    from rl_mapping.learners.resuming import init_weights
+
+    with pytest.raises(checkpoint.CheckpointError) as err:
+        init_weights(app, "cpu")
+    message = str(err.value)
+    assert message.startswith("algo.init")
+    assert "env.time_channel=true env.bump_channel=true env.visited_channel=true" in message
+    assert "policy.transfer" not in message

@@ -1,3 +1,8 @@
+"""experiments/agreement.py: how often two policies choose the same move, and its refusals."""
+
+import subprocess
+import sys
+
 import pytest
 import torch
 
@@ -5,6 +10,7 @@ from rl_mapping.config import EnvConfig
 from rl_mapping.experiments.agreement import agreement, main, parse_env
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from tests.helpers import ROOT
 
 
 class AlwaysRight(torch.nn.Module):
@@ -14,6 +20,12 @@ class AlwaysRight(torch.nn.Module):
         logits = torch.zeros(obs.shape[0], 4)
         logits[:, 2] = 1.0
         return logits, torch.zeros(obs.shape[0])
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
 
 
 def test_agreement_counts_steps_labels_and_the_flyers_return():
@@ -55,3 +67,21 @@ def test_agreement_refuses_an_unknown_flyer_and_env_key():
         parse_env(["prior=1.5"])
     with pytest.raises(SystemExit, match="visited_chanel"):
         main(["run", "sweep", "visited_chanel=true"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("args", "key"),
+    [
+        (["models/mlp/seed0", "nope"], "policy.name"),
+        (["models/mlp/seed0", "myopic", "--maps", "0"], "--maps"),
+        (["models/nothing", "myopic"], "models/nothing"),
+        (["models/dart/seed0", "myopic"], "env.time_channel=true env.bump_channel=true"),
+        (["models/mlp/seed0", "horizon", "--carry-on"], "policy.carry_on"),
+        (["models/mlp/seed0", "myopic", "size=7"], "env.size"),
+    ],
+)
+def test_agreement_refuses_in_one_line(args, key):
+    proc = run("-m", "rl_mapping.experiments.agreement", *args)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    assert key in proc.stderr.strip().splitlines()[-1]

@@ -3,17 +3,43 @@ learning tests: imitating the sweep, and the beyond recipe (DART with the carry-
 the failed-move, time and visited channels), beat random in a small env."""
 
 import math
+from dataclasses import replace
 
 import pytest
 import torch
 
-from rl_mapping.config import ConfigError, DaggerConfig, EnvConfig, algo_config
+from rl_mapping.config import (
+    ConfigError,
+    DaggerConfig,
+    EnvConfig,
+    TrainApp,
+    algo_config,
+)
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.experiments.runs import train_run
+from rl_mapping.learners import imitation
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.imitation import Replay, beta, imitation_loss, train
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from tests.helpers import tiny_app
+
+
+class AlwaysRight:
+    """A teacher that always says "right" (action 2) and notes the moves actually made."""
+
+    def __init__(self):
+        self.bumps, self.executed = self, []
+
+    def record(self, env, actions):
+        self.executed.append(actions.clone())
+
+    def __call__(self, env):
+        return torch.full((env.num_envs,), 2)
+
+
+ALL_CHANNELS = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
 
 
 def test_imitation_loss_is_the_teacher_actions_cross_entropy():
@@ -84,19 +110,6 @@ def test_the_beyond_recipe_beats_random_in_a_small_env(tmp_path):
     rand = evaluate(make_policy("random"), env, 100)
     assert net.trunk.mlp[0].in_features == 5 * (15**2 + 49)  # the paper's two + three
     assert learned["ci95"][0] > rand["ci95"][1], (learned["mean"], rand["mean"])
-
-
-class AlwaysRight:
-    """A teacher that always says "right" (action 2) and notes the moves actually made."""
-
-    def __init__(self):
-        self.bumps, self.executed = self, []
-
-    def record(self, env, actions):
-        self.executed.append(actions.clone())
-
-    def __call__(self, env):
-        return torch.full((env.num_envs,), 2)
 
 
 @pytest.mark.parametrize("noise", [0.0, 0.4])
@@ -232,3 +245,28 @@ def test_dagger_trains_several_drones_with_the_teacher_drawn_per_episode(tmp_pat
     app.algo = DaggerConfig(teacher="infogain", beta_episodes=8, teacher_noise=0.2)
     net, summary = train(app, tmp_path)
     assert math.isfinite(summary["last100_mean"]), summary.keys()
+
+
+def test_the_replay_estimate_is_the_replay_buffer_allocated():
+    env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
+    app = TrainApp(env=env, algo=DaggerConfig(teacher="frontier", buffer=100))
+    built = MappingEnv(env, 1, "cpu")
+    replay = imitation.Replay(100, (built.channels, env.window, env.window), torch.device("cpu"))
+    assert imitation.replay_bytes(app) == replay.obs.nbytes + replay.actions.nbytes
+
+
+def test_a_replay_or_batch_that_cannot_fit_is_refused_before_training(tmp_path):
+    app = tiny_app()
+    for algo in (
+        DaggerConfig(teacher="frontier", buffer=10**12),
+        DaggerConfig(teacher="frontier", batch_size=10**11),
+    ):
+        with pytest.raises(ConfigError, match="algo.buffer|algo.batch_size"):
+            imitation.train(replace(app, algo=algo), tmp_path)
+
+
+def test_a_replay_too_large_is_refused_before_the_run_dir_is_written(tmp_path):
+    app = replace(tiny_app(), algo=DaggerConfig(teacher="frontier", batch_size=10**11))
+    with pytest.raises(ConfigError, match="algo.batch_size"):
+        train_run(app, tmp_path / "run")
+    assert not (tmp_path / "run").exists()

@@ -1,3 +1,5 @@
+"""make reproduce-table (experiments/reproduce.py) as a user runs it, and its switches."""
+
 import json
 import subprocess
 import sys
@@ -7,10 +9,7 @@ import numpy as np
 import pytest
 
 from rl_mapping.experiments.reproduce import BASELINE_NAMES
-
-pytestmark = pytest.mark.slow  # subprocess runs of the make targets
-
-ROOT = Path(__file__).resolve().parent.parent
+from tests.helpers import ROOT
 
 
 def reproduce(tmp_path, *args):
@@ -30,6 +29,7 @@ def reproduce(tmp_path, *args):
     return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
 
 
+@pytest.mark.slow  # subprocess runs of the make targets
 def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
     out = tmp_path / "results"
     proc = reproduce(tmp_path, "--seeds", "2", "--maze", "1")
@@ -57,6 +57,7 @@ def test_smoke_profile_writes_every_file_from_the_runs(tmp_path):
     assert proc.returncode == 0 and proc.stdout.count("reusing") == 4
 
 
+@pytest.mark.slow  # subprocess runs of the make targets
 def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     out = tmp_path / "results"
     proc = reproduce(tmp_path, "--train", "0")
@@ -73,6 +74,7 @@ def test_train_0_evaluates_the_shipped_checkpoints(tmp_path):
     assert "needs a GPU" in profile_budgets("paper", "cpu")["resnet"].note
 
 
+@pytest.mark.slow  # subprocess runs of the make targets
 def test_train_only_fills_the_run_cache_that_the_table_then_reuses(tmp_path):
     proc = reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp")
     assert proc.returncode == 0, proc.stderr
@@ -84,6 +86,7 @@ def test_train_only_fills_the_run_cache_that_the_table_then_reuses(tmp_path):
     assert refused.returncode != 0 and "resnet" in refused.stderr
 
 
+@pytest.mark.slow  # subprocess runs of the make targets
 def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     """`--ship 1` exports each seed's weights and eval.json to models/<arch>/seed<s>/; TRAIN=0
     evaluates every shipped seed anew, map for map the run's own returns, and keeps its
@@ -109,6 +112,7 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     assert refused.returncode != 0 and "SHIP=1" in refused.stderr
 
 
+@pytest.mark.slow  # subprocess runs of the make targets
 @pytest.mark.parametrize(
     "argv, message",
     [
@@ -124,3 +128,13 @@ def test_flags_a_profile_would_ignore_are_refused(monkeypatch, argv, message):
     monkeypatch.setattr(sys, "argv", ["reproduce", *argv])
     with pytest.raises(SystemExit, match=message):
         reproduce.parse_args()
+
+
+@pytest.mark.parametrize("flag", ["--train", "--maze", "--ship"])
+def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeypatch):
+    from rl_mapping.experiments import reproduce
+
+    monkeypatch.setattr(sys, "argv", ["reproduce", flag, "7"])
+    with pytest.raises(SystemExit) as stop:
+        reproduce.parse_args()
+    assert stop.value.code == 2 and "invalid choice" in capsys.readouterr().err

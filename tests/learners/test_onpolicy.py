@@ -1,0 +1,89 @@
+"""onpolicy.py: the loop's rollouts (the 300-step limit terminal or bootstrapped), a run on
+the multi-scale observation, the rollout's memory estimate, odd budgets."""
+
+import math
+from dataclasses import replace
+
+import pytest
+import torch
+
+from rl_mapping.config import (
+    ArchConfig,
+    ConfigError,
+    EnvConfig,
+    TrainApp,
+    TrainConfig,
+)
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.learners import a2c
+from rl_mapping.learners.a2c import train
+from rl_mapping.learners.learner import Progress, Rollout, make_learner
+from rl_mapping.learners.loading import load_agent
+from rl_mapping.learners.onpolicy import collect_rollout, start_batch
+from tests.helpers import tiny_app
+
+
+def step_rewards(env_cfg: EnvConfig, actions: torch.Tensor, seeds, episodes) -> torch.Tensor:
+    """The env's own rewards for `actions` `[T, B]` from the same reset."""
+    env = MappingEnv(env_cfg, actions.shape[1])
+    env.reset(seeds, episodes)
+    return torch.stack([env.step(a)[0] for a in actions])
+
+
+ALL_CHANNELS = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
+
+
+@pytest.mark.parametrize("bootstrap", [False, True])
+def test_the_limit_is_terminal_unless_bootstrapped(bootstrap):
+    env_cfg = EnvConfig(size=6, episode_length=4, time_channel=True)
+    app = replace(
+        tiny_app(env_cfg),
+        train=replace(tiny_app().train, n_steps=4, bootstrap_at_time_limit=bootstrap),
+    )
+    env = MappingEnv(env_cfg, 8)
+    learner = make_learner(app, None, slice(0, 8), torch.device("cpu"))
+    rollout, progress = Rollout.empty(4, env), Progress()
+    start_batch(env, [learner], progress, rollout.obs[0])
+    collect_rollout(env, [learner], rollout, torch.zeros(8), progress)
+    own = step_rewards(env_cfg, rollout.actions, [1] * 8, list(range(8)))
+    assert rollout.dones[-1].all() and not rollout.dones[:-1].any()
+    assert torch.equal(rollout.rewards[:-1], own[:-1])
+    extra = rollout.rewards[-1] - own[-1]  # γ V(s_T) in reward units, or nothing
+    assert (extra.abs() > 0).all() if bootstrap else torch.equal(extra, torch.zeros(8))
+
+
+def test_a_multiscale_run_trains_loads_and_refuses_other_nets(tmp_path):
+    from rl_mapping.learners.acting import agent_policy
+    from rl_mapping.policies.evaluation import evaluate
+
+    env = EnvConfig(size=8, episode_length=20, observation="multiscale", levels="7x1,5x3")
+    base = tiny_app(episodes=16)
+    train_cfg = replace(base.train, lr_schedule="linear")
+    app = TrainApp(env=env, arch=ArchConfig(name="egocentric"), train=train_cfg, device="cpu")
+    train(app, tmp_path)
+    net, _, _ = load_agent(str(tmp_path), env, "cpu")
+    assert math.isfinite(evaluate(agent_policy(net), env, 4, seed=1)["mean"])
+    with pytest.raises(Exception, match="env.observation=multiscale"):
+        load_agent(str(tmp_path), replace(env, observation="window"), "cpu")
+    with pytest.raises(ConfigError, match="arch.name='mlp'.*egocentric"):
+        TrainApp(env=env)
+
+
+def test_odd_budgets_say_what_they_train_and_held_out_range_is_bounded(tmp_path, capsys):
+    from rl_mapping.eval_config import EvalConfig
+
+    a2c.train(tiny_app(episodes=10, num_envs=4), tmp_path)
+    assert "training 12 episodes" in capsys.readouterr().out
+    with pytest.raises(ConfigError, match="eval.episodes"):
+        EvalConfig(episodes=2**31 + 1)
+
+
+def test_the_rollout_estimate_is_the_rollout_storage_allocated():
+    from rl_mapping.learners.learner import Rollout
+    from rl_mapping.learners.onpolicy import rollout_bytes
+
+    env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
+    app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
+    storage = Rollout.empty(4, MappingEnv(env, 2 * 3, "cpu"))  # two learners' rows
+    allocated = sum(t.nbytes for t in vars(storage).values())
+    assert rollout_bytes(app, learners=2) == allocated
