@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import sys
 
-from rl_mapping.cli import refuse_early
 from rl_mapping.eval_config import EvalApp
+from rl_mapping.run.cli import refuse_early
 
 if __name__ == "__main__":  # before torch and Hydra load: a misspelt key is refused at once
     refuse_early(sys.argv[1:], EvalApp)
@@ -18,12 +18,12 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import (
+from rl_mapping.compose import register_schemas, validate
+from rl_mapping.run.cli import (
     existing_run_kept,
     no_dir_left_on_refusal,
 )
-from rl_mapping.compose import register_schemas, validate
-from rl_mapping.experiments.runs import eval_run, exit_codes, set_threads
+from rl_mapping.run.runs import eval_run, exit_codes, set_threads
 from rl_mapping.runinfo import say
 
 register_schemas()  # every default lives in rl_mapping/config.py's dataclasses

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import sys
 
-from rl_mapping.cli import refuse_early
 from rl_mapping.config import TrainApp
+from rl_mapping.run.cli import refuse_early
 
 if __name__ == "__main__":  # before torch and Hydra load: a misspelt key is refused at once
     refuse_early(sys.argv[1:], TrainApp)
@@ -23,15 +23,15 @@ import hydra
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
-from rl_mapping.cli import (
+from rl_mapping.compose import register_schemas, validate
+from rl_mapping.config import ConfigError
+from rl_mapping.hardware import resolve_device
+from rl_mapping.run.cli import (
     existing_run_kept,
     no_dir_left_on_refusal,
     remove_if_empty,
 )
-from rl_mapping.compose import register_schemas, validate
-from rl_mapping.config import ConfigError
-from rl_mapping.experiments.runs import exit_codes, set_threads, train_run
-from rl_mapping.hardware import resolve_device
+from rl_mapping.run.runs import exit_codes, set_threads, train_run
 from rl_mapping.runinfo import say
 
 

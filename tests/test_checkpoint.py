@@ -11,10 +11,10 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.config import ConfigError, EnvConfig, TrainConfig
-from rl_mapping.experiments.runs import train_run
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners import a2c
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.run.runs import train_run
 from tests.helpers import ROOT, tiny_app
 
 

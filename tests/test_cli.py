@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from rl_mapping.cli import check_overrides, remove_if_empty
 from rl_mapping.config import ConfigError, TrainApp
+from rl_mapping.run.cli import check_overrides, remove_if_empty
 from rl_mapping.runinfo import run_lock
 from tests.helpers import ROOT, TINY
 
@@ -116,7 +116,7 @@ def test_a_kernel_that_cannot_run_the_command_is_refused_before_its_run_dir(tmp_
 
 @pytest.mark.slow  # subprocess runs
 def test_a_refusal_removes_the_empty_folders_made_for_it_inside_outputs(tmp_path):
-    from rl_mapping.cli import remove_if_empty
+    from rl_mapping.run.cli import remove_if_empty
 
     run = tmp_path / "outputs" / "eval" / "checkpoint" / "2026-12-21_07-00-00"
     (run / ".hydra").mkdir(parents=True)
@@ -156,14 +156,14 @@ def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
     assert proc.returncode == 2 and "no such run directory" in proc.stderr
     proc = run(
         "-c",
-        "from rl_mapping.experiments.runs import set_threads; import torch; set_threads(1); "
+        "from rl_mapping.run.runs import set_threads; import torch; set_threads(1); "
         "print(torch.get_num_threads())",
     )
     assert proc.stdout.strip() == "1"
 
 
 def test_a_file_system_error_is_one_line(capsys):
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     with pytest.raises(SystemExit) as stop:
         with exit_codes():
@@ -183,7 +183,7 @@ def test_run_dirs_of_the_same_second_differ():
 def test_a_full_disk_is_refused_before_the_run_dir_is_made(tmp_path, monkeypatch):
     from collections import namedtuple
 
-    from rl_mapping import cli
+    from rl_mapping.run import cli
 
     usage = namedtuple("usage", "total used free")
     monkeypatch.setattr(cli.shutil, "disk_usage", lambda path: usage(1, 1, 2**20))

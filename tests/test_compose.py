@@ -5,10 +5,10 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.errors import HydraException
 
-from rl_mapping.cli import check_overrides
 from rl_mapping.compose import validate
 from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.eval_config import EvalApp
+from rl_mapping.run.cli import check_overrides
 from tests.helpers import ROOT
 
 BAD_TRAIN = [

@@ -10,7 +10,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "rl_mapping"
 # The folders, bottom to top: a module may import its own folder's and those below it. The base
 # (config, hardware, checkpoint, …) sits in rl_mapping/ itself.
-LAYERS = ("", "env", "policies", "learners", "experiments")
+LAYERS = ("", "env", "policies", "learners", "run", "experiments")
 
 
 def module_name(path: Path) -> str:

@@ -135,7 +135,7 @@ def parse_env(pairs: list[str]) -> EnvConfig:
 
 
 if __name__ == "__main__":
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     with exit_codes():  # a bad teacher, run or env: one line, exit 2
         main()

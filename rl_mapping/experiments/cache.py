@@ -15,10 +15,10 @@ from typing import Any
 from rl_mapping import checkpoint
 from rl_mapping.config import ALL_ALGO_DEFAULTS, EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.runs import train_run, train_runs
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.run.runs import train_run, train_runs
 from rl_mapping.runinfo import git_revision, write_json
 
 

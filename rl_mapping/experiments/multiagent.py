@@ -276,7 +276,7 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
         main()

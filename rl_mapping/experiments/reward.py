@@ -399,7 +399,7 @@ if __name__ == "__main__":
 
     import torch
 
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     parser = argparse.ArgumentParser(description="train one seed of the rl profile's recipe")
     what = parser.add_mutually_exclusive_group(required=True)

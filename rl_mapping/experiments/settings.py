@@ -204,7 +204,7 @@ if __name__ == "__main__":
 
     import torch
 
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     parser = argparse.ArgumentParser(description="train one seed of a setting's recipe")
     parser.add_argument("--setting", choices=sorted(SETTINGS), required=True)

@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> None:
 if __name__ == "__main__":
     import torch
 
-    from rl_mapping.experiments.runs import exit_codes
+    from rl_mapping.run.runs import exit_codes
 
     torch.set_num_threads(1)  # one process a core: `make tune` runs two
     with exit_codes():

@@ -16,13 +16,13 @@ from rl_mapping.config import (
     algo_config,
 )
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.experiments.runs import train_run
 from rl_mapping.learners import imitation
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.imitation import Replay, beta, imitation_loss, train
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.run.runs import train_run
 from tests.helpers import tiny_app
 
 
@@ -216,7 +216,7 @@ def test_the_expert_iteration_recipe_pairs_each_student_with_its_own_ensemble():
 
 def test_a_missing_teacher_is_refused_naming_its_key_before_the_run_writes(tmp_path):
     from rl_mapping.checkpoint import CheckpointError
-    from rl_mapping.experiments.runs import preflight
+    from rl_mapping.run.runs import preflight
 
     app = tiny_app()
     app.algo = DaggerConfig(teacher="checkpoint", teacher_path=str(tmp_path / "nothing"))

@@ -15,10 +15,10 @@ import torch
 
 from rl_mapping import checkpoint
 from rl_mapping.config import ConfigError, EnvConfig, TrainConfig
-from rl_mapping.experiments.runs import train_run
 from rl_mapping.learners import a2c, learner, resuming
 from rl_mapping.learners.a2c import train
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.run.runs import train_run
 from tests.helpers import ROOT, TINY, tiny_app
 
 TINY = [*TINY, "train.eval_episodes=0"]

@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.cli import refusals
 from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.render import episode_gif
@@ -27,6 +26,7 @@ from rl_mapping.learners.resuming import init_weights, resume_state
 from rl_mapping.learners.tb import Logger
 from rl_mapping.policies.evaluation import evaluate, format_summary
 from rl_mapping.policies.registry import ORACLES, make_policy
+from rl_mapping.run.cli import refusals
 from rl_mapping.runinfo import git_revision, run_lock, say, write_json
 
 
