@@ -13,7 +13,7 @@ EPISODES ?= 4000
 # build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
 
-.PHONY: install test test-all research-test lint format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
+.PHONY: install test test-all research-test lint bench-recipe format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
 
 .venv/.installed: requirements.txt pyproject.toml
 	python3 -m venv .venv
@@ -48,6 +48,9 @@ lint: install
 format: install
 	$(PY) -m ruff check --fix .
 	$(PY) -m ruff format .
+
+bench-recipe: install  # ~4 min idle: the reward recipe's section of results/bench.json alone
+	$(PY) -m scripts.bench_recipe
 
 bench: install  # ~15 min on an idle machine; SLICE=10000 also times a train-paper slice (~40 min)
 	$(PY) -m scripts.bench $(if $(SLICE),--slice $(SLICE))

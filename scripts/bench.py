@@ -146,29 +146,12 @@ def matmul_flops(device: torch.device, n: int = 2048) -> float:
 
 
 def train_flops_per_sample(arch: str) -> float:
-    """FLOPs of one training sample: 3 × the forward pass's 2·MACs (backward ≈ 2 × forward),
-    counted from the layer shapes (convs: out_h·out_w·k²·c_in·c_out; linears: in·out)."""
+    """FLOPs of one training sample: 3 × the forward pass's 2·MACs (backward ≈ 2 × forward)."""
     from rl_mapping.learners.nets import build
+    from scripts.bench_recipe import forward_macs
 
-    net = build(ArchConfig(name=arch), EnvConfig().window, 4)
-    macs = 0
-    hooks = []
-
-    def count(module, inputs, output):
-        nonlocal macs
-        if isinstance(module, torch.nn.Conv2d):
-            k = module.kernel_size[0] * module.kernel_size[1]
-            macs += output[0].numel() * k * module.in_channels
-        elif isinstance(module, torch.nn.Linear):
-            macs += module.in_features * module.out_features
-
-    for module in net.modules():
-        hooks.append(module.register_forward_hook(count))
-    with torch.no_grad():
-        net(torch.zeros(1, 2, EnvConfig().window, EnvConfig().window))
-    for hook in hooks:
-        hook.remove()
-    return 3 * 2 * macs
+    window = EnvConfig().window
+    return 3 * 2 * forward_macs(build(ArchConfig(name=arch), window, 4), (2, window, window))
 
 
 def train_rate(arch: str, device: torch.device, updates: int, **options) -> float:
@@ -407,6 +390,10 @@ def main() -> None:
         **evaluation_section(device, args.quick),
         "roofline": roofline_section(device, args.quick, env, training),
     }
+    if not gpu:  # the reward recipe's paths, one thread each (scripts/bench_recipe.py)
+        from scripts.bench_recipe import measured, reward_recipe_section
+
+        result["reward_recipe"] = {**reward_recipe_section(args.quick), "measured": measured()}
     out = Path(args.out)
     write_json(out / "bench.json", result)
     (out / "bench.md").write_text(markdown(result))

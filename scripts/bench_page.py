@@ -188,7 +188,42 @@ def markdown(r: dict) -> str:
         measured = r.get("paper_slice")
         if side and measured:
             lines += ["", slice_line(measured, side)]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + recipe_lines(r.get("reward_recipe"))) + "\n"
+
+
+def recipe_lines(sec: dict | None) -> list[str]:
+    """The reward recipe's section (scripts/bench_recipe.py), measured in its own run."""
+    if not sec:
+        return []
+    rates, floor, m = sec["samples_per_second"], sec["floor_fraction"], sec["measured"]
+    rows = {
+        "full": "ppo_reward, today's path (windows pooled in every epoch)",
+        "fast": "ppo_reward, env.observation=multiscale",
+        "fast_bf16": "… + train.autocast=bf16",
+        "v2": "ppo_reward_v2 (3 levels, 60-step rollouts)",
+        "v2_bf16": "… + train.autocast=bf16",
+    }
+    lines = [
+        "",
+        f"The reward recipe, one process, one thread ({m['date']}, {m['device']}, git "
+        f"{short_revision(m['git'])}; matmul {sec['matmul_flops_one_thread'] / 1e9:.0f} "
+        "GFLOP/s on one thread):",
+        "",
+        "| recipe path | samples/s | vs today's | share of its fp32 floor |",
+        "|---|---:|---:|---:|",
+    ]
+    for name, label in rows.items():
+        share = f"{floor[name]:.0%}" if name in floor else ""
+        lines.append(
+            f"| {label} | {rates[name]:,.0f} | {rates[name] / rates['full']:.2f}× | {share} |"
+        )
+    pair = " and ".join(f"{x:,.0f}" for x in sec["side_by_side_fast_samples_per_second"])
+    return lines + [
+        "",
+        f"Floors: {sec['floor_samples_per_second']:,.0f} samples/s (ppo_reward), "
+        f"{sec['v2_floor_samples_per_second']:,.0f} (v2); the fast path two processes "
+        f"side by side (`make train-rl`): {pair} samples/s.",
+    ]
 
 
 if __name__ == "__main__":  # re-render results/bench.md from results/bench.json

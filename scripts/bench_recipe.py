@@ -12,12 +12,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import subprocess
 import sys
 import tempfile
-import time
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -30,6 +28,8 @@ from rl_mapping.experiments.recipes import recipe
 from rl_mapping.learners.a2c import train
 from rl_mapping.learners.nets import build
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
+from scripts.bench import matmul_flops
+from scripts.bench_page import markdown
 
 # name: (recipe, overrides). "full" is today's path, kept as the comparison row.
 PATHS: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -42,11 +42,9 @@ PATHS: dict[str, tuple[str, tuple[str, ...]]] = {
 FLOOR_OF = {"full": "ppo_reward", "fast": "ppo_reward", "v2": "ppo_reward_v2"}
 
 
-def forward_flops(app: TrainApp) -> float:
-    """FLOPs of one forward pass of the recipe's net on one observation: 2 · its MACs
-    (linears: in·out; convs: out_h·out_w·k²·c_in·c_out), counted by hooks."""
-    env = app.env
-    net = build(app.arch, env.window, env.num_actions, observation_channels(env), env.levels)
+def forward_macs(net: torch.nn.Module, shape: tuple[int, ...]) -> int:
+    """Multiply-adds of one forward pass of `net` on one observation of `shape`, counted by
+    hooks from the layer shapes (linears: in·out; convs: out_h·out_w·k²·c_in·c_out)."""
     macs = 0
 
     def count(module, inputs, output):
@@ -59,34 +57,20 @@ def forward_flops(app: TrainApp) -> float:
 
     hooks = [m.register_forward_hook(count) for m in net.modules()]
     with torch.no_grad():
-        net(torch.zeros(1, *observation_shape(env)))
+        net(torch.zeros(1, *shape))
     for hook in hooks:
         hook.remove()
-    return 2.0 * macs
+    return macs
 
 
 def flops_per_sample(app: TrainApp) -> float:
     """FLOPs the PPO recipe spends on one sample: the acting forward, the no-grad pass that
     reads V and log π of the rollout ((n + 1)/n observations a sample), and algo.epochs
     forward and backward passes (backward ≈ 2 × forward)."""
-    n = app.train.n_steps
+    n, env = app.train.n_steps, app.env
+    net = build(app.arch, env.window, env.num_actions, observation_channels(env), env.levels)
     passes = 1 + (n + 1) / n + 3 * app.algo.epochs
-    return passes * forward_flops(app)
-
-
-def matmul_flops_one_thread(n: int = 2048, repeats: int = 5) -> float:
-    """float32 FLOP/s of an n×n matmul on one thread (the cores' rate a process gets)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    a, b = torch.randn(n, n), torch.randn(n, n)
-    a @ b
-    best = math.inf
-    for _ in range(repeats):
-        start = time.perf_counter()
-        a @ b
-        best = min(best, time.perf_counter() - start)
-    torch.set_num_threads(threads)
-    return 2 * n**3 / best
+    return passes * 2.0 * forward_macs(net, observation_shape(env))
 
 
 def path_rate(name: str, updates: int) -> float:
@@ -128,7 +112,10 @@ def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
     for name, n in updates.items():
         rates[name] = path_rate(name, n)
         print(f"reward recipe {name:>9}: {rates[name]:,.0f} samples/s (one thread)")
-    flops = matmul_flops_one_thread()
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    flops = matmul_flops(torch.device("cpu"))
+    torch.set_num_threads(threads)
     per_sample = {r: flops_per_sample(recipe(r)) for r in set(FLOOR_OF.values())}
     floors = {r: flops / per_sample[r] for r in per_sample}
     pair = side_by_side("fast", updates["fast"])
@@ -151,24 +138,27 @@ def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
     }
 
 
+def measured(quick: bool = False) -> dict[str, Any]:
+    return {
+        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "git": git_revision(),
+        "device": cpu_name(),
+        "torch": torch.__version__,
+        "quick": quick,
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="results")
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
-    section = reward_recipe_section(args.quick)
-    section["measured"] = {
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-        "git": git_revision(),
-        "device": cpu_name(),
-        "torch": torch.__version__,
-        "quick": args.quick,
-    }
+    section = {**reward_recipe_section(args.quick), "measured": measured(args.quick)}
     path = Path(args.out) / "bench.json"
     record = json.loads(path.read_text()) if path.is_file() else {}
-    record["reward_recipe"] = section
-    write_json(path, record)
-    print(json.dumps(section, indent=2))
+    write_json(path, {**record, "reward_recipe": section})
+    if record:  # re-render the page with the section
+        (Path(args.out) / "bench.md").write_text(markdown({**record, "reward_recipe": section}))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ export PYTHONUNBUFFERED=1
 python3 -m venv .venv-gpu --system-site-packages  # keep the machine's CUDA torch
 .venv-gpu/bin/python -m pip install -q --no-build-isolation --no-deps -e .
 .venv-gpu/bin/python -c "import torch; print(torch.__version__, torch.cuda.get_device_name())"
-.venv-gpu/bin/python -m pytest -q tests/test_cuda.py tests/test_env.py tests/test_baselines.py
+.venv-gpu/bin/python -m pytest -q tests/test_cuda.py tests/env/test_mapping_env.py tests/policies/test_baselines.py
 .venv-gpu/bin/python -m scripts.bench --device cuda --out results/gpu
 timeout 240 .venv-gpu/bin/python train.py arch=resnet device=cuda train=lockstep train.episodes=64 \
   train.eval_episodes=100 hydra.run.dir=outputs/gpu-resnet || true
