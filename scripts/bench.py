@@ -173,7 +173,7 @@ def train_rate(arch: str, device: torch.device, updates: int, **options) -> floa
 
 def paper_update_seconds(arch: str, learners: int, device: torch.device, updates: int) -> float:
     """Seconds per update of the paper's setting (one env per learner, 20-step rollouts) with
-    `learners` seeds trained in one batch (`a2c.train_many`): every learner makes one update."""
+    `learners` seeds trained in one batch (`onpolicy.train_many`): each learner one update."""
     apps = [
         TrainApp(
             arch=ArchConfig(name=arch),

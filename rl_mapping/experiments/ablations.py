@@ -3,7 +3,7 @@
 Every variant trains the MLP for the same budget (`--episodes`, default 1000 episodes) and is
 evaluated on the same 1000 held-out maps as Table 1, sampling from π. The base is our
 16-env lock-step setting (the quick profile's); each variant changes one key of it. Seeds of
-a variant train together (`a2c.train_many`); finished runs are reused
+a variant train together (`onpolicy.train_many`); finished runs are reused
 (rl_mapping.experiments.cache).
 Writes results/ablations.json, .md and .png (held-out return per variant, each seed a dot).
 Nothing here changes the paper profile: it stays the paper's.

@@ -78,7 +78,7 @@ def finished(run_dir: Path) -> dict | None:
 
 def batch_runs(apps: list[TrainApp], root: Path, name: str) -> list[dict]:
     """Runs that differ in their seed only, in `root/<name>-seed<s>-<hash>`: finished ones
-    reused, the others trained in one batch (`a2c.train_many`, each learner bit for bit its
+    reused, the others trained in one batch (`onpolicy.train_many`, each learner bit for bit its
     lone run; DAgger and staggered runs one after another)."""
     dirs = [root / f"{name}-seed{a.seed}-{config_hash(run_key(a))}" for a in apps]
     results: list[dict | None] = [finished(d) for d in dirs]

@@ -1,8 +1,9 @@
 """A2C (paper Section 3.3 and Training Details), on lock-step batched envs.
 
-Reads top to bottom: `nstep_returns` → `a2c_loss` → `train`, whose loop is
-rollout (n_steps of num_envs envs) → returns → loss → clipped Adam step → learning-rate
-schedule → logging and checkpoints at episode boundaries.
+Reads top to bottom: `nstep_returns` → `a2c_loss` → `update` (returns → loss → one clipped
+Adam step); `train` and `train_many` run it in the loop every on-policy learner shares
+(`onpolicy.train_many`: rollouts of n_steps × num_envs, the learning-rate schedule, logging,
+checkpoints and held-out evaluations at episode boundaries).
 
 Budget: the paper counts episodes of a single env; here an episode is one env's episode, so
 `train.episodes=10000` with `num_envs=16` runs 625 batches of 16 episodes, and one update

@@ -1,6 +1,6 @@
 """PPO (Schulman et al. 2017) with GAE(λ) (Schulman et al. 2016): ours, beyond the paper.
 
-Shares everything but the update with A2C (`a2c.train_many`: the rollouts of the lock-step
+Shares everything but the update with A2C (`onpolicy.train_many`: the rollouts of the lock-step
 batch, the learning-rate schedule, checkpoints, resuming, held-out evaluations), so
 `algo=ppo` is `algo=a2c` with `update` below in place of `a2c.update`.
 

@@ -36,7 +36,7 @@ def train_run(app: TrainApp, run_dir: Path) -> dict[str, Any]:
 
 
 def train_runs(apps: list[TrainApp], run_dirs: list[Path]) -> list[dict[str, Any]]:
-    """Train learners that differ in their seed only in one batch (`a2c.train_many`; DAgger
+    """Train learners that differ in their seed only in one batch (`onpolicy.train_many`; DAgger
     and staggered runs one after another), then evaluate each and write its eval.json. Each
     run dir is locked while it is written."""
     device = resolve_device(apps[0].device)  # a missing device fails before any file is made
