@@ -124,3 +124,10 @@ def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():
                 if lines > 80 and not reason:
                     long.append(f"{path.name}:{node.name} ({lines} lines)")
     assert not long, long
+
+
+def test_the_layout_in_docs_names_every_module():
+    """docs/architecture.md's layout lists every module of the package, so it cannot drift."""
+    layout = (PACKAGE.parent / "docs" / "architecture.md").read_text()
+    missing = sorted(p.name for p in MODULES.values() if p.name not in layout)
+    assert not missing, f"add {missing} to docs/architecture.md's layout"

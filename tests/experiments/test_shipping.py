@@ -267,23 +267,27 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
+REWARD_RECIPES = {"ppo_reward": "runs", "ppo_reward_v2": "ppo_reward_v2/runs"}  # their records
+
+
+@pytest.mark.parametrize("name", sorted(REWARD_RECIPES))
 @pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
-def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(seed, one_thread):
-    """models/ppo_reward/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
+def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(name, seed, one_thread):
+    """models/<recipe>/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
     import json
 
     from rl_mapping.experiments.recipes import recipe
 
-    app = recipe("ppo_reward", f"seed={seed}")
-    net, trained, _ = load_agent(str(MODELS / "ppo_reward" / f"seed{seed}"), app.env, "cpu")
+    app = recipe(name, f"seed={seed}")
+    net, trained, _ = load_agent(str(MODELS / name / f"seed{seed}"), app.env, "cpu")
     assert trained.algo == app.algo and trained.arch == app.arch and trained.seed == seed
     results = MODELS.parent / "results" / "rl"
-    records = results / "runs" / f"seed{seed}"
+    records = results / REWARD_RECIPES[name] / f"seed{seed}"
     checks = [("eval_test.json", 0, 1.0), ("eval.json", app.train.eval_seed, 1.0)]
     # the table's row at a sampling temperature, when it has one: that is how its agent acts
     for row in json.loads((results / "table.json").read_text())["rows"]:
-        if row.get("temperature") not in (None, 0.0, 1.0):
+        if row["approach"].startswith(f"{name}_t") and row.get("temperature") not in (0, 1):
             checks.append((f"eval_test_t{row['temperature']:g}.json", 0, row["temperature"]))
     for file, map_seed, t in checks:
         policy = agent_policy(net, temperature=t)
