@@ -24,6 +24,7 @@ from argparse import Namespace
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.render import episode_frames, save_gif
@@ -52,53 +53,37 @@ from rl_mapping.experiments.study import (
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
-from rl_mapping.runinfo import provenance, write_json
+from rl_mapping.runinfo import REPO, provenance, write_json
 
-RECIPE = "ppo_reward_v2"  # the headline recipe (round two, issue #51)
-FIRST = "ppo_reward"  # round one, kept beside it as a lever with its shipped agents and records
+SPEC = REPO / "conf" / "table" / "rl.yaml"  # the table as data: recipes, acting, levers
+
+
+def table_spec() -> dict:
+    """conf/table/rl.yaml as a dict."""
+    data = OmegaConf.to_container(OmegaConf.load(SPEC))
+    assert isinstance(data, dict)
+    return data
+
+
 COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
-# Levers tried against the recipe, each its overrides on top of it: trained by
-# `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
-# curves kept in results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same
-# episodes. The recipe before PPO at scale (results/rl/README.md item 9) is a lever now,
-# `envs32`; the levers tried on it carry its overrides.
-ENVS32 = ("train.num_envs=32", "algo.minibatches=4")
-LEVERS = {
-    "envs32": (*ENVS32, "train.episodes=8960"),
-    "lr3e-4": (*ENVS32, "train.lr=3e-4"),
-    # The recipe's curves sat at ~300 from episode 1920 to 4480 and rose only once the
-    # learning rate halved at 5000 (results/rl/README.md): halve it every 2500 episodes
-    # instead, in 8000 episodes (saves 7000 and 8000 averaged) to stay inside the budget.
-    "lr-halve2500": (*ENVS32, "train.lr_decay_every=2500", "train.episodes=8000"),
-}
+RECIPES = tuple(table_spec()["recipes"])
+RECIPE = RECIPES[0]  # the headline recipe (round two, issue #51)
+FIRST = table_spec()["levers_of"]  # round one: the levers' recipe, its shipped agents beside
+LEVERS = {name: tuple(overrides) for name, overrides in table_spec()["levers"].items()}
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
 MARKS = PAPER_MARKS
-# Sampling temperatures tried on the validation maps beside π itself and greedy (policy.
-# temperature; results/rl/README.md item 8): greedy loses to sampling, so between the two.
-TEMPERATURES = (0.8, 0.6, 0.4)
-
-
+TEMPERATURES = tuple(table_spec()["temperatures"])
 STUDIES = {
-    RECIPE: Study(
-        recipe=RECIPE,
-        label="PPO from reward alone, round two: the limit terminal, γ 0.999, 60-step rollouts, "
-        "egocentric net over 15×15 at 1, 3 and 7 cells, CleanRL's defaults, lr annealed to 0 "
-        "(ours)",
-        committed=COMMITTED / RECIPE,
+    name: Study(
+        recipe=name,
+        label=" ".join(entry["label"].split()),
+        committed=(COMMITTED / entry["records"]).resolve(),
         planners=PLANNERS,
         marks=MARKS,
         temperatures=TEMPERATURES,
-    ),
-    FIRST: Study(
-        recipe=FIRST,
-        label="PPO from reward alone, egocentric net + failed-move, time and visited channels "
-        "(ours)",
-        committed=COMMITTED,
-        planners=PLANNERS,
-        marks=MARKS,
-        temperatures=TEMPERATURES,
-    ),
+    )
+    for name, entry in table_spec()["recipes"].items()
 }
 
 
@@ -151,7 +136,7 @@ def main(
     device: str,
     overrides: tuple[str, ...] = (),
     maps: int = MAPS,
-    recipes: tuple[str, ...] = (RECIPE, FIRST),
+    recipes: tuple[str, ...] = RECIPES,
 ) -> None:
     """Train (or load the shipped) seeds of the headline recipe, `recipes[0]`, with
     `overrides` on top (the tests' small budgets); the older recipes' shipped agents beside

@@ -1,0 +1,33 @@
+# The reward-alone table (`make reproduce-table PROFILE=rl`; rl_mapping.experiments.reward
+# reads this file). Every choice of a recipe (its levers, its length, how its agent acts) was
+# read off the validation maps of its train.eval_seed; Table 1's maps (eval.seed 0) are the
+# test set, read once per final row.
+#
+# recipes: conf/experiment/<name>.yaml; the first heads the table (TRAIN=1 trains it, cached
+# runs reused), the others come as their shipped agents (models/<name>/seed<s>/). `label` is
+# the row's, `records` the folder under results/rl/ that keeps its runs' records (runs/).
+recipes:
+  ppo_reward_v2:
+    label: "PPO from reward alone, round two: the limit terminal, γ 0.999, 60-step rollouts,
+      egocentric net over 15×15 at 1, 3 and 7 cells, CleanRL's defaults, lr annealed to 0 (ours)"
+    records: ppo_reward_v2
+  ppo_reward:
+    label: "PPO from reward alone, egocentric net + failed-move, time and visited channels (ours)"
+    records: .
+# Sampling temperatures tried on the validation maps beside π itself and greedy
+# (policy.temperature; results/rl/README.md item 8); only the best is read on the test maps.
+temperatures: [0.8, 0.6, 0.4]
+# Levers tried against the first recipe (levers_of), each its overrides on top of it:
+# `python -m rl_mapping.experiments.reward --train-seed S --lever NAME`, their validation
+# curves kept in results/rl/levers/<name>/seed<s>/ and shown beside the recipe's at the same
+# episodes. The recipe before PPO at scale (results/rl/README.md item 9) is the lever envs32;
+# the levers tried on it carry its overrides (32 envs, 4 minibatches).
+levers_of: ppo_reward
+levers:
+  envs32: [train.num_envs=32, algo.minibatches=4, train.episodes=8960]
+  lr3e-4: [train.num_envs=32, algo.minibatches=4, train.lr=3e-4]
+  # The recipe's curves sat at ~300 from episode 1920 to 4480 and rose only once the learning
+  # rate halved at 5000: halve it every 2500 episodes instead, in 8000 episodes (saves 7000
+  # and 8000 averaged) to stay inside the budget.
+  lr-halve2500: [train.num_envs=32, algo.minibatches=4, train.lr_decay_every=2500,
+    train.episodes=8000]
