@@ -19,31 +19,17 @@ from typing import Any
 
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments.cache import baseline_run, batch_runs
-from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.recipes import recipe, table
 from rl_mapping.experiments.tables import train_seconds
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.runinfo import provenance, write_json
 
-# The base recipe: conf/experiment/ablation_base.yaml.
-BASE = "ablation_base"
+SPEC = table("ablations")  # conf/table/ablations.yaml: the base recipe and its variants
+BASE = SPEC["base"]
 # name → (what changes, for the table; the change: train.py overrides of the base)
 VARIANTS: dict[str, tuple[str, list[str]]] = {
-    "base": ("16 lock-step envs, the paper's hyper-parameters", []),
-    "lr_x16": ("train.lr=1.6e-3 (16 envs, lr scaled with the batch)", ["train.lr=1.6e-3"]),
-    "reward_x0.1": ("train.reward_scale=0.1", ["train.reward_scale=0.1"]),
-    "value_coef_0.25": ("train.value_coef=0.25", ["train.value_coef=0.25"]),
-    "bootstrap": ("train.bootstrap_at_time_limit=true", ["train.bootstrap_at_time_limit=true"]),
-    "time_channel": ("env.time_channel=true", ["env.time_channel=true"]),
-    "entropy_0.01": ("train.entropy_coef=0.01", ["train.entropy_coef=0.01"]),
-    "stagger": (
-        "train.stagger=true (env i starts i·T/16 steps ahead; seeds one after another)",
-        ["train.stagger=true"],
-    ),
-    "one_env": (  # last: the slowest (16× the updates)
-        "train.num_envs=1 (the paper's single env: 16× the updates)",
-        ["train.num_envs=1"],
-    ),
+    name: (v["change"], list(v["overrides"])) for name, v in SPEC["variants"].items()
 }
 
 

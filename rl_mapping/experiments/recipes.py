@@ -1,6 +1,7 @@
-"""Recipes as config: `conf/experiment/<name>.yaml`, read by train.py
+"""Recipes and tables as config: `conf/experiment/<name>.yaml`, read by train.py
 (`python train.py +experiment=<name>`) and by the table commands through `recipe` below, so a
-recipe's values live in one file."""
+recipe's values live in one file; `conf/table/<name>.yaml`, a table's spec (its recipes,
+settings, variants, grids), through `table`."""
 
 from __future__ import annotations
 
@@ -13,6 +14,18 @@ from rl_mapping.config import ConfigError, TrainApp
 from rl_mapping.runinfo import REPO
 
 CONF = REPO / "conf"
+
+
+@functools.cache
+def table(name: str) -> dict:
+    """conf/table/<name>.yaml as a dict (read once a process)."""
+    path = CONF / "table" / f"{name}.yaml"
+    if not path.is_file():
+        tables = sorted(p.stem for p in (CONF / "table").glob("*.yaml"))
+        raise ConfigError(f"table={name!r} is not allowed: choose one of {tables}")
+    data = OmegaConf.to_container(OmegaConf.load(path))
+    assert isinstance(data, dict)
+    return data
 
 
 def names() -> list[str]:

@@ -24,12 +24,11 @@ from argparse import Namespace
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.experiments.cache import app_run, baseline_run
-from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.recipes import recipe, table
 from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     MAPS,
@@ -53,27 +52,17 @@ from rl_mapping.experiments.study import (
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
-from rl_mapping.runinfo import REPO, provenance, write_json
-
-SPEC = REPO / "conf" / "table" / "rl.yaml"  # the table as data: recipes, acting, levers
-
-
-def table_spec() -> dict:
-    """conf/table/rl.yaml as a dict."""
-    data = OmegaConf.to_container(OmegaConf.load(SPEC))
-    assert isinstance(data, dict)
-    return data
-
+from rl_mapping.runinfo import provenance, write_json
 
 COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves
-RECIPES = tuple(table_spec()["recipes"])
+RECIPES = tuple(table("rl")["recipes"])
 RECIPE = RECIPES[0]  # the headline recipe (round two, issue #51)
-FIRST = table_spec()["levers_of"]  # round one: the levers' recipe, its shipped agents beside
-LEVERS = {name: tuple(overrides) for name, overrides in table_spec()["levers"].items()}
+FIRST = table("rl")["levers_of"]  # round one: the levers' recipe, its shipped agents beside
+LEVERS = {name: tuple(overrides) for name, overrides in table("rl")["levers"].items()}
 # Validation returns the learned agent is timed to: myopic, the frontier planner and the
 # carry-on sweep of Table 1's maps (the issue's marks).
 MARKS = PAPER_MARKS
-TEMPERATURES = tuple(table_spec()["temperatures"])
+TEMPERATURES = tuple(table("rl")["temperatures"])
 STUDIES = {
     name: Study(
         recipe=name,
@@ -83,7 +72,7 @@ STUDIES = {
         marks=MARKS,
         temperatures=TEMPERATURES,
     )
-    for name, entry in table_spec()["recipes"].items()
+    for name, entry in table("rl")["recipes"].items()
 }
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.experiments.cache import app_run
-from rl_mapping.experiments.recipes import recipe
+from rl_mapping.experiments.recipes import recipe, table
 from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     MAPS,
@@ -43,30 +43,19 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.runinfo import provenance, write_json
 
 COMMITTED = RESULTS / "settings"
-# The planners' validation maps are levels on the curves and time-to marks, not choices:
-# 200 of them keep their cost (every planner, two settings, two map sets) within reach.
-PLANNER_VALIDATION_MAPS = 200
+SPEC = table("settings")  # conf/table/settings.yaml: each setting's recipe, label, words
+PLANNER_VALIDATION_MAPS = SPEC["planner_validation_maps"]
 SETTINGS = {
-    "maze": Study(
-        recipe="ppo_maze",
-        label="PPO from reward alone on Prim's mazes (ours)",
-        committed=COMMITTED / "maze",
-        planners=planners_for("maze"),
-        setting="maze",
-    ),
-    "range": Study(
-        recipe="ppo_range",
-        label="PPO from reward alone with the range sensor (ours)",
-        committed=COMMITTED / "range",
-        planners=planners_for("range"),
-        setting="range",
-    ),
+    name: Study(
+        recipe=entry["recipe"],
+        label=entry["label"],
+        committed=COMMITTED / name,
+        planners=planners_for(name),
+        setting=name,
+    )
+    for name, entry in SPEC["settings"].items()
 }
-DESCRIPTIONS = {
-    "maze": "Prim's mazes (`env.map=prims`), the local sensor, one drone",
-    "range": "the range sensor (`env.sensor=range env.num_actions=6`: 5 cells, 90°, "
-    "occluded, turning by 30°) on the paper's prior, one drone",
-}
+DESCRIPTIONS = {name: " ".join(e["description"].split()) for name, e in SPEC["settings"].items()}
 
 
 def with_marks(study: Study, planners: list[dict]) -> Study:

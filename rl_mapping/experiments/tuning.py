@@ -16,10 +16,9 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from omegaconf import OmegaConf
-
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.experiments.recipes import table
 from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
 SPEC = REPO / "conf" / "table" / "tuning.yaml"
@@ -43,9 +42,7 @@ PLANNERS = {
 @functools.cache
 def spec() -> dict[str, Any]:
     """conf/table/tuning.yaml as a dict."""
-    data = OmegaConf.to_container(OmegaConf.load(SPEC))
-    assert isinstance(data, dict)
-    return {str(k): v for k, v in data.items()}
+    return {str(k): v for k, v in table("tuning").items()}
 
 
 def setting_env(setting: str) -> EnvConfig:
