@@ -87,3 +87,29 @@ def test_the_rollout_estimate_is_the_rollout_storage_allocated():
     storage = Rollout.empty(4, MappingEnv(env, 2 * 3, "cpu"))  # two learners' rows
     allocated = sum(t.nbytes for t in vars(storage).values())
     assert rollout_bytes(app, learners=2) == allocated
+
+
+def test_two_drones_train_one_shared_net_on_their_own_multiscale_views(tmp_path):
+    """Parameter sharing (issue #53's team path): D = 2 drones are two rows each of the
+    lock-step batch, each acting on its own view with the other's cell as a channel, and the
+    team's return is what both rows learn."""
+    from rl_mapping.config import PPOConfig
+    from rl_mapping.env.observation import observation_channels
+
+    env = EnvConfig(
+        size=8, episode_length=20, num_agents=2, observation="multiscale", levels="7x1,5x3"
+    )
+    assert observation_channels(env) == 3  # probability, entropy, the other drone
+    app = TrainApp(
+        env=env,
+        arch=ArchConfig(name="egocentric"),
+        train=replace(tiny_app(episodes=16).train, bootstrap_at_time_limit=False),
+        algo=PPOConfig(minibatches=2),
+        device="cpu",
+    )
+    net, summary = train(app, tmp_path)
+    assert net.trunk.mlp[0].in_features == 3 * (49 + 25)
+    assert summary["episodes_trained"] == 16 and math.isfinite(summary["last100_mean"])
+    multi = MappingEnv(env, 3)
+    multi.reset(5)
+    assert multi.observe().shape == (6, 3 * 74)  # a row per drone
