@@ -25,7 +25,8 @@ import torch
 from rl_mapping.config import TrainApp
 from rl_mapping.env.observation import observation_channels, observation_shape
 from rl_mapping.experiments.recipes import recipe
-from rl_mapping.learners.a2c import train
+from rl_mapping.learners import ppo
+from rl_mapping.learners.a2c import train_many
 from rl_mapping.learners.nets import build
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from scripts.bench import matmul_flops
@@ -82,8 +83,8 @@ def path_rate(name: str, updates: int) -> float:
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
-        train(app, Path(tmp) / "warm-up", max_updates=2)
-        _, result = train(app, Path(tmp) / "run", max_updates=updates)
+        train_many([app], [Path(tmp) / "warm-up"], max_updates=2, update_fn=ppo.update)
+        (_, result), *_ = train_many([app], [Path(tmp) / "run"], None, updates, ppo.update)
     torch.set_num_threads(threads)
     return result["samples_per_second"]
 

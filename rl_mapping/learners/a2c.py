@@ -101,7 +101,13 @@ def train_many(
     update_fn=None,
 ) -> list[tuple[ActorCritic, dict[str, Any]]]:
     """S A2C learners in one batch (`onpolicy.train_many` with A2C's `update`; another
-    learner's `update_fn`, e.g. `ppo.update`, runs the same loop)."""
+    learner's `update_fn`, e.g. `ppo.update`, runs the same loop). An app of another algorithm
+    without its `update_fn` is refused: it would train A2C under its name."""
+    if update_fn is None and apps and apps[0].algo.name != "a2c":
+        raise ValueError(
+            f"a2c.train_many trains A2C, but algo is {apps[0].algo.name!r}: pass its update_fn "
+            "(e.g. ppo.update) or use rl_mapping.run.runs.train_run"
+        )
     return onpolicy.train_many(apps, run_dirs, loggers, max_updates, update_fn or update)
 
 

@@ -15,7 +15,7 @@ from rl_mapping.config import (
     TrainConfig,
 )
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.learners import a2c
+from rl_mapping.learners import a2c, ppo
 from rl_mapping.learners.a2c import train
 from rl_mapping.learners.learner import Progress, Rollout, make_learner
 from rl_mapping.learners.loading import load_agent
@@ -107,7 +107,9 @@ def test_two_drones_train_one_shared_net_on_their_own_multiscale_views(tmp_path)
         algo=PPOConfig(minibatches=2),
         device="cpu",
     )
-    net, summary = train(app, tmp_path)
+    with pytest.raises(ValueError, match="a2c.train_many trains A2C, but algo is 'ppo'"):
+        train(app, tmp_path / "a2c")  # it would train A2C under PPO's name
+    ((net, summary),) = a2c.train_many([app], [tmp_path], update_fn=ppo.update)
     assert net.trunk.mlp[0].in_features == 3 * (49 + 25)
     assert summary["episodes_trained"] == 16 and math.isfinite(summary["last100_mean"])
     multi = MappingEnv(env, 3)
