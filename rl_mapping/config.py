@@ -308,6 +308,9 @@ class PPOConfig(A2CConfig):
     minibatches: int = 4  # per pass
     gae_lambda: float = 0.95
     warmup_updates: int = 0  # first updates that train the value head only
+    # V and log π kept from the acting forwards (CleanRL's storage), not a second pass over the
+    # rollout: a pass fewer a sample, the same numbers to float rounding (other bits)
+    rollout_values: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()

@@ -198,9 +198,11 @@ def recipe_lines(sec: dict | None) -> list[str]:
     rates, floor, m = sec["samples_per_second"], sec["floor_fraction"], sec["measured"]
     rows = {
         "full": "ppo_reward, today's path (windows pooled in every epoch)",
-        "fast": "ppo_reward, env.observation=multiscale",
+        "multiscale": "… + env.observation=multiscale",
+        "fast": "… + algo.rollout_values=true (the fast path)",
         "fast_bf16": "… + train.autocast=bf16",
         "v2": "ppo_reward_v2 (3 levels, 60-step rollouts)",
+        "v2_fast": "… + algo.rollout_values=true",
         "v2_bf16": "… + train.autocast=bf16",
     }
     lines = [
@@ -212,7 +214,7 @@ def recipe_lines(sec: dict | None) -> list[str]:
         "| recipe path | samples/s | vs today's | share of its fp32 floor |",
         "|---|---:|---:|---:|",
     ]
-    for name, label in rows.items():
+    for name, label in ((n, label) for n, label in rows.items() if n in rates):
         share = f"{floor[name]:.0%}" if name in floor else ""
         lines.append(
             f"| {label} | {rates[name]:,.0f} | {rates[name] / rates['full']:.2f}× | {share} |"
@@ -220,9 +222,8 @@ def recipe_lines(sec: dict | None) -> list[str]:
     pair = " and ".join(f"{x:,.0f}" for x in sec["side_by_side_fast_samples_per_second"])
     return lines + [
         "",
-        f"Floors: {sec['floor_samples_per_second']:,.0f} samples/s (ppo_reward), "
-        f"{sec['v2_floor_samples_per_second']:,.0f} (v2); the fast path two processes "
-        f"side by side (`make train-rl`): {pair} samples/s.",
+        f"The fast path's floor: {sec['floor_samples_per_second']:,.0f} samples/s; two "
+        f"processes side by side (`make train-rl`): {pair} samples/s.",
     ]
 
 

@@ -33,14 +33,23 @@ from scripts.bench import matmul_flops
 from scripts.bench_page import markdown
 
 # name: (recipe, overrides). "full" is today's path, kept as the comparison row.
-PATHS: dict[str, tuple[str, tuple[str, ...]]] = {
+FAST = ("env.observation=multiscale", "algo.rollout_values=true")  # the recipe's fast path
+PATHS: dict[str, tuple[str, tuple[str, ...]]] = {  # "full": today's path, the comparison row
     "full": ("ppo_reward", ()),
-    "fast": ("ppo_reward", ("env.observation=multiscale",)),
-    "fast_bf16": ("ppo_reward", ("env.observation=multiscale", "train.autocast=bf16")),
+    "multiscale": ("ppo_reward", FAST[:1]),
+    "fast": ("ppo_reward", FAST),
+    "fast_bf16": ("ppo_reward", (*FAST, "train.autocast=bf16")),
     "v2": ("ppo_reward_v2", ()),
-    "v2_bf16": ("ppo_reward_v2", ("train.autocast=bf16",)),
+    "v2_fast": ("ppo_reward_v2", FAST[1:]),
+    "v2_bf16": ("ppo_reward_v2", (*FAST[1:], "train.autocast=bf16")),
 }
-FLOOR_OF = {"full": "ppo_reward", "fast": "ppo_reward", "v2": "ppo_reward_v2"}
+FP32 = ("full", "multiscale", "fast", "v2", "v2_fast")  # the paths with an fp32 floor
+
+
+def path_app(name: str) -> TrainApp:
+    recipe_name, overrides = PATHS[name]
+    quiet = ("train.eval_every=0", "train.eval_episodes=0", "train.progress=false")
+    return recipe(recipe_name, *overrides, *quiet, "train.average_last=0", "threads=1")
 
 
 def forward_macs(net: torch.nn.Module, shape: tuple[int, ...]) -> int:
@@ -66,20 +75,20 @@ def forward_macs(net: torch.nn.Module, shape: tuple[int, ...]) -> int:
 
 def flops_per_sample(app: TrainApp) -> float:
     """FLOPs the PPO recipe spends on one sample: the acting forward, the no-grad pass that
-    reads V and log π of the rollout ((n + 1)/n observations a sample), and algo.epochs
-    forward and backward passes (backward ≈ 2 × forward)."""
+    reads V and log π of the rollout ((n + 1)/n observations a sample; with
+    algo.rollout_values only the last, 1/n), and algo.epochs forward and backward passes
+    (backward ≈ 2 × forward)."""
     n, env = app.train.n_steps, app.env
     net = build(app.arch, env.window, env.num_actions, observation_channels(env), env.levels)
-    passes = 1 + (n + 1) / n + 3 * app.algo.epochs
+    kept = getattr(app.algo, "rollout_values", False)  # then only the last observation's V
+    passes = 1 + (1 / n if kept else (n + 1) / n) + 3 * app.algo.epochs
     return passes * 2.0 * forward_macs(net, observation_shape(env))
 
 
 def path_rate(name: str, updates: int) -> float:
     """Training samples/s of path `name` of PATHS on one thread: `updates` updates timed after
     a 2-update warm-up (no held-out evaluations, no checkpoints but the last)."""
-    recipe_name, overrides = PATHS[name]
-    quiet = ("train.eval_every=0", "train.eval_episodes=0", "train.progress=false")
-    app = recipe(recipe_name, *overrides, *quiet, "train.average_last=0", "threads=1")
+    app = path_app(name)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
@@ -106,36 +115,32 @@ def side_by_side(name: str, updates: int) -> list[float]:
 def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
     """The section `"reward_recipe"` of results/bench.json."""
     # ~30 s a path here: the v2 recipe's 7,680-sample updates take ~3 s each
-    updates = {"full": 30, "fast": 30, "fast_bf16": 30, "v2": 10, "v2_bf16": 10}
+    updates = {name: 10 if name.startswith("v2") else 30 for name in PATHS}
     if quick:
         updates = {k: 2 for k in updates}
     rates = {}
     for name, n in updates.items():
         rates[name] = path_rate(name, n)
-        print(f"reward recipe {name:>9}: {rates[name]:,.0f} samples/s (one thread)")
+        print(f"reward recipe {name:>10}: {rates[name]:,.0f} samples/s (one thread)")
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
-    flops = matmul_flops(torch.device("cpu"))
+    flops = max(matmul_flops(torch.device("cpu")) for _ in range(3))  # the roofline: the best
     torch.set_num_threads(threads)
-    per_sample = {r: flops_per_sample(recipe(r)) for r in set(FLOOR_OF.values())}
-    floors = {r: flops / per_sample[r] for r in per_sample}
+    per_sample = {name: flops_per_sample(path_app(name)) for name in FP32}
+    floors = {name: flops / per_sample[name] for name in FP32}
     pair = side_by_side("fast", updates["fast"])
     print(f"matmul {flops / 1e9:.1f} GFLOP/s on one thread; floors {floors}; side by side {pair}")
     return {
         "samples_per_second": rates,
-        "speedup": {
-            "fast": rates["fast"] / rates["full"],
-            "fast_bf16": rates["fast_bf16"] / rates["full"],
-        },
+        "speedup": {name: rate / rates["full"] for name, rate in rates.items()},
         "matmul_flops_one_thread": flops,
         "flops_per_sample": per_sample,
-        "floor_samples_per_second": floors["ppo_reward"],
-        "v2_floor_samples_per_second": floors["ppo_reward_v2"],
-        "floor_fraction": {
-            name: rates[name] / floors[FLOOR_OF[name]] for name in ("full", "fast", "v2")
-        },
+        "floor_samples_per_second": floors["fast"],  # the fast path's own FLOPs
+        "floors": floors,
+        "floor_fraction": {name: rates[name] / floors[name] for name in FP32},
         "side_by_side_fast_samples_per_second": pair,
         "updates_timed": updates,
+        "paths": {name: list(overrides) for name, (_, overrides) in PATHS.items()},
     }
 
 

@@ -14,8 +14,10 @@ def test_the_recipes_flops_a_sample_by_hand():
     # epochs of forward + backward (3 forwards' worth)
     passes = 1 + 21 / 20 + 3 * 4
     assert flops_per_sample(recipe("ppo_reward")) == pytest.approx(passes * 2 * macs)
-    fast = recipe("ppo_reward", "env.observation=multiscale")
-    assert flops_per_sample(fast) == flops_per_sample(recipe("ppo_reward"))  # the same net
+    multiscale = recipe("ppo_reward", "env.observation=multiscale")
+    assert flops_per_sample(multiscale) == flops_per_sample(recipe("ppo_reward"))  # same net
+    kept = recipe("ppo_reward", "env.observation=multiscale", "algo.rollout_values=true")
+    assert flops_per_sample(kept) == pytest.approx((1 + 1 / 20 + 12) * 2 * macs)  # no pass
     v2_macs = 5 * (225 + 225 + 49) * 256 + 256 * 256 + 256 * 5
     assert flops_per_sample(recipe("ppo_reward_v2")) == pytest.approx(
         (1 + 61 / 60 + 12) * 2 * v2_macs
@@ -29,7 +31,6 @@ def test_the_page_says_each_path_against_todays_and_its_floor():
         "floor_fraction": {"full": 0.4, "fast": 0.72, "v2": 0.61},
         "matmul_flops_one_thread": 75e9,
         "floor_samples_per_second": 236.0,
-        "v2_floor_samples_per_second": 148.0,
         "side_by_side_fast_samples_per_second": [160.0, 158.0],
         "measured": {"date": "d", "device": "cpu", "git": "abc"},
     }

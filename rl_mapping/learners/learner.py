@@ -149,16 +149,23 @@ class Rollout:
     actions: torch.Tensor
     rewards: torch.Tensor
     dones: torch.Tensor
+    values: torch.Tensor | None = None  # `[n, R]` V(s_t) and log π(a_t|s_t) of the acting
+    log_probs: torch.Tensor | None = None  # forwards (algo.rollout_values), else None
 
     @classmethod
-    def empty(cls, n: int, env: MappingEnv, rows: int | None = None) -> Rollout:
-        """Storage for `rows` rows like `env`'s (default: all of its rows)."""
+    def empty(
+        cls, n: int, env: MappingEnv, rows: int | None = None, values: bool = False
+    ) -> Rollout:
+        """Storage for `rows` rows like `env`'s (default: all of its rows); `values`: room
+        for the acting forwards' V and log π too."""
         R, device = rows or env.rows, env.device
         return cls(
             torch.empty(n + 1, R, *env.observation_shape, device=device),
             torch.empty(n, R, dtype=torch.long, device=device),
             torch.empty(n, R, device=device),
             torch.empty(n, R, dtype=torch.bool, device=device),
+            torch.empty(n, R, device=device) if values else None,
+            torch.empty(n, R, device=device) if values else None,
         )
 
 

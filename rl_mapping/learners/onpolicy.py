@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from torch.distributions import Categorical
 from tqdm import tqdm
 
 from rl_mapping import checkpoint
@@ -42,6 +43,7 @@ from rl_mapping.learners.resuming import (
     start_from,
     stop_after_update,
 )
+from rl_mapping.policies.baselines import sample
 from rl_mapping.runinfo import busy_note, duration, say, write_json
 
 
@@ -72,7 +74,14 @@ def collect_rollout(
             noise = env.action_noise()
             for learner in learners:
                 rows = learner.rows
-                rollout.actions[t, rows] = act(learner.forward, obs[t, rows], noise[rows])
+                if rollout.values is None:
+                    rollout.actions[t, rows] = act(learner.forward, obs[t, rows], noise[rows])
+                    continue
+                logits, value = learner.forward(obs[t, rows])  # act's draw, its V and log π
+                action = sample(torch.softmax(logits, dim=1), noise[rows])
+                rollout.actions[t, rows], rollout.values[t, rows] = action, value
+                dist = Categorical(logits=logits, validate_args=False)
+                rollout.log_probs[t, rows] = dist.log_prob(action)  # type: ignore[index]
             rollout.rewards[t], rollout.dones[t] = env.step(rollout.actions[t])
             episode_return += rollout.rewards[t]
             if env.t < env.episode_length:
@@ -145,7 +154,7 @@ def train_many(
         raise TypeError("train_many needs update_fn (a2c.update, ppo.update)")
     env, learners, progress = make_batch(apps, run_dirs, loggers)
     cfg = apps[0].train
-    rollout = Rollout.empty(cfg.n_steps, env)
+    rollout = Rollout.empty(cfg.n_steps, env, values=getattr(apps[0].algo, "rollout_values", False))
     start_batch(env, learners, progress, rollout.obs[0])
     episode_return = continue_mid_episode(env, learners, rollout)
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
@@ -215,12 +224,13 @@ def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float, u
 
 def rollout_bytes(app: TrainApp, learners: int = 1) -> int:
     """The rollout storage's bytes for `learners` learners of `app`: float32 observations
-    `[n+1, R, *obs]` (every channel and drone) and the int64 actions, float32 rewards and
-    bool dones `[n, R]`."""
+    `[n+1, R, *obs]` (every channel and drone) and the int64 actions, float32 rewards, bool
+    dones (and with algo.rollout_values float32 V and log π) `[n, R]`."""
     cfg = app.train
     rows = learners * cfg.num_envs * app.env.num_agents
     floats = math.prod(observation_shape(app.env))
-    return rows * ((cfg.n_steps + 1) * floats * 4 + cfg.n_steps * 13)
+    kept = 8 if getattr(app.algo, "rollout_values", False) else 0  # float32 V and log π
+    return rows * ((cfg.n_steps + 1) * floats * 4 + cfg.n_steps * (13 + kept))
 
 
 def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):

@@ -5,7 +5,8 @@ batch, the learning-rate schedule, checkpoints, resuming, held-out evaluations),
 `algo=ppo` is `algo=a2c` with `update` below in place of `a2c.update`.
 
 Reads top to bottom: `gae` → `ppo_loss` → `update`, whose steps are
-one pass of the net over the rollout without gradients (V and log π of the actions taken) →
+one pass of the net over the rollout without gradients (V and log π of the actions taken; or
+those the acting forwards kept, `algo.rollout_values`) →
 GAE advantages and λ-returns on rewards × `train.reward_scale` → `algo.epochs` passes over
 the samples in `algo.minibatches` shuffled minibatches, each a clipped Adam step of the
 clipped surrogate, advantages normalised per minibatch.
@@ -102,9 +103,14 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
     obs = rollout.obs[:, rows]  # [n + 1, R, C, W, W]
     actions = rollout.actions[:, rows].flatten()
     with torch.no_grad():
-        logits, values = learner.forward(obs.flatten(0, 1))
-        values = values.view(n + 1, -1)
-        old_log_prob = Categorical(logits=logits[: actions.numel()]).log_prob(actions)
+        if rollout.values is not None and rollout.log_probs is not None:  # the acting's own
+            last = learner.forward(obs[n])[1]
+            values = torch.cat([rollout.values[:, rows], last[None]])
+            old_log_prob = rollout.log_probs[:, rows].flatten()
+        else:  # one pass over the rollout
+            logits, values = learner.forward(obs.flatten(0, 1))
+            values = values.view(n + 1, -1)
+            old_log_prob = Categorical(logits=logits[: actions.numel()]).log_prob(actions)
     rewards = rollout.rewards[:, rows] * cfg.reward_scale
     advantages, returns = gae(
         rewards, values[:n], rollout.dones[:, rows], values[n], cfg.gamma, algo.gae_lambda

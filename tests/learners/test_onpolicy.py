@@ -79,14 +79,17 @@ def test_odd_budgets_say_what_they_train_and_held_out_range_is_bounded(tmp_path,
 
 
 def test_the_rollout_estimate_is_the_rollout_storage_allocated():
+    from rl_mapping.config import PPOConfig
     from rl_mapping.learners.learner import Rollout
     from rl_mapping.learners.onpolicy import rollout_bytes
 
     env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
     app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
-    storage = Rollout.empty(4, MappingEnv(env, 2 * 3, "cpu"))  # two learners' rows
-    allocated = sum(t.nbytes for t in vars(storage).values())
-    assert rollout_bytes(app, learners=2) == allocated
+    for kept in (False, True):
+        ppo = replace(app, algo=PPOConfig(rollout_values=kept))
+        storage = Rollout.empty(4, MappingEnv(env, 6, "cpu"), values=kept)  # two learners
+        allocated = sum(t.nbytes for t in vars(storage).values() if t is not None)
+        assert rollout_bytes(ppo, learners=2) == allocated
 
 
 def test_two_drones_train_one_shared_net_on_their_own_multiscale_views(tmp_path):
@@ -115,3 +118,28 @@ def test_two_drones_train_one_shared_net_on_their_own_multiscale_views(tmp_path)
     multi = MappingEnv(env, 3)
     multi.reset(5)
     assert multi.observe().shape == (6, 3 * 74)  # a row per drone
+
+
+def test_rollout_values_are_the_passes_values_and_the_same_draws():
+    """algo.rollout_values keeps V and log π of the acting forwards: the same actions as
+    without it, and the numbers a pass over the rollout gives, to float rounding."""
+    from rl_mapping.config import PPOConfig
+
+    env_cfg = EnvConfig(size=6, episode_length=8, time_channel=True)
+    base = tiny_app(env_cfg)
+    app = replace(base, algo=PPOConfig(rollout_values=True), train=replace(base.train, n_steps=4))
+    rollouts = []
+    for values in (False, True):
+        env = MappingEnv(env_cfg, 8)
+        learner = make_learner(app, None, slice(0, 8), torch.device("cpu"))
+        rollout, progress = Rollout.empty(4, env, values=values), Progress()
+        start_batch(env, [learner], progress, rollout.obs[0])
+        collect_rollout(env, [learner], rollout, torch.zeros(8), progress)
+        rollouts.append(rollout)
+    plain, kept = rollouts
+    assert plain.values is None and torch.equal(plain.actions, kept.actions)
+    with torch.no_grad():
+        logits, values = learner.forward(kept.obs[:4].flatten(0, 1))
+    log_probs = torch.log_softmax(logits, 1).gather(1, kept.actions.flatten()[:, None])[:, 0]
+    assert torch.allclose(kept.values.flatten(), values, atol=1e-5)
+    assert torch.allclose(kept.log_probs.flatten(), log_probs, atol=1e-5)
