@@ -44,6 +44,7 @@ PATHS: dict[str, tuple[str, tuple[str, ...]]] = {  # "full": today's path, the c
     "v2_bf16": ("ppo_reward_v2", (*FAST[1:], "train.autocast=bf16")),
 }
 FP32 = ("full", "multiscale", "fast", "v2", "v2_fast")  # the paths with an fp32 floor
+ROUNDS = 3
 
 
 def path_app(name: str) -> TrainApp:
@@ -114,14 +115,18 @@ def side_by_side(name: str, updates: int) -> list[float]:
 
 def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
     """The section `"reward_recipe"` of results/bench.json."""
-    # ~30 s a path here: the v2 recipe's 7,680-sample updates take ~3 s each
-    updates = {name: 10 if name.startswith("v2") else 30 for name in PATHS}
+    # ~15 s a path a round here: the v2 recipe's 7,680-sample updates take ~3 s each
+    updates = {name: 5 if name.startswith("v2") else 15 for name in PATHS}
     if quick:
         updates = {k: 2 for k in updates}
-    rates = {}
-    for name, n in updates.items():
-        rates[name] = path_rate(name, n)
-        print(f"reward recipe {name:>10}: {rates[name]:,.0f} samples/s (one thread)")
+    # This VM's pace swings by 10–15% between runs of a path: each path is timed `ROUNDS`
+    # times, the rounds interleaved (every path once, then again), and its best round kept
+    rates: dict[str, float] = {}
+    for _ in range(1 if quick else ROUNDS):
+        for name, n in updates.items():
+            rates[name] = max(rates.get(name, 0.0), path_rate(name, n))
+    for name, rate in rates.items():
+        print(f"reward recipe {name:>10}: {rate:,.0f} samples/s (one thread, best round)")
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     flops = max(matmul_flops(torch.device("cpu")) for _ in range(3))  # the roofline: the best
