@@ -72,3 +72,11 @@ def check_keys(cfg: DictConfig | dict, schema: type, prefix: str = "") -> None:
         kind = hints.get(key)
         if isinstance(kind, type) and dataclasses.is_dataclass(kind):
             check_keys(cfg[key], kind, f"{prefix}{key}.")
+
+
+def override(key: str, value) -> str:
+    """The command-line override that sets `key` to `value`, ready to paste into a shell:
+    booleans lower-case; a value with a comma (e.g. env.levels) quoted for Hydra inside shell
+    quotes, `"env.levels='15x1,7x7'"` (bare, Hydra would read a list or a sweep)."""
+    text = str(value).lower() if isinstance(value, bool) else str(value)
+    return f"\"{key}='{text}'\"" if "," in text else f"{key}={text}"

@@ -112,3 +112,17 @@ def test_misspelt_keys_and_group_options_are_named_in_one_line(argv, key):
 def test_validate_names_the_key_of_a_wrong_type():
     with pytest.raises(ConfigError, match="train.episodes"):
         validate({"train": {"episodes": "many"}}, TrainApp)
+
+
+def test_an_override_with_a_comma_survives_the_shell_and_hydra():
+    import shlex
+
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from rl_mapping.compose import override
+
+    assert override("env.time_channel", True) == "env.time_channel=true"
+    pasted = override("env.levels", "15x1,15x3,7x7")
+    assert pasted == "\"env.levels='15x1,15x3,7x7'\""
+    (parsed,) = OverridesParser.create().parse_overrides(shlex.split(pasted))
+    assert parsed.key_or_group == "env.levels" and parsed.value() == "15x1,15x3,7x7"

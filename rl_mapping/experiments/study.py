@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from rl_mapping.compose import override
 from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.cache import baseline_run
@@ -59,9 +60,7 @@ def env_overrides(env: EnvConfig) -> list[str]:
     """The `env.<key>=<value>` overrides that make the paper's env into `env`."""
     default = asdict(EnvConfig())
     return [
-        f"env.{key}={str(value).lower() if isinstance(value, bool) else value}"
-        for key, value in asdict(env).items()
-        if default[key] != value
+        override(f"env.{key}", value) for key, value in asdict(env).items() if default[key] != value
     ]
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from rl_mapping import checkpoint
 from rl_mapping.checkpoint import CheckpointError
-from rl_mapping.compose import validate
+from rl_mapping.compose import override, validate
 from rl_mapping.config import ConfigError, EnvConfig, TrainApp
 from rl_mapping.env.observation import observation_channels
 from rl_mapping.learners.nets import Ensemble, build
@@ -110,10 +110,7 @@ def load_agent(
     if differ:
 
         def overrides(values: dict) -> str:
-            return " ".join(
-                f"env.{name}={str(v).lower() if isinstance(v, bool) else v}"
-                for name, v in values.items()
-            )
+            return " ".join(override(f"env.{name}", v) for name, v in values.items())
 
         paste = overrides(differ)
         hint = f"add {paste}"
