@@ -1,11 +1,8 @@
-"""`make bench`'s reward-recipe section: the PPO recipe's training samples/s on today's path
-(the 49×49 windows stored and pooled in every epoch) against the fast path (the env writes the
-egocentric net's multi-scale view, env.observation=multiscale), with bf16 autocast beside it,
-the round-two recipe (ppo_reward_v2), two processes side by side as `make train-rl` runs them,
-and each recipe's fp32 compute floor: this bench's one-thread matmul rate over the FLOPs a
-sample costs (`flops_per_sample`, counted from the net's layer shapes).
-
-    python -m scripts.bench_recipe          # this section alone, merged into results/bench.json
+"""`make bench`'s reward-recipe section: the PPO recipe's samples/s on today's path (49×49
+windows pooled in every epoch) against the fast path (PATHS), bf16 beside it, the round-two
+recipe, two processes side by side (`make train-rl`), and each path's fp32 floor: the one-thread
+matmul roofline over the FLOPs a sample costs (`flops_per_sample`, from the layer shapes).
+`make bench-recipe` (python -m scripts.bench_recipe): this section alone, into results/bench.json.
 """
 
 from __future__ import annotations
@@ -105,20 +102,15 @@ def side_by_side(name: str, updates: int) -> list[float]:
         "import json, sys; from scripts.bench_recipe import path_rate; "
         f"print(json.dumps(path_rate(sys.argv[1], {updates})))"
     )
-    env = {**os.environ, "OMP_NUM_THREADS": "1"}
-    jobs = [
-        subprocess.Popen([sys.executable, "-c", code, name], env=env, stdout=subprocess.PIPE)
-        for _ in range(2)
-    ]
+    env, command = {**os.environ, "OMP_NUM_THREADS": "1"}, [sys.executable, "-c", code, name]
+    jobs = [subprocess.Popen(command, env=env, stdout=subprocess.PIPE) for _ in range(2)]
     return [float(job.communicate()[0].decode().strip().splitlines()[-1]) for job in jobs]
 
 
 def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
     """The section `"reward_recipe"` of results/bench.json."""
     # ~15 s a path a round here: the v2 recipe's 7,680-sample updates take ~3 s each
-    updates = {name: 5 if name.startswith("v2") else 15 for name in PATHS}
-    if quick:
-        updates = {k: 2 for k in updates}
+    updates = {name: 2 if quick else 5 if name.startswith("v2") else 15 for name in PATHS}
     # This VM's pace swings by 10–15% between runs of a path: each path is timed `ROUNDS`
     # times, the rounds interleaved (every path once, then again), and its best round kept
     rates: dict[str, float] = {}
@@ -150,13 +142,14 @@ def reward_recipe_section(quick: bool = False) -> dict[str, Any]:
 
 
 def measured(quick: bool = False) -> dict[str, Any]:
+    date = datetime.now(timezone.utc).isoformat(timespec="seconds")
     return {
-        "date": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        "date": date,
         "git": git_revision(),
         "device": cpu_name(),
         "torch": torch.__version__,
         "quick": quick,
-    }
+    }  # noqa: E501
 
 
 def main() -> None:
