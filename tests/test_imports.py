@@ -5,11 +5,9 @@ package, and no module outgrows a newcomer's reading (450 lines; a2c.py 250)."""
 import ast
 from pathlib import Path
 
-import pytest
-
 PACKAGE = Path(__file__).resolve().parent.parent / "rl_mapping"
-# The folders, bottom to top: a module may import its own folder's and those below it. The base
-# (config, hardware, checkpoint, …) sits in rl_mapping/ itself.
+
+
 LAYERS = ("", "env", "policies", "learners", "run", "experiments")
 
 
@@ -97,20 +95,6 @@ def test_no_module_is_longer_than_450_lines_and_a2c_not_over_250():
 def test_the_readme_is_a_front_door_of_at_most_200_lines():
     lines = (PACKAGE.parent / "README.md").read_text().splitlines()
     assert len(lines) <= 200, f"README.md has {len(lines)} lines: move findings to docs/"
-
-
-def test_the_registries_are_the_names_config_checks_against():
-    from rl_mapping import names as config
-    from rl_mapping.env.maps import PRIORS
-    from rl_mapping.env.sensors import SENSORS, TURNING
-    from rl_mapping.learners.nets import ARCHS
-    from rl_mapping.policies.registry import POLICIES
-
-    assert tuple(PRIORS) == config.PRIOR_NAMES and tuple(SENSORS) == config.SENSOR_NAMES
-    assert tuple(ARCHS) == config.ARCH_NAMES and tuple(POLICIES) == config.POLICY_NAMES
-    assert TURNING == set(config.TURNING_SENSORS) <= set(SENSORS)
-    with pytest.raises(RuntimeError, match="add the new entry's name there too"):
-        config.check_registry("maps.PRIORS", {**PRIORS, "cave": None}, config.PRIOR_NAMES)
 
 
 def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():

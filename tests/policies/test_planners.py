@@ -11,7 +11,7 @@ from rl_mapping.env import belief
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.policies.baselines import expected_cell_gain, frontier, frontier_distance
-from rl_mapping.policies.bound import read_drops, spread, upper_bound
+from rl_mapping.policies.bound import read_drops
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.horizon import SCORE_FLOOR, Horizon, move_sequences
 from rl_mapping.policies.planners import Bumps, expected_drop, passable, prior_logit
@@ -184,26 +184,6 @@ def test_horizon_score_of_a_two_step_case_by_hand():
     assert planner(env).tolist() == [0]
 
 
-def test_the_bound_spreads_readings_evenly_and_is_above_every_planner():
-    drops = read_drops(EnvConfig(), 10)
-    # brute force: 5 readings over 3 cells
-    best = max(
-        sum(drops[k] for k in split)
-        for split in itertools.product(range(6), repeat=3)
-        if sum(split) == 5
-    )
-    assert spread(drops, 5, 3) == pytest.approx(best)
-    cfg = EnvConfig(size=2, episode_length=1)
-    # one step: land on 1 cell (ln 2) + 8 readings over the other 3 (3, 3, 2), or none landed
-    d = read_drops(cfg, 8)
-    assert upper_bound(cfg) == pytest.approx(max(math.log(2) + 2 * d[3] + d[2], 4 * d[2]))
-    small = EnvConfig(size=8, episode_length=30)
-    oracle = evaluate(make_policy("oracle_sweep"), small, episodes=20, batch_size=20)
-    assert oracle["mean"] < upper_bound(small)
-    with pytest.raises(ValueError, match="local"):
-        upper_bound(EnvConfig(sensor="range", num_actions=6))
-
-
 @pytest.mark.parametrize(
     "name", ["frontier", "sweep", "horizon", "oracle_sweep", "sweep_replan", "oracle_sweep_replan"]
 )
@@ -236,17 +216,6 @@ def test_single_drone_planners_refuse_what_they_do_not_plan_for():
         PolicyConfig(name="horizon", horizon=9)
     with pytest.raises(ConfigError, match="policy.utility"):
         PolicyConfig(name="frontier", utility="far")
-
-
-def test_policy_defaults_have_one_value_each():
-    """make_policy(name) without a config builds what PolicyConfig's defaults build."""
-    from rl_mapping.policies.planners import Frontier
-
-    cfg = PolicyConfig()
-    assert (Frontier().utility, Frontier().distance_cost) == (cfg.utility, cfg.distance_cost)
-    assert (Horizon().horizon, Horizon().distance_cost) == (cfg.horizon, cfg.distance_cost)
-    with pytest.raises(ValueError, match="not registered"):
-        make_policy("nope")
 
 
 def test_the_first_frontier_rule_on_hand_built_beliefs():

@@ -1,0 +1,48 @@
+"""run/runs.py: run dirs that resume the latest, threads, and exit codes of one line."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tests.helpers import ROOT, TINY
+
+
+def run(*args):
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+
+
+@pytest.mark.slow
+def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
+    base = [*TINY, "train.episodes=16", "train.eval_episodes=0", "threads=1"]
+    root = f"hydra.run.dir={tmp_path}/mlp/seed0/" + "${now:%H-%M-%S-%f}"
+    run("train.py", *base, root)
+    run("train.py", *base, root)  # a second run of the same command gets its own dir
+    dirs = sorted((tmp_path / "mlp" / "seed0").iterdir())
+    assert len(dirs) == 2 and all((d / "checkpoints" / "final.pt").is_file() for d in dirs)
+    proc = run("train.py", *base[:-2], "train.episodes=24", "train.resume=latest", root)
+    assert (
+        f"resumed from {dirs[-1]}" in proc.stdout and "training to train.episodes=24" in proc.stdout
+    )
+    assert json.loads((dirs[-1] / "train_returns.json").read_text())["returns"].__len__() == 24
+    proc = run("train.py", *TINY, "train.resume=/no/such/run", check=False)
+    assert proc.returncode == 2 and "no such run directory" in proc.stderr
+    proc = run(
+        "-c",
+        "from rl_mapping.run.runs import set_threads; import torch; set_threads(1); "
+        "print(torch.get_num_threads())",
+    )
+    assert proc.stdout.strip() == "1"
+
+
+def test_a_file_system_error_is_one_line(capsys):
+    from rl_mapping.run.runs import exit_codes
+
+    with pytest.raises(SystemExit) as stop:
+        with exit_codes():
+            raise OSError(28, "No space left on device", "/full/disk/x.pt")
+    assert stop.value.code == 1
+    assert capsys.readouterr().err.strip() == "error: No space left on device (/full/disk/x.pt)"
