@@ -17,11 +17,11 @@ import time
 import torch
 
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.experiments.recipes import recipe
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.baselines import sample
 from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.run.recipes import recipe
 
 
 def lookahead_policy(net, samples: int, gamma: float, scale: float, tau: float | None, seed: int):

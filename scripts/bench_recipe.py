@@ -21,10 +21,10 @@ import torch
 
 from rl_mapping.config import TrainApp
 from rl_mapping.env.observation import observation_channels, observation_shape
-from rl_mapping.experiments.recipes import recipe
 from rl_mapping.learners import ppo
 from rl_mapping.learners.a2c import train_many
 from rl_mapping.learners.nets import build
+from rl_mapping.run.recipes import recipe
 from rl_mapping.runinfo import cpu_name, git_revision, write_json
 from scripts.bench import matmul_flops
 from scripts.bench_page import markdown

@@ -2,7 +2,7 @@
 
 import pytest
 
-from rl_mapping.experiments.recipes import recipe
+from rl_mapping.run.recipes import recipe
 from scripts.bench_page import recipe_lines
 from scripts.bench_recipe import flops_per_sample
 

@@ -16,8 +16,8 @@ from rl_mapping.config import (
     algo_config,
 )
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.cache import run_key
 from rl_mapping.learners import a2c
+from rl_mapping.run.cache import run_key
 
 HUGE = [
     ({"env": {"sensor": "range", "num_actions": 6, "sensor_range": 1000}}, "env.sensor_range"),

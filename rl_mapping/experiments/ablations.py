@@ -4,7 +4,7 @@ Every variant trains the MLP for the same budget (`--episodes`, default 1000 epi
 evaluated on the same 1000 held-out maps as Table 1, sampling from π. The base is our
 16-env lock-step setting (the quick profile's); each variant changes one key of it. Seeds of
 a variant train together (`onpolicy.train_many`); finished runs are reused
-(rl_mapping.experiments.cache).
+(rl_mapping.run.cache).
 Writes results/ablations.json, .md and .png (held-out return per variant, each seed a dot).
 Nothing here changes the paper profile: it stays the paper's.
 """
@@ -18,11 +18,11 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping.config import TrainApp
-from rl_mapping.experiments.cache import baseline_run, batch_runs
-from rl_mapping.experiments.recipes import recipe, table
 from rl_mapping.experiments.tables import train_seconds
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies.evaluation import pooled
+from rl_mapping.run.cache import baseline_run, batch_runs
+from rl_mapping.run.recipes import recipe, table
 from rl_mapping.runinfo import provenance, write_json
 
 SPEC = table("ablations")  # conf/table/ablations.yaml: the base recipe and its variants

@@ -62,7 +62,6 @@ from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, rea
     shipped_agents,
 )
 from rl_mapping.experiments.figures import plot_beyond_curves
-from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     PAPER_MARKS,
     PLANNERS,
@@ -71,11 +70,12 @@ from rl_mapping.experiments.study import (
     evaluate_command,
     planner_row,
 )
-from rl_mapping.experiments.tables import time_to
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
+from rl_mapping.run.runs import time_to
+from rl_mapping.run.shipping import keep_run_records, ship
 from rl_mapping.runinfo import provenance, write_json
 
 LABELS_OF = {

@@ -11,12 +11,12 @@ from pathlib import Path
 
 from rl_mapping.config import EnvConfig, PPOConfig, TrainConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.cache import app_run, batch_runs
-from rl_mapping.experiments.recipes import recipe
-from rl_mapping.experiments.shipping import SHIPPED, ship, shipped_run
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
 from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.run.cache import app_run, batch_runs
+from rl_mapping.run.recipes import recipe
+from rl_mapping.run.shipping import SHIPPED, ship, shipped_run
 from rl_mapping.runinfo import REPO, write_json
 
 # The committed records of the lever rows without shipped weights (what TRAIN=0 reads).

@@ -16,17 +16,16 @@ from dataclasses import asdict, replace
 from pathlib import Path
 
 from rl_mapping import checkpoint
-from rl_mapping.config import EnvConfig
+from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.cache import baseline_run
-from rl_mapping.experiments.reproduce import Budget, arch_run
 from rl_mapping.experiments.tables import LABELS
-from rl_mapping.experiments.tuning import PLANNERS as TUNABLE
-from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
+from rl_mapping.run.cache import app_run, baseline_run
+from rl_mapping.run.planners import PLANNERS as TUNABLE
+from rl_mapping.run.planners import planners_for
 from rl_mapping.runinfo import provenance, read_json, short_revision, write_json
 
 SENSOR_ENVS = {
@@ -35,7 +34,7 @@ SENSOR_ENVS = {
 }
 
 
-# The planners of the table, by row key (tuning.PLANNERS; those that plan for one drone or one
+# The planners of the table, by row key (planners.PLANNERS; those that plan for one drone or one
 # sensor say so by not running: they are left out), tuned per D where a grid exists.
 PLANNERS = (
     "sweep_carry_on",
@@ -47,6 +46,13 @@ PLANNERS = (
     "random",
 )
 SETTING_OF = {1: "paper", 2: "drones2", 4: "drones4"}  # conf/table/tuning.yaml
+
+
+def team_app(env: EnvConfig, args, device: str) -> TrainApp:
+    """The learned row's run for D drones (env.num_agents): the paper's MLP and training,
+    `args.episodes` episodes of `args.num_envs` lock-step envs, `args.maps` held-out maps."""
+    train = TrainConfig(episodes=args.episodes, eval_episodes=args.maps, num_envs=args.num_envs)
+    return TrainApp(env=env, arch=ArchConfig(name="mlp"), train=train, device=device)
 
 
 def planners_at(drones: int, sensor: str) -> dict[str, PolicyConfig]:
@@ -179,9 +185,8 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
                 snapshots[d] = kept["snapshots"].get(str(d), {})
                 continue
             if name == "mlp":
-                budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
                 # run dirs keep their first names (k: drones), so cached runs are reused
-                result = arch_run("mlp", 0, budget, device, root, env, f"mlp-{env.sensor}-k{d}")
+                result = app_run(team_app(env, args, device), root, f"mlp-{env.sensor}-k{d}")
                 train_seconds.append(result.get("train_seconds", 0.0))
             else:
                 policy = planners[name]

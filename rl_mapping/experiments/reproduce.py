@@ -3,7 +3,7 @@
 Trains the three architectures (or loads the shipped checkpoints with --train 0), evaluates
 them and the baselines on the same held-out maps, and writes results/table.md, table.json,
 learning_curves.png, environment.png and rollout.gif, all generated from the runs' JSON.
-Finished runs are reused (rl_mapping.experiments.cache): a run dir is named by a hash of its
+Finished runs are reused (rl_mapping.run.cache): a run dir is named by a hash of its
 config and skipped when its eval.json exists; an interrupted run resumes from its last
 checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures in
 rl_mapping.experiments.figures.
@@ -21,12 +21,8 @@ from typing import Any
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.cache import app_run, baseline_run, batch_runs
 from rl_mapping.experiments.figures import plot_environment, plot_learning_curves
-from rl_mapping.experiments.recipes import recipe
-from rl_mapping.experiments.shipping import ship, shipped_runs
 from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
-from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.experiments.verify import RETURNS_FILE
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
@@ -34,10 +30,14 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.run.cache import app_run, baseline_run, batch_runs
+from rl_mapping.run.planners import planners_for
+from rl_mapping.run.recipes import recipe
+from rl_mapping.run.shipping import ship, shipped_runs
 from rl_mapping.runinfo import provenance, write_json
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
-BASELINE_NAMES = (  # Table 1's planner rows: keys of tuning.PLANNERS, at the paper's tuning
+BASELINE_NAMES = (  # Table 1's planner rows: keys of planners.PLANNERS, at the paper's tuning
     "oracle_sweep",
     "sweep_carry_on",
     "sweep",

@@ -27,9 +27,6 @@ import numpy as np
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.env.render import episode_frames, save_gif
-from rl_mapping.experiments.cache import app_run, baseline_run
-from rl_mapping.experiments.recipes import recipe, table
-from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     MAPS,
     PAPER_MARKS,
@@ -52,6 +49,9 @@ from rl_mapping.experiments.study import (
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
+from rl_mapping.run.cache import app_run, baseline_run
+from rl_mapping.run.recipes import recipe, table
+from rl_mapping.run.shipping import keep_run_records, ship
 from rl_mapping.runinfo import provenance, write_json
 
 COMMITTED = RESULTS / "rl"  # the table's run records and the levers' curves

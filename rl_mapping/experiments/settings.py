@@ -21,9 +21,6 @@ from dataclasses import replace
 from pathlib import Path
 
 from rl_mapping.env.render import episode_frames, save_gif
-from rl_mapping.experiments.cache import app_run
-from rl_mapping.experiments.recipes import recipe, table
-from rl_mapping.experiments.shipping import keep_run_records, ship
 from rl_mapping.experiments.study import (
     MAPS,
     RESULTS,
@@ -38,23 +35,37 @@ from rl_mapping.experiments.study import (
     shipped_runs,
     time_to_line,
 )
-from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.run.cache import app_run
+from rl_mapping.run.planners import planners_for
+from rl_mapping.run.recipes import recipe, table
+from rl_mapping.run.shipping import keep_run_records, ship
 from rl_mapping.runinfo import provenance, write_json
 
 COMMITTED = RESULTS / "settings"
 SPEC = table("settings")  # conf/table/settings.yaml: each setting's recipe, label, words
 PLANNER_VALIDATION_MAPS = SPEC["planner_validation_maps"]
-SETTINGS = {
-    name: Study(
-        recipe=entry["recipe"],
-        label=entry["label"],
-        committed=COMMITTED / name,
-        planners=planners_for(name),
-        setting=name,
+
+
+def studies_of(name: str, entry: dict) -> tuple[Study, ...]:
+    """A setting's recipes as studies, the headline first (TRAIN=1 trains it; the others are
+    their shipped agents, models/<recipe>/seed<s>/), each keeping its runs' records in
+    results/settings/<setting>/<records>/runs/."""
+    return tuple(
+        Study(
+            recipe=recipe_name,
+            label=the["label"],
+            committed=COMMITTED / name / the.get("records", recipe_name),
+            planners=planners_for(name),
+            setting=name,
+            temperatures=tuple(SPEC.get("temperatures", ())),
+        )
+        for recipe_name, the in entry["recipes"].items()
     )
-    for name, entry in SPEC["settings"].items()
-}
+
+
+STUDIES = {name: studies_of(name, entry) for name, entry in SPEC["settings"].items()}
+SETTINGS = {name: studies[0] for name, studies in STUDIES.items()}  # each setting's headline
 DESCRIPTIONS = {name: " ".join(e["description"].split()) for name, e in SPEC["settings"].items()}
 
 
@@ -100,10 +111,16 @@ def setting_table(
         for key, policy in the.planners.items()
     ]
     the = with_marks(the, planners)
-    rows = recipe_rows(the, runs, app, device, maps) + planners
+    rows = recipe_rows(the, runs, app, device, maps)
+    for older in STUDIES[name][1:]:  # always their shipped agents, as they were trained
+        older_app = recipe(older.recipe, f"device={device}")
+        rows += recipe_rows(older, shipped_runs(older, args.seeds), older_app, device, maps)
+    rows += planners
     if args.train:
         kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
-        keep_run_records(runs, out / name / "runs", kept)
+        keep_run_records(
+            runs, out / name / the.committed.relative_to(COMMITTED / name) / "runs", kept
+        )
     if getattr(args, "ship", 0):
         ship(runs, the.recipe)
     title = f"PPO from reward alone, {name}: return on validation maps during training"

@@ -22,14 +22,15 @@ import numpy as np
 from rl_mapping.compose import override
 from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.cache import baseline_run
-from rl_mapping.experiments.shipping import SHIPPED
-from rl_mapping.experiments.tables import LABELS, time_to
-from rl_mapping.experiments.tuning import PLANNERS as PLANNERS_AT_DEFAULTS
-from rl_mapping.experiments.tuning import planners_for
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
+from rl_mapping.run.cache import baseline_run
+from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
+from rl_mapping.run.planners import planners_for
+from rl_mapping.run.recipes import table
+from rl_mapping.run.runs import time_to
+from rl_mapping.run.shipping import SHIPPED
 from rl_mapping.runinfo import REPO, write_json
 
 TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
@@ -38,6 +39,7 @@ TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
 PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
 MAPS = 1000
 RESULTS = REPO / "results"
+LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
 # Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
 # in its row), at the paper env's tuned settings (results/tuning/paper.json).
 PLANNERS = planners_for("paper")
@@ -160,7 +162,8 @@ def validation_result(
         if cached["episodes"] == maps:
             return cached
     result = _agent_eval(study, run, env, seed, device, temperature, maps)
-    write_json(path, result)
+    if not (run.get("shipped") and path.is_file()):  # a shipped agent's records stay as made
+        write_json(path, result)
     return result
 
 
@@ -215,6 +218,19 @@ def labelled(label: str, app: TrainApp) -> str:
     return f"{label.removesuffix(ours)}, its last {n} saves averaged{mark}"
 
 
+def inherited_seconds(run: dict) -> float:
+    """The training seconds of the weights `run` started from (`algo.init`, a run dir whose
+    eval.json records them; 0 when it started from nothing), so a carried-on recipe's row
+    counts all of its training."""
+    init = (run.get("config") or {}).get("algo", {}).get("init")
+    if not init:
+        return 0.0
+    record = (REPO / init if not Path(init).is_absolute() else Path(init)) / "eval.json"
+    if not record.is_file():
+        raise SystemExit(f"{record} is missing: the seconds of the weights this run started from")
+    return float(json.loads(record.read_text())["train_seconds"])
+
+
 def recipe_row(
     study: Study,
     runs: list[dict],
@@ -237,7 +253,7 @@ def recipe_row(
         **pooled(tests),
         "validation_mean": float(np.mean(validation)),
         "validation_seed_means": validation,
-        "train_seconds": float(sum(r["train_seconds"] for r in runs)),
+        "train_seconds": float(sum(r["train_seconds"] + inherited_seconds(r) for r in runs)),
         "episodes_trained": runs[0]["episodes_trained"],
         "time_to": {
             name: [time_to(r.get("evals") or [], mark) for r in runs]
@@ -385,7 +401,7 @@ def rows_markdown(rows: list[dict]) -> list[str]:
 
 def tuned_note(name: str, policy: PolicyConfig) -> str:
     """ " [distance_cost=0.02]": the options a row runs that differ from its planner's
-    defaults (tuning.PLANNERS), i.e. those its setting's validation grid chose."""
+    defaults (planners.PLANNERS), i.e. those its setting's validation grid chose."""
     base = asdict(PLANNERS_AT_DEFAULTS.get(name, PolicyConfig(name=policy.name)))
     changed = {k: v for k, v in asdict(policy).items() if base.get(k) != v}
     return " [" + ", ".join(f"{k}={v}" for k, v in changed.items()) + "]" if changed else ""

@@ -7,6 +7,8 @@ import numpy as np
 
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.policies.registry import ORACLES
+from rl_mapping.run.recipes import table
+from rl_mapping.run.runs import time_to
 from rl_mapping.runinfo import short_revision
 
 # The paper's Table 1 (SPEC.md).
@@ -17,22 +19,7 @@ PAPER = {
     "myopic": (251.07, 29.2),
     "random": (92.19, 23.84),
 }
-LABELS = {
-    "resnet": "ResNet",
-    "cnn": "CNN-MLP",
-    "mlp": "MLP",
-    "myopic": "Myopic",
-    "infogain": "Info gain (exact, ours)",
-    "frontier_classic": "Frontier, first rule (Yamauchi, ours)",
-    "frontier": "Frontier (prior-aware, collision memory, gain − distance; ours)",
-    "frontier_nearest": "Frontier, each drone to its nearest new cell (ours)",
-    "sweep": "Sweep (boustrophedon lanes, then frontier; ours)",
-    "sweep_carry_on": "Sweep, carrying on past the lane cells a detour skipped (ours)",
-    "horizon4": "Receding horizon H=4, richest-window pull, truncated at the end (ours)",
-    "horizon": "Receding horizon H=3 (ours)",
-    "oracle_sweep": "Oracle sweep (knows the true map)",
-    "random": "Random",
-}
+LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
 
 
 def label_of(row: dict) -> str:
@@ -44,14 +31,6 @@ def label_of(row: dict) -> str:
 # Held-out returns Table 1's agents are timed to (its myopic and first-rule frontier rows).
 MARKS = {"myopic": 251.0, "frontier_classic": 274.0}
 MARK_NAMES = {"myopic": "myopic", "frontier_classic": "the first-rule frontier"}
-
-
-def time_to(evals: list[dict], mark: float) -> float | None:
-    """Training seconds until the held-out curve first reaches `mark` (None: never)."""
-    for e in evals:
-        if e["return"] >= mark:
-            return e["train_seconds"]
-    return None
 
 
 def curve_line(row: dict) -> str | None:

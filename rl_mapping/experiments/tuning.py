@@ -10,49 +10,15 @@ std, coverage, seconds a map) and the choice; `tuned(setting, key)` is what the 
 from __future__ import annotations
 
 import argparse
-import functools
 import itertools
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping.config import ConfigError, EnvConfig
+from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.recipes import table
-from rl_mapping.runinfo import REPO, provenance, read_json, write_json
-
-SPEC = REPO / "conf" / "table" / "tuning.yaml"
-RECORDS = REPO / "results" / "tuning"
-# Every table's hand-made policies, by row key, at their defaults: the one list of planners
-# (a key tuned for a setting runs there at its chosen point, `planners_for`).
-PLANNERS = {
-    "oracle_sweep": PolicyConfig(name="oracle_sweep"),
-    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
-    "sweep": PolicyConfig(name="sweep"),
-    "horizon4": PolicyConfig(name="horizon", horizon=4, pull="richest", truncate=True),
-    "horizon": PolicyConfig(name="horizon"),
-    "frontier": PolicyConfig(name="frontier"),
-    "frontier_classic": PolicyConfig(name="frontier_classic"),
-    "myopic": PolicyConfig(name="myopic"),
-    "infogain": PolicyConfig(name="infogain"),
-    "random": PolicyConfig(name="random"),
-}
-
-
-@functools.cache
-def spec() -> dict[str, Any]:
-    """conf/table/tuning.yaml as a dict."""
-    return {str(k): v for k, v in table("tuning").items()}
-
-
-def setting_env(setting: str) -> EnvConfig:
-    """The env of `setting` in the spec (unknown setting: one line naming the allowed)."""
-    settings = spec()["settings"]
-    if setting not in settings:
-        raise ConfigError(
-            f"setting {setting!r} is not in {SPEC.name}: choose one of {sorted(settings)}"
-        )
-    return EnvConfig(**settings[setting]["env"])
+from rl_mapping.run.planners import RECORDS, setting_env, spec
+from rl_mapping.runinfo import provenance, read_json, write_json
 
 
 def grid_points(grid: dict[str, list]) -> list[dict[str, Any]]:
@@ -70,7 +36,7 @@ def best_point(points: list[dict[str, Any]]) -> dict[str, Any]:
 def tune_setting(setting: str, device: str, root: Path, maps: int | None = None) -> dict:
     """Run every grid point of `setting`'s planners on its validation maps (cached under
     `root`, shared with the tables) → the record written to results/tuning/<setting>.json."""
-    from rl_mapping.experiments.cache import baseline_run
+    from rl_mapping.run.cache import baseline_run
 
     the = spec()["settings"][setting]
     env, seed, maps = setting_env(setting), spec()["validation_seed"], maps or spec()["maps"]
@@ -101,29 +67,6 @@ def tune_setting(setting: str, device: str, root: Path, maps: int | None = None)
         "maps": maps,
         **provenance(device),
         "planners": planners,
-    }
-
-
-def tuned(setting: str, key: str, records: Path = RECORDS) -> PolicyConfig:
-    """The policy config `key` of `setting` runs in the tables: its base and the options its
-    grid chose on validation maps (results/tuning/<setting>.json)."""
-    path = records / f"{setting}.json"
-    planner = read_json(path).get("planners", {}).get(key)
-    if planner is None:
-        raise ConfigError(f"{path} has no tuned {key!r}: `make tune` runs its grid")
-    return PolicyConfig(**{**planner["base"], **planner["chosen"]["options"]})
-
-
-def planners_for(
-    setting: str, keys: tuple[str, ...] | None = None, records: Path = RECORDS
-) -> dict[str, PolicyConfig]:
-    """The planner rows `keys` (default all of PLANNERS) as `setting`'s tables run them: a
-    key tuned for the setting at its chosen point (its record must exist: `make tune`),
-    the others at their defaults."""
-    grids = spec()["settings"][setting]["planners"]
-    return {
-        key: tuned(setting, key, records) if key in grids else PLANNERS[key]
-        for key in (keys or tuple(PLANNERS))
     }
 
 

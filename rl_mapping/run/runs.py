@@ -230,3 +230,11 @@ def exit_codes() -> Iterator[None]:
         detail = f": {err}" if str(err) else ""
         say(f"interrupted by {what}{detail}; what was saved is kept", file=sys.stderr)
         sys.exit(128 + signum)  # 130 on SIGINT, 143 on SIGTERM
+
+
+def time_to(evals: list[dict], mark: float) -> float | None:
+    """Training seconds until the held-out curve first reaches `mark` (None: never)."""
+    for e in evals:
+        if e["return"] >= mark:
+            return e["train_seconds"]
+    return None

@@ -144,3 +144,17 @@ def test_a_planners_only_table_says_it_has_no_learned_rows():
     cell = {"mean": 250.0, "std": 1.0, "coverage": 0.5}
     md = table_markdown({"meta": meta, "rows": {"myopic": [cell, cell]}, "snapshots": {}})
     assert "No learned rows" in md and "Training time" not in md and "| Myopic |" in md
+
+
+def test_the_team_run_is_the_paper_profile_run_it_was_so_cached_runs_are_found():
+    """multiagent.team_app is the app reproduce's budget made for these rows when multiagent
+    borrowed it (same config, same cache key), without importing that profile."""
+    from argparse import Namespace
+
+    from rl_mapping.config import EnvConfig
+    from rl_mapping.experiments.multiagent import team_app
+    from rl_mapping.experiments.reproduce import Budget, budget_app
+
+    env, args = EnvConfig(num_agents=2), Namespace(episodes=48, maps=30, num_envs=16)
+    budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
+    assert team_app(env, args, "cpu") == budget_app("mlp", 0, budget, "cpu", env)

@@ -91,8 +91,8 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
     """`--ship 1` exports each seed's weights and eval.json to models/<arch>/seed<s>/; TRAIN=0
     evaluates every shipped seed anew, map for map the run's own returns, and keeps its
     training figures."""
-    from rl_mapping.experiments import shipping as module
     from rl_mapping.experiments.tables import arch_row
+    from rl_mapping.run import shipping as module
 
     assert reproduce(tmp_path, "--seeds", "2", "--train-only", "mlp").returncode == 0
     dirs = sorted((tmp_path / "outputs" / "smoke").glob("mlp-seed*"))

@@ -10,7 +10,7 @@ import pytest
 
 from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.experiments import reward, study
-from rl_mapping.experiments.recipes import names, recipe
+from rl_mapping.run.recipes import names, recipe
 
 TINY = (
     "env.size=6",

@@ -8,7 +8,7 @@ import pytest
 
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments import reward, settings
-from rl_mapping.experiments.recipes import recipe
+from rl_mapping.run.recipes import recipe
 
 from .test_reward import TINY
 
@@ -60,3 +60,20 @@ def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
         assert (tmp_path / "r" / f"rollout_{name}.gif").stat().st_size > 0
         assert (tmp_path / "r" / name / "runs" / "seed0" / "eval.json").is_file()
     assert "cannot run" in (tmp_path / "r" / "table.md").read_text()
+
+
+def test_each_setting_round_two_recipe_is_the_round_two_recipe_moved_into_its_setting():
+    """ppo_maze_v2 / ppo_range_v2 are conf/experiment/ppo_reward_v2.yaml with the setting's
+    env (and its own length); each heads its setting, the first recipe beside it."""
+    base = recipe("ppo_reward_v2")
+    maze, ranged = recipe("ppo_maze_v2"), recipe("ppo_range_v2")
+    assert maze.env == settings.replace(base.env, map="prims")
+    assert ranged.env == settings.replace(base.env, sensor="range", num_actions=6)
+    for app in (maze, ranged):
+        assert app.algo == base.algo and app.arch == base.arch
+        assert settings.replace(app.train, episodes=base.train.episodes) == base.train
+    assert [[s.recipe for s in v] for v in settings.STUDIES.values()] == [
+        ["ppo_maze_v2", "ppo_maze"],
+        ["ppo_range_v2", "ppo_range"],
+    ]
+    assert settings.STUDIES["maze"][1].committed == settings.COMMITTED / "maze"  # as made

@@ -3,10 +3,8 @@ reading what was chosen."""
 
 import json
 
-import pytest
-
-from rl_mapping.config import ConfigError
 from rl_mapping.experiments import tuning
+from rl_mapping.run import planners
 
 
 def test_grid_points_in_spec_order():
@@ -27,16 +25,6 @@ def test_every_setting_of_the_spec_has_its_committed_record_and_tables_run_the_c
         for key, planner in the["planners"].items():
             points = record["planners"][key]["points"]
             assert [p["options"] for p in points] == tuning.grid_points(planner["grid"])
-            chosen = tuning.tuned(setting, key)
+            chosen = planners.tuned(setting, key)
             best = max(points, key=lambda p: p["mean"])
             assert all(getattr(chosen, k) == v for k, v in best["options"].items())
-
-
-def test_a_missing_record_or_setting_is_one_line(tmp_path):
-    with pytest.raises(ConfigError, match="no such file"):
-        tuning.tuned("maze", "frontier", tmp_path)
-    (tmp_path / "maze.json").write_text(json.dumps({"planners": {}}))
-    with pytest.raises(ConfigError, match="has no tuned 'frontier'.*make tune"):
-        tuning.tuned("maze", "frontier", tmp_path)
-    with pytest.raises(ConfigError, match="choose one of"):
-        tuning.setting_env("moon")

@@ -201,7 +201,7 @@ def test_the_expert_iteration_recipe_pairs_each_student_with_its_own_ensemble():
     """conf/experiment/dart_search.yaml: student s starts from models/dart/seed<s> and learns
     from ensemble s // 5 searching as the beyond table's first row does."""
     from rl_mapping.experiments.beyond import SEARCH
-    from rl_mapping.experiments.recipes import recipe
+    from rl_mapping.run.recipes import recipe
 
     for seed, ensemble in ((0, 0), (4, 0), (5, 1), (14, 2)):
         algo = recipe("dart_search", f"seed={seed}").algo

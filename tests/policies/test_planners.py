@@ -242,7 +242,7 @@ def test_the_first_frontier_rule_on_hand_built_beliefs():
 
 
 def test_a_configured_planner_has_its_own_cached_evaluation(tmp_path):
-    from rl_mapping.experiments.cache import baseline_run
+    from rl_mapping.run.cache import baseline_run
 
     cfg = EnvConfig(size=8, episode_length=30)
     strict = baseline_run("sweep", "cpu", tmp_path, 4, cfg)

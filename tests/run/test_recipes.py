@@ -7,7 +7,7 @@ from dataclasses import asdict
 import pytest
 
 from rl_mapping.config import ALGOS, TrainApp
-from rl_mapping.experiments.recipes import names, recipe
+from rl_mapping.run.recipes import names, recipe
 from tests.helpers import ROOT
 
 SHIPPED = {

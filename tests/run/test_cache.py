@@ -4,7 +4,7 @@
 def test_cache_keys_name_only_what_differs_from_the_defaults():
     """A key added later at its default must not rename a cached run or evaluation."""
     from rl_mapping.config import ArchConfig, EnvConfig, TrainApp
-    from rl_mapping.experiments.cache import changed, run_key
+    from rl_mapping.run.cache import changed, run_key
 
     assert changed({"a": 1, "b": 2}, {"a": 1, "b": 3}) == {"b": 2}
     key = run_key(TrainApp(arch=ArchConfig(name="cnn"), seed=2, device="auto"))

@@ -277,7 +277,7 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(name, se
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
     import json
 
-    from rl_mapping.experiments.recipes import recipe
+    from rl_mapping.run.recipes import recipe
 
     app = recipe(name, f"seed={seed}")
     net, trained, _ = load_agent(str(MODELS / name / f"seed{seed}"), app.env, "cpu")
@@ -303,7 +303,7 @@ def test_the_shipped_reward_ensemble_reproduces_its_records():
     validation maps."""
     import json
 
-    from rl_mapping.experiments.recipes import recipe
+    from rl_mapping.run.recipes import recipe
 
     app = recipe("ppo_reward")
     net, _, _ = load_agent(str(MODELS / "ppo_reward_ensemble"), app.env, "cpu")
@@ -314,27 +314,32 @@ def test_the_shipped_reward_ensemble_reproduces_its_records():
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
 
+SETTING_RECIPES = {"maze": ("ppo_maze",), "range": ("ppo_range",)}  # the shipped ones
+
+
 @pytest.mark.parametrize(
-    ("setting", "seed"),
+    ("setting", "name", "seed"),
     [
-        ("maze", 0),
-        ("range", 0),
-        *(pytest.param(s, n, marks=pytest.mark.slow) for s in ("maze", "range") for n in (1, 2)),
+        pytest.param(s, r, n, marks=() if n == 0 else pytest.mark.slow)
+        for s, names in SETTING_RECIPES.items()
+        for r in names
+        for n in (0, 1, 2)
     ],
 )
-def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting, seed):
-    """models/ppo_maze|ppo_range/seed<s> (PROFILE=settings) give, map for map, the returns
-    recorded when their rows were made: the first 10 test and validation maps of the setting."""
+def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting, name, seed):
+    """models/<recipe>/seed<s> of each setting's recipes (PROFILE=settings) give, map for
+    map, the returns recorded when their rows were made: the first 10 test and validation maps
+    of the setting."""
     import json
 
     from rl_mapping.experiments import settings
-    from rl_mapping.experiments.recipes import recipe
+    from rl_mapping.run.recipes import recipe
 
-    study = settings.SETTINGS[setting]
+    study = next(s for s in settings.STUDIES[setting] if s.recipe == name)
     app = recipe(study.recipe, f"seed={seed}")
     net, trained, _ = load_agent(str(MODELS / study.recipe / f"seed{seed}"), app.env, "cpu")
     assert trained.env == app.env and trained.algo == app.algo and trained.seed == seed
-    records = MODELS.parent / "results" / "settings" / setting / "runs" / f"seed{seed}"
+    records = study.committed / "runs" / f"seed{seed}"
     for file, map_seed in (("eval_test.json", 0), ("eval.json", app.train.eval_seed)):
         result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
         recorded = json.loads((records / file).read_text())["returns"][:10]

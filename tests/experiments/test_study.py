@@ -1,0 +1,32 @@
+"""experiments/study.py: what a recipe's row counts."""
+
+import json
+
+import pytest
+
+from rl_mapping.experiments.study import inherited_seconds
+
+
+def test_a_carried_on_run_counts_the_training_of_the_weights_it_started_from(tmp_path):
+    """A run from `algo.init` (a carried-on recipe) adds the seconds its start recorded; a
+    run from nothing adds none; a start without its record is refused by path."""
+    start = tmp_path / "seed0"
+    start.mkdir()
+    (start / "eval.json").write_text(json.dumps({"train_seconds": 3900.5}))
+    carried = {"train_seconds": 10.0, "config": {"algo": {"init": str(start)}}}
+    assert inherited_seconds(carried) == 3900.5
+    assert inherited_seconds({"train_seconds": 10.0, "config": {"algo": {"init": None}}}) == 0
+    assert inherited_seconds({"train_seconds": 10.0}) == 0
+    gone = {"config": {"algo": {"init": str(tmp_path / "nothing")}}}
+    with pytest.raises(SystemExit, match="nothing/eval.json is missing"):
+        inherited_seconds(gone)
+
+
+def test_the_shipped_carried_on_recipe_starts_from_a_recorded_run():
+    """conf/experiment/ppo_reward_v2_long.yaml starts from the shipped round-two weights,
+    whose record holds their training time."""
+    from rl_mapping.run.recipes import recipe
+
+    app = recipe("ppo_reward_v2_long", "seed=1")
+    run = {"config": {"algo": {"init": app.algo.init}}}
+    assert app.algo.init == "models/ppo_reward_v2/seed1" and inherited_seconds(run) > 3000
