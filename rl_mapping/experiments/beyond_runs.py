@@ -9,7 +9,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from rl_mapping.config import EnvConfig, PPOConfig, TrainConfig
+from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
@@ -52,25 +52,9 @@ TIMED = replace(SEARCH, search_weight=1.0, search_weight_final=4.0, pull="riches
 # Its students and their ensembles ship in models/<EXPERT_FOLDERS>/seed<s>/.
 EXPERT = recipe("dart_search")
 EXPERT_FOLDERS = ("dart_search", "dart_search_ensemble")
-# A lever: PPO fine-tuning of each DAgger(horizon) seed (its weights via algo.init), the
-# critic warmed up first; 1024 episodes of 32 envs, 60-step rollouts (an update ends every
-# episode).
-FINE_TUNE = replace(
-    HORIZON,
-    train=TrainConfig(
-        episodes=1024,
-        num_envs=32,
-        n_steps=60,
-        lr=1e-4,
-        lr_decay_every=10**9,
-        max_grad_norm=0.5,
-        value_coef=0.5,
-        reward_scale=0.1,
-        eval_every=256,
-        eval_maps=200,
-    ),
-    algo=PPOConfig(warmup_updates=50),
-)
+# A lever: PPO fine-tuning of each DAgger(horizon) seed from its weights (algo.init, set
+# per seed in `fine_tuned`): conf/experiment/dagger_ppo.yaml.
+FINE_TUNE = recipe("dagger_ppo")
 
 
 def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
