@@ -32,7 +32,7 @@ from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run, batch_runs
 from rl_mapping.run.planners import planners_for
-from rl_mapping.run.recipes import recipe
+from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.shipping import ship, shipped_runs
 from rl_mapping.runinfo import provenance, write_json
 
@@ -63,26 +63,18 @@ class Budget:
 
 
 def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
-    gpu = device.startswith("cuda")
+    """Each arch's budget in `profile` (conf/table/paper.yaml; a GPU-less machine gets the
+    `cpu:` budgets where a profile has them)."""
+    spec, gpu = table("paper"), device.startswith("cuda")
     if profile == "paper":  # the recipes conf/experiment/paper_<arch>.yaml
-        budgets = {arch: recipe_budget(recipe(f"paper_{arch}")) for arch in ("mlp", "cnn")}
-        resnet = recipe_budget(recipe("paper_resnet"))
-        no_gpu = Budget(0, 0, "not run: the paper's 10k-episode budget needs a GPU")
-        return {**budgets, "resnet": resnet if gpu else no_gpu}
-    if profile == "quick":  # ours: 16 lock-step envs, 16× fewer updates than the paper's
-        resnet = Budget(500, 1000, "", 16) if gpu else Budget(16, 20, "a CPU-sized smoke run", 16)
-        return {
-            "mlp": Budget(2_000, 1000, "", 16),
-            "cnn": Budget(2_500, 1000, "", 16),
-            "resnet": resnet,
-        }
-    if profile == "smoke":  # for the tests: every code path in seconds
-        return {
-            "mlp": Budget(16, 20, "", 8),
-            "cnn": Budget(16, 20, "", 8),
-            "resnet": Budget(0, 0, "smoke"),
-        }
-    raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+        budgets = {a: recipe_budget(recipe(name)) for a, name in spec["paper_recipes"].items()}
+        cpu = spec["paper_cpu"]
+    elif profile in spec["budgets"]:
+        budgets = {a: Budget(**b) for a, b in spec["budgets"][profile].items() if a != "cpu"}
+        cpu = spec["budgets"][profile].get("cpu", {})
+    else:
+        raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+    return budgets if gpu else {**budgets, **{a: Budget(**b) for a, b in cpu.items()}}
 
 
 def recipe_budget(app: TrainApp) -> Budget:

@@ -138,3 +138,16 @@ def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeyp
     with pytest.raises(SystemExit) as stop:
         reproduce.parse_args()
     assert stop.value.code == 2 and "invalid choice" in capsys.readouterr().err
+
+
+def test_profile_budgets_are_the_paper_tables_data_with_its_cpu_budgets_off_a_gpu():
+    """conf/table/paper.yaml: a profile's budgets per arch, its `cpu:` ones replacing them on
+    a machine without a GPU; an unknown profile is refused with the allowed ones."""
+    from rl_mapping.experiments.reproduce import Budget, profile_budgets
+
+    assert profile_budgets("quick", "cuda")["resnet"] == Budget(500, 1000, "", 16)
+    assert profile_budgets("quick", "cpu")["resnet"] == Budget(16, 20, "a CPU-sized smoke run", 16)
+    assert profile_budgets("quick", "cpu")["cnn"] == Budget(2500, 1000, "", 16)
+    assert profile_budgets("paper", "cpu")["resnet"].episodes == 0
+    with pytest.raises(SystemExit, match="'moon' is not allowed: choose one of"):
+        profile_budgets("moon", "cpu")
