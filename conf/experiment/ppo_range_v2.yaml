@@ -3,9 +3,11 @@
 # (conf/experiment/ppo_reward_v2.yaml: the limit terminal, γ 0.999, 60-step rollouts, the
 # egocentric net over 15×15 at 1, 3 and 7 cells, CleanRL's defaults, the learning rate
 # annealed to 0) with the occluded 5-cell, 90° range sensor that turns (6 actions) on the
-# paper's prior; no teacher, no planner, no imitation weights. Its length fills the issue's
-# budget: 3 seeds in ≤ 5,400 s, two processes at a time on this 2-core CPU. Choices on the
-# validation maps of train.eval_seed; the test maps (eval.seed=0) only for the final row.
+# paper's prior; no teacher, no planner, no imitation weights. Its length (9,216 episodes,
+# ~1,400 s a seed two processes at a time on this 2-core CPU, from the round-two recipe's
+# samples a second, the range sensor ~10% slower) keeps 3 seeds inside the issue's 5,400 s.
+# Choices on the validation maps of train.eval_seed; the test maps (eval.seed=0) only for
+# the final row.
 #   python train.py +experiment=ppo_range_v2 seed=0
 defaults:
   - ppo_reward_v2
@@ -15,4 +17,4 @@ env:
   sensor: range
   num_actions: 6
 train:
-  episodes: 14080
+  episodes: 9216
