@@ -14,7 +14,7 @@ from typing import Any
 
 from rl_mapping.experiments import study
 from rl_mapping.experiments.tables import label_of
-from rl_mapping.runinfo import REPO, read_json
+from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
 RESULTS = REPO / "results"
 
@@ -137,7 +137,83 @@ def short() -> str:
     )
 
 
+def fresh_maps(
+    name: str,
+    seed: int,
+    maps: int = 1000,
+    planners: int = 3,
+    device: str = "cpu",
+    out_dir: Path | None = None,
+) -> dict:
+    """The committed table `name` (rl, settings) re-run on map set `seed`, one the project
+    never chose anything on: each setting's selected learned row (its shipped agents, acting
+    as the row acts) beside its `planners` best hand-made rows that do not read the true map
+    (their tuned configs), each on the same `maps` maps, with the verdict by 95% CIs. Writes
+    results/<name>/fresh_maps_<seed>.json (or into `out_dir`):
+    `python -m rl_mapping.experiments.claims --fresh-maps SEED --table NAME`."""
+    from rl_mapping.eval_config import PolicyConfig
+    from rl_mapping.learners.loading import load_agent
+    from rl_mapping.policies.evaluation import evaluate, pooled
+    from rl_mapping.policies.registry import make_policy
+    from rl_mapping.run.recipes import recipe
+
+    rows = read_json(RESULTS / name / "table.json")["rows"]
+    out: dict[str, Any] = {"table": name, "eval_seed": seed, "maps": maps, "settings": {}}
+    for setting in dict.fromkeys(r.get("setting", "paper") for r in rows):
+        here = [r for r in ran(rows) if r.get("setting", "paper") == setting]
+        learned = next(r for r in here if r.get("selected"))
+        suffix = study.acting(learned["temperature"])["suffix"]
+        name_of = learned["approach"].removesuffix(suffix)
+        env = recipe(name_of).env
+        results = []
+        for s in range(learned["seeds"]):
+            net, _, _ = load_agent(str(REPO / "models" / name_of / f"seed{s}"), env, device)
+            policy = study.acting_policy(net, learned["temperature"])
+            desc = f"{learned['approach']} seed {s} (maps of seed {seed})"
+            results.append(
+                evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
+            )
+        fresh = [{"approach": learned["approach"], "signal": "reward", **pooled(results)}]
+        hand = sorted(
+            (r for r in here if hand_made(r) and "oracle" not in r["approach"]),
+            key=lambda r: -r["mean"],
+        )[:planners]
+        for row in hand:
+            config = PolicyConfig(**row["policy_config"])
+            desc = f"{row['approach']} (maps of seed {seed})"
+            result = evaluate(
+                make_policy(config.name, config),
+                study.world(env),
+                maps,
+                seed,
+                device=device,
+                progress=True,
+                desc=desc,
+            )
+            fresh.append({"approach": row["approach"], "signal": "hand-made", **pooled([result])})
+        best = max(fresh[1:], key=lambda r: r["mean"])
+        out["settings"][setting] = {
+            "rows": [{k: v for k, v in r.items() if k != "returns"} for r in fresh],
+            "verdict": f"{fresh[0]['approach']} {verdict(fresh[0], best)} {best['approach']} "
+            f"({fresh[0]['mean']:.2f} against {best['mean']:.2f}, {maps} maps of seed {seed})",
+        }
+        print(out["settings"][setting]["verdict"], flush=True)
+    out.update(provenance(device))
+    write_json((out_dir or RESULTS / name) / f"fresh_maps_{seed}.json", out)
+    return out
+
+
 if __name__ == "__main__":
+    import argparse
+
+    parser = argparse.ArgumentParser(description="the claims from the committed tables")
+    parser.add_argument("--fresh-maps", type=int, default=None, metavar="SEED")
+    parser.add_argument("--table", default="rl", choices=("rl", "settings"))
+    parser.add_argument("--maps", type=int, default=1000)
+    args = parser.parse_args()
+    if args.fresh_maps is not None:
+        fresh_maps(args.table, args.fresh_maps, args.maps)
+        raise SystemExit(0)
     (RESULTS / "claims.md").write_text(markdown())
     (RESULTS / "claims_short.md").write_text(short())
     print(markdown())

@@ -1,5 +1,9 @@
 """rl_mapping/experiments/claims.py: the comparisons are the tables' own numbers."""
 
+import json
+
+import pytest
+
 from rl_mapping.experiments import claims
 
 
@@ -21,3 +25,19 @@ def test_the_best_planner_never_reads_the_true_map():
 def test_the_committed_pages_are_the_tables_rendering():
     assert (claims.RESULTS / "claims.md").read_text() == claims.markdown()
     assert (claims.RESULTS / "claims_short.md").read_text() == claims.short()
+
+
+@pytest.mark.slow
+def test_fresh_maps_rerun_the_selected_row_and_the_best_planners_on_a_new_map_set(tmp_path):
+    """The rl table's selected row (its shipped seeds, acting as the row acts) and its best
+    planner re-run on maps of a seed nothing was chosen on, each on the same maps, with the
+    verdict; the record lands where it is told."""
+    from rl_mapping.experiments.claims import fresh_maps
+
+    record = fresh_maps("rl", seed=424242, maps=3, planners=1, out_dir=tmp_path)
+    (paper,) = record["settings"].values()
+    learned, planner = paper["rows"]
+    assert learned["signal"] == "reward" and learned["seeds"] == 3 and learned["maps"] == 3
+    assert planner["signal"] == "hand-made" and planner["maps"] == 3
+    assert planner["approach"] in paper["verdict"] and "3 maps of seed 424242" in paper["verdict"]
+    assert json.loads((tmp_path / "fresh_maps_424242.json").read_text())["eval_seed"] == 424242
