@@ -7,6 +7,10 @@
 # runs reused), the others come as their shipped agents (models/<name>/seed<s>/). `label` is
 # the row's, `records` the folder under results/rl/ that keeps its runs' records (runs/).
 recipes:
+  ppo_reward_v2_long:
+    label: "PPO from reward alone, round two carried on: each seed 8,960 episodes more from its
+      weights, the learning rate 3e-5 annealed to 0 again (ours)"
+    records: ppo_reward_v2_long
   ppo_reward_v2:
     label: "PPO from reward alone, round two: the limit terminal, γ 0.999, 60-step rollouts,
       egocentric net over 15×15 at 1, 3 and 7 cells, CleanRL's defaults, lr annealed to 0 (ours)"
