@@ -99,7 +99,7 @@ def train_seconds(runs: list[dict]) -> float:
 
 
 def notebook_window(runs: list[dict]) -> float | None:
-    """The seeds' mean of the notebook's window (a2c.NOTEBOOK_WINDOW), if every run has it."""
+    """The seeds' mean of the notebook's window (learner.NOTEBOOK_WINDOW), if every run has it."""
     means = [r.get("notebook_window_mean") for r in runs]
     if not means or any(m is None for m in means):
         return None

@@ -35,7 +35,7 @@ from rl_mapping.env.seeding import train_episode
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learners.acting import Searched, act, agent_policy
-from rl_mapping.learners.learner import NonFiniteError, adam, make_net
+from rl_mapping.learners.learner import NonFiniteError, adam, make_net, notebook_window_mean
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.learners.nets import ActorCritic
 from rl_mapping.learners.resuming import init_weights
@@ -250,11 +250,15 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     summary = {
         "episodes_trained": episodes_done,
         "updates": updates,
+        "num_envs": B,
+        "n_steps": T,  # whole episodes a collection
+        "learners_in_batch": 1,
         "train_seconds": train_seconds,
         "eval_seconds_during_training": eval_seconds,
         "samples_per_second": episodes_done * T / train_seconds if train_seconds else 0.0,
         "last100_mean": float(np.mean(history[-100:])),
         "last100_std": float(np.std(history[-100:])),
+        "notebook_window_mean": notebook_window_mean(history),
         "evals": evals,
     }
     return net, summary

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from rl_mapping import checkpoint
@@ -226,3 +227,15 @@ class Every:
             return False
         self.next = (count // self.every + 1) * self.every
         return True
+
+
+# The authors' analysis notebook reports the training episodes 12,400–12,500 (docs/SPEC.md):
+# with the released runs' 20k episodes (train=released), that window, not the last 100.
+NOTEBOOK_WINDOW = (12_400, 12_500)
+
+
+def notebook_window_mean(history: list[float]) -> float | None:
+    """Mean training return over NOTEBOOK_WINDOW (episodes 12,400 … 12,499), or None when
+    the run is shorter."""
+    start, stop = NOTEBOOK_WINDOW
+    return float(np.mean(history[start:stop])) if len(history) >= stop else None

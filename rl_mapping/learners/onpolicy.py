@@ -34,6 +34,7 @@ from rl_mapping.learners.learner import (
     StopRequested,
     learning_rate,
     make_learner,
+    notebook_window_mean,
 )
 from rl_mapping.learners.nets import ActorCritic
 from rl_mapping.learners.resuming import (
@@ -317,6 +318,7 @@ def finish(learners: list[Learner], progress: Progress) -> list[tuple[ActorCriti
                     "n_steps": cfg.n_steps,
                     "learners_in_batch": len(learners),
                     "train_seconds": seconds,  # wall time of the whole batch
+                    "eval_seconds_during_training": progress.eval_seconds,
                     "samples_per_second": progress.samples / own if own > 0 else math.nan,
                     "last100_mean": float(np.mean(history[-100:])) if history else math.nan,
                     "last100_std": float(np.std(history[-100:])) if history else math.nan,
@@ -326,18 +328,6 @@ def finish(learners: list[Learner], progress: Progress) -> list[tuple[ActorCriti
             )
         )
     return summaries
-
-
-# The authors' analysis notebook reports the training episodes 12,400–12,500 (docs/SPEC.md):
-# with the released runs' 20k episodes (train=released), that window, not the last 100.
-NOTEBOOK_WINDOW = (12_400, 12_500)
-
-
-def notebook_window_mean(history: list[float]) -> float | None:
-    """Mean training return over NOTEBOOK_WINDOW (episodes 12,400 … 12,499), or None when
-    the run is shorter."""
-    start, stop = NOTEBOOK_WINDOW
-    return float(np.mean(history[start:stop])) if len(history) >= stop else None
 
 
 def log_update(learners, stats, progress: Progress, lr: float, clock: float, bar) -> None:

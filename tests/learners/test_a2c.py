@@ -242,7 +242,7 @@ def test_the_paper_profile_trains_what_the_paper_trained():
 
 def test_the_notebook_window_is_training_episodes_12400_to_12500():
     from rl_mapping.experiments.tables import notebook_window
-    from rl_mapping.learners.onpolicy import notebook_window_mean
+    from rl_mapping.learners.learner import notebook_window_mean
 
     history = [0.0] * 12_400 + [1.0] * 100 + [5.0] * 7_500  # a released run's 20k episodes
     assert notebook_window_mean(history) == 1.0

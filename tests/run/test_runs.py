@@ -46,3 +46,26 @@ def test_a_file_system_error_is_one_line(capsys):
             raise OSError(28, "No space left on device", "/full/disk/x.pt")
     assert stop.value.code == 1
     assert capsys.readouterr().err.strip() == "error: No space left on device (/full/disk/x.pt)"
+
+
+def test_every_algorithm_writes_the_same_eval_json_keys(tmp_path):
+    """A2C, PPO, staggered and DAgger runs (each through train_run, as train.py makes them)
+    write one set of keys into eval.json, so any table reads any run."""
+    from dataclasses import replace
+
+    from rl_mapping.config import DaggerConfig, PPOConfig
+    from rl_mapping.run.runs import train_run
+    from tests.helpers import tiny_app
+
+    app = tiny_app(episodes=16, eval_episodes=4)
+    apps = {
+        "a2c": app,
+        "ppo": replace(app, algo=PPOConfig(minibatches=2)),
+        "dagger": replace(app, arch=replace(app.arch, name="egocentric"), algo=DaggerConfig()),
+        "staggered": replace(app, train=replace(app.train, stagger=True)),
+    }
+    keys = {name: set(train_run(a, tmp_path / name)) for name, a in apps.items()}
+    assert keys["a2c"] == keys["ppo"] == keys["dagger"] == keys["staggered"], keys
+    assert {"num_envs", "n_steps", "eval_seconds_during_training", "notebook_window_mean"} <= (
+        keys["a2c"]
+    )
