@@ -109,3 +109,23 @@ def save_gif(frames: list[np.ndarray], path: Path) -> None:
 
     images = [Image.fromarray(f) for f in frames]
     images[0].save(path, save_all=True, append_images=images[1:], duration=60, loop=0)
+
+
+def side_by_side(left: list[np.ndarray], right: list[np.ndarray], titles: tuple[str, str]):
+    """Two policies' frames of the same episode (`episode_frames`), `left` beside `right`
+    under a one-line title each: `[H + 16, W_left + 10 + W_right, 3]` uint8 frames, as many as
+    the longer list (the shorter holds its last frame)."""
+    from PIL import Image, ImageDraw
+
+    out = []
+    for i in range(max(len(left), len(right))):
+        a, b = left[min(i, len(left) - 1)], right[min(i, len(right) - 1)]
+        height = max(a.shape[0], b.shape[0])
+        canvas = Image.new("RGB", (a.shape[1] + 10 + b.shape[1], height + 16), (255, 255, 255))
+        canvas.paste(Image.fromarray(a), (0, 16))
+        canvas.paste(Image.fromarray(b), (a.shape[1] + 10, 16))
+        draw = ImageDraw.Draw(canvas)
+        draw.text((2, 2), titles[0], fill=(0, 0, 0))
+        draw.text((a.shape[1] + 12, 2), titles[1], fill=(0, 0, 0))
+        out.append(np.asarray(canvas))
+    return out

@@ -20,7 +20,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from rl_mapping.env.render import episode_frames, save_gif
+from rl_mapping.env.render import episode_frames, save_gif, side_by_side
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.study import (
     MAPS,
     RESULTS,
@@ -34,8 +35,10 @@ from rl_mapping.experiments.study import (
     rows_markdown,
     shipped_runs,
     time_to_line,
+    world,
 )
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import recipe, table
@@ -128,7 +131,13 @@ def setting_table(
     best = max(zip(runs, rows[0]["seed_means"], strict=True), key=lambda pair: pair[1])[0]
     net, _, _ = load_agent(best["run_dir"], app.env, device)
     policy = acting_policy(net, rows[0]["temperature"])  # as the selected row acts
-    frames = episode_frames(policy, device, env_cfg=app.env)[::2]
+    hand = best_planner(planners)  # on the same held-out map, in the same world
+    theirs = make_policy(hand["policy_config"]["name"], PolicyConfig(**hand["policy_config"]))
+    frames = side_by_side(
+        episode_frames(policy, device, env_cfg=app.env)[::2],
+        episode_frames(theirs, device, env_cfg=world(app.env))[::2],
+        (f"{the.recipe} (learned)", f"{hand['approach']} (best planner)"),
+    )
     save_gif(frames, out / f"rollout_{name}.gif")
     meta = {
         "recipe": f"python train.py +experiment={the.recipe}",

@@ -47,7 +47,8 @@ def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
     for name, study in settings.SETTINGS.items():
         monkeypatch.setitem(settings.SETTINGS, name, settings.replace(study, planners=planners))
     args = Namespace(train=1, seeds=1, out=str(tmp_path / "r"), root=str(tmp_path / "o"))
-    settings.main(args, "cpu", overrides=TINY, maps=4)
+    small_levels = ("env.levels='5x1,3x3'", "algo.minibatches=2")  # round two, 6×6 world
+    settings.main(args, "cpu", overrides=TINY + small_levels, maps=4)
     table = json.loads((tmp_path / "r" / "table.json").read_text())
     by = {(r["setting"], r["approach"]): r for r in table["rows"]}
     assert "env.sensor=local" in by["range", "infogain"]["cannot_run"]
@@ -58,7 +59,8 @@ def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
         assert learned["selected_on"] == table["meta"]["validation_seed"] != 0
         assert (tmp_path / "r" / f"learning_curves_{name}.png").stat().st_size > 0
         assert (tmp_path / "r" / f"rollout_{name}.gif").stat().st_size > 0
-        assert (tmp_path / "r" / name / "runs" / "seed0" / "eval.json").is_file()
+        records = tmp_path / "r" / name / settings.SETTINGS[name].recipe / "runs"
+        assert (records / "seed0" / "eval.json").is_file()  # the headline's, in its folder
     assert "cannot run" in (tmp_path / "r" / "table.md").read_text()
 
 
