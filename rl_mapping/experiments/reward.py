@@ -37,6 +37,7 @@ from rl_mapping.experiments.study import (
     acting_line,
     acting_policy,
     best_planner,
+    inherited_seconds,
     planner_row,
     plot_curves,
     recipe_rows,
@@ -44,6 +45,7 @@ from rl_mapping.experiments.study import (
     shipped_runs,
     time_to_line,
     validation_result,
+    whole_curve,
     world,
 )
 from rl_mapping.learners.acting import agent_policy
@@ -325,16 +327,17 @@ def curve_lines(runs_of: dict[str, list[dict]]) -> list[str]:
         for run in runs:
             seed = run["config"]["seed"]
             base = {e["episode"]: e["return"] for e in theirs.get(seed, {}).get("evals", [])}
-            points = ", ".join(
+            points = ", ".join(  # episodes counted from nothing (a carried-on run's too)
                 f"{e['episode']}: {e['return']:.1f}"
                 + (f" ({base[e['episode']]:.1f})" if e["episode"] in base else "")
-                for e in run.get("evals") or []
+                for e in whole_curve(run)
             )
             line = f"- `{headline}` against `{name}` ({name}'s figures in brackets), seed {seed}: "
             line += f"episode: validation return {points}; final agent {run['mean']:.2f}"
             if seed in theirs:
                 line += f" ({theirs[seed]['mean']:.2f})"
-            lines.append(line + f" on {run['episodes']} maps, in {run['train_seconds']:.0f} s")
+            seconds = run["train_seconds"] + inherited_seconds(run)
+            lines.append(line + f" on {run['episodes']} maps, in {seconds:.0f} s in all")
     return lines
 
 

@@ -218,17 +218,37 @@ def labelled(label: str, app: TrainApp) -> str:
     return f"{label.removesuffix(ours)}, its last {n} saves averaged{mark}"
 
 
-def inherited_seconds(run: dict) -> float:
-    """The training seconds of the weights `run` started from (`algo.init`, a run dir whose
-    eval.json records them; 0 when it started from nothing), so a carried-on recipe's row
-    counts all of its training."""
+def carried_from(run: dict) -> dict | None:
+    """The record (eval.json) of the weights `run` started from (`algo.init`, a run dir),
+    None when it started from nothing: a carried-on recipe counts its start's training."""
     init = (run.get("config") or {}).get("algo", {}).get("init")
     if not init:
-        return 0.0
+        return None
     record = (REPO / init if not Path(init).is_absolute() else Path(init)) / "eval.json"
     if not record.is_file():
         raise SystemExit(f"{record} is missing: the seconds of the weights this run started from")
-    return float(json.loads(record.read_text())["train_seconds"])
+    return json.loads(record.read_text())
+
+
+def inherited_seconds(run: dict) -> float:
+    """The training seconds of the weights `run` started from (0 when from nothing)."""
+    start = carried_from(run)
+    return float(start["train_seconds"]) if start else 0.0
+
+
+def whole_curve(run: dict, with_start: bool = False) -> list[dict]:
+    """`run`'s validation curve counted from nothing: a carried-on run's episodes and
+    training seconds shifted by those of the weights it started from (`with_start`: that
+    start's own curve first)."""
+    start = carried_from(run) or {"episodes_trained": 0, "train_seconds": 0.0}
+    return (start.get("evals") or [] if with_start else []) + [
+        {
+            **e,
+            "episode": e["episode"] + start["episodes_trained"],
+            "train_seconds": e["train_seconds"] + start["train_seconds"],
+        }
+        for e in run.get("evals") or []
+    ]
 
 
 def recipe_row(
@@ -256,7 +276,7 @@ def recipe_row(
         "train_seconds": float(sum(r["train_seconds"] + inherited_seconds(r) for r in runs)),
         "episodes_trained": runs[0]["episodes_trained"],
         "time_to": {
-            name: [time_to(r.get("evals") or [], mark) for r in runs]
+            name: [time_to(whole_curve(r), mark) for r in runs]
             for name, mark in study.marks.items()
         },
         "temperature": temperature,
@@ -353,7 +373,7 @@ def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) 
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for i, run in enumerate(runs):
-        evals = run.get("evals") or []
+        evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
         x = [e["train_seconds"] / 60 for e in evals]
         ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
     styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))

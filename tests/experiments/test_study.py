@@ -30,3 +30,22 @@ def test_the_shipped_carried_on_recipe_starts_from_a_recorded_run():
     app = recipe("ppo_reward_v2_long", "seed=1")
     run = {"config": {"algo": {"init": app.algo.init}}}
     assert app.algo.init == "models/ppo_reward_v2/seed1" and inherited_seconds(run) > 3000
+
+
+def test_a_carried_on_curve_counts_its_episodes_and_seconds_from_nothing(tmp_path):
+    from rl_mapping.experiments.study import whole_curve
+
+    start = tmp_path / "seed0"
+    start.mkdir()
+    first = [{"episode": 100, "return": 1.0, "train_seconds": 50.0}]
+    record = {"train_seconds": 60.0, "episodes_trained": 128, "evals": first}
+    (start / "eval.json").write_text(json.dumps(record))
+    run = {
+        "config": {"algo": {"init": str(start)}},
+        "evals": [{"episode": 64, "return": 2.0, "train_seconds": 5.0}],
+    }
+    carried = [{"episode": 192, "return": 2.0, "train_seconds": 65.0}]
+    assert whole_curve(run) == carried
+    assert whole_curve(run, with_start=True) == first + carried
+    fresh = {"config": {"algo": {"init": None}}, "evals": run["evals"]}
+    assert whole_curve(fresh) == whole_curve(fresh, with_start=True) == run["evals"]

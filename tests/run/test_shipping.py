@@ -267,7 +267,11 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-REWARD_RECIPES = {"ppo_reward": "runs", "ppo_reward_v2": "ppo_reward_v2/runs"}  # their records
+REWARD_RECIPES = {  # their records
+    "ppo_reward": "runs",
+    "ppo_reward_v2": "ppo_reward_v2/runs",
+    "ppo_reward_v2_long": "ppo_reward_v2_long/runs",
+}
 
 
 @pytest.mark.parametrize("name", sorted(REWARD_RECIPES))
