@@ -5,30 +5,27 @@
 # are read once per final row. Records: results/settings/<setting>/runs/.
 settings:
   maze:
-    # recipes: the first heads the setting (TRAIN=1 trains it), the others come as their
+    # recipes: the first heads the setting (TRAIN=1 trains it), any others come as their
     # shipped agents; `records` is the folder under results/settings/<setting>/ that keeps
-    # a recipe's runs' records (runs/), its name by default
+    # a recipe's runs' records (runs/), its name by default. The first round's recipes
+    # (ppo_maze, ppo_range) keep their shipped agents (models/) and records (<setting>/runs/,
+    # reproduced by the tests); their rows are in results/settings/README.md, not re-run here
+    # (27 evaluations of 1000 maps a setting).
     recipes:
       ppo_maze_v2:
         label: "PPO from reward alone on Prim's mazes, round two: the limit terminal, γ 0.999,
           60-step rollouts, egocentric net over 15×15 at 1, 3 and 7 cells (ours)"
-      ppo_maze:
-        label: "PPO from reward alone on Prim's mazes (ours)"
-        records: .
     description: "Prim's mazes (`env.map=prims`), the local sensor, one drone"
   range:
     recipes:
       ppo_range_v2:
         label: "PPO from reward alone with the range sensor, round two: the limit terminal,
           γ 0.999, 60-step rollouts, egocentric net over 15×15 at 1, 3 and 7 cells (ours)"
-      ppo_range:
-        label: "PPO from reward alone with the range sensor (ours)"
-        records: .
     description: "the range sensor (`env.sensor=range env.num_actions=6`: 5 cells, 90°,
       occluded, turning by 30°) on the paper's prior, one drone"
 # Sampling temperatures tried on the validation maps beside π itself and greedy
 # (policy.temperature), as the rl table does; only the best is read on the test maps.
-temperatures: [0.8, 0.6]
+temperatures: [0.6]
 # The planners' validation maps are levels on the curves and time-to marks, not choices: 200
 # of them keep their cost (every planner, two settings, two map sets) within reach.
 planner_validation_maps: 200

@@ -75,7 +75,7 @@ def test_each_setting_round_two_recipe_is_the_round_two_recipe_moved_into_its_se
         assert app.algo == base.algo and app.arch == base.arch
         assert settings.replace(app.train, episodes=base.train.episodes) == base.train
     assert [[s.recipe for s in v] for v in settings.STUDIES.values()] == [
-        ["ppo_maze_v2", "ppo_maze"],
-        ["ppo_range_v2", "ppo_range"],
+        ["ppo_maze_v2"],
+        ["ppo_range_v2"],
     ]
-    assert settings.STUDIES["maze"][1].committed == settings.COMMITTED / "maze"  # as made
+    assert settings.SETTINGS["maze"].committed == settings.COMMITTED / "maze" / "ppo_maze_v2"

@@ -318,32 +318,32 @@ def test_the_shipped_reward_ensemble_reproduces_its_records():
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
 
 
-SETTING_RECIPES = {"maze": ("ppo_maze",), "range": ("ppo_range",)}  # the shipped ones
+SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under results/settings/)
+    "ppo_maze": ("maze", "maze/runs"),
+    "ppo_range": ("range", "range/runs"),
+}
 
 
 @pytest.mark.parametrize(
-    ("setting", "name", "seed"),
+    ("name", "seed"),
     [
-        pytest.param(s, r, n, marks=() if n == 0 else pytest.mark.slow)
-        for s, names in SETTING_RECIPES.items()
-        for r in names
+        pytest.param(r, n, marks=() if n == 0 else pytest.mark.slow)
+        for r in SETTING_RECIPES
         for n in (0, 1, 2)
     ],
 )
-def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(setting, name, seed):
+def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(name, seed):
     """models/<recipe>/seed<s> of each setting's recipes (PROFILE=settings) give, map for
     map, the returns recorded when their rows were made: the first 10 test and validation maps
     of the setting."""
     import json
 
-    from rl_mapping.experiments import settings
     from rl_mapping.run.recipes import recipe
 
-    study = next(s for s in settings.STUDIES[setting] if s.recipe == name)
-    app = recipe(study.recipe, f"seed={seed}")
-    net, trained, _ = load_agent(str(MODELS / study.recipe / f"seed{seed}"), app.env, "cpu")
+    app = recipe(name, f"seed={seed}")
+    net, trained, _ = load_agent(str(MODELS / name / f"seed{seed}"), app.env, "cpu")
     assert trained.env == app.env and trained.algo == app.algo and trained.seed == seed
-    records = study.committed / "runs" / f"seed{seed}"
+    records = MODELS.parent / "results" / "settings" / SETTING_RECIPES[name][1] / f"seed{seed}"
     for file, map_seed in (("eval_test.json", 0), ("eval.json", app.train.eval_seed)):
         result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
         recorded = json.loads((records / file).read_text())["returns"][:10]
