@@ -276,7 +276,7 @@ def recipe_row(
         "train_seconds": float(sum(r["train_seconds"] + inherited_seconds(r) for r in runs)),
         "episodes_trained": runs[0]["episodes_trained"],
         "time_to": {
-            name: [time_to(whole_curve(r), mark) for r in runs]
+            name: [time_to(whole_curve(r, with_start=True), mark) for r in runs]
             for name, mark in study.marks.items()
         },
         "temperature": temperature,
