@@ -247,18 +247,24 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     }
     checkpoint.save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL, state)
     write_json(run_dir / "train_returns.json", {"returns": history, "evals": evals})
-    summary = {
-        "episodes_trained": episodes_done,
+    return net, summary_of(
+        history, evals, episodes_done, updates, B, T, train_seconds, eval_seconds
+    )
+
+
+def summary_of(history, evals, episodes, updates, B, T, train_seconds, eval_seconds) -> dict:
+    """The run's summary, with the keys every learner's eval.json has (onpolicy.finish's)."""
+    return {
+        "episodes_trained": episodes,
         "updates": updates,
         "num_envs": B,
         "n_steps": T,  # whole episodes a collection
         "learners_in_batch": 1,
         "train_seconds": train_seconds,
         "eval_seconds_during_training": eval_seconds,
-        "samples_per_second": episodes_done * T / train_seconds if train_seconds else 0.0,
+        "samples_per_second": episodes * T / train_seconds if train_seconds else 0.0,
         "last100_mean": float(np.mean(history[-100:])),
         "last100_std": float(np.std(history[-100:])),
         "notebook_window_mean": notebook_window_mean(history),
         "evals": evals,
     }
-    return net, summary
