@@ -321,6 +321,8 @@ def test_the_shipped_reward_ensemble_reproduces_its_records():
 SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under results/settings/)
     "ppo_maze": ("maze", "maze/runs"),
     "ppo_range": ("range", "range/runs"),
+    "ppo_maze_v2": ("maze", "maze/ppo_maze_v2/runs"),
+    "ppo_range_v2": ("range", "range/ppo_range_v2/runs"),
 }
 
 
