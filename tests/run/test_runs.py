@@ -28,7 +28,7 @@ def test_unique_run_dirs_resume_latest_and_threads(tmp_path):
         f"resumed from {dirs[-1]}" in proc.stdout and "training to train.episodes=24" in proc.stdout
     )
     assert json.loads((dirs[-1] / "train_returns.json").read_text())["returns"].__len__() == 24
-    proc = run("train.py", *TINY, "train.resume=/no/such/run", check=False)
+    proc = run("train.py", *TINY, "train.resume=/no/such/run")
     assert proc.returncode == 2 and "no such run directory" in proc.stderr
     proc = run(
         "-c",
