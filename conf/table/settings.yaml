@@ -5,9 +5,9 @@
 # are read once per final row. Records: results/settings/<setting>/runs/.
 settings:
   maze:
-    # recipes: the first heads the setting (TRAIN=1 trains it), any others come as their
-    # shipped agents; `records` is the folder under results/settings/<setting>/ that keeps
-    # a recipe's runs' records (runs/), its name by default. The first round's recipes
+    # recipes: the first heads the setting (TRAIN=1 trains it); `records` is the folder
+    # under results/settings/<setting>/ that keeps a recipe's runs' records (runs/), its
+    # name by default. The first round's recipes
     # (ppo_maze, ppo_range) keep their shipped agents (models/) and records (<setting>/runs/,
     # reproduced by the tests); their rows are in results/settings/README.md, not re-run here
     # (27 evaluations of 1000 maps a setting).

@@ -51,8 +51,8 @@ PLANNER_VALIDATION_MAPS = SPEC["planner_validation_maps"]
 
 
 def studies_of(name: str, entry: dict) -> tuple[Study, ...]:
-    """A setting's recipes as studies, the headline first (TRAIN=1 trains it; the others are
-    their shipped agents, models/<recipe>/seed<s>/), each keeping its runs' records in
+    """A setting's recipes as studies (the table runs the first: TRAIN=1 trains it, TRAIN=0
+    evaluates its shipped agents, models/<recipe>/seed<s>/), each keeping its runs' records in
     results/settings/<setting>/<records>/runs/."""
     return tuple(
         Study(
@@ -114,11 +114,7 @@ def setting_table(
         for key, policy in the.planners.items()
     ]
     the = with_marks(the, planners)
-    rows = recipe_rows(the, runs, app, device, maps)
-    for older in STUDIES[name][1:]:  # always their shipped agents, as they were trained
-        older_app = recipe(older.recipe, f"device={device}")
-        rows += recipe_rows(older, shipped_runs(older, args.seeds), older_app, device, maps)
-    rows += planners
+    rows = recipe_rows(the, runs, app, device, maps) + planners
     if args.train:
         kept = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
         keep_run_records(
