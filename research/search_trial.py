@@ -14,7 +14,7 @@ and its paired gap to the carry-on sweep.
     python -m research.search_trial record --row dart_ensemble_timed_search --ensemble E SEED …
         a search row's records of ensemble E on the maps of each eval seed (1: validation,
         0: test, 12345: a set no choice used), as `make reproduce-table PROFILE=beyond` makes
-        and reuses them (beyond.search_result)
+        and reuses them (beyond_runs.search_result)
 """
 
 from __future__ import annotations
@@ -30,14 +30,15 @@ import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments import beyond
-from rl_mapping.experiments.beyond import COMMITTED, RECIPE, RECORDS, VALIDATION_SEED, WEIGHTS
+from rl_mapping.experiments import beyond_runs
+from rl_mapping.experiments.beyond_runs import COMMITTED, RECIPE, ROWS, VALIDATION_SEED, records_of
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.runinfo import write_json
 
+WEIGHTS = {name: row["weights"] for name, row in ROWS.items() if "weights" in row}
 OUTSIDE_SEED = 12345
 MAP_SETS = {
     0: "eval.json",
@@ -73,7 +74,9 @@ def outside(row: str) -> None:
     for e in range(3):
         net, _, _ = load_agent(f"models/{WEIGHTS[row]}/seed{e}", RECIPE.env, "cpu")
         result = evaluate(agent_policy(net), RECIPE.env, 1000, OUTSIDE_SEED)
-        write_json(COMMITTED / "runs" / RECORDS[row] / f"seed{e}" / MAP_SETS[OUTSIDE_SEED], result)
+        write_json(
+            COMMITTED / "runs" / records_of(row) / f"seed{e}" / MAP_SETS[OUTSIDE_SEED], result
+        )
         print(f"{row} seed {e} on eval.seed {OUTSIDE_SEED}: {result['mean']:.2f}", flush=True)
 
 
@@ -83,7 +86,7 @@ def record(row: str, ensemble: int, seeds: list[int]) -> None:
     run = {"config": {"seed": ensemble, "members": members}, "run_dir": folder}
     for seed in seeds:
         start = time.perf_counter()
-        result = beyond.search_result(run, seed, "cpu", row)
+        result = beyond_runs.search_result(run, seed, "cpu", row)
         print(
             f"{row} ensemble {ensemble} on eval.seed {seed}: {result['mean']:.2f} "
             f"({time.perf_counter() - start:.0f} s)",
@@ -95,7 +98,7 @@ def paired(row: str = "dart_ensemble_search") -> None:
     sweep = PolicyConfig(name="sweep", carry_on=True)
     for seed, name in MAP_SETS.items():
         base = np.array(evaluate(make_policy("sweep", sweep), EnvConfig(), 1000, seed)["returns"])
-        folder = COMMITTED / "runs" / RECORDS[row]
+        folder = COMMITTED / "runs" / records_of(row)
         rows = [
             np.array(json.loads(f.read_text())["returns"])
             for f in sorted(folder.glob(f"seed*/{name}"))
@@ -125,11 +128,13 @@ def main() -> None:
     g.add_argument("--ensemble", type=int, default=0)
     g.add_argument("--folder", default="dart_ensemble", help="models/<folder>/seed<ensemble>")
     g.add_argument("settings", nargs="+", help="H:β:T:dc")
-    rows = sorted(k for k in RECORDS if k.startswith("dart_"))
+    rows = sorted(k for k in ROWS if k.startswith("dart_"))
     p = sub.add_parser("paired")
     p.add_argument("--row", default="dart_ensemble_search", choices=rows)
     r = sub.add_parser("record")
-    r.add_argument("--row", default="dart_ensemble_timed_search", choices=sorted(beyond.SEARCHES))
+    r.add_argument(
+        "--row", default="dart_ensemble_timed_search", choices=sorted(beyond_runs.SEARCHES)
+    )
     r.add_argument("--ensemble", type=int, default=0)
     r.add_argument("seeds", type=int, nargs="+", help="eval seeds")
     o = sub.add_parser("outside")

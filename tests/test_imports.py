@@ -110,8 +110,12 @@ def test_no_function_in_the_package_is_longer_than_80_lines_without_a_reason():
     assert not long, long
 
 
-def test_the_layout_in_docs_names_every_module():
-    """docs/architecture.md's layout lists every module of the package, so it cannot drift."""
-    layout = (PACKAGE.parent / "docs" / "architecture.md").read_text()
-    missing = sorted(p.name for p in MODULES.values() if p.name not in layout)
-    assert not missing, f"add {missing} to docs/architecture.md's layout"
+def test_the_architecture_picture_names_every_module():
+    """README's architecture picture (the one place the layers are drawn file by file) names
+    every module of the package, so it cannot drift."""
+    readme = (PACKAGE.parent / "README.md").read_text()
+    picture = readme[readme.index("## Architecture") : readme.index("## Extending it")]
+    missing = sorted(
+        p.name for p in MODULES.values() if p.name not in picture and p.stem not in picture
+    )
+    assert not missing, f"add {missing} to README's architecture picture"

@@ -2,7 +2,7 @@
 # setting's validation maps (eval.seed `validation_seed`), the best mean chosen; the test maps
 # (eval.seed 0) are never read here. `make tune` writes results/tuning/<setting>.json (every
 # point: mean, std, seconds a map) and results/tuning/README.md; the tables build each
-# planner row from `base` + its chosen point (rl_mapping.experiments.tuning.tuned).
+# planner row from `base` + its chosen point (rl_mapping.run.tuning.tuned).
 validation_seed: 1
 maps: 200
 settings:

@@ -1,5 +1,6 @@
-"""Whole runs and the tables built from them: train-then-evaluate (`runs`), the run cache,
-Table 1 (`reproduce`) and every profile's table (beyond, rl, settings, ablations,
-multiagent), figures, shipping agents to models/, and the recipes read from
-conf/experiment/ (`recipes`). The top layer: it may import any other.
+"""The tables, each a profile read from its spec in conf/table/: Table 1 (`reproduce`), the rl,
+settings and beyond tables (`reward`, `settings`, `beyond`), ablations and several drones
+(`multiagent`); a recipe's seeds against the planners (`study`), the pages (`tables`,
+`figures`, `claims`). The top layer: it may import any other (runs, caches, recipes and
+checks are the run layer's, rl_mapping/run/).
 """

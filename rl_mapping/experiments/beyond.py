@@ -32,34 +32,34 @@ from typing import Any
 
 import numpy as np
 
-from rl_mapping.config import (
-    EnvConfig,
-)
+from rl_mapping.config import EnvConfig
 from rl_mapping.env.render import episode_frames, save_gif
-from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.beyond_pages import search_gain, summary_markdown, table_markdown
-from rl_mapping.experiments.beyond_runs import (  # noqa: F401 (the recipes, read as beyond.<NAME> too)
+from rl_mapping.experiments.beyond_runs import (
     COMMITTED,
-    DART,
     ENSEMBLE,
     ENSEMBLE_FOLDERS,
-    EXPERT,
     EXPERT_FOLDERS,
-    FINE_TUNE,
     HORIZON,
     RECIPE,
+    ROWS,
     SEARCH,
+    SEARCHES,
     SMALL_ENSEMBLE,
+    SPEC,
     TIMED,
     TWO_CHANNELS,
+    VALIDATION_SEED,
     ensemble_runs,
     expert_folders,
     expert_students,
     profile_runs,
-    recorded_runs,
+    records_of,
+    search_overrides,
+    search_policy,
+    search_result,
     ship_recipe,
     ship_students,
-    shipped_agents,
+    validation_result,
 )
 from rl_mapping.experiments.figures import plot_beyond_curves
 from rl_mapping.experiments.study import (
@@ -67,10 +67,12 @@ from rl_mapping.experiments.study import (
     PLANNERS,
     TEST_SEED,
     Study,
+    best_planner,
     evaluate_command,
     planner_row,
+    rows_markdown,
 )
-from rl_mapping.learners.acting import Searched, agent_policy
+from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
@@ -78,145 +80,13 @@ from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import keep_run_records, ship
 from rl_mapping.runinfo import provenance, write_json
 
-LABELS_OF = {
-    "dart_ensemble_timed_search": f"{ENSEMBLE} DART students acting as one + a timed horizon-"
-    f"{TIMED.horizon} search (weight {TIMED.search_weight:g} → {TIMED.search_weight_final:g} "
-    "over the episode, richest-window pull; ours)",
-    "dart_ensemble_search": f"{ENSEMBLE} DART students acting as one + a horizon-{SEARCH.horizon} "
-    f"search on their logits (weight {SEARCH.search_weight:g}; ours)",
-    "dart_ensemble": f"{ENSEMBLE} DART students acting as one (ours)",
-    "dart_search_ensemble": f"{ENSEMBLE} DART students fine-tuned towards the second row's "
-    "search (expert iteration), acting as one without it (ours)",
-    "dart_ensemble3": f"{SMALL_ENSEMBLE} DART students acting as one (ours)",
-    "dart": "DART(carry-on sweep) + egocentric net + failed-move, time and visited channels (ours)",
-    "dagger_ppo": "DAgger(horizon) + PPO fine-tuning, 1024 episodes (ours)",
-    "dagger": "DAgger(horizon) + egocentric net + failed-move and time channels (ours)",
-    "dagger_two_channels": "DAgger(horizon) + egocentric net, the paper's two channels (ours)",
-}
-ROWS = (  # the planner rows (study.PLANNERS' names)
-    "oracle_sweep",
-    "sweep_carry_on",
-    "sweep",
-    "horizon4",
-    "horizon",
-    "frontier",
-    "frontier_classic",
-    "myopic",
-    "random",
-)
-
-
-# Where each row's records are kept (results/beyond/runs/<folder>/seed<s>/), its signal,
-# and its shipped weights (None: a lever whose weights were not shipped).
-RECORDS = {
-    "dart_ensemble_timed_search": "dart_ensemble_timed_search",
-    "dart_ensemble_search": "dart_ensemble_search",
-    "dart_ensemble": "dart_ensemble",
-    "dart_search_ensemble": "dart_search_ensemble",
-    "dart_ensemble3": "dart_ensemble3",
-    "dart": "dart",
-    "dagger": "dagger",
-    "dagger_two_channels": "two_channels",
-    "dagger_ppo": "ppo",
-}
-SIGNALS = {name: "imitation" for name in RECORDS} | {"dagger_ppo": "imitation+reward"}
-SIGNALS |= dict.fromkeys(
-    ("dart_ensemble_timed_search", "dart_ensemble_search", "dart_search_ensemble"),
-    "imitation+search",
-)
-# The search rows: the recipe's ensembles searching as each PolicyConfig says.
-SEARCHES = {"dart_ensemble_timed_search": TIMED, "dart_ensemble_search": SEARCH}
-WEIGHTS = {name: name for name in ("dart_ensemble", "dart_ensemble3", "dart", "dagger")}
-WEIGHTS["dart_search_ensemble"] = EXPERT_FOLDERS[1]
-# The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
-# 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
-VALIDATION_SEED = 1
 STUDY = Study(
     recipe="dart",
-    label=LABELS_OF["dart_ensemble"],
+    label=ROWS["dart_ensemble"]["label"],
     committed=COMMITTED,
-    planners={name: PLANNERS[name] for name in ROWS},
+    planners={name: PLANNERS[name] for name in SPEC["planners"]},
     marks=PAPER_MARKS,
 )
-
-
-def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict | None:
-    """`run` sampling from π on the 1000 validation maps (VALIDATION_SEED), cached in the
-    table's records (results/beyond/runs/<row>/seed<s>/eval_validation.json), which TRAIN=0
-    reads; None for a lever whose weights were not shipped and that has no record."""
-    path = COMMITTED / "runs" / RECORDS[name] / f"seed{run['config']['seed']}"
-    path = path / "eval_validation.json"
-    if path.is_file():
-        return json.loads(path.read_text())
-    if run.get("recorded"):
-        return None
-    net, _, _ = load_agent(run["run_dir"], env, device)
-    desc = f"{name} seed {run['config']['seed']} (validation maps)"
-    result = evaluate(agent_policy(net), env, 1000, VALIDATION_SEED, device=device, desc=desc)
-    write_json(path, result)
-    return result
-
-
-def search_policy(net, search: PolicyConfig = SEARCH) -> Searched:
-    """An ensemble acting as a search row does (SEARCH: the plain one)."""
-    return Searched.from_config(net, search)
-
-
-# A search's settings in evaluate.py's order; the timing options (after the first three) name
-# a search only where it sets them, so the plain row's records keep their name.
-SEARCH_KEYS = (
-    "search_weight",
-    "search_weight_final",
-    "horizon",
-    "distance_cost",
-    "pull",
-    "truncate",
-)
-
-
-def search_settings(search: PolicyConfig) -> dict[str, Any]:
-    """The settings that name a search in its records (and its evaluate.py overrides)."""
-    default = PolicyConfig()
-    return {
-        k: getattr(search, k)
-        for k in SEARCH_KEYS
-        if k in ("search_weight", "horizon", "distance_cost")
-        or getattr(search, k) != getattr(default, k)
-    }
-
-
-def search_overrides(search: PolicyConfig) -> str:
-    """evaluate.py's overrides of `search`, e.g. policy.search_weight=2 policy.horizon=4 …"""
-
-    def text(value: Any) -> str:
-        if isinstance(value, bool):
-            return str(value).lower()
-        return f"{value:g}" if isinstance(value, float) else str(value)
-
-    return " ".join(f"policy.{k}={text(v)}" for k, v in search_settings(search).items())
-
-
-def search_result(run: dict, seed: int, device: str, name: str = "dart_ensemble_search") -> dict:
-    """Ensemble `run` acting as search row `name` on the 1000 maps of eval seed `seed`, kept
-    in results/beyond/runs/<row>/seed<e>/ (eval.json: the test maps; eval_validation.json;
-    eval_seed<seed>.json: any other) and reused while it names the same students and search:
-    an evaluation takes ~10 min a seed here, and tests/test_shipped.py replays its first maps."""
-    folder = COMMITTED / "runs" / RECORDS[name] / f"seed{run['config']['seed']}"
-    names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
-    path = folder / names.get(seed, f"eval_seed{seed}.json")
-    search = search_settings(SEARCHES[name])
-    members = run["config"]["members"]
-    if path.is_file():
-        cached = json.loads(path.read_text())
-        if cached.get("search") == search and cached.get("members") == members:
-            return cached
-    net, _, _ = load_agent(run["run_dir"], RECIPE.env, device)
-    which = {TEST_SEED: "test", VALIDATION_SEED: "validation"}.get(seed, f"eval.seed {seed}")
-    desc = f"ensemble {run['config']['seed']} + {name} ({which} maps)"
-    policy = search_policy(net, SEARCHES[name])
-    result = evaluate(policy, RECIPE.env, 1000, seed, device=device, progress=True, desc=desc)
-    write_json(path, {**result, "search": search, "members": members})
-    return result
 
 
 def search_row(ensembles: list[dict], device: str, name: str = "dart_ensemble_search") -> dict:
@@ -228,9 +98,9 @@ def search_row(ensembles: list[dict], device: str, name: str = "dart_ensemble_se
     overrides = search_overrides(SEARCHES[name])
     return {
         "approach": name,
-        "label": LABELS_OF[name],
+        "label": ROWS[name]["label"],
         "setting": "paper",
-        "signal": SIGNALS[name],
+        "signal": ROWS[name]["signal"],
         "selected_on": VALIDATION_SEED,  # the search's settings
         "students_selected_on": TEST_SEED,  # the DART recipe, before the protocol
         "eval_seed": TEST_SEED,
@@ -259,7 +129,7 @@ def agent_rows(
     """A recipe's row (sampling from π, as every learned row) and, beside it, greedy (cached
     in a trained run's dir; a shipped agent's is evaluated anew each time). The sampled row
     carries its validation mean (the re-check) where the weights or a record exist."""
-    label = LABELS_OF[name]
+    label = ROWS[name]["label"]
     curves = all(r.get("evals") for r in runs)  # an ensemble has no curve of its own
     rows = []
     for greedy in (False, True) if with_greedy else (False,):
@@ -279,13 +149,13 @@ def agent_rows(
             results.append(result)
         validation = [] if greedy else [validation_result(name, r, env, device) for r in runs]
         valid = [v["mean"] for v in validation if v] if all(validation) else []
-        weights = WEIGHTS.get(name)
+        weights = ROWS[name].get("weights")
         rows.append(
             {
                 "approach": f"{name}_greedy" if greedy else name,
                 "label": label + (" — greedy" if greedy else ""),
                 "setting": "paper",
-                "signal": SIGNALS[name],
+                "signal": ROWS[name]["signal"],
                 "selected_on": TEST_SEED,  # chosen on the test maps, before the protocol
                 "eval_seed": TEST_SEED,
                 **pooled(results),
@@ -362,7 +232,7 @@ def main(args, device: str) -> None:
     if out.resolve() != COMMITTED.resolve():  # the validation re-check travels with the table
         import shutil
 
-        for folder in RECORDS.values():
+        for folder in map(records_of, ROWS):
             for record in sorted((COMMITTED / "runs" / folder).glob("seed*/eval_validation.json")):
                 target = out / "runs" / folder / record.parent.name / record.name
                 target.parent.mkdir(parents=True, exist_ok=True)
@@ -386,3 +256,118 @@ def main(args, device: str) -> None:
     (out / "table.md").write_text(table_markdown(table))
     (out / "summary.md").write_text(summary_markdown(table))
     print(table_markdown(table))
+
+
+ALONE = "dart_ensemble"  # the ensembles that both search rows search with
+TIMED_ROW, PLAIN_ROW = "dart_ensemble_timed_search", "dart_ensemble_search"
+
+
+def search_gain(rows: list[dict], name: str = PLAIN_ROW) -> dict[str, Any]:
+    """What search row `name` buys the ensemble it searches with: per seed, its mean minus
+    the ensemble's on the same maps (test and validation), and their mean and spread."""
+    by = {r["approach"]: r for r in rows}
+    searched, alone = by[name], by[ALONE]
+    gains: dict[str, Any] = {}
+    for which, key in (("test", "seed_means"), ("validation", "validation_seed_means")):
+        seeds = np.subtract(searched[key], alone[key])
+        gains[which] = {
+            "seeds": seeds.tolist(),
+            "mean": float(seeds.mean()),
+            "std": float(seeds.std()),
+        }
+    return gains
+
+
+def gain_line(name: str, gain: dict[str, Any]) -> str:
+    return (
+        f"What the {'timed ' if name == TIMED_ROW else ''}search buys the five students acting "
+        "as one (its row minus theirs, same maps, per seed): "
+        + "; ".join(
+            f"{which} {g['mean']:+.2f} ± {g['std']:.2f} "
+            f"({' / '.join(f'{x:+.2f}' for x in g['seeds'])})"
+            for which, g in gain.items()
+        )
+        + "."
+    )
+
+
+def table_markdown(table: dict) -> str:
+    meta, rows = table["meta"], table["rows"]
+    lines = [
+        f"Every approach on the same {meta['maps']} test maps (Table 1's, eval.seed "
+        f"{TEST_SEED}) and {meta['maps']} validation maps (eval.seed "
+        f"{meta['validation_seed']}), device {meta['device']}, git {meta['git'][:12]}, "
+        f"{meta['date']}. Every learned row: {meta['seeds']} training seeds, sampling from π "
+        "(greedy beside some). **Selected on the test maps:** these recipes (DART, 5 students, "
+        "noise 0.1, the channels) were chosen on eval.seed 0 before the validation protocol; "
+        "the validation column is the re-check. The first two rows add a search to the third's "
+        "agents (`policy.search_weight`, `policy.horizon`; the first also re-times it: "
+        "`policy.search_weight_final`, `policy.pull=richest`, `policy.truncate`), every "
+        "setting chosen on the validation maps (results/beyond/trials.md); their training is "
+        f"the third row's, {meta['train_seconds'] / 60:.1f} min in all "
+        f"({'trained here' if meta.get('trained', True) else 'recorded when trained'}). "
+        "The fourth row fine-tunes the third's students towards the second row's search and "
+        "acts without it (expert iteration, conf/experiment/dart_search.yaml: its settings "
+        "chosen on the validation maps; its training includes the students').",
+        "",
+        *rows_markdown(rows),
+    ]
+    learned = rows[0]
+    timed = next(r for r in rows if r.get("time_to"))
+    hand = best_planner(rows)
+    gap = f"{learned['mean'] - hand['mean']:+.2f} from it on the test maps"
+    if learned.get("validation_mean") is not None:
+        gap += f", {learned['validation_mean'] - hand['validation_mean']:+.2f} on validation"
+    lines += [
+        "",
+        f"Ceiling: {meta['bound']:.2f} nats (`python -m rl_mapping.policies.bound`). "
+        f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f} "
+        f"(validation {hand['validation_mean']:.2f}); the best learned agent is {gap}.",
+        "",
+    ]
+    for name, gain in meta.get("search_gain", {}).items():
+        lines += [gain_line(name, gain), ""]
+    lines += [
+        f"Time to score of {timed['label']} (training wall-clock until the 200-map held-out "
+        "curve first reaches it, per seed): "
+        + "; ".join(
+            f"{name} ({PAPER_MARKS[name]:.1f}): "
+            + ", ".join("never" if t is None else f"{t:.0f} s" for t in times)
+            for name, times in timed["time_to"].items()
+        )
+        + ".",
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def summary_markdown(table: dict) -> str:
+    """README's paragraph on the beyond table (a generated block: no number typed by hand)."""
+    rows = table["rows"]
+    by = {r["approach"]: r for r in rows}
+    timed, plain, alone = by[TIMED_ROW], by[PLAIN_ROW], by[ALONE]
+    expert, hand = by["dart_search_ensemble"], best_planner(rows)
+    gain = table["meta"]["search_gain"]
+    test_gap = timed["mean"] - hand["mean"]
+    valid_gap = timed["validation_mean"] - hand["validation_mean"]
+    return (
+        f"Beyond both: five DART students of the carry-on sweep, acting as one, score "
+        f"{alone['mean']:.1f} on Table 1's maps ({alone['validation_mean']:.1f} on validation "
+        f"maps). A horizon-{SEARCH.horizon} search on their logits (`policy.search_weight="
+        f"{SEARCH.search_weight:g}`, chosen on validation) adds "
+        f"{gain[PLAIN_ROW]['test']['mean']:+.1f}: {plain['mean']:.1f} and "
+        f"{plain['validation_mean']:.1f}, against the sweep's {hand['mean']:.1f} and "
+        f"{hand['validation_mean']:.1f}. That search front-loads: it runs ahead of the sweep "
+        "mid-episode and spends its lead in the last 50 steps, flying over ground it has read "
+        f"(results/beyond/trials.md). Re-timed (its weight from {TIMED.search_weight:g} "
+        f"at the first step to {TIMED.search_weight_final:g} at the last, its pull "
+        "towards the richest unread window, the last steps planning only the moves left; chosen "
+        f"on validation), the same students score {timed['mean']:.1f} and "
+        f"{timed['validation_mean']:.1f} (seeds "
+        f"{', '.join(f'{m:.1f}' for m in timed['seed_means'])}), {test_gap:+.1f} and "
+        f"{valid_gap:+.1f} from the sweep. Fine-tuned towards the plain search (expert "
+        "iteration, `+experiment=dart_search`), the five score "
+        f"{expert['mean']:.1f} and {expert['validation_mean']:.1f} with no search at all "
+        "(`make reproduce-table PROFILE=beyond`; [docs/findings.md](docs/findings.md)).\n\n"
+        f"Reproduce a seed of the first row from its shipped weights: `{timed['evaluate']}` "
+        "(add eval.seed=… for maps of your own).\n"
+    )

@@ -8,14 +8,16 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.learners.acting import agent_policy
+from rl_mapping.experiments.study import TEST_SEED
+from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, batch_runs
-from rl_mapping.run.recipes import recipe
+from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.shipping import SHIPPED, ship, shipped_run
 from rl_mapping.runinfo import REPO, write_json
 
@@ -55,6 +57,24 @@ EXPERT_FOLDERS = ("dart_search", "dart_search_ensemble")
 # A lever: PPO fine-tuning of each DAgger(horizon) seed from its weights (algo.init, set
 # per seed in `fine_tuned`): conf/experiment/dagger_ppo.yaml.
 FINE_TUNE = recipe("dagger_ppo")
+
+# The learned rows, in the table's order (label, records folder, signal, shipped weights, the
+# search a search row acts with): conf/table/beyond.yaml.
+SPEC = table("beyond")
+ROWS: dict[str, dict] = SPEC["rows"]
+SEARCHES = {
+    name: {"timed": TIMED, "plain": SEARCH}[row["search"]]
+    for name, row in ROWS.items()
+    if "search" in row
+}
+# The validation maps of the re-check: every recipe here was chosen on the test maps (eval.seed
+# 0) before the validation protocol, so `selected_on` is 0 and these maps say what moves.
+VALIDATION_SEED = 1
+
+
+def records_of(name: str) -> str:
+    """Row `name`'s records folder under results/beyond/runs/ (its name unless the spec says)."""
+    return ROWS[name].get("records", name)
 
 
 def fine_tuned(runs: list[dict], device: str, root: Path) -> list[dict]:
@@ -237,3 +257,82 @@ def profile_runs(args, device: str, root: Path, out: Path):
         two = recorded_runs(COMMITTED / "runs" / "two_channels")
         tuned = recorded_runs(COMMITTED / "runs" / "ppo")
     return students, runs, folders, dagger, two, tuned
+
+
+def validation_result(name: str, run: dict, env: EnvConfig, device: str) -> dict | None:
+    """`run` sampling from π on the 1000 validation maps (VALIDATION_SEED), cached in the
+    table's records (results/beyond/runs/<row>/seed<s>/eval_validation.json), which TRAIN=0
+    reads; None for a lever whose weights were not shipped and that has no record."""
+    path = COMMITTED / "runs" / records_of(name) / f"seed{run['config']['seed']}"
+    path = path / "eval_validation.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    if run.get("recorded"):
+        return None
+    net, _, _ = load_agent(run["run_dir"], env, device)
+    desc = f"{name} seed {run['config']['seed']} (validation maps)"
+    result = evaluate(agent_policy(net), env, 1000, VALIDATION_SEED, device=device, desc=desc)
+    write_json(path, result)
+    return result
+
+
+def search_policy(net, search: PolicyConfig = SEARCH) -> Searched:
+    """An ensemble acting as a search row does (SEARCH: the plain one)."""
+    return Searched.from_config(net, search)
+
+
+# A search's settings in evaluate.py's order; the timing options (after the first three) name
+# a search only where it sets them, so the plain row's records keep their name.
+SEARCH_KEYS = (
+    "search_weight",
+    "search_weight_final",
+    "horizon",
+    "distance_cost",
+    "pull",
+    "truncate",
+)
+
+
+def search_settings(search: PolicyConfig) -> dict[str, Any]:
+    """The settings that name a search in its records (and its evaluate.py overrides)."""
+    default = PolicyConfig()
+    return {
+        k: getattr(search, k)
+        for k in SEARCH_KEYS
+        if k in ("search_weight", "horizon", "distance_cost")
+        or getattr(search, k) != getattr(default, k)
+    }
+
+
+def search_overrides(search: PolicyConfig) -> str:
+    """evaluate.py's overrides of `search`, e.g. policy.search_weight=2 policy.horizon=4 …"""
+
+    def text(value: Any) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+    return " ".join(f"policy.{k}={text(v)}" for k, v in search_settings(search).items())
+
+
+def search_result(run: dict, seed: int, device: str, name: str = "dart_ensemble_search") -> dict:
+    """Ensemble `run` acting as search row `name` on the 1000 maps of eval seed `seed`, kept
+    in results/beyond/runs/<row>/seed<e>/ (eval.json: the test maps; eval_validation.json;
+    eval_seed<seed>.json: any other) and reused while it names the same students and search:
+    an evaluation takes ~10 min a seed here, and tests/test_shipped.py replays its first maps."""
+    folder = COMMITTED / "runs" / records_of(name) / f"seed{run['config']['seed']}"
+    names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
+    path = folder / names.get(seed, f"eval_seed{seed}.json")
+    search = search_settings(SEARCHES[name])
+    members = run["config"]["members"]
+    if path.is_file():
+        cached = json.loads(path.read_text())
+        if cached.get("search") == search and cached.get("members") == members:
+            return cached
+    net, _, _ = load_agent(run["run_dir"], RECIPE.env, device)
+    which = {TEST_SEED: "test", VALIDATION_SEED: "validation"}.get(seed, f"eval.seed {seed}")
+    desc = f"ensemble {run['config']['seed']} + {name} ({which} maps)"
+    policy = search_policy(net, SEARCHES[name])
+    result = evaluate(policy, RECIPE.env, 1000, seed, device=device, progress=True, desc=desc)
+    write_json(path, {**result, "search": search, "members": members})
+    return result

@@ -23,7 +23,6 @@ from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.figures import plot_environment, plot_learning_curves
 from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
-from rl_mapping.experiments.verify import RETURNS_FILE
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
@@ -34,6 +33,7 @@ from rl_mapping.run.cache import app_run, baseline_run, batch_runs
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.shipping import ship, shipped_runs
+from rl_mapping.run.verify import RETURNS_FILE
 from rl_mapping.runinfo import provenance, write_json
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order

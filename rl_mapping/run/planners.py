@@ -1,6 +1,6 @@
 """The planners a table runs: every hand-made policy at its defaults (`PLANNERS`, by row key),
 and a key tuned for a setting at the point its grid chose on validation maps
-(results/tuning/<setting>.json, written by `make tune`: rl_mapping.experiments.tuning, whose
+(results/tuning/<setting>.json, written by `make tune`: rl_mapping.run.tuning, whose
 spec is conf/table/tuning.yaml)."""
 
 from __future__ import annotations

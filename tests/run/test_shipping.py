@@ -44,12 +44,12 @@ def test_shipped_beyond_agents_reproduce_their_rows(name, recipe, seed):
     first 20 of the 1000 held-out maps behind results/beyond/table.json, TRAIN=0's rows)."""
     import json
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond_runs
 
-    env = getattr(beyond, recipe).env
+    env = getattr(beyond_runs, recipe).env
     net, app, _ = load_agent(str(MODELS / name / f"seed{seed}"), env, "cpu")
     assert app.algo.name == "dagger" and app.arch.name == "egocentric" and app.seed == seed
-    assert app.algo == getattr(beyond, recipe).algo
+    assert app.algo == getattr(beyond_runs, recipe).algo
     runs = MODELS.parent / "results" / "beyond" / "runs" / name
     result = evaluate(agent_policy(net), env, episodes=20, batch_size=20)
     for record in (runs / f"seed{seed}" / "eval.json", MODELS / name / f"seed{seed}" / "eval.json"):
@@ -64,12 +64,12 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     one: map for map the returns behind its table row (its first 10 held-out maps)."""
     import json
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond_runs
     from rl_mapping.learners.nets import Ensemble
 
-    assert set(beyond.ENSEMBLE_FOLDERS) == {5, 3} and beyond.ENSEMBLE == 5
-    folder = MODELS / beyond.ENSEMBLE_FOLDERS[K] / f"seed{seed}"
-    net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
+    assert set(beyond_runs.ENSEMBLE_FOLDERS) == {5, 3} and beyond_runs.ENSEMBLE == 5
+    folder = MODELS / beyond_runs.ENSEMBLE_FOLDERS[K] / f"seed{seed}"
+    net, _, _ = load_agent(str(folder), beyond_runs.RECIPE.env, "cpu")
     assert isinstance(net, Ensemble) and len(net.members) == K
     recorded = json.loads((folder / "eval.json").read_text())
     assert recorded["members"] == list(range(seed * K, (seed + 1) * K))
@@ -77,7 +77,7 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
     assert [(folder / m).resolve() for m in members] == [
         (MODELS / "dart" / f"seed{s}").resolve() for s in recorded["members"]
     ]
-    result = evaluate(agent_policy(net), beyond.RECIPE.env, episodes=10, batch_size=10)
+    result = evaluate(agent_policy(net), beyond_runs.RECIPE.env, episodes=10, batch_size=10)
     assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
 
 
@@ -85,28 +85,33 @@ def test_shipped_ensembles_name_their_students_and_reproduce_their_row(K, seed):
 @pytest.mark.parametrize("seed", [0, 1, 2])
 @pytest.mark.parametrize("row", ["dart_ensemble_search", "dart_ensemble_timed_search"])
 def test_the_search_rows_reproduce_their_records(seed, row):
-    """models/dart_ensemble/seed<e> acting with beyond.SEARCHES[row] gives, map for map, the
+    """models/dart_ensemble/seed<e> acting with beyond_runs.SEARCHES[row] gives, map for map, the
     first 10 returns of the test and validation records behind that row, and those records
     were made with that search and those students."""
     import json
 
     import torch
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond_runs
 
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # as the records were made: a sampled map can hinge on a near-tie
     try:
         folder = MODELS / "dart_ensemble" / f"seed{seed}"
-        net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
-        records = MODELS.parent / "results" / "beyond" / "runs" / beyond.RECORDS[row]
+        net, _, _ = load_agent(str(folder), beyond_runs.RECIPE.env, "cpu")
+        records = MODELS.parent / "results" / "beyond" / "runs" / beyond_runs.records_of(row)
         members = json.loads((folder / "eval.json").read_text())["members"]
-        search = beyond.SEARCHES[row]
-        for eval_seed, name in ((0, "eval.json"), (beyond.VALIDATION_SEED, "eval_validation.json")):
+        search = beyond_runs.SEARCHES[row]
+        for eval_seed, name in (
+            (0, "eval.json"),
+            (beyond_runs.VALIDATION_SEED, "eval_validation.json"),
+        ):
             recorded = json.loads((records / f"seed{seed}" / name).read_text())
             assert recorded["members"] == members and recorded["seed"] == eval_seed
-            assert recorded["search"] == beyond.search_settings(search)
-            result = evaluate(beyond.search_policy(net, search), beyond.RECIPE.env, 10, eval_seed)
+            assert recorded["search"] == beyond_runs.search_settings(search)
+            result = evaluate(
+                beyond_runs.search_policy(net, search), beyond_runs.RECIPE.env, 10, eval_seed
+            )
             assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4)
     finally:
         torch.set_num_threads(threads)
@@ -115,16 +120,16 @@ def test_the_search_rows_reproduce_their_records(seed, row):
 def test_the_plain_search_keeps_the_name_of_its_records():
     """The plain row's records name its search by three settings (so they stay reused); the
     timed row's add the options it sets, and its evaluate.py overrides name them all."""
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond_runs
 
-    assert beyond.search_settings(beyond.SEARCH) == {
+    assert beyond_runs.search_settings(beyond_runs.SEARCH) == {
         "search_weight": 2.0,
         "horizon": 4,
         "distance_cost": 0.3,
     }
-    timed = beyond.search_settings(beyond.TIMED)
+    timed = beyond_runs.search_settings(beyond_runs.TIMED)
     assert timed["search_weight_final"] == 4.0 and timed["pull"] == "richest" and timed["truncate"]
-    assert beyond.search_overrides(beyond.TIMED) == (
+    assert beyond_runs.search_overrides(beyond_runs.TIMED) == (
         "policy.search_weight=1 policy.search_weight_final=4 policy.horizon=4 "
         "policy.distance_cost=0.3 policy.pull=richest policy.truncate=true"
     )
@@ -140,26 +145,31 @@ def test_the_expert_iteration_ensembles_name_their_students_and_teachers_and_rep
     import json
     from dataclasses import replace
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond_runs
     from rl_mapping.learners.nets import Ensemble
 
     folder = MODELS / "dart_search_ensemble" / f"seed{seed}"
-    net, _, _ = load_agent(str(folder), beyond.RECIPE.env, "cpu")
-    assert isinstance(net, Ensemble) and len(net.members) == beyond.ENSEMBLE
+    net, _, _ = load_agent(str(folder), beyond_runs.RECIPE.env, "cpu")
+    assert isinstance(net, Ensemble) and len(net.members) == beyond_runs.ENSEMBLE
     recorded = json.loads((folder / "eval.json").read_text())
     assert recorded["members"] == list(range(seed * 5, seed * 5 + 5))
     for s in recorded["members"]:
-        _, app, _ = load_agent(str(MODELS / "dart_search" / f"seed{s}"), beyond.RECIPE.env, "cpu")
+        _, app, _ = load_agent(
+            str(MODELS / "dart_search" / f"seed{s}"), beyond_runs.RECIPE.env, "cpu"
+        )
         wanted = replace(
-            beyond.EXPERT.algo,
+            beyond_runs.EXPERT.algo,
             init=f"models/dart/seed{s}",
             teacher_path=f"models/dart_ensemble/seed{seed}",
         )
-        assert app.seed == s and app.algo == wanted and app.env == beyond.RECIPE.env
+        assert app.seed == s and app.algo == wanted and app.env == beyond_runs.RECIPE.env
     records = MODELS.parent / "results" / "beyond" / "runs" / "dart_search_ensemble"
-    for eval_seed, name in ((0, "eval.json"), (beyond.VALIDATION_SEED, "eval_validation.json")):
+    for eval_seed, name in (
+        (0, "eval.json"),
+        (beyond_runs.VALIDATION_SEED, "eval_validation.json"),
+    ):
         recorded = json.loads((records / f"seed{seed}" / name).read_text())
-        result = evaluate(agent_policy(net), beyond.RECIPE.env, 10, eval_seed, batch_size=10)
+        result = evaluate(agent_policy(net), beyond_runs.RECIPE.env, 10, eval_seed, batch_size=10)
         assert result["returns"] == pytest.approx(recorded["returns"][:10], abs=1e-4), name
 
 
@@ -183,19 +193,19 @@ def test_beyond_train_0_reads_the_lever_records_and_names_what_is_missing(tmp_pa
     """TRAIN=0 of PROFILE=beyond: the lever rows without shipped weights come from their
     committed records (each seed's eval.json with its held-out curve); a missing shipped agent
     or record is refused with the path and the command that makes it."""
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond, beyond_runs
 
-    runs = beyond.recorded_runs(MODELS.parent / "results" / "beyond" / "runs" / "ppo")
+    runs = beyond_runs.recorded_runs(MODELS.parent / "results" / "beyond" / "runs" / "ppo")
     assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
     assert all(r["evals"] and r["train_seconds"] > 0 and len(r["returns"]) == 1000 for r in runs)
-    rows = beyond.agent_rows(runs, "cpu", "dagger_ppo", beyond.HORIZON.env, with_greedy=False)
+    rows = beyond.agent_rows(runs, "cpu", "dagger_ppo", beyond_runs.HORIZON.env, with_greedy=False)
     assert rows[0]["seeds"] == 3 and rows[0]["mean"] == pytest.approx(
         sum(r["mean"] for r in runs) / 3
     )
     with pytest.raises(SystemExit, match="PROFILE=beyond"):
-        beyond.recorded_runs(tmp_path)
+        beyond_runs.recorded_runs(tmp_path)
     with pytest.raises(SystemExit, match="TRAIN=1 SHIP=1"):
-        beyond.shipped_agents("no_such_row", beyond.RECIPE.env, "cpu", 3)
+        beyond_runs.shipped_agents("no_such_row", beyond_runs.RECIPE.env, "cpu", 3)
 
 
 def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_ones(
@@ -204,7 +214,7 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
     """Students eK … eK + K − 1 make ensemble e; its 1000-map evaluation is cached in its
     folder while the folder names the same students; a shipped folder naming others is
     refused."""
-    from rl_mapping.experiments import beyond, beyond_runs
+    from rl_mapping.experiments import beyond_runs
 
     calls = []
 
@@ -213,7 +223,7 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
         return {"mean": 1.0, "returns": [1.0] * episodes}
 
     monkeypatch.setattr(beyond_runs, "evaluate", fake_evaluate)
-    K = beyond.ENSEMBLE
+    K = beyond_runs.ENSEMBLE
     students = [
         {
             "config": {"seed": s},
@@ -224,18 +234,18 @@ def test_ensemble_runs_group_the_students_and_reuse_an_evaluation_of_the_same_on
         for s in range(2 * K)
     ]
     folders = [tmp_path / "e0", tmp_path / "e1"]
-    runs = beyond.ensemble_runs(students, folders, "cpu")
+    runs = beyond_runs.ensemble_runs(students, folders, "cpu")
     assert calls == [1000, 1000] and [r["config"]["members"] for r in runs] == [
         list(range(K)),
         list(range(K, 2 * K)),
     ]
     assert runs[0]["train_seconds"] == 10.0 * K and runs[0]["episodes_trained"] == 1500 * K
-    beyond.ensemble_runs(students, folders, "cpu")
+    beyond_runs.ensemble_runs(students, folders, "cpu")
     assert calls == [1000, 1000]  # reused
-    beyond.ensemble_runs(students[K:] + students[:K], folders, "cpu")
+    beyond_runs.ensemble_runs(students[K:] + students[:K], folders, "cpu")
     assert calls == [1000] * 4  # other students: evaluated anew
     with pytest.raises(SystemExit, match="does not name the students"):
-        beyond.ensemble_runs(students[1:] + students[:1], folders, "cpu", shipped=True)
+        beyond_runs.ensemble_runs(students[1:] + students[:1], folders, "cpu", shipped=True)
 
 
 def test_beyond_curves_draw_from_the_committed_records(tmp_path):
@@ -243,10 +253,10 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     curve (results/beyond/runs/dart/) and the table's rows, the ensemble's level among them."""
     import json
 
-    from rl_mapping.experiments import beyond, figures
+    from rl_mapping.experiments import beyond_runs, figures
 
     root = MODELS.parent / "results" / "beyond"
-    runs = beyond.recorded_runs(root / "runs" / "dart")
+    runs = beyond_runs.recorded_runs(root / "runs" / "dart")
     rows = json.loads((root / "table.json").read_text())["rows"]
     first = ["dart_ensemble_timed_search", "dart_ensemble_search", "dart_ensemble"]
     assert [r["approach"] for r in rows[:4]] == [*first, "dart_search_ensemble"]
@@ -357,7 +367,7 @@ def test_the_search_row_is_read_from_its_records_and_its_gain_is_paired_by_seed(
 ):
     """The first row pools its records per seed (evaluated once, then reused while they name
     the same students and search); what it buys is its seed means minus the ensemble's."""
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond, beyond_runs
 
     calls = []
 
@@ -365,9 +375,9 @@ def test_the_search_row_is_read_from_its_records_and_its_gain_is_paired_by_seed(
         calls.append(seed)
         return {"mean": 10.0 + seed, "returns": [10.0 + seed] * episodes, "seed": seed}
 
-    monkeypatch.setattr(beyond, "COMMITTED", tmp_path)
-    monkeypatch.setattr(beyond, "evaluate", fake_evaluate)
-    monkeypatch.setattr(beyond, "load_agent", lambda *a, **k: (None, None, None))
+    monkeypatch.setattr(beyond_runs, "COMMITTED", tmp_path)
+    monkeypatch.setattr(beyond_runs, "evaluate", fake_evaluate)
+    monkeypatch.setattr(beyond_runs, "load_agent", lambda *a, **k: (None, None, None))
     ensembles = [
         {
             "config": {"seed": e, "members": list(range(5 * e, 5 * e + 5))},
@@ -378,10 +388,10 @@ def test_the_search_row_is_read_from_its_records_and_its_gain_is_paired_by_seed(
         for e in range(3)
     ]
     row = beyond.search_row(ensembles, "cpu")
-    assert calls == [0, 0, 0, 1, 1, 1] and row["selected_on"] == beyond.VALIDATION_SEED
+    assert calls == [0, 0, 0, 1, 1, 1] and row["selected_on"] == beyond_runs.VALIDATION_SEED
     assert row["mean"] == 10.0 and row["validation_mean"] == 11.0 and row["seeds"] == 3
     assert row["train_seconds"] == 300.0 and row["students_selected_on"] == 0
-    search = beyond.SEARCH
+    search = beyond_runs.SEARCH
     assert row["evaluate"].endswith(
         f"policy.search_weight={search.search_weight:g} policy.horizon={search.horizon} "
         f"policy.distance_cost={search.distance_cost:g}"
@@ -405,9 +415,9 @@ def test_the_expert_row_is_chosen_on_validation_and_names_its_shipped_weights(
     evaluate.py overrides of its shipped ensemble."""
     import json
 
-    from rl_mapping.experiments import beyond
+    from rl_mapping.experiments import beyond, beyond_runs
 
-    monkeypatch.setattr(beyond, "COMMITTED", tmp_path)
+    monkeypatch.setattr(beyond_runs, "COMMITTED", tmp_path)
     experts = []
     for e in range(3):
         record = tmp_path / "runs" / "dart_search_ensemble" / f"seed{e}" / "eval_validation.json"
@@ -426,18 +436,18 @@ def test_the_expert_row_is_chosen_on_validation_and_names_its_shipped_weights(
         )
     row = beyond.expert_row(experts, "cpu")
     assert row["approach"] == "dart_search_ensemble" and row["signal"] == "imitation+search"
-    assert row["selected_on"] == beyond.VALIDATION_SEED and row["students_selected_on"] == 0
+    assert row["selected_on"] == beyond_runs.VALIDATION_SEED and row["students_selected_on"] == 0
     assert row["mean"] == 11.0 and row["validation_mean"] == 21.0 and row["seeds"] == 3
     assert row["train_seconds"] == 300.0
     assert "policy.path=models/dart_search_ensemble/seed0" in row["evaluate"]
 
 
 def test_the_beyond_pages_are_their_table():
-    """results/beyond/table.md and summary.md (README's paragraph) are beyond_pages' rendering of
+    """results/beyond/table.md and summary.md (README's paragraph) are beyond.py's rendering of
     table.json: no figure on them is typed by hand."""
     import json
 
-    from rl_mapping.experiments.beyond_pages import summary_markdown, table_markdown
+    from rl_mapping.experiments.beyond import summary_markdown, table_markdown
 
     root = MODELS.parent / "results" / "beyond"
     table = json.loads((root / "table.json").read_text())

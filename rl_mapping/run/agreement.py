@@ -1,6 +1,6 @@
 """Where an imitating student and its teacher part ways (ours; a diagnostic for algo=dagger).
 
-`python -m rl_mapping.experiments.agreement <run dir> <teacher> [--flyer teacher|student|greedy]
+`python -m rl_mapping.run.agreement <run dir> <teacher> [--flyer teacher|student|greedy]
 [--maps 64] [env keys as key=value]` flies held-out maps with the teacher or the student at
 the controls and reports, each step, whether the student's most likely move is the teacher's
 label there: in all, in the first 10 steps, where the teacher goes straight on (its label is

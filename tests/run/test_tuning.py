@@ -1,10 +1,9 @@
-"""rl_mapping/experiments/tuning.py: grids, the choice on validation maps, and the tables
+"""rl_mapping/run/tuning.py: grids, the choice on validation maps, and the tables
 reading what was chosen."""
 
 import json
 
-from rl_mapping.experiments import tuning
-from rl_mapping.run import planners
+from rl_mapping.run import planners, tuning
 
 
 def test_grid_points_in_spec_order():

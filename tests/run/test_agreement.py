@@ -1,4 +1,4 @@
-"""experiments/agreement.py: how often two policies choose the same move, and its refusals."""
+"""run/agreement.py: how often two policies choose the same move, and its refusals."""
 
 import subprocess
 import sys
@@ -7,9 +7,9 @@ import pytest
 import torch
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.experiments.agreement import agreement, main, parse_env
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.run.agreement import agreement, main, parse_env
 from tests.helpers import ROOT
 
 
@@ -82,6 +82,6 @@ def test_agreement_refuses_an_unknown_flyer_and_env_key():
     ],
 )
 def test_agreement_refuses_in_one_line(args, key):
-    proc = run("-m", "rl_mapping.experiments.agreement", *args)
+    proc = run("-m", "rl_mapping.run.agreement", *args)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
     assert key in proc.stderr.strip().splitlines()[-1]

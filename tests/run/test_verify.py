@@ -5,9 +5,9 @@ import json
 import pytest
 
 from rl_mapping.config import EnvConfig
-from rl_mapping.experiments import verify
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
+from rl_mapping.run import verify
 
 
 def write_results(folder, learned: bool):
