@@ -63,7 +63,7 @@ reproduce-table: install
 	$(if $(filter 1,$(PUBLISH)),$(PY) -m scripts.readme)
 
 verify: install  # Table 1 checked map for map on its first MAPS held-out maps (~3 min at 200)
-	$(PY) -m rl_mapping.experiments.verify --maps $(MAPS)
+	$(PY) -m rl_mapping.run.verify --maps $(MAPS)
 
 # The paper profile's learned runs, one process per architecture side by side (one thread
 # each: on 2 cores this beats one process after the other); resumable, and
@@ -78,10 +78,11 @@ train-paper: install  # fails if either process fails (e.g. stopped: resumable)
 train-rl: install
 	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reward --train-seed {}
 
-# The settings profile's seeds (conf/experiment/ppo_maze.yaml, ppo_range.yaml), two processes
-# at a time with one thread each.
+# The settings profile's seeds (each setting's first recipe in conf/table/settings.yaml; SETTINGS
+# picks some, e.g. SETTINGS="drones2"), two processes at a time with one thread each; resumable.
+SETTINGS ?= $(shell sed -n 's/^  \([a-z0-9_]*\):$$/\1/p' conf/table/settings.yaml)
 train-settings: install
-	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do echo "maze $$i"; echo "range $$i"; done | \
+	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do for s in $(SETTINGS); do echo "$$s $$i"; done; done | \
 	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.settings --setting $$0 --train-seed $$1'
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
@@ -99,5 +100,5 @@ clean:
 # The planners' settings chosen on each setting's validation maps (conf/table/tuning.yaml),
 # two settings at a time with one thread each: results/tuning/<setting>.json and README.md.
 tune: install
-	echo paper maze range drones2 drones4 | tr ' ' '\n' | xargs -P 2 -I{} $(PY) -m rl_mapping.experiments.tuning --setting {}
-	$(PY) -m rl_mapping.experiments.tuning --render
+	echo paper maze range drones2 drones4 | tr ' ' '\n' | xargs -P 2 -I{} $(PY) -m rl_mapping.run.tuning --setting {}
+	$(PY) -m rl_mapping.run.tuning --render
