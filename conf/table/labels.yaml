@@ -5,6 +5,7 @@ labels:
   resnet: "ResNet"
   cnn: "CNN-MLP"
   mlp: "MLP"
+  ppo_round_two: "PPO from reward alone, round two (the rl and settings tables; ours)"
   myopic: "Myopic"
   infogain: "Info gain (exact, ours)"
   frontier_classic: "Frontier, first rule (Yamauchi, ours)"

@@ -107,7 +107,7 @@ def multiagent_claims(results: Path = RESULTS) -> list[str]:
         rows = [
             {"approach": name, **cells[i], "signal": "learned" if name == "mlp" else "hand-made"}
             for name, cells in record["rows"].items()
-            if cells[i] is not None
+            if cells[i] is not None and name != "ppo_round_two"  # claimed in its own table
         ]
         learned = [r for r in rows if r["approach"] == "mlp"]
         if learned:

@@ -26,8 +26,9 @@ from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import PLANNERS as TUNABLE
 from rl_mapping.run.planners import planners_for
-from rl_mapping.runinfo import provenance, read_json, short_revision, write_json
+from rl_mapping.runinfo import REPO, provenance, read_json, short_revision, write_json
 
+RESULTS = REPO / "results"
 SENSOR_ENVS = {
     "local": EnvConfig(),  # the paper's env
     "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
@@ -46,6 +47,29 @@ PLANNERS = (
     "random",
 )
 SETTING_OF = {1: "paper", 2: "drones2", 4: "drones4"}  # conf/table/tuning.yaml
+
+
+# The round-two rows (PPO from reward alone, 3 seeds, chosen on validation maps) of the tables
+# that have a setting with D drones: each D's cell is that table's selected learned row.
+ROUND_TWO = {1: ("rl", "paper"), 2: ("settings", "drones2")}
+
+
+def round_two_cells(agents: list[int], results: Path = RESULTS) -> list[dict | None]:
+    """Each D's round-two cell from the committed table of its setting (None: no such row)."""
+    cells: list[dict | None] = []
+    for d in agents:
+        table, setting = ROUND_TWO.get(d, (None, None))
+        path = results / str(table) / "table.json"
+        rows = read_json(path)["rows"] if table and path.is_file() else []
+        learned = [r for r in rows if r.get("setting") == setting and r["signal"] != "hand-made"]
+        row = learned[0] if learned else None
+        cells.append(
+            {k: row[k] for k in ("mean", "std", "ci95", "coverage", "approach", "seeds", "maps")}
+            | {"table": f"results/{table}/table.json"}
+            if row
+            else None
+        )
+    return cells
 
 
 def team_app(env: EnvConfig, args, device: str) -> TrainApp:
@@ -91,10 +115,25 @@ def table_markdown(table: dict) -> str:
     )
     source = meta.get("learned_from")
     if source:
+        kept = meta.get("planners_from")
+        planners = (
+            f"the planners' are kept from the record of git {short_revision(kept['git'])} "
+            f"({kept['date']}), each at the options its D's validation grid chose"
+            if kept
+            else "the planners ran anew, each at the options its D's validation grid chose"
+        )
         learned += (
             f" The MLP rows (the paper-era comparison) are kept from {source['file']} (git "
-            f"{short_revision(source['git'])}, {source['date']}), not re-run; the planners ran "
-            "anew, each at the options its D's validation grid chose (results/tuning/)."
+            f"{short_revision(source['git'])}, {source['date']}), not re-run; {planners} "
+            "(results/tuning/)."
+        )
+    team = [c for c in table["rows"].get("ppo_round_two", []) if c]
+    if team:
+        learned += (
+            " Round two: PPO from reward alone (parameter sharing, each drone on its own view, "
+            "the others as a channel), each D's row the selected one of "
+            + ", ".join(f"{c['table']} ({c['seeds']} seeds, {c['maps']} maps)" for c in team)
+            + ", where its training and choices are."
         )
     learned += (
         " With D > 1 the sweep splits its lanes between the drones (sweeps.team_lanes) and the "
@@ -184,6 +223,11 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
                 train_seconds.append(kept["meta"]["train_seconds"][i])
                 snapshots[d] = kept["snapshots"].get(str(d), {})
                 continue
+            if name != "mlp" and kept is not None and args.keep_planners:  # as recorded
+                i = kept["meta"]["agents"].index(d)
+                rows[name].append(kept["rows"][name][i])
+                curves[name].append(kept["entropy_curves"][name][i])
+                continue
             if name == "mlp":
                 # run dirs keep their first names (k: drones), so cached runs are reused
                 result = app_run(team_app(env, args, device), root, f"mlp-{env.sensor}-k{d}")
@@ -202,7 +246,7 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
     return rows, curves, train_seconds, snapshots
 
 
-def main() -> None:
+def parse_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sensor", default="local", choices=sorted(SENSOR_ENVS))
     parser.add_argument("--agents", type=int, nargs="+", default=[1, 2, 4])
@@ -221,9 +265,22 @@ def main() -> None:
         help="with --episodes 0: the MLP rows of this earlier record (e.g. results/"
         "multiagent.json), kept as they were and labelled so, beside planners run anew",
     )
+    parser.add_argument(
+        "--keep-planners",
+        action="store_true",
+        help="with --keep-learned: the planner rows of that record too (a page re-drawn with the "
+        "round-two rows of the committed tables, nothing evaluated)",
+    )
     args = parser.parse_args()
+    if args.keep_planners and not args.keep_learned:
+        raise SystemExit("--keep-planners needs --keep-learned FILE (the record they come from)")
     if min(args.agents) < 1 or args.episodes < 0 or min(args.maps, args.snapshot_maps) < 1:
         raise SystemExit("--agents must be >= 1, --episodes >= 0, --maps and --snapshot-maps >= 1")
+    return args
+
+
+def main() -> None:
+    args = parse_args()
     start = time.perf_counter()
     device = resolve_device(args.device)
     root, out = Path(args.root), Path(args.out)
@@ -236,6 +293,9 @@ def main() -> None:
     if args.episodes == 0 and kept is None:
         names.remove("mlp")
     rows, curves, train_seconds, snapshots = run_counts(args, names, kept, device, root, base)
+    if args.sensor == "local":  # the round-two rows of the tables with a setting for each D
+        rows = {"ppo_round_two": round_two_cells(args.agents), **rows}
+        curves["ppo_round_two"] = [None for _ in args.agents]
     if "mlp" not in names:
         train_seconds = [0.0 for _ in args.agents]
     if kept is not None and [d for d in args.agents if d not in kept["meta"]["agents"]]:
@@ -251,9 +311,17 @@ def main() -> None:
         "turning by 30°, occluded by buildings)."
     )
     meta = {
+        # a record that kept its rows from an earlier one names that one
         "learned_from": (
-            {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
+            kept["meta"].get("learned_from")
+            or {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
             if kept
+            else None
+        ),
+        "planners_from": (
+            kept["meta"].get("planners_from")
+            or {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
+            if kept and args.keep_planners
             else None
         ),
         "planner_options": {

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from rl_mapping import checkpoint
-from rl_mapping.config import ALL_ALGO_DEFAULTS, EnvConfig, TrainApp
+from rl_mapping.compose import validate
+from rl_mapping.config import ALL_ALGO_DEFAULTS, ConfigError, EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.hardware import resolve_device
 from rl_mapping.policies.evaluation import evaluate
@@ -53,11 +54,19 @@ def run_key(app: TrainApp) -> dict:
     }
 
 
-def app_run(app: TrainApp, root: Path, name: str) -> dict:
-    """Train and evaluate `app` in `root/<name>-<config hash>`, or reuse that finished run;
-    an interrupted A2C run resumes from its last checkpoint."""
+# Where `python train.py` puts a run by default (conf/config.yaml's hydra.run.dir): a finished
+# run there of the same config is the table's too (`adopted`).
+TRAIN_RUNS = Path("outputs/train")
+
+
+def app_run(app: TrainApp, root: Path, name: str, train_runs_root: Path = TRAIN_RUNS) -> dict:
+    """Train and evaluate `app` in `root/<name>-<config hash>`, or reuse that finished run or
+    a finished `python train.py` run of the same config (`adopted`); an interrupted run
+    resumes from its last checkpoint."""
     run_dir = root / f"{name}-{config_hash(run_key(app))}"
     result = finished(run_dir)
+    if result is None and not checkpoint.candidates(run_dir):
+        result, run_dir = adopted(app, train_runs_root) or (None, run_dir)
     if result is None:
         resume = bool(checkpoint.candidates(run_dir))
         app = replace(app, train=replace(app.train, resume=resume))
@@ -73,6 +82,22 @@ def finished(run_dir: Path) -> dict | None:
     if done.is_file() and (run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL).is_file():
         print(f"reusing {run_dir}")
         return json.loads(done.read_text())
+    return None
+
+
+def adopted(app: TrainApp, train_runs_root: Path = TRAIN_RUNS) -> tuple[dict, Path] | None:
+    """A finished run of `python train.py` (under outputs/train/<arch>/seed<s>/) whose recorded
+    config has `app`'s run key: e.g. `python train.py +experiment=ppo_drones2 seed=2` is the run
+    `make reproduce-table PROFILE=settings TRAIN=1` would make, so the table reuses it."""
+    want = config_hash(run_key(app))
+    for record in sorted((train_runs_root / app.arch.name / f"seed{app.seed}").glob("*/eval.json")):
+        try:
+            config = json.loads(record.read_text())["config"]
+            theirs = config_hash(run_key(validate(config, TrainApp)))
+        except (OSError, ValueError, KeyError, TypeError, ConfigError):
+            continue  # a run of an older schema, or not a training record
+        if theirs == want and (result := finished(record.parent)) is not None:
+            return result, record.parent
     return None
 
 

@@ -158,3 +158,37 @@ def test_the_team_run_is_the_paper_profile_run_it_was_so_cached_runs_are_found()
     env, args = EnvConfig(num_agents=2), Namespace(episodes=48, maps=30, num_envs=16)
     budget = Budget(args.episodes, args.maps, num_envs=args.num_envs)
     assert team_app(env, args, "cpu") == budget_app("mlp", 0, budget, "cpu", env)
+
+
+def test_the_round_two_cells_are_the_selected_learned_rows_of_each_settings_table(tmp_path):
+    """D = 1 reads results/rl/table.json, D = 2 the settings table's drones2 rows: the first
+    learned row of the setting (the selected one), never a planner's; no table, no cell."""
+    import json
+
+    from rl_mapping.experiments.multiagent import round_two_cells
+
+    def row(setting, approach, signal, mean):
+        return {
+            "setting": setting,
+            "approach": approach,
+            "signal": signal,
+            "mean": mean,
+            "std": 1.0,
+            "ci95": [mean - 1, mean + 1],
+            "coverage": 0.9,
+            "seeds": 3,
+            "maps": 1000,
+        }
+
+    (tmp_path / "settings").mkdir()
+    rows = [
+        row("maze", "ppo_maze_v2", "reward", 150.0),
+        row("drones2", "sweep_carry_on", "hand-made", 415.0),
+        row("drones2", "ppo_drones2_t0.6", "reward", 400.0),
+        row("drones2", "ppo_drones2", "reward", 399.0),
+    ]
+    (tmp_path / "settings" / "table.json").write_text(json.dumps({"rows": rows}))
+    one, two, four = round_two_cells([1, 2, 4], tmp_path)
+    assert one is None and four is None  # no rl table here; no setting with 4 drones
+    assert two["approach"] == "ppo_drones2_t0.6" and two["mean"] == 400.0
+    assert two["table"] == "results/settings/table.json"
