@@ -23,6 +23,14 @@ settings:
           γ 0.999, 60-step rollouts, egocentric net over 15×15 at 1, 3 and 7 cells (ours)"
     description: "the range sensor (`env.sensor=range env.num_actions=6`: 5 cells, 90°,
       occluded, turning by 30°) on the paper's prior, one drone"
+  drones2:
+    recipes:
+      ppo_drones2:
+        label: "PPO from reward alone, two drones sharing one belief and one policy, round two:
+          the limit terminal, γ 0.999, 60-step rollouts, egocentric net over 15×15 at 1, 3 and
+          7 cells, the other drone as a channel (ours)"
+    description: "two drones (`env.num_agents=2`) sharing one belief, the paper's prior and
+      local sensor, each taking 300 steps; the team return is the shared belief's entropy drop"
 # Sampling temperatures tried on the validation maps beside π itself and greedy
 # (policy.temperature), as the rl table does; only the best is read on the test maps.
 temperatures: [0.6]

@@ -55,14 +55,15 @@ ROUND_TWO = {1: ("rl", "paper"), 2: ("settings", "drones2")}
 
 
 def round_two_cells(agents: list[int], results: Path = RESULTS) -> list[dict | None]:
-    """Each D's round-two cell from the committed table of its setting (None: no such row)."""
+    """Each D's round-two cell from the committed table of its setting: the row chosen on the
+    validation maps (the first learned row where none is marked; None: no such table)."""
     cells: list[dict | None] = []
     for d in agents:
         table, setting = ROUND_TWO.get(d, (None, None))
         path = results / str(table) / "table.json"
         rows = read_json(path)["rows"] if table and path.is_file() else []
         learned = [r for r in rows if r.get("setting") == setting and r["signal"] != "hand-made"]
-        row = learned[0] if learned else None
+        row = next((r for r in learned if r.get("selected")), learned[0]) if learned else None
         cells.append(
             {k: row[k] for k in ("mean", "std", "ci95", "coverage", "approach", "seeds", "maps")}
             | {"table": f"results/{table}/table.json"}

@@ -1,11 +1,13 @@
 """`make reproduce-table PROFILE=settings`: agents trained where hand-design is hard.
 
-Two settings, each a recipe in conf/experiment/: Prim's mazes with the local sensor
-(`ppo_maze`) and the occluded, turning range sensor on the paper's prior (`ppo_range`), one
-drone each, trained by reward alone (the reward-only recipe, `ppo_reward`, moved into the
-setting). Every choice was read off the setting's validation maps (`train.eval_seed`); the
-test maps (eval.seed 0 of that setting) are read once per final row. Every hand-made policy is
-run in each setting; one built for the local sensor says so in its row.
+Each setting of conf/table/settings.yaml is a recipe in conf/experiment/ trained by reward
+alone (the round-two recipe, `ppo_reward_v2`, moved into the setting): Prim's mazes with the
+local sensor (`ppo_maze_v2`), the occluded, turning range sensor on the paper's prior
+(`ppo_range_v2`), and two drones sharing one belief and one policy (`ppo_drones2`). Every
+choice was read off the setting's validation maps (`train.eval_seed`); the test maps (eval.seed
+0 of that setting) are read once per final row. Every hand-made policy is run in each setting
+at the options its validation grid chose there (conf/table/tuning.yaml); one built for the
+local sensor or for one drone says so in its row.
 
 TRAIN=1 trains `--seeds` seeds per setting (cached, resumed when interrupted; `make
 train-settings` trains them two processes at a time), TRAIN=0 evaluates the shipped agents

@@ -65,17 +65,19 @@ def test_profile_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
 
 
 def test_each_setting_round_two_recipe_is_the_round_two_recipe_moved_into_its_setting():
-    """ppo_maze_v2 / ppo_range_v2 are conf/experiment/ppo_reward_v2.yaml with the setting's
-    env (and its own length); each heads its setting, the first recipe beside it."""
+    """ppo_maze_v2 / ppo_range_v2 / ppo_drones2 are conf/experiment/ppo_reward_v2.yaml with the
+    setting's env (and its own length); each heads its setting."""
     base = recipe("ppo_reward_v2")
-    maze, ranged = recipe("ppo_maze_v2"), recipe("ppo_range_v2")
+    maze, ranged, team = recipe("ppo_maze_v2"), recipe("ppo_range_v2"), recipe("ppo_drones2")
     assert maze.env == settings.replace(base.env, map="prims")
     assert ranged.env == settings.replace(base.env, sensor="range", num_actions=6)
-    for app in (maze, ranged):
+    assert team.env == settings.replace(base.env, num_agents=2)
+    for app in (maze, ranged, team):
         assert app.algo == base.algo and app.arch == base.arch
         assert settings.replace(app.train, episodes=base.train.episodes) == base.train
     assert [[s.recipe for s in v] for v in settings.STUDIES.values()] == [
         ["ppo_maze_v2"],
         ["ppo_range_v2"],
+        ["ppo_drones2"],
     ]
     assert settings.SETTINGS["maze"].committed == settings.COMMITTED / "maze" / "ppo_maze_v2"
