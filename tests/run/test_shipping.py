@@ -333,6 +333,7 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_range": ("range", "range/runs"),
     "ppo_maze_v2": ("maze", "maze/ppo_maze_v2/runs"),
     "ppo_range_v2": ("range", "range/ppo_range_v2/runs"),
+    "ppo_drones2": ("drones2", "drones2/ppo_drones2/runs"),
 }
 
 
