@@ -90,8 +90,9 @@ ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h
 	$(PY) -m scripts.readme
 
 # EPISODES=0 KEEP=results/multiagent.json: the planners anew beside the MLP rows of that record
+# (KEEP_PLANNERS=1: its planner rows too, the page re-drawn with the tables' round-two rows)
 multiagent: install
-	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES) $(if $(KEEP),--keep-learned $(KEEP))
+	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES) $(if $(KEEP),--keep-learned $(KEEP)) $(if $(KEEP_PLANNERS),--keep-planners)
 	$(PY) -m scripts.readme
 
 clean:
