@@ -59,7 +59,7 @@ bench: install  # ~15 min on an idle machine; SLICE=10000 also times a train-pap
 # Writes outputs/tables/<profile>/; PUBLISH=1 (a maintainer's flag) rewrites the committed
 # pages in results/ and the README's generated blocks instead.
 reproduce-table: install
-	$(PY) -m rl_mapping.experiments.reproduce --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP) --publish $(PUBLISH)
+	$(PY) -m rl_mapping.experiments --profile $(PROFILE) $(if $(SEEDS),--seeds $(SEEDS)) --train $(TRAIN) --maze $(MAZE) --ship $(SHIP) --publish $(PUBLISH)
 	$(if $(filter 1,$(PUBLISH)),$(PY) -m scripts.readme)
 
 verify: install  # Table 1 checked map for map on its first MAPS held-out maps (~3 min at 200)
@@ -69,8 +69,8 @@ verify: install  # Table 1 checked map for map on its first MAPS held-out maps (
 # each: on 2 cores this beats one process after the other); resumable, and
 # `make reproduce-table` reuses what they finished.
 train-paper: install  # fails if either process fails (e.g. stopped: resumable)
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
-	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reproduce --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only mlp & mlp=$$!; \
+	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
 	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
 # The rl profile's seeds (conf/experiment/ppo_reward_v2.yaml), two processes at a time with one

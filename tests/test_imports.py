@@ -119,3 +119,29 @@ def test_the_architecture_picture_names_every_module():
         p.name for p in MODULES.values() if p.name not in picture and p.stem not in picture
     )
     assert not missing, f"add {missing} to README's architecture picture"
+
+
+PROFILES = ("reproduce", "reward", "settings", "beyond", "ablations", "multiagent")
+
+
+def test_the_profiles_are_siblings_and_the_tables_import_chain_is_short():
+    """No profile module imports another (the table command, experiments/__main__.py, imports
+    them all), and no import chain inside experiments/ is longer than 3 edges."""
+    inside = {
+        name: {d for d in imports_of(path) if d.startswith("experiments.")}
+        for name, path in MODULES.items()
+        if name.startswith("experiments.")
+    }
+    crossing = [
+        f"{name} → {dep}"
+        for name, deps in inside.items()
+        if name.split(".")[1] in PROFILES
+        for dep in deps
+        if dep.split(".")[1] in PROFILES
+    ]
+    assert not crossing, crossing
+
+    def depth(module: str) -> int:
+        return max((1 + depth(d) for d in inside.get(module, ())), default=0)
+
+    assert max(map(depth, inside)) <= 3

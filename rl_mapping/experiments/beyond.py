@@ -61,7 +61,6 @@ from rl_mapping.experiments.beyond_runs import (
     ship_students,
     validation_result,
 )
-from rl_mapping.experiments.figures import plot_beyond_curves
 from rl_mapping.experiments.study import (
     PAPER_MARKS,
     PLANNERS,
@@ -371,3 +370,38 @@ def summary_markdown(table: dict) -> str:
         f"Reproduce a seed of the first row from its shipped weights: `{timed['evaluate']}` "
         "(add eval.seed=… for maps of your own).\n"
     )
+
+
+def plot_beyond_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
+    """Each student's 200-map held-out curve against training wall-clock and episodes, with
+    the ensemble's 1000-map mean (red) and every planner's (black) as levels (PROFILE=beyond)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for i, run in enumerate(runs):
+        evals = run["evals"]
+        for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
+            x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
+            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
+    planners = [r for r in rows if r["signal"] == "hand-made" and "mean" in r]
+    for r, style in zip(planners, styles, strict=False):
+        for ax in axes:
+            ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
+    for r in rows:
+        if r["approach"] == "dart_ensemble":
+            for ax in axes:
+                ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
+    axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
+    axes[1].set_xlabel("training episodes")
+    axes[0].set_ylabel("held-out return (200 maps, nats)")
+    axes[1].legend(fontsize=6, loc="lower right")
+    fig.suptitle("DART students (carry-on sweep, egocentric net): held-out return during training")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -5,25 +5,24 @@ them and the baselines on the same held-out maps, and writes results/table.md, t
 learning_curves.png, environment.png and rollout.gif, all generated from the runs' JSON.
 Finished runs are reused (rl_mapping.run.cache): a run dir is named by a hash of its
 config and skipped when its eval.json exists; an interrupted run resumes from its last
-checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures in
-rl_mapping.experiments.figures.
+checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures
+here. The command line of every table is rl_mapping/experiments/__main__.py.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.figures import plot_environment, plot_learning_curves
 from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
-from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
@@ -49,8 +48,6 @@ BASELINE_NAMES = (  # Table 1's planner rows: keys of planners.PLANNERS, at the 
     "infogain",
     "random",
 )
-PROFILES = ["paper", "quick", "smoke", "beyond", "rl", "settings"]
-DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3, "settings": 3}
 
 
 @dataclass(frozen=True)
@@ -73,7 +70,8 @@ def profile_budgets(profile: str, device: str) -> dict[str, Budget]:
         budgets = {a: Budget(**b) for a, b in spec["budgets"][profile].items() if a != "cpu"}
         cpu = spec["budgets"][profile].get("cpu", {})
     else:
-        raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {PROFILES}")
+        allowed = ["paper", *spec["budgets"]]
+        raise SystemExit(f"PROFILE={profile!r} is not allowed: choose one of {allowed}")
     return budgets if gpu else {**budgets, **{a: Budget(**b) for a, b in cpu.items()}}
 
 
@@ -160,77 +158,6 @@ def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) 
     return {"meta": {"header": header}, "rows": rows}
 
 
-def parse_args() -> argparse.Namespace:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--profile", default="paper", choices=PROFILES)
-    parser.add_argument(
-        "--seeds", type=int, default=None, help="training seeds (default: 3 paper/beyond, else 1)"
-    )
-    parser.add_argument(
-        "--train", type=int, default=1, choices=(0, 1), help="0: use the shipped checkpoints"
-    )
-    parser.add_argument("--device", default="auto")
-    parser.add_argument(
-        "--out",
-        default=None,
-        help="default: outputs/tables/<profile>; with --publish 1 the committed pages, "
-        "results (paper) or results/<profile>",
-    )
-    parser.add_argument(
-        "--publish",
-        type=int,
-        default=0,
-        choices=(0, 1),
-        help="1: rewrite the committed pages in results/ (a maintainer's flag, PUBLISH=1)",
-    )
-    parser.add_argument("--root", default="outputs/reproduce")
-    parser.add_argument(
-        "--maze", type=int, default=0, choices=(0, 1), help="1: add the maze-prior table"
-    )
-    parser.add_argument(
-        "--ship",
-        type=int,
-        default=0,
-        choices=(0, 1),
-        help="1: export the trained runs' weights and eval.json to models/<arch>/seed<s>/ "
-        "(what --train 0 evaluates); paper and beyond profiles only",
-    )
-    parser.add_argument(
-        "--train-only",
-        default=None,
-        choices=TABLE_ARCHS,
-        help="train (or finish) this architecture's seeds into the run cache and stop, writing "
-        "no table: `make train-paper` runs one such process per architecture side by side",
-    )
-    args = parser.parse_args()
-    if args.out is None:
-        committed = "results" if args.profile == "paper" else f"results/{args.profile}"
-        args.out = committed if args.publish else f"outputs/tables/{args.profile}"
-    if args.seeds is None:
-        args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
-    if args.seeds < 1:
-        raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
-    own = ("beyond", "rl", "settings")  # profiles with their own tables and recipes
-    if args.maze and args.profile in own:
-        raise SystemExit(
-            f"MAZE=1 with PROFILE={args.profile} is not allowed: the maze-prior table is Table "
-            "1's (PROFILE=paper|quick|smoke); PROFILE=settings has the maze setting"
-        )
-    if args.train_only and args.profile in own:
-        raise SystemExit(
-            f"--train-only {args.train_only} with --profile {args.profile} is not allowed: it "
-            "trains Table 1's architectures (paper|quick|smoke); train a recipe's seed with "
-            "`python train.py +experiment=<recipe> seed=S`"
-        )
-    if args.ship and (args.profile not in ("paper", "beyond", "rl", "settings") or not args.train):
-        raise SystemExit(
-            f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
-            "models/ ships the paper, beyond, rl and settings profiles' trained runs "
-            "(PROFILE=paper|beyond|rl|settings TRAIN=1)"
-        )
-    return args
-
-
 def arch_rows(args, device: str, root: Path) -> tuple[dict[str, list[dict]], list[dict]]:
     """Each architecture's runs (trained, reused or shipped) and its row, or a "not run" row
     saying why. → (runs by arch, rows)."""
@@ -287,6 +214,96 @@ def verdict(rows: list[dict], myopic: dict) -> tuple[dict | None, str | None]:
     )
 
 
+def gaussian_smooth(y: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian-kernel smoothing (as the paper's Figure 3), renormalised at the edges."""
+    if len(y) == 0:
+        return y
+    radius = int(3 * sigma)
+    x = np.arange(-radius, radius + 1)
+    kernel = np.exp(-0.5 * (x / sigma) ** 2)
+    window = slice(radius, radius + len(y))  # "full" convolution, centred back onto y
+    num = np.convolve(y, kernel)[window]
+    den = np.convolve(np.ones_like(y), kernel)[window]
+    return num / den
+
+
+def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    for arch, arch_runs in runs.items():
+        for i, run in enumerate(arch_runs):
+            returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
+            y = np.asarray(returns["returns"], dtype=float)
+            label = LABELS[arch] if i == 0 else None
+            color = {"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch]
+            ax.plot(
+                np.arange(1, len(y) + 1),
+                gaussian_smooth(y, 50),
+                label=label,
+                color=color,
+                alpha=0.9,
+            )
+            evals = run.get("evals") or []  # the held-out curve (train.eval_every), if recorded
+            ax.plot(
+                [e["episode"] for e in evals],
+                [e["return"] for e in evals],
+                "o",
+                color=color,
+                ms=3.5,
+                mec="k",
+                mew=0.4,
+                label=f"{LABELS[arch]}, held-out evaluations" if evals and i == 0 else None,
+            )
+    for name, style in (("myopic", "--"), ("random", ":")):
+        ax.axhline(
+            baselines[name]["mean"],
+            color="k",
+            ls=style,
+            lw=1,
+            label=f"{LABELS[name]} (held-out mean)",
+        )
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("episode return (entropy drop, nats)")
+    ax.set_title("Training returns (smoothed, σ = 50 episodes); dots: held-out evaluations")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    img = frames[step]
+    half = (img.shape[1] - 10) // 2
+    fig, axes = plt.subplots(1, 2, figsize=(8, 4.2))
+    axes[0].imshow(img[:, :half])
+    axes[0].set_title("true map (buildings gray, drone pink)")
+    axes[1].imshow(img[:, -half:])
+    axes[1].set_title(f"belief after {step} steps")
+    for ax in axes:
+        ax.set_xticks([])
+        ax.set_yticks([])
+    # the belief's colours: probability p drawn as green = p (black: known free)
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import LinearSegmentedColormap
+
+    greens = LinearSegmentedColormap.from_list("belief", [(0, 0, 0), (0, 1, 0)])
+    bar = fig.colorbar(ScalarMappable(cmap=greens), ax=axes[1], fraction=0.046, pad=0.04)
+    bar.set_label("occupancy probability (0.5: unknown)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool) -> str:
     """learning_curves.png (trained runs), environment.png and rollout.gif of the best learned
     agent (myopic if none). → who the rollout shows."""
@@ -303,25 +320,10 @@ def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool
     return who
 
 
-def main(args=None) -> None:
-    args = args or parse_args()
+def main(args, device: str) -> None:
+    """Table 1 in `args.profile`'s budgets (paper, quick, smoke): train or load the shipped
+    agents, evaluate them beside the planners, write the table, its figures and rollout."""
     start = time.perf_counter()
-    device = resolve_device(args.device)
-    if args.profile == "beyond":
-        from rl_mapping.experiments import beyond
-
-        beyond.main(args, device)
-        return
-    if args.profile == "rl":
-        from rl_mapping.experiments import reward
-
-        reward.main(args, device)
-        return
-    if args.profile == "settings":
-        from rl_mapping.experiments import settings
-
-        settings.main(args, device)
-        return
     root = Path(args.root) / args.profile
     if args.train_only:
         budget = profile_budgets(args.profile, device)[args.train_only]
@@ -378,45 +380,3 @@ def main(args=None) -> None:
     write_json(out / RETURNS_FILE, {"seed": 0, "maps": maps, "returns": planner_returns})
     print(table_markdown(table))
     print(f"wrote {out}/" + ("" if args.publish else " (PUBLISH=1 rewrites results/ instead)"))
-
-
-def announce(args) -> None:
-    """Before any work: what the command will do and how long its committed table took to
-    make (and where), with a note when this machine is busy."""
-    from rl_mapping.runinfo import REPO, busy_note, duration, read_json
-
-    committed = REPO / ("results" if args.profile == "paper" else f"results/{args.profile}")
-    what = "trains what is not cached, then evaluates" if args.train else "evaluates"
-    line = f"reproduce-table PROFILE={args.profile} TRAIN={args.train}: {what} every row"
-    line += f" into {args.out}"
-    table = committed / "table.json"
-    if table.is_file():
-        meta = read_json(table).get("meta", {})
-        if meta.get("wall_seconds"):
-            line += (
-                f"; the committed table took {duration(meta['wall_seconds'])} to make "
-                f"({meta.get('device', '?')}, {'trained' if meta.get('trained') else 'evaluated'}"
-                ", cached runs reused)"
-            )
-    print(line + busy_note() + "; Ctrl-C stops it, keeping every finished evaluation", flush=True)
-
-
-def remove_empty(folder: Path) -> None:
-    """An output folder a stopped command made and never wrote into is not left behind."""
-    try:
-        folder.rmdir()  # only if empty
-    except OSError:
-        pass
-
-
-if __name__ == "__main__":
-    from rl_mapping.run.runs import exit_codes
-
-    with exit_codes():  # a stop by signal: one line, exit 128 + signal, checkpoints kept
-        cli_args = parse_args()
-        announce(cli_args)
-        try:
-            main(cli_args)
-        except KeyboardInterrupt:
-            remove_empty(Path(cli_args.out))
-            raise

@@ -204,7 +204,6 @@ def end_game(
     mean, acting as the row acts) against the best planner on the same maps, as
     end_game.png, the curves in the table's meta and TensorBoard scalars (end_game/…, step t)
     in `root`/rl/end_game. → {"removed": {"agent": [T + 1], "<planner>": [T + 1]}, ...}."""
-    from rl_mapping.experiments.figures import plot_end_game
     from rl_mapping.learners.tb import Logger
 
     seed, temperature = app.train.eval_seed, selected["temperature"]
@@ -369,6 +368,33 @@ def lever_lines(runs: list[dict], levers: Path) -> list[str]:
     for path in [levers / AVERAGING, *sorted(levers.glob(f"*/{AVERAGING}"))]:
         lines += averaging_line(path, None if path.parent == levers else path.parent.name)
     return lines
+
+
+def plot_end_game(removed: dict[str, list[float]], path: Path, planner: str, maps: int, seed: int):
+    """Entropy removed by step t, the agent and the best planner on the same maps (top), and
+    the agent minus the planner (bottom: where it gains and where it gives back)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    (name, agent_removed), (_, hand_removed) = removed.items()
+    agent, hand = np.asarray(agent_removed), np.asarray(hand_removed)
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    top.plot(agent, color="C3", label=f"learned ({name})")
+    top.plot(hand, color="k", label=planner)
+    top.set_ylabel("entropy removed by step t (nats)")
+    top.legend(fontsize=7, loc="lower right")
+    bottom.plot(agent - hand, color="C3")
+    bottom.axhline(0, color="k", lw=0.8)
+    bottom.set_ylabel("learned − planner (nats)")
+    bottom.set_xlabel("step t")
+    top.set_title(f"End game on {maps} validation maps (eval.seed {seed})", fontsize=9)
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

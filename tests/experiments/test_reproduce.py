@@ -1,4 +1,5 @@
-"""make reproduce-table (experiments/reproduce.py) as a user runs it, and its switches."""
+"""make reproduce-table (experiments/__main__.py, Table 1 in experiments/reproduce.py) as a
+user runs it, its switches, and Table 1's figures."""
 
 import json
 import subprocess
@@ -17,7 +18,7 @@ def reproduce(tmp_path, *args):
     cmd = [
         sys.executable,
         "-m",
-        "rl_mapping.experiments.reproduce",
+        "rl_mapping.experiments",
         "--profile",
         "smoke",
         "--root",
@@ -123,20 +124,20 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
 def test_flags_a_profile_would_ignore_are_refused(monkeypatch, argv, message):
     import sys
 
-    from rl_mapping.experiments import reproduce
+    from rl_mapping.experiments import __main__ as command
 
     monkeypatch.setattr(sys, "argv", ["reproduce", *argv])
     with pytest.raises(SystemExit, match=message):
-        reproduce.parse_args()
+        command.parse_args()
 
 
 @pytest.mark.parametrize("flag", ["--train", "--maze", "--ship"])
 def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeypatch):
-    from rl_mapping.experiments import reproduce
+    from rl_mapping.experiments import __main__ as command
 
     monkeypatch.setattr(sys, "argv", ["reproduce", flag, "7"])
     with pytest.raises(SystemExit) as stop:
-        reproduce.parse_args()
+        command.parse_args()
     assert stop.value.code == 2 and "invalid choice" in capsys.readouterr().err
 
 
@@ -151,3 +152,32 @@ def test_profile_budgets_are_the_paper_tables_data_with_its_cpu_budgets_off_a_gp
     assert profile_budgets("paper", "cpu")["resnet"].episodes == 0
     with pytest.raises(SystemExit, match="'moon' is not allowed: choose one of"):
         profile_budgets("moon", "cpu")
+
+
+def test_gaussian_smoothing_keeps_constants_and_length():
+    from rl_mapping.experiments import reproduce
+
+    y = np.full(30, 5.0)
+    assert (
+        np.allclose(reproduce.gaussian_smooth(y, 50), 5.0)
+        and len(reproduce.gaussian_smooth(y, 50)) == 30
+    )
+    step = np.r_[np.zeros(200), np.ones(200)]
+    smooth = reproduce.gaussian_smooth(step, 10)
+    assert smooth[0] == 0 and smooth[-1] == 1 and 0.4 < smooth[200] < 0.6
+
+
+def test_learning_curves_draw_the_held_out_points(tmp_path):
+    """Training returns smoothed, each recorded held-out evaluation a dot on the same axes."""
+    from rl_mapping.experiments.reproduce import plot_learning_curves
+
+    runs = {}
+    for arch in ("mlp", "cnn"):
+        run_dir = tmp_path / arch
+        run_dir.mkdir()
+        (run_dir / "train_returns.json").write_text(json.dumps({"returns": list(range(300))}))
+        evals = [{"episode": 100, "return": 120.0}, {"episode": 200, "return": 150.0}]
+        runs[arch] = [{"run_dir": str(run_dir), "evals": evals}, {"run_dir": str(run_dir)}]
+    baselines = {"myopic": {"mean": 251.0}, "random": {"mean": 92.0}}
+    plot_learning_curves(runs, baselines, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").stat().st_size > 0

@@ -253,7 +253,7 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     curve (results/beyond/runs/dart/) and the table's rows, the ensemble's level among them."""
     import json
 
-    from rl_mapping.experiments import beyond_runs, figures
+    from rl_mapping.experiments import beyond, beyond_runs
 
     root = MODELS.parent / "results" / "beyond"
     runs = beyond_runs.recorded_runs(root / "runs" / "dart")
@@ -261,7 +261,7 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     first = ["dart_ensemble_timed_search", "dart_ensemble_search", "dart_ensemble"]
     assert [r["approach"] for r in rows[:4]] == [*first, "dart_search_ensemble"]
     assert all(r["evals"] for r in runs)
-    figures.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
+    beyond.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
 
