@@ -7,6 +7,7 @@ probability, the drone's cell free), the move is made on each, and
 The agent then acts by argmax Q, or samples from π(a|s) · exp((Q(a) − max Q) / τ).
 
     python -m research.lookahead_trial --seed 0 --maps 50      # validation maps (eval.seed 1)
+    python -m research.lookahead_trial --recipe ppo_reward_v2_long --maps 100   # round two
 """
 
 from __future__ import annotations
@@ -61,13 +62,14 @@ def lookahead_policy(net, samples: int, gamma: float, scale: float, tau: float |
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seed", type=int, default=0, help="models/ppo_reward/seed<s>")
+    parser.add_argument("--seed", type=int, default=0, help="models/<recipe>/seed<s>")
+    parser.add_argument("--recipe", default="ppo_reward", help="a shipped reward recipe")
     parser.add_argument("--maps", type=int, default=50)
     parser.add_argument("--samples", type=int, default=8, help="maps drawn per move")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    app = recipe("ppo_reward")
-    net, _, _ = load_agent(f"models/ppo_reward/seed{args.seed}", app.env, "cpu")
+    app = recipe(args.recipe)
+    net, _, _ = load_agent(f"models/{args.recipe}/seed{args.seed}", app.env, "cpu")
     gamma, scale = app.train.gamma, app.train.reward_scale
     trials = {
         "π (sampling)": agent_policy(net),
