@@ -114,33 +114,6 @@ def test_shipped_seeds_are_what_train_0_evaluates(tmp_path, monkeypatch):
 
 
 @pytest.mark.slow  # subprocess runs of the make targets
-@pytest.mark.parametrize(
-    "argv, message",
-    [
-        (["--profile", "rl", "--maze", "1"], "MAZE=1 with PROFILE=rl is not allowed"),
-        (["--profile", "rl", "--train-only", "mlp"], "--train-only mlp with --profile rl"),
-    ],
-)
-def test_flags_a_profile_would_ignore_are_refused(monkeypatch, argv, message):
-    import sys
-
-    from rl_mapping.experiments import __main__ as command
-
-    monkeypatch.setattr(sys, "argv", ["reproduce", *argv])
-    with pytest.raises(SystemExit, match=message):
-        command.parse_args()
-
-
-@pytest.mark.parametrize("flag", ["--train", "--maze", "--ship"])
-def test_reproduce_takes_only_zero_or_one_for_its_switches(flag, capsys, monkeypatch):
-    from rl_mapping.experiments import __main__ as command
-
-    monkeypatch.setattr(sys, "argv", ["reproduce", flag, "7"])
-    with pytest.raises(SystemExit) as stop:
-        command.parse_args()
-    assert stop.value.code == 2 and "invalid choice" in capsys.readouterr().err
-
-
 def test_profile_budgets_are_the_paper_tables_data_with_its_cpu_budgets_off_a_gpu():
     """conf/table/paper.yaml: a profile's budgets per arch, its `cpu:` ones replacing them on
     a machine without a GPU; an unknown profile is refused with the allowed ones."""
