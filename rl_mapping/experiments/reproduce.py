@@ -28,7 +28,7 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
-from rl_mapping.run.cache import app_run, baseline_run, batch_runs
+from rl_mapping.run.cache import baseline_run, batch_runs
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.shipping import ship, shipped_runs
@@ -91,21 +91,6 @@ def budget_app(arch: str, seed: int, budget: Budget, device: str, env: EnvConfig
     return TrainApp(
         env=env or EnvConfig(), arch=ArchConfig(name=arch), train=train, seed=seed, device=device
     )
-
-
-def arch_run(
-    arch: str,
-    seed: int,
-    budget: Budget,
-    device: str,
-    root: Path,
-    env: EnvConfig | None = None,
-    name: str | None = None,
-) -> dict:
-    """Train `arch` in `env` (default: the paper's) for the budget, evaluate it, or reuse the
-    finished run of the same config: run dirs are `<name>-<config hash>` under `root`."""
-    app = budget_app(arch, seed, budget, device, env)
-    return app_run(app, root, name or f"{arch}-seed{seed}")
 
 
 def maze_table(runs: dict[str, list[dict]], device: str, root: Path, maps: int) -> dict:
