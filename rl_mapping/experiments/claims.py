@@ -107,8 +107,8 @@ def multiagent_claims(results: Path = RESULTS) -> list[str]:
         rows = [
             {"approach": name, **cells[i], "signal": "learned" if name == "mlp" else "hand-made"}
             for name, cells in record["rows"].items()
-            if cells[i] is not None and name != "ppo_round_two"  # claimed in its own table
-        ]
+            if cells[i] is not None and "table" not in cells[i]  # a cell read from another
+        ]  # table (multiagent.round_two_cells) is claimed in that table's own sentence
         learned = [r for r in rows if r["approach"] == "mlp"]
         if learned:
             lines.append(

@@ -63,13 +63,12 @@ def round_two_cells(agents: list[int], results: Path = RESULTS) -> list[dict | N
         path = results / str(table) / "table.json"
         rows = read_json(path)["rows"] if table and path.is_file() else []
         learned = [r for r in rows if r.get("setting") == setting and r["signal"] != "hand-made"]
-        row = next((r for r in learned if r.get("selected")), learned[0]) if learned else None
-        cells.append(
-            {k: row[k] for k in ("mean", "std", "ci95", "coverage", "approach", "seeds", "maps")}
-            | {"table": f"results/{table}/table.json"}
-            if row
-            else None
-        )
+        if not learned:
+            cells.append(None)
+            continue
+        row = next((r for r in learned if r.get("selected")), learned[0])
+        kept = ("mean", "std", "ci95", "coverage", "approach", "seeds", "maps")
+        cells.append({k: row[k] for k in kept} | {"table": f"results/{table}/table.json"})
     return cells
 
 

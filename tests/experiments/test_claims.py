@@ -41,3 +41,26 @@ def test_fresh_maps_rerun_the_selected_row_and_the_best_planners_on_a_new_map_se
     assert planner["signal"] == "hand-made" and planner["maps"] == 3
     assert planner["approach"] in paper["verdict"] and "3 maps of seed 424242" in paper["verdict"]
     assert json.loads((tmp_path / "fresh_maps_424242.json").read_text())["eval_seed"] == 424242
+
+
+def test_a_multiagent_cell_read_from_another_table_is_never_its_best_planner(tmp_path):
+    """The round-two cells come from the rl and settings tables (they carry `table`): their
+    claims are those tables' own; here they are neither learned nor a planner."""
+    import json
+
+    from rl_mapping.experiments.claims import multiagent_claims
+
+    def cell(mean, **extra):
+        return {"mean": mean, "std": 1.0, "ci95": [mean - 1, mean + 1], **extra}
+
+    record = {
+        "meta": {"agents": [2]},
+        "rows": {
+            "ppo_round_two": [cell(500.0, table="results/settings/table.json")],
+            "mlp": [cell(300.0)],
+            "sweep_carry_on": [cell(400.0)],
+        },
+    }
+    (tmp_path / "multiagent.json").write_text(json.dumps(record))
+    (line,) = multiagent_claims(tmp_path)
+    assert "falls below" in line and "400.00" in line and "500.00" not in line
