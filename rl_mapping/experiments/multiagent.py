@@ -216,17 +216,13 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
         env = replace(base, num_agents=d)
         planners = planners_at(d, args.sensor)
         for name in names:
-            if name == "mlp" and kept is not None:  # an earlier record's rows, as they were
-                i = kept["meta"]["agents"].index(d)
-                rows[name].append(kept["rows"]["mlp"][i])
-                curves[name].append(kept["entropy_curves"]["mlp"][i])
-                train_seconds.append(kept["meta"]["train_seconds"][i])
-                snapshots[d] = kept["snapshots"].get(str(d), {})
-                continue
-            if name != "mlp" and kept is not None and args.keep_planners:  # as recorded
+            if kept is not None and (name == "mlp" or args.keep_planners):  # as recorded
                 i = kept["meta"]["agents"].index(d)
                 rows[name].append(kept["rows"][name][i])
                 curves[name].append(kept["entropy_curves"][name][i])
+                if name == "mlp":
+                    train_seconds.append(kept["meta"]["train_seconds"][i])
+                    snapshots[d] = kept["snapshots"].get(str(d), {})
                 continue
             if name == "mlp":
                 # run dirs keep their first names (k: drones), so cached runs are reused
