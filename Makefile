@@ -73,17 +73,20 @@ train-paper: install  # fails if either process fails (e.g. stopped: resumable)
 	OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments --profile paper $(if $(SEEDS),--seeds $(SEEDS)) --train-only cnn & cnn=$$!; \
 	wait $$mlp; a=$$?; wait $$cnn; b=$$?; test $$a -eq 0 -a $$b -eq 0
 
-# The rl profile's seeds (conf/experiment/ppo_reward_v2.yaml), two processes at a time with one
-# thread each; resumable, and `make reproduce-table PROFILE=rl` reuses what they finished.
+# The rl profile's seeds (its headline recipe, the first of conf/table/rl.yaml), two processes
+# at a time with one thread each, each `python train.py +experiment=<recipe> seed=S`: resumable,
+# and `make reproduce-table PROFILE=rl` adopts what they finished.
 train-rl: install
-	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.reward --train-seed {}
+	seq 0 $$(( $(or $(SEEDS),3) - 1 )) | xargs -P 2 -I{} env OMP_NUM_THREADS=1 \
+	  $(PY) train.py +experiment=$$($(PY) -m rl_mapping.experiments.learned --headlines rl) seed={}
 
-# The settings profile's seeds (each setting's first recipe in conf/table/settings.yaml; SETTINGS
-# picks some, e.g. SETTINGS="drones2"), two processes at a time with one thread each; resumable.
-SETTINGS ?= $(shell sed -n 's/^  \([a-z0-9_]*\):$$/\1/p' conf/table/settings.yaml)
+# The settings profile's seeds (each setting's headline recipe in conf/table/settings.yaml;
+# SETTINGS picks some, e.g. SETTINGS="drones2"), two processes at a time with one thread each.
 train-settings: install
-	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do for s in $(SETTINGS); do echo "$$s $$i"; done; done | \
-	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) -m rl_mapping.experiments.settings --setting $$0 --train-seed $$1'
+	for i in $$(seq 0 $$(( $(or $(SEEDS),3) - 1 ))); do \
+	  for r in $$($(PY) -m rl_mapping.experiments.learned --headlines settings $(SETTINGS)); do \
+	    echo "$$r $$i"; done; done | \
+	  xargs -P 2 -L 1 sh -c 'OMP_NUM_THREADS=1 $(PY) train.py +experiment=$$0 seed=$$1'
 
 ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h here)
 	$(PY) -m rl_mapping.experiments.ablations

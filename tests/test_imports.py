@@ -121,7 +121,7 @@ def test_the_architecture_picture_names_every_module():
     assert not missing, f"add {missing} to README's architecture picture"
 
 
-PROFILES = ("reproduce", "reward", "settings", "beyond", "ablations", "multiagent")
+PROFILES = ("reproduce", "learned", "beyond", "ablations", "multiagent")
 
 
 def test_the_profiles_are_siblings_and_the_tables_import_chain_is_short():

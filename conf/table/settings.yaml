@@ -1,4 +1,4 @@
-# The settings table (`make reproduce-table PROFILE=settings`; rl_mapping.experiments.settings):
+# The settings table (`make reproduce-table PROFILE=settings`; rl_mapping.experiments.learned):
 # agents trained by reward alone where hand-design is hard, each setting a recipe
 # (conf/experiment/<recipe>.yaml) beside every planner tuned for it (conf/table/tuning.yaml).
 # Choices on each setting's validation maps (train.eval_seed); its test maps (eval.seed 0)

@@ -3,30 +3,32 @@
 `python -m rl_mapping.experiments --profile P [--train 0|1] [--seeds N] [--ship 1] [--publish 1]`
 parses the flags, refuses those a profile would ignore (one line each), says what it will do,
 and runs the profile: Table 1 and its smaller budgets (paper, quick, smoke: `reproduce`), the
-rl, settings and beyond tables (`reward`, `settings`, `beyond`). The profiles are siblings:
-none imports another; this front door imports them all.
+rl and settings tables (`learned`, one runner for both specs) and beyond's (`beyond`). The
+profiles are siblings: none imports another; this front door imports them all.
 """
 
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
-from rl_mapping.experiments import beyond, reproduce, reward, settings
+from rl_mapping.experiments import beyond, learned, reproduce
 from rl_mapping.experiments.reproduce import TABLE_ARCHS
 from rl_mapping.hardware import resolve_device
 
-# Each profile's table (the paper's budgets, conf/table/paper.yaml, are reproduce's).
+# Each profile's table (the paper's budgets, conf/table/paper.yaml, are reproduce's); every
+# learned-against-planners spec in conf/table/ (rl, settings, …) is a profile of its own.
 MAINS = {
     "paper": reproduce.main,
     "quick": reproduce.main,
     "smoke": reproduce.main,
     "beyond": beyond.main,
-    "rl": reward.main,
-    "settings": settings.main,
+    **{name: partial(learned.main, name) for name in learned.TABLES},
 }
 PROFILES = list(MAINS)
-DEFAULT_SEEDS = {"paper": 3, "beyond": 3, "rl": 3, "settings": 3}
+OWN = ("beyond", *learned.TABLES)  # profiles with their own tables and recipes
+DEFAULT_SEEDS = {"paper": 3, **dict.fromkeys(OWN, 3)}
 
 
 def parse_args() -> argparse.Namespace:
@@ -79,23 +81,22 @@ def parse_args() -> argparse.Namespace:
         args.seeds = DEFAULT_SEEDS.get(args.profile, 1)
     if args.seeds < 1:
         raise SystemExit(f"SEEDS={args.seeds} is not allowed: an integer >= 1")
-    own = ("beyond", "rl", "settings")  # profiles with their own tables and recipes
-    if args.maze and args.profile in own:
+    if args.maze and args.profile in OWN:
         raise SystemExit(
             f"MAZE=1 with PROFILE={args.profile} is not allowed: the maze-prior table is Table "
             "1's (PROFILE=paper|quick|smoke); PROFILE=settings has the maze setting"
         )
-    if args.train_only and args.profile in own:
+    if args.train_only and args.profile in OWN:
         raise SystemExit(
             f"--train-only {args.train_only} with --profile {args.profile} is not allowed: it "
             "trains Table 1's architectures (paper|quick|smoke); train a recipe's seed with "
             "`python train.py +experiment=<recipe> seed=S`"
         )
-    if args.ship and (args.profile not in ("paper", "beyond", "rl", "settings") or not args.train):
+    if args.ship and (args.profile not in ("paper", *OWN) or not args.train):
+        shippable = "|".join(("paper", *OWN))
         raise SystemExit(
             f"SHIP=1 with PROFILE={args.profile} TRAIN={args.train} is not allowed: "
-            "models/ ships the paper, beyond, rl and settings profiles' trained runs "
-            "(PROFILE=paper|beyond|rl|settings TRAIN=1)"
+            f"models/ ships the trained runs of PROFILE={shippable} (TRAIN=1)"
         )
     return args
 

@@ -1,6 +1,5 @@
 """A recipe's seeds against the hand-made policies on two map sets: the results layer of the
-reward-only profile (`reward.py`, PROFILE=rl) and the hard settings (`settings.py`,
-PROFILE=settings).
+learned-against-planners tables (`learned.py`: PROFILE=rl and PROFILE=settings) and beyond's.
 
 Honest selection: every choice of a recipe (its levers, its length, how it acts: sampled,
 greedy or at a sampling temperature) is read off the validation maps of its
@@ -35,8 +34,8 @@ from rl_mapping.runinfo import REPO, write_json
 
 TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
 # The paper env's planners on the test maps (myopic, the frontier planner, the carry-on sweep):
-# the returns a learned agent's curve is timed to there.
-PAPER_MARKS = {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
+# the returns a learned agent's curve is timed to there (conf/table/rl.yaml).
+PAPER_MARKS: dict[str, float] = table("rl")["settings"]["paper"]["marks"]
 MAPS = 1000
 RESULTS = REPO / "results"
 LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
@@ -193,22 +192,6 @@ def recipe_rows(
     return [best, *(r for r in rows if r is not best)]
 
 
-def acting_line(row: dict) -> list[str]:
-    """The selected row's acting options on the validation maps (`recipe_rows`), for
-    levers.md: each option's seed means and their mean."""
-    options = row.get("acting_validation")
-    if not options:
-        return []
-    means = "; ".join(
-        f"{mode} {' / '.join(f'{m:.2f}' for m in seeds)} (mean {np.mean(seeds):.2f})"
-        for mode, seeds in options.items()
-    )
-    return [
-        f"- how the agent acts (`policy.greedy`, `policy.temperature`), {row['maps']} "
-        f"validation maps, seeds: {means}; chosen: {acting(row['temperature'])['mode']}"
-    ]
-
-
 def labelled(label: str, app: TrainApp) -> str:
     """A recipe's label, saying when its agent is its last saves' mean (train.average_last)."""
     n, ours = app.train.average_last, " (ours)"
@@ -230,25 +213,39 @@ def carried_from(run: dict) -> dict | None:
     return json.loads(record.read_text())
 
 
+def lineage(run: dict) -> list[dict]:
+    """The records of the weights `run` started from, nearest first: a recipe carried on
+    twice has two (each start's record names its own `algo.init`)."""
+    starts, start = [], carried_from(run)
+    while start is not None:
+        starts.append(start)
+        start = carried_from(start)
+    return starts
+
+
 def inherited_seconds(run: dict) -> float:
-    """The training seconds of the weights `run` started from (0 when from nothing)."""
-    start = carried_from(run)
-    return float(start["train_seconds"]) if start else 0.0
+    """The training seconds of every weight `run` started from (0 when from nothing)."""
+    return float(sum(start["train_seconds"] for start in lineage(run)))
 
 
 def whole_curve(run: dict, with_start: bool = False) -> list[dict]:
     """`run`'s validation curve counted from nothing: a carried-on run's episodes and
-    training seconds shifted by those of the weights it started from (`with_start`: that
-    start's own curve first)."""
-    start = carried_from(run) or {"episodes_trained": 0, "train_seconds": 0.0}
-    return (start.get("evals") or [] if with_start else []) + [
-        {
-            **e,
-            "episode": e["episode"] + start["episodes_trained"],
-            "train_seconds": e["train_seconds"] + start["train_seconds"],
-        }
-        for e in run.get("evals") or []
-    ]
+    training seconds shifted by those of the weights it started from (`with_start`: those
+    starts' own curves first, each shifted by its own starts)."""
+    curve, episodes, seconds = [], 0, 0.0
+    for record in [*lineage(run)[::-1], run]:
+        if with_start or record is run:
+            curve += [
+                {
+                    **e,
+                    "episode": e["episode"] + episodes,
+                    "train_seconds": e["train_seconds"] + seconds,
+                }
+                for e in record.get("evals") or []
+            ]
+        episodes += record.get("episodes_trained", 0)
+        seconds += record.get("train_seconds", 0.0)
+    return curve
 
 
 def recipe_row(
@@ -363,33 +360,6 @@ def best_planner(rows: list[dict]) -> dict:
     )
 
 
-def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) -> None:
-    """Each seed's validation curve against training wall-clock, with the planners'
-    validation means as levels."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for i, run in enumerate(runs):
-        evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
-        x = [e["train_seconds"] / 60 for e in evals]
-        ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))
-    levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
-    for row, style in zip(levels, styles, strict=False):
-        ax.axhline(row["validation_mean"], color="k", ls=style, lw=0.8, label=row["label"])
-    ax.set_xlabel("training wall-clock (min, evaluations excluded)")
-    ax.set_ylabel("validation return (nats)")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=5.5, loc="lower right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def rows_markdown(rows: list[dict]) -> list[str]:
     """The table's header and one line per row (a planner that cannot run says why)."""
     lines = [
@@ -435,14 +405,28 @@ def seconds_per_map(row: dict) -> float | None:
     return row["seconds"] / (row["maps"] * row.get("seeds", 1))
 
 
-def time_to_line(study: Study, row: dict) -> str:
-    return (
-        "Time to score (training wall-clock until the validation curve first reaches it, per "
-        "seed): "
-        + "; ".join(
-            f"{name} ({study.marks[name]:.1f}): "
-            + ", ".join("never" if t is None else f"{t / 60:.1f} min" for t in times)
-            for name, times in row["time_to"].items()
-        )
-        + "."
-    )
+def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) -> None:
+    """Each seed's validation curve against training wall-clock, with the planners'
+    validation means as levels."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for i, run in enumerate(runs):
+        evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
+        x = [e["train_seconds"] / 60 for e in evals]
+        ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))
+    levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
+    for row, style in zip(levels, styles, strict=False):
+        ax.axhline(row["validation_mean"], color="k", ls=style, lw=0.8, label=row["label"])
+    ax.set_xlabel("training wall-clock (min, evaluations excluded)")
+    ax.set_ylabel("validation return (nats)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=5.5, loc="lower right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -28,6 +28,18 @@ def table(name: str) -> dict:
     return data
 
 
+def learned_tables() -> list[str]:
+    """The specs in conf/table/ that are learned-against-planners tables: settings, each with
+    its recipes (rl_mapping.experiments.learned runs them; each is a PROFILE of
+    `make reproduce-table`, so a new such table is one YAML file)."""
+    found = []
+    for path in sorted((CONF / "table").glob("*.yaml")):
+        settings = table(path.stem).get("settings")
+        if isinstance(settings, dict) and all("recipes" in e for e in settings.values()):
+            found.append(path.stem)
+    return found
+
+
 def names() -> list[str]:
     """The recipes in conf/experiment/."""
     return sorted(p.stem for p in (CONF / "experiment").glob("*.yaml"))

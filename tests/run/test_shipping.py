@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from rl_mapping.config import EnvConfig
+from rl_mapping.experiments.learned import studies
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
@@ -277,11 +278,8 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-REWARD_RECIPES = {  # their records
-    "ppo_reward": "runs",
-    "ppo_reward_v2": "ppo_reward_v2/runs",
-    "ppo_reward_v2_long": "ppo_reward_v2_long/runs",
-}
+# Every recipe of the rl table (conf/table/rl.yaml) → the folder its runs' records are kept in
+REWARD_RECIPES = {study.recipe: study.committed / "runs" for study in studies("rl")["paper"]}
 
 
 @pytest.mark.parametrize("name", sorted(REWARD_RECIPES))
@@ -297,7 +295,7 @@ def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(name, se
     net, trained, _ = load_agent(str(MODELS / name / f"seed{seed}"), app.env, "cpu")
     assert trained.algo == app.algo and trained.arch == app.arch and trained.seed == seed
     results = MODELS.parent / "results" / "rl"
-    records = results / REWARD_RECIPES[name] / f"seed{seed}"
+    records = REWARD_RECIPES[name] / f"seed{seed}"
     checks = [("eval_test.json", 0, 1.0), ("eval.json", app.train.eval_seed, 1.0)]
     # the table's row at a sampling temperature, when it has one: that is how its agent acts
     for row in json.loads((results / "table.json").read_text())["rows"]:
