@@ -16,6 +16,10 @@ settings:
     # carry-on sweep on Table 1's maps (the issue's marks; study.PAPER_MARKS reads them here).
     marks: {myopic: 251.15, frontier: 317.06, sweep_carry_on: 336.53}
     recipes:
+      ppo_reward_v2_long2:
+        label: "PPO from reward alone, round two carried on twice: each seed 8,960 episodes more
+          from its carried-on weights, the learning rate 3e-5 annealed to 0 again (ours)"
+        records: ppo_reward_v2_long2
       ppo_reward_v2_long:
         label: "PPO from reward alone, round two carried on: each seed 8,960 episodes more from its
           weights, the learning rate 3e-5 annealed to 0 again (ours)"
