@@ -1,8 +1,10 @@
 """The on-policy loop shared by A2C and PPO: S learners that differ in their seed only, one
-lock-step env of S·num_envs rows. Reads top to bottom: `train_many` → `collect_rollout`
-(n_steps of every env, each learner sampling on its rows) → the learner's `update_fn` (A2C's or
-PPO's) → the learning-rate schedule → at episode boundaries held-out evaluations and
-checkpoints (`at_boundary`) → `finish`. Checkpoints and resuming: `resuming.py`."""
+lock-step env of S·num_envs rows. Reads top to bottom: `train_many` → `loop` (the loop every
+on-policy learner runs; the staggered trainer, staggered.py, runs it too with its own
+collection) → `collect_rollout` (n_steps of every env, each learner sampling on its rows) →
+the learner's `update_fn` (A2C's or PPO's) → the learning-rate schedule → at episode
+boundaries held-out evaluations and checkpoints (`at_boundary`) → `finish`. Checkpoints and
+resuming: `resuming.py`."""
 
 from __future__ import annotations
 
@@ -169,10 +171,51 @@ def train_many(
         desc=f"{apps[0].arch.name} ×{len(apps)}",  # two batches side by side tell apart
         disable=not cfg.progress,
     )
-    progress.start = clock = time.perf_counter()
     progress.samples_per_update = cfg.n_steps * (env.rows // len(learners))
-    first_update = progress.updates
 
+    def collect() -> bool:  # n_steps of every row; an episode boundary when the clock is 0
+        collect_rollout(env, learners, rollout, episode_return, progress, images)
+        return env.t == 0
+
+    def on_stop(signum: int) -> None:
+        stop_after_update(env, learners, progress, episode_return, signum)
+
+    return loop(
+        learners,
+        rollout,
+        progress,
+        collect,
+        update_fn,
+        bar,
+        evaluations=evaluations,
+        checkpoints=checkpoints,
+        on_stop=on_stop,
+        max_updates=max_updates,
+    )
+
+
+def loop(
+    learners: list[Learner],
+    rollout: Rollout,
+    progress: Progress,
+    collect: Callable[[], bool],
+    update_fn: Callable[[Learner, Rollout, Path, Progress], dict],
+    bar,
+    *,
+    evaluations: Every | None,
+    checkpoints: Every,
+    on_stop: Callable[[int], None],
+    max_updates: int | None = None,
+) -> list[tuple[ActorCritic, dict[str, Any]]]:
+    """The loop every on-policy learner runs, whatever fills its rollout: set the learning
+    rate, `collect()` (n_steps of every env into `rollout`; True at an episode boundary),
+    each learner's `update_fn`, the progress and the one-line estimate, then at a boundary the
+    held-out evaluations and checkpoints (`at_boundary`). SIGINT/SIGTERM stop it after the
+    update through `on_stop(signum)` (the lock-step batch saves its env state there). Runs
+    until `train.episodes` episodes have ended (or `max_updates`); → `finish`'s summaries."""
+    cfg = learners[0].app.train
+    progress.start = clock = time.perf_counter()
+    first_update = progress.updates
     said, update_start = False, clock
     with StopRequested() as stop:
         while progress.episodes < cfg.episodes and progress.updates != max_updates:
@@ -181,7 +224,7 @@ def train_many(
                 for group in learner.optimizer.param_groups:
                     group["lr"] = lr
             before = progress.episodes
-            collect_rollout(env, learners, rollout, episode_return, progress, images)
+            boundary = collect()
             bar.update(progress.episodes - before)
             stats = [update_fn(learner, rollout, learner.run_dir, progress) for learner in learners]
             progress.updates += 1
@@ -192,13 +235,14 @@ def train_many(
             stop.update_seconds, update_start = now - update_start, now
             done = progress.updates - first_update
             if not said and (done >= ETA_UPDATES or now - clock >= ETA_SECONDS):
-                say_estimate(cfg, env.episode_length, progress, now - clock, done)
+                episode_length = learners[0].app.env.episode_length
+                say_estimate(cfg, episode_length, progress, now - clock, done)
                 said = True
-            if env.t == 0:  # an episode boundary
+            if boundary:
                 at_boundary(learners, progress, evaluations, checkpoints)
             if stop.requested:
                 bar.close()
-                stop_after_update(env, learners, progress, episode_return, stop.signum)
+                on_stop(stop.signum)
     bar.close()
     return finish(learners, progress)
 

@@ -5,8 +5,10 @@ In the lock-step batch every env is at the same step of its episode, so one roll
 i·T/E steps ahead of env 0 (its first episode starts early, with the untrained policy acting
 and nothing learned from those steps), so each rollout mixes every part of an episode. Each
 env is its own one-row `MappingEnv` with its own clock; the net acts on all E at once, and
-the update is A2C's (`a2c.update`) or PPO's. Env i's k-th episode is training episode k·E + i
-of the run's seed; with E = 1 a run is bit for bit the lock-step one (tested).
+the update is A2C's (`a2c.update`) or PPO's, in the loop every on-policy learner runs
+(`onpolicy.loop`: this file brings only its own collection). Env i's k-th episode is
+training episode k·E + i of the run's seed; with E = 1 a run is bit for bit the lock-step one
+(tested).
 
 Not resumable (the envs' phases are not checkpointed): a run ends with its final
 checkpoint and eval.json like any other. One drone per env.
@@ -14,7 +16,6 @@ checkpoint and eval.json like any other. One drone per env.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -33,11 +34,11 @@ from rl_mapping.learners.learner import (
     Learner,
     Progress,
     Rollout,
-    learning_rate,
+    Stopped,
     make_learner,
 )
 from rl_mapping.learners.nets import ActorCritic
-from rl_mapping.learners.onpolicy import at_boundary, finish, log_update
+from rl_mapping.learners.onpolicy import loop
 
 
 def offsets(num_envs: int, episode_length: int) -> list[int]:
@@ -129,21 +130,29 @@ def train(
     bar = tqdm(
         total=cfg.episodes, unit="ep", desc=f"{app.arch.name} staggered", disable=not cfg.progress
     )
-    progress.start = clock = time.perf_counter()
     progress.samples_per_update = cfg.n_steps * E
-    while progress.episodes < cfg.episodes:
-        lr = learning_rate(cfg, progress.episodes)
-        for group in learner.optimizer.param_groups:
-            group["lr"] = lr
+
+    def collect_staggered() -> bool:  # a boundary when any env ended an episode
         before = progress.episodes
         collect(envs, learner, rollout, returns, started, progress)
-        bar.update(progress.episodes - before)
-        stats = update_fn(learner, rollout, learner.run_dir, progress)
-        progress.updates += 1
-        progress.samples += progress.samples_per_update
-        rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
-        log_update([learner], [stats], progress, lr, clock, bar)
-        if progress.episodes > before:
-            at_boundary([learner], progress, evaluations, never)
-    bar.close()
-    return finish([learner], progress)[0]
+        return progress.episodes > before
+
+    def on_stop(signum: int) -> None:
+        raise Stopped(
+            f"stopped at episode {progress.episodes}, update {progress.updates}; a staggered "
+            "run is not resumable (its envs' phases are not saved): start it anew",
+            signum,
+        )
+
+    ((net, summary),) = loop(
+        [learner],
+        rollout,
+        progress,
+        collect_staggered,
+        update_fn,
+        bar,
+        evaluations=evaluations,
+        checkpoints=never,
+        on_stop=on_stop,
+    )
+    return net, summary

@@ -56,3 +56,23 @@ def test_a_staggered_run_refuses_what_it_cannot_do(tmp_path):
     two = replace(tiny_app(stagger=True), env=EnvConfig(size=6, episode_length=20, num_agents=2))
     with pytest.raises(ConfigError, match="num_agents=1"):
         staggered.train(two, tmp_path)
+
+
+def test_a_signal_stops_a_staggered_run_after_its_update_saying_it_cannot_resume(
+    tmp_path, monkeypatch
+):
+    """The staggered trainer runs the shared loop (onpolicy.loop): SIGINT/SIGTERM stop it after
+    the current update, as any run, but it has no env state to save, so it says to start anew."""
+    import signal
+
+    from rl_mapping.learners import onpolicy
+    from rl_mapping.learners.learner import Stopped, StopRequested
+
+    class AlreadyRequested(StopRequested):
+        def __enter__(self):
+            self.requested, self.signum = True, signal.SIGTERM
+            return self
+
+    monkeypatch.setattr(onpolicy, "StopRequested", AlreadyRequested)
+    with pytest.raises(Stopped, match="stopped at episode 1, update 1; a staggered run is not"):
+        staggered.train(tiny_app(num_envs=4, stagger=True), tmp_path)
