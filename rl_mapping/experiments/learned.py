@@ -416,6 +416,16 @@ def plot_end_game(removed: dict[str, list[float]], path: Path, planner: str, map
     plt.close(fig)
 
 
+def headlines(name: str, settings: list[str] | tuple[str, ...] = ()) -> list[str]:
+    """The headline recipe of each of table `name`'s `settings` (all by default): what TRAIN=1
+    trains, and what `make train-rl` / `make train-settings` train (its CLI below)."""
+    of = studies(name)
+    unknown = sorted(set(settings) - set(of))
+    if unknown:
+        raise SystemExit(f"settings {unknown} are not in {name}: one of {sorted(of)}")
+    return [of[s][0].recipe for s in settings or of]
+
+
 if __name__ == "__main__":
     import argparse
 
@@ -423,8 +433,4 @@ if __name__ == "__main__":
     parser.add_argument("--headlines", choices=TABLES, required=True)
     parser.add_argument("settings", nargs="*", help="some of the table's settings (default all)")
     cli = parser.parse_args()
-    of = studies(cli.headlines)
-    unknown = sorted(set(cli.settings) - set(of))
-    if unknown:
-        raise SystemExit(f"settings {unknown} are not in {cli.headlines}: one of {sorted(of)}")
-    print(" ".join(of[s][0].recipe for s in cli.settings or of))
+    print(" ".join(headlines(cli.headlines, cli.settings)))

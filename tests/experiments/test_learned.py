@@ -70,15 +70,14 @@ def test_each_spec_is_settings_of_recipes_with_their_records_folders():
     assert maze.marks == {} and maze.setting == "maze"
 
 
-def test_the_headlines_command_names_what_train_rl_and_train_settings_train():
-    def headlines(*args):
-        cmd = [sys.executable, "-m", "rl_mapping.experiments.learned", "--headlines", *args]
-        return subprocess.run(cmd, capture_output=True, text=True)
-
-    assert headlines("rl").stdout.split() == [learned.studies("rl")["paper"][0].recipe]
-    assert headlines("settings", "drones2").stdout.split() == ["ppo_drones2"]
-    wrong = headlines("settings", "moon")
-    assert wrong.returncode != 0 and "['moon'] are not in settings: one of" in wrong.stderr
+def test_the_headlines_are_what_train_rl_and_train_settings_train():
+    assert learned.headlines("rl") == [learned.studies("rl")["paper"][0].recipe]
+    assert learned.headlines("settings", ["drones2"]) == ["ppo_drones2"]
+    with pytest.raises(SystemExit, match=r"\['moon'\] are not in settings: one of"):
+        learned.headlines("settings", ["moon"])
+    cmd = [sys.executable, "-m", "rl_mapping.experiments.learned", "--headlines", "settings"]
+    out = subprocess.run([*cmd, "maze", "range"], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["ppo_maze_v2", "ppo_range_v2"]  # the Makefile's command
 
 
 def test_marks_are_the_settings_own_planners_unless_the_spec_gives_them():
