@@ -10,6 +10,7 @@ profiles are siblings: none imports another; this front door imports them all.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
@@ -19,7 +20,7 @@ from rl_mapping.hardware import resolve_device
 
 # Each profile's table (the paper's budgets, conf/table/paper.yaml, are reproduce's); every
 # learned-against-planners spec in conf/table/ (rl, settings, …) is a profile of its own.
-MAINS = {
+MAINS: dict[str, Callable[[argparse.Namespace, str], None]] = {
     "paper": reproduce.main,
     "quick": reproduce.main,
     "smoke": reproduce.main,

@@ -159,7 +159,8 @@ def setting_table(
     if spec.get("end_game"):
         meta["end_game"] = end_game(head, runs, rows[0], planners, app, device, out, root)
     levers = folder_of(name, setting) / "levers"
-    base = runs_of.get(spec.get("levers_of"), runs)  # the runs the levers change
+    levers_of: str = spec.get("levers_of") or head.recipe  # the recipe the levers change
+    base = runs_of.get(levers_of, runs)
     tried = [*curve_lines(runs_of), *lever_lines(base, levers, spec.get("levers", {}))]
     tried += acting_line(rows[0])
     text = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
