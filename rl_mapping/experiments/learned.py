@@ -157,7 +157,7 @@ def setting_table(
         "time_to_line": time_to_line(head, rows[0]),
     }
     if spec.get("end_game"):
-        meta["end_game"] = end_game(head, runs, rows[0], planners, app, device, out, root)
+        meta["end_game"] = end_game(head, runs, rows[0], planners, app, device, out, root, name)
     levers = folder_of(name, setting) / "levers"
     levers_of: str = spec.get("levers_of") or head.recipe  # the recipe the levers change
     base = runs_of.get(levers_of, runs)
@@ -255,12 +255,21 @@ def table_markdown(table: dict) -> str:
 
 
 def end_game(
-    the: Study, runs: list[dict], selected: dict, planners: list[dict], app, device, out, root
+    the: Study,
+    runs: list[dict],
+    selected: dict,
+    planners: list[dict],
+    app,
+    device,
+    out,
+    root,
+    name: str = "rl",
 ) -> dict:
     """Entropy removed by step t on the validation maps: the selected agent (its seeds'
     mean, acting as the row acts) against the best planner on the same maps, as
     end_game.png, the curves in the setting's meta and TensorBoard scalars (end_game/…, step
-    t) in `root`/rl/end_game. → {"removed": {"agent": [T + 1], "<planner>": [T + 1]}, ...}."""
+    t) in `root`/<name>/end_game (the table's name).
+    → {"removed": {"agent": [T + 1], "<planner>": [T + 1]}, ...}."""
     from rl_mapping.learners.tb import Logger
 
     seed, temperature = app.train.eval_seed, selected["temperature"]
@@ -282,7 +291,8 @@ def end_game(
         hand["approach"]: (theirs[0] - theirs).tolist(),
     }
     plot_end_game(removed, out / "end_game.png", hand["label"], maps, seed)
-    logger = Logger(root / "rl" / "end_game", {"recipe": the.recipe, "planner": hand["approach"]})
+    tags = {"recipe": the.recipe, "planner": hand["approach"]}
+    logger = Logger(root / name / "end_game", tags)
     for t, (a, b) in enumerate(zip(*removed.values(), strict=True)):
         logger.scalar("end_game/agent_minus_planner", a - b, t)
         logger.scalar("end_game/agent_removed", a, t)
