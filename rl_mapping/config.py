@@ -218,43 +218,26 @@ class TrainConfig:
     autocast: str = "none"
 
     def __post_init__(self) -> None:
-        for key in ("episodes", "num_envs", "n_steps", "lr_decay_every"):
-            value = getattr(self, key)
-            check(value >= 1, f"train.{key}", value, "an integer >= 1")
-        for key in ("checkpoint_every", "image_every"):
+        counts = ("episodes", "num_envs", "n_steps", "lr_decay_every", "checkpoint_every")
+        for key in (*counts, "image_every"):
             value = getattr(self, key)
             check(value >= 1, f"train.{key}", value, "an integer >= 1")
         check(self.eval_episodes >= 0, "train.eval_episodes", self.eval_episodes, ">= 0")
         check_choice("train.lr_schedule", self.lr_schedule, ("step", "linear"))
         check(self.adam_eps > 0, "train.adam_eps", self.adam_eps, "a number > 0")
         check(self.keep_checkpoints >= 0, "train.keep_checkpoints", self.keep_checkpoints, ">= 0")
-        check(
-            self.average_last == 0 or self.average_last >= 2,
-            "train.average_last",
-            self.average_last,
-            "0 (the final weights) or an integer >= 2 (saves averaged)",
-        )
-        check(
-            self.keep_checkpoints == 0 or self.average_last <= self.keep_checkpoints + 1,
-            "train.average_last",
-            self.average_last,
-            f"at most train.keep_checkpoints + 1 = {self.keep_checkpoints + 1} (the saves kept)",
-        )
+        last, kept = self.average_last, self.keep_checkpoints + 1
+        why = "0 (the final weights) or an integer >= 2 (saves averaged)"
+        check(last == 0 or last >= 2, "train.average_last", last, why)
+        why = f"at most train.keep_checkpoints + 1 = {kept} (the saves kept)"
+        check(self.keep_checkpoints == 0 or last <= kept, "train.average_last", last, why)
         check(self.eval_every >= 0, "train.eval_every", self.eval_every, "an integer >= 0")
         maps = self.eval_maps
         check(1 <= maps <= 2**31, "train.eval_maps", maps, "an integer in [1, 2**31]")
-        check(
-            self.eval_episodes <= 2**31,
-            "train.eval_episodes",
-            self.eval_episodes,
-            "an integer in [0, 2**31] (the held-out range)",
-        )
-        check(
-            0 <= self.eval_seed < 2**30,
-            "train.eval_seed",
-            self.eval_seed,
-            "an integer in [0, 2**30)",
-        )
+        n, why = self.eval_episodes, "an integer in [0, 2**31] (the held-out range)"
+        check(n <= 2**31, "train.eval_episodes", n, why)
+        seed = self.eval_seed
+        check(0 <= seed < 2**30, "train.eval_seed", seed, "an integer in [0, 2**30)")
         check(0.0 <= self.gamma <= 1.0, "train.gamma", self.gamma, "a number in [0, 1]")
         check(0 < self.lr < math.inf, "train.lr", self.lr, "a finite number > 0")
         for key in ("gamma", "lr_decay", "max_grad_norm", "entropy_coef", "value_coef"):
@@ -311,9 +294,21 @@ class PPOConfig(A2CConfig):
     # V and log π kept from the acting forwards (CleanRL's storage), not a second pass over the
     # rollout: a pass fewer a sample, the same numbers to float rounding (other bits)
     rollout_values: bool = False
+    # A planner prior (residual policy learning; ours): π ∝ exp(logits + prior_weight · onehot(
+    # the move of planner `prior`, null: none)); `prior_options`: its `policy` options
+    prior: str | None = None
+    prior_weight: float = 5.0
+    prior_options: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        planners = [p for p in POLICY_NAMES if not p.startswith("oracle")]
+        why = f"null or a planner that does not read the true map: one of {planners}"
+        check(self.prior in (None, *planners), "algo.prior", self.prior, why)
+        weight, options = self.prior_weight, dict(self.prior_options)
+        check(0 <= weight < math.inf, "algo.prior_weight", weight, "a finite number >= 0")
+        why = "{} unless algo.prior names a planner"
+        check(self.prior is not None or not options, "algo.prior_options", options, why)
         for key in ("epochs", "minibatches"):
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")
@@ -442,6 +437,10 @@ class TrainApp:
         if isinstance(algo, PPOConfig):
             why = f"at most the rollout's samples, train.num_envs × train.n_steps × env.num_agents = {samples}"  # noqa: E501
             check(algo.minibatches <= samples, "algo.minibatches", algo.minibatches, why)
+        if isinstance(algo, PPOConfig) and algo.prior is not None:
+            problem = policy_env_problem(algo.prior, env.num_agents, env.sensor)
+            check(problem is None, "algo.prior", algo.prior, f"a planner that runs here: {problem}")
+            check(not train.stagger, "train.stagger", True, "false with algo.prior (lock-step)")
         if isinstance(algo, DaggerConfig):  # a teacher's search is the local horizon's
             teacher = "horizon" if algo.teacher_search_weight > 0 else algo.teacher
             problem = policy_env_problem(teacher, env.num_agents, env.sensor)

@@ -45,6 +45,9 @@ settings:
       sweep_carry_on:  # the lanes split between the drones (planners.team_lanes)
         base: {name: sweep, carry_on: true}
         grid: {lane_spacing: [2, 3, 4]}
+      sweep:  # the setting's best planner: its lanes tuned too
+        base: {name: sweep}
+        grid: {lane_spacing: [2, 3, 4]}
       frontier:  # targets assigned drone by drone (planners.assigned_moves)
         base: {name: frontier}
         grid: {claim_radius: [0, 2, 4], distance_cost: [0.02, 0.05, 0.1, 0.2]}

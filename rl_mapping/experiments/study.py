@@ -264,7 +264,7 @@ def recipe_row(
         "approach": study.recipe + how["suffix"],
         "label": labelled(study.label, app) + ("" if temperature == 1 else f" — {how['mode']}"),
         "setting": study.setting,
-        "signal": "reward",
+        "signal": "reward+prior" if getattr(app.algo, "prior", None) else "reward",
         "selected_on": app.train.eval_seed,
         "eval_seed": TEST_SEED,
         **pooled(tests),

@@ -4,6 +4,7 @@ alike (evaluating a checkpoint never imports a learner)."""
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.learners.nets import ActorCritic
@@ -37,12 +38,68 @@ def tempered(logits: torch.Tensor, temperature: float) -> torch.Tensor:
 
 
 def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.0):
-    """A trained net as a policy for the evaluation harness: `(env) -> actions [B]`."""
+    """A trained net as a policy for the evaluation harness: `(env) -> actions [B]`; a net
+    trained with a planner prior (`net.planner_prior`, set by make_net and load_agent) acts
+    with it (`Prioritised`)."""
+    prior = getattr(net, "planner_prior", None)
+    if prior is not None:
+        return Prioritised(net, prior_planner(prior), prior.prior_weight, greedy, temperature)
 
     def policy(env: MappingEnv) -> torch.Tensor:
         return act(net, env.observe(), env.action_noise(), greedy, temperature)
 
     return policy
+
+
+def with_prior(logits: torch.Tensor, suggestion: torch.Tensor, weight: float) -> torch.Tensor:
+    """logits `[B, A]` + weight · onehot(suggestion `[B]`): the planner prior's policy logits."""
+    return logits + weight * F.one_hot(suggestion, logits.shape[1]).to(logits.dtype)
+
+
+def prior_planner(algo):
+    """A fresh planner of `algo.prior` (PPOConfig) with its `algo.prior_options`; the
+    PolicyConfig refuses an option the planner does not read, naming it."""
+    from rl_mapping.eval_config import PolicyConfig
+    from rl_mapping.policies.registry import make_policy
+
+    try:
+        cfg = PolicyConfig(algo.prior, **dict(algo.prior_options))
+    except TypeError as err:  # an unknown option
+        raise ValueError(f"algo.prior_options: {err}") from None
+    return make_policy(algo.prior, cfg)
+
+
+class Prioritised:
+    """A net acting with a planner prior (algo.prior; ours): on logits + κ · onehot(the
+    planner's move) (κ = algo.prior_weight), tempered or argmaxed like `agent_policy`. The
+    planner runs every step (its memory told the move made), so the agent is the planner
+    where its logits are flat and leaves it where they say so."""
+
+    def __init__(self, net, planner, weight: float, greedy=False, temperature=1.0):
+        self.net, self.planner, self.weight = net, planner, weight
+        self.greedy, self.temperature = greedy, temperature
+
+    def reset(self, env: MappingEnv) -> None:
+        if hasattr(self.planner, "reset"):
+            self.planner.reset(env)
+
+    def __call__(self, env: MappingEnv) -> torch.Tensor:
+        suggestion = self.planner(env)
+        logits = with_prior(self.net(env.observe())[0], suggestion, self.weight)
+        if self.greedy:
+            actions = logits.argmax(1)
+        else:
+            logits = tempered(logits, self.temperature) if self.temperature != 1 else logits
+            actions = sample(torch.softmax(logits, dim=1), env.action_noise())
+        remember(self.planner, env, actions)
+        return actions
+
+
+def remember(planner, env: MappingEnv, actions: torch.Tensor) -> None:
+    """Tell a planner with memory (collision memory, a sweep's progress) the move made."""
+    memory = getattr(planner, "bumps", None)
+    if memory is not None:
+        memory.record(env, actions)
 
 
 class Searched:

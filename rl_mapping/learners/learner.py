@@ -20,7 +20,7 @@ from rl_mapping import checkpoint
 from rl_mapping.config import TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.observation import observation_channels
-from rl_mapping.learners.nets import ActorCritic, build
+from rl_mapping.learners.nets import ActorCritic, build, with_planner_prior
 from rl_mapping.runinfo import duration, say
 
 
@@ -52,7 +52,7 @@ def make_net(app: TrainApp, device: str | torch.device) -> ActorCritic:
         torch.manual_seed(app.seed)
         channels = observation_channels(app.env)
         net = build(app.arch, app.env.window, app.env.num_actions, channels, app.env.levels)
-    return net.to(device)
+    return with_planner_prior(net.to(device), app)
 
 
 class Stopped(KeyboardInterrupt):
@@ -152,13 +152,19 @@ class Rollout:
     dones: torch.Tensor
     values: torch.Tensor | None = None  # `[n, R]` V(s_t) and log π(a_t|s_t) of the acting
     log_probs: torch.Tensor | None = None  # forwards (algo.rollout_values), else None
+    suggestions: torch.Tensor | None = None  # `[n, R]` the planner prior's moves (algo.prior)
 
     @classmethod
     def empty(
-        cls, n: int, env: MappingEnv, rows: int | None = None, values: bool = False
+        cls,
+        n: int,
+        env: MappingEnv,
+        rows: int | None = None,
+        values: bool = False,
+        suggestions: bool = False,
     ) -> Rollout:
         """Storage for `rows` rows like `env`'s (default: all of its rows); `values`: room
-        for the acting forwards' V and log π too."""
+        for the acting forwards' V and log π too; `suggestions`: for a planner prior's moves."""
         R, device = rows or env.rows, env.device
         return cls(
             torch.empty(n + 1, R, *env.observation_shape, device=device),
@@ -167,6 +173,7 @@ class Rollout:
             torch.empty(n, R, dtype=torch.bool, device=device),
             torch.empty(n, R, device=device) if values else None,
             torch.empty(n, R, device=device) if values else None,
+            torch.empty(n, R, dtype=torch.long, device=device) if suggestions else None,
         )
 
 

@@ -13,7 +13,7 @@ from rl_mapping.checkpoint import CheckpointError
 from rl_mapping.compose import override, validate
 from rl_mapping.config import ConfigError, EnvConfig, TrainApp
 from rl_mapping.env.observation import observation_channels
-from rl_mapping.learners.nets import Ensemble, build
+from rl_mapping.learners.nets import Ensemble, build, with_planner_prior
 
 # Keys that fix the observation and action shapes: an agent only runs where they match.
 SHAPE_KEYS = (
@@ -69,6 +69,11 @@ def load_ensemble(file: Path, env_cfg: EnvConfig, device: str, transfer: bool = 
         net, app, _ = load_agent(str(file.parent / member), env_cfg, device, transfer)
         nets.append(net)
         apps.append(app)
+    if any(getattr(app.algo, "prior", None) for app in apps):
+        raise CheckpointError(
+            f"{file}: a member acts with a planner prior (algo.prior): ensembles of such "
+            "agents are not supported (each would need its own planner)"
+        )
     arches = {repr(app.arch) for app in apps}
     if len(arches) > 1:
         raise CheckpointError(f"{file}: its members differ in arch: {sorted(arches)}")
@@ -134,4 +139,4 @@ def load_agent(
     except RuntimeError as err:
         raise CheckpointError(f"checkpoint {file}: weights do not fit: {err}") from None
     net.eval()
-    return net, app, file
+    return with_planner_prior(net, app), app, file

@@ -235,6 +235,14 @@ def build(
     return ActorCritic(cfg, channels, env_window, num_actions, levels)
 
 
+def with_planner_prior(net: ActorCritic, app) -> ActorCritic:
+    """`net`, marked with its planner prior (`app.algo`, when it names one: acting.agent_policy
+    then acts with it); the mark is the config's, not a weight."""
+    if getattr(app.algo, "prior", None) is not None:
+        net.planner_prior = app.algo
+    return net
+
+
 def num_parameters(net: nn.Module) -> int:
     return sum(p.numel() for p in net.parameters())
 

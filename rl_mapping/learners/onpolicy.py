@@ -27,7 +27,7 @@ from rl_mapping.env.maps import check_maps
 from rl_mapping.env.observation import observation_shape
 from rl_mapping.env.seeding import train_episode
 from rl_mapping.hardware import check_memory, resolve_device
-from rl_mapping.learners.acting import act, agent_policy
+from rl_mapping.learners.acting import act, agent_policy, prior_planner, remember, with_prior
 from rl_mapping.learners.learner import (
     Every,
     Learner,
@@ -50,12 +50,17 @@ from rl_mapping.policies.baselines import sample
 from rl_mapping.runinfo import busy_note, duration, say, write_json
 
 
-def start_batch(env: MappingEnv, learners: list[Learner], progress: Progress, out) -> None:
-    """Reset every learner's envs to its next training episodes; write the first observation."""
+def start_batch(
+    env: MappingEnv, learners: list[Learner], progress: Progress, out, prior=None
+) -> None:
+    """Reset every learner's envs to its next training episodes (and the planner prior's
+    memory); write the first observation."""
     envs = env.num_envs // len(learners)
     seeds = [learner.app.seed for learner in learners for _ in range(envs)]
     episodes = [train_episode(progress.episodes + i) for _ in learners for i in range(envs)]
     env.reset(seeds, episodes)
+    if prior is not None and hasattr(prior, "reset"):
+        prior.reset(env)
     env.observe(out=out)
 
 
@@ -66,25 +71,40 @@ def collect_rollout(
     episode_return: torch.Tensor,
     progress: Progress,
     images: Every | None = None,
+    prior=None,
 ) -> None:
-    """n_steps of every env, each learner acting on its rows by sampling from π. At the
-    end of an episode (every env ends together: lock-step) the returns are recorded and the
-    next batch starts."""
+    """n_steps of every env, each learner acting on its rows by sampling from π (with a
+    planner prior, `prior`: π ∝ exp(logits + κ · onehot(its move)), its moves kept in
+    `rollout.suggestions`). At the end of an episode (every env ends together: lock-step) the
+    returns are recorded and the next batch starts."""
     cfg = learners[0].app.train
     obs = rollout.obs
+    weight = getattr(learners[0].app.algo, "prior_weight", 0.0)
     with torch.no_grad():
         for t in range(cfg.n_steps):
             noise = env.action_noise()
+            if prior is not None and rollout.suggestions is not None:
+                rollout.suggestions[t] = prior(env)
             for learner in learners:
                 rows = learner.rows
+                forward = learner.forward
+                if rollout.suggestions is not None:
+                    suggestion = rollout.suggestions[t, rows]
+
+                    def forward(o, forward=learner.forward, s=suggestion):
+                        logits, value = forward(o)
+                        return with_prior(logits, s, weight), value
+
                 if rollout.values is None:
-                    rollout.actions[t, rows] = act(learner.forward, obs[t, rows], noise[rows])
+                    rollout.actions[t, rows] = act(forward, obs[t, rows], noise[rows])
                     continue
-                logits, value = learner.forward(obs[t, rows])  # act's draw, its V and log π
+                logits, value = forward(obs[t, rows])  # act's draw, its V and log π
                 action = sample(torch.softmax(logits, dim=1), noise[rows])
                 rollout.actions[t, rows], rollout.values[t, rows] = action, value
                 dist = Categorical(logits=logits, validate_args=False)
                 rollout.log_probs[t, rows] = dist.log_prob(action)  # type: ignore[index]
+            if prior is not None:
+                remember(prior, env, rollout.actions[t])
             rollout.rewards[t], rollout.dones[t] = env.step(rollout.actions[t])
             episode_return += rollout.rewards[t]
             if env.t < env.episode_length:
@@ -109,7 +129,7 @@ def collect_rollout(
                 step = progress.episodes * env.episode_length
                 learners[0].logger.map_image(env, step, float(episode_return[0]))
             episode_return.zero_()
-            start_batch(env, learners, progress, obs[t + 1])
+            start_batch(env, learners, progress, obs[t + 1], prior)
 
 
 def held_out(learner: Learner, progress: Progress, seconds: float) -> None:
@@ -157,9 +177,19 @@ def train_many(
         raise TypeError("train_many needs update_fn (a2c.update, ppo.update)")
     env, learners, progress = make_batch(apps, run_dirs, loggers)
     cfg = apps[0].train
-    rollout = Rollout.empty(cfg.n_steps, env, values=getattr(apps[0].algo, "rollout_values", False))
-    start_batch(env, learners, progress, rollout.obs[0])
+    algo = apps[0].algo
+    prior = prior_planner(algo) if getattr(algo, "prior", None) is not None else None
+    rollout = Rollout.empty(
+        cfg.n_steps,
+        env,
+        values=getattr(algo, "rollout_values", False),
+        suggestions=prior is not None,
+    )
+    start_batch(env, learners, progress, rollout.obs[0], prior)
     episode_return = continue_mid_episode(env, learners, rollout)
+    if prior is not None and env.t != 0:  # resumed mid-episode: the planner starts afresh
+        say("note: resumed mid-episode: the planner prior's memory restarts at this step")
+        prior.reset(env)
     checkpoints = Every(cfg.checkpoint_every, progress.episodes)
     images = Every(cfg.image_every, progress.episodes)
     evaluations = Every(cfg.eval_every, progress.episodes) if cfg.eval_every else None
@@ -174,7 +204,7 @@ def train_many(
     progress.samples_per_update = cfg.n_steps * (env.rows // len(learners))
 
     def collect() -> bool:  # n_steps of every row; an episode boundary when the clock is 0
-        collect_rollout(env, learners, rollout, episode_return, progress, images)
+        collect_rollout(env, learners, rollout, episode_return, progress, images, prior)
         return env.t == 0
 
     def on_stop(signum: int) -> None:

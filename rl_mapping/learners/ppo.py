@@ -22,6 +22,7 @@ from __future__ import annotations
 import torch
 from torch.distributions import Categorical
 
+from rl_mapping.learners.acting import with_prior
 from rl_mapping.learners.learner import Learner, Progress, Rollout, clipped_step
 
 
@@ -102,6 +103,8 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
     n = cfg.n_steps
     obs = rollout.obs[:, rows]  # [n + 1, R, C, W, W]
     actions = rollout.actions[:, rows].flatten()
+    prior = rollout.suggestions  # the planner prior's moves (algo.prior), else None
+    suggestions = None if prior is None else prior[:, rows].flatten()
     with torch.no_grad():
         if rollout.values is not None and rollout.log_probs is not None:  # the acting's own
             last = learner.forward(obs[n])[1]
@@ -110,7 +113,10 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
         else:  # one pass over the rollout
             logits, values = learner.forward(obs.flatten(0, 1))
             values = values.view(n + 1, -1)
-            old_log_prob = Categorical(logits=logits[: actions.numel()]).log_prob(actions)
+            logits = logits[: actions.numel()]
+            if suggestions is not None:
+                logits = with_prior(logits, suggestions, algo.prior_weight)
+            old_log_prob = Categorical(logits=logits).log_prob(actions)
     rewards = rollout.rewards[:, rows] * cfg.reward_scale
     advantages, returns = gae(
         rewards, values[:n], rollout.dones[:, rows], values[n], cfg.gamma, algo.gae_lambda
@@ -123,6 +129,8 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
         for index in torch.randperm(len(actions), generator=gen).chunk(algo.minibatches):
             index = index.to(samples.device)
             logits, values = learner.forward(samples[index])
+            if suggestions is not None:
+                logits = with_prior(logits, suggestions[index], algo.prior_weight)
             loss, stats = ppo_loss(
                 logits,
                 values,

@@ -5,10 +5,17 @@ import math
 import pytest
 import torch
 
-from rl_mapping.config import ArchConfig, ConfigError, EnvConfig
+from rl_mapping.config import ArchConfig, ConfigError, EnvConfig, PPOConfig
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.learners.acting import Searched, act, agent_policy
+from rl_mapping.learners.acting import (
+    Prioritised,
+    Searched,
+    act,
+    agent_policy,
+    prior_planner,
+    with_prior,
+)
 from rl_mapping.learners.nets import build
 from rl_mapping.policies.evaluation import evaluate
 from tests.helpers import set_belief
@@ -100,3 +107,37 @@ def test_a_tiny_temperature_draws_the_argmax_instead_of_nan():
     assert torch.equal(tempered(logits, 0.37), logits / 0.37)  # bit for bit where finite
     net = lambda obs: (logits, None)  # noqa: E731
     assert act(net, None, torch.tensor([0.99, 0.2]), temperature=1e-300).tolist() == [1, 0]
+
+
+def test_a_planner_prior_adds_its_weight_to_the_planners_move_as_worked_by_hand():
+    logits = torch.tensor([[0.0, 1.0, 0.0], [2.0, 0.0, 0.0]])
+    suggested = with_prior(logits, torch.tensor([2, 1]), 1.5)
+    assert suggested.tolist() == [[0.0, 1.0, 1.5], [2.0, 1.5, 0.0]]
+
+
+def flat_net(obs):
+    """A net whose logits are 0 for every move: with a prior, the planner's policy."""
+    return torch.zeros(len(obs), 4), torch.zeros(len(obs))
+
+
+def test_flat_logits_with_a_prior_act_as_the_planner_bit_for_bit():
+    # greedy: the planner's move wins every argmax; the planner is told the move (its memory)
+    env_cfg = EnvConfig(size=8, episode_length=15)
+    algo = PPOConfig(prior="frontier", prior_options={"distance_cost": 0.05})
+    planner = evaluate(prior_planner(algo), env_cfg, episodes=6, seed=2)
+    agent = Prioritised(flat_net, prior_planner(algo), 5.0, greedy=True)
+    assert evaluate(agent, env_cfg, episodes=6, seed=2)["returns"] == planner["returns"]
+
+
+def test_a_net_trained_with_a_prior_acts_with_it():
+    env_cfg = EnvConfig(size=8, episode_length=15)
+    net = build(ArchConfig(name="mlp", hidden=16), env_cfg.window, env_cfg.num_actions)
+    assert not isinstance(agent_policy(net), Prioritised)
+    net.planner_prior = PPOConfig(prior="sweep")
+    policy = agent_policy(net, greedy=True)
+    assert isinstance(policy, Prioritised) and policy.weight == 5.0 and policy.greedy
+
+
+def test_prior_options_the_planner_does_not_read_name_the_key():
+    with pytest.raises(ValueError, match=r"algo\.prior_options"):
+        prior_planner(PPOConfig(prior="sweep", prior_options={"lane_spacnig": 5}))

@@ -123,3 +123,18 @@ def test_an_init_of_another_env_names_every_key_and_no_evaluate_option(tmp_path)
     assert message.startswith("algo.init")
     assert "env.time_channel=true env.bump_channel=true env.visited_channel=true" in message
     assert "policy.transfer" not in message
+
+
+def test_an_ensemble_of_agents_with_a_planner_prior_is_refused(tmp_path):
+    from dataclasses import replace
+
+    from rl_mapping.config import PPOConfig
+    from rl_mapping.learners.a2c import train_many
+    from rl_mapping.learners.ppo import update
+    from tests.helpers import tiny_app
+
+    app = replace(tiny_app(episodes=8), algo=PPOConfig(prior="sweep"))
+    train_many([app], [tmp_path / "run"], update_fn=update)
+    write_ensemble(tmp_path / "team", [tmp_path / "run"])
+    with pytest.raises(CheckpointError, match="planner prior"):
+        load_agent(str(tmp_path / "team"), app.env, "cpu")

@@ -13,8 +13,13 @@ from rl_mapping.config import (
     TrainApp,
     algo_config,
 )
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.seeding import train_episode
 from rl_mapping.learners.a2c import nstep_returns, train, train_many
+from rl_mapping.learners.acting import prior_planner
+from rl_mapping.learners.loading import load_agent
 from rl_mapping.learners.ppo import gae, ppo_loss, update
+from rl_mapping.runinfo import read_json
 from tests.helpers import tiny_app
 
 
@@ -137,3 +142,49 @@ def test_terminal_targets_by_hand():
     dones = torch.tensor([[False], [False], [True]])
     _, returns = gae(rewards, values, dones, torch.tensor([99.0]), 0.5, 1.0)
     assert returns[:, 0].tolist() == [1 + 0.5 * 2 + 0.25 * 3, 2 + 0.5 * 3, 3.0]
+
+
+def test_prior_config_errors_name_the_key():
+    with pytest.raises(ConfigError, match=r"algo\.prior.*true map"):
+        PPOConfig(prior="oracle_sweep")
+    with pytest.raises(ConfigError, match=r"algo\.prior_weight"):
+        PPOConfig(prior="sweep", prior_weight=-1.0)
+    with pytest.raises(ConfigError, match=r"algo\.prior_options"):
+        PPOConfig(prior_options={"lane_spacing": 5})
+    app = ppo_app(prior="horizon")
+    with pytest.raises(ConfigError, match=r"algo\.prior.*range"):
+        replace(app, env=replace(app.env, sensor="range", num_actions=6))
+
+
+def test_a_prior_run_keeps_the_planners_moves_trains_and_resumes_exactly(tmp_path):
+    app = ppo_app(prior="frontier", prior_weight=3.0)
+    net, summary = train_many([app], [tmp_path / "a"], update_fn=update)[0]
+    assert summary["episodes_trained"] == 32 and net.planner_prior.prior == "frontier"
+    half = replace(app, train=replace(app.train, episodes=16))
+    train_many([half], [tmp_path / "b"], update_fn=update)
+    train_many(
+        [replace(app, train=replace(app.train, resume=True))], [tmp_path / "b"], update_fn=update
+    )
+    a = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
+    b = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
+    for key, value in a["model"].items():
+        assert torch.equal(value, b["model"][key]), key
+    loaded, _, _ = load_agent(str(tmp_path / "a"), app.env, "cpu")
+    assert loaded.planner_prior.prior_weight == 3.0  # evaluate.py acts with the prior
+
+
+def test_an_overwhelming_prior_trains_on_the_planners_own_episodes(tmp_path):
+    # κ = 100: π puts all its mass on the planner's move, so the training episodes are the
+    # planner's (its memory told each move): the first batch's returns are the frontier's
+    app = ppo_app(prior="frontier", prior_weight=100.0)
+    app = replace(app, train=replace(app.train, episodes=8))
+    _, summary = train_many([app], [tmp_path / "a"], update_fn=update)[0]
+    history = read_json(tmp_path / "a" / "train_returns.json")["returns"]
+    env = MappingEnv(app.env, 8)
+    env.reset([app.seed] * 8, [train_episode(i) for i in range(8)])
+    planner = prior_planner(app.algo)
+    planner.reset(env)
+    total = torch.zeros(8)
+    for _ in range(app.env.episode_length):
+        total += env.step(planner(env))[0]
+    assert history == pytest.approx(total.tolist(), abs=1e-4)
