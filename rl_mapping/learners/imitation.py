@@ -1,7 +1,9 @@
 """DAgger (Ross et al. 2011): learn to act like a planner, then act alone. Ours, beyond the
 paper: how a learned agent gets past the hand-made policies on this CPU.
 
-Reads top to bottom: `imitation_loss` → `beta` → `train`, whose loop is
+Reads top to bottom: `imitation_loss` → `beta` → `train`, on the loop every learner runs
+(`onpolicy.loop`: the held-out evaluations, the progress, the signal stop, the final
+checkpoint and summary with every learner's eval.json keys), whose collection is
 act (the teacher with probability β, else the learner's own draw from π) → label every
 visited state with the teacher's action → store it in a replay buffer → `replay` gradient
 steps of cross-entropy on samples of the buffer → held-out evaluations every
@@ -18,10 +20,7 @@ driving from wherever the learner went. The checkpoint is an ordinary actor-crit
 from __future__ import annotations
 
 import math
-import time
-from dataclasses import asdict
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import torch
@@ -35,13 +34,20 @@ from rl_mapping.env.seeding import train_episode
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learners.acting import Searched, act, agent_policy
-from rl_mapping.learners.learner import NonFiniteError, adam, make_net, notebook_window_mean
+from rl_mapping.learners.learner import (
+    Every,
+    Learner,
+    NonFiniteError,
+    Progress,
+    Stopped,
+    adam,
+    make_net,
+)
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.learners.nets import ActorCritic
+from rl_mapping.learners.onpolicy import loop
 from rl_mapping.learners.resuming import init_weights
-from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
-from rl_mapping.runinfo import git_revision, write_json
 
 
 def imitation_loss(logits: torch.Tensor, teacher: torch.Tensor) -> torch.Tensor:
@@ -169,19 +175,23 @@ def make_teacher(app: TrainApp, device: str):
     )
 
 
-def held_out(net, app: TrainApp, device) -> float:
-    """Mean return on `train.eval_maps` held-out maps, sampling from π."""
-    net.eval()
-    result = evaluate(
-        agent_policy(net), app.env, app.train.eval_maps, app.train.eval_seed, device=str(device)
-    )
-    net.train()
-    return result["mean"]
+class EveryBatches(Every):
+    """Held-out evaluations every ⌊`train.eval_every` / B⌋ lock-step batches of B episodes
+    (at least one): the points DAgger's records have always had (`Every` would round to
+    episode multiples of eval_every instead when B does not divide it)."""
+
+    def __init__(self, every: int, batch: int):
+        self.batches, self.batch = max(1, every // batch), batch
+
+    def due(self, episodes: int) -> bool:
+        return (episodes // self.batch) % self.batches == 0
 
 
 def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic, dict]:
     """Imitate `app.algo.teacher` for `app.train.episodes` episodes of `num_envs` lock-step
-    envs. Returns the net and a summary (training returns, held-out evaluations)."""
+    envs, on the loop every learner runs (`onpolicy.loop`): its collection is one batch of
+    whole episodes with their gradient steps (`dagger_episodes`), its update nothing more.
+    Returns the net and a summary (training returns, held-out evaluations)."""
     cfg, algo, run_dir = app.train, app.algo, Path(run_dir)
     if cfg.resume:
         raise checkpoint.CheckpointError(
@@ -199,72 +209,53 @@ def train(app: TrainApp, run_dir: str | Path, logger=None) -> tuple[ActorCritic,
     optimizer = adam(net.parameters(), algo.lr)
     gen = torch.Generator().manual_seed(app.seed)  # the mixture draws and replay samples
     replay = Replay(algo.buffer, (env.channels, W, W), device)
-
+    learner = Learner(app, run_dir, net, optimizer, net, slice(0, env.rows), logger)
     B, T = cfg.num_envs, app.env.episode_length
-    history: list[float] = []
-    evals: list[dict[str, Any]] = []
-    episodes_done = 0
-    clock, eval_seconds = time.perf_counter(), 0.0
+    progress = Progress(samples_per_update=T * env.rows)  # a batch: T steps of every row
     bar = tqdm(total=cfg.episodes, unit="ep", disable=not cfg.progress, desc="dagger")
-    while episodes_done < cfg.episodes:
-        env.reset(app.seed, [train_episode(episodes_done + i) for i in range(B)])
+    last = {"loss": math.nan}
+
+    def collect() -> bool:  # one batch of whole episodes, imitating as it goes
+        env.reset(app.seed, [train_episode(progress.episodes + i) for i in range(B)])
         if hasattr(teacher, "reset"):
             teacher.reset(env)
-        p_teacher = beta(episodes_done, algo.beta_episodes)
-        finished, agreement, loss = dagger_episodes(
+        p_teacher = beta(progress.episodes, algo.beta_episodes)
+        finished, agreement, last["loss"] = dagger_episodes(
             env, teacher, net, optimizer, replay, app, gen, p_teacher
         )
-        history.extend(finished)
-        episodes_done += B
-        bar.update(B)
+        learner.history.extend(finished)
+        progress.episodes += B
         if logger:  # TensorBoard's step: env steps (SB3's convention)
-            step = episodes_done * T
+            step = progress.episodes * T
             logger.scalar("charts/episode_return", float(np.mean(finished)), step)
-            logger.scalar("charts/episodes", episodes_done, step)
+            logger.scalar("charts/episodes", progress.episodes, step)
             logger.scalar("charts/beta", p_teacher, step)
             logger.scalar("charts/agreement", agreement, step)
-            logger.scalar("losses/imitation", loss, step)
-        if cfg.eval_every and (episodes_done // B) % max(1, cfg.eval_every // B) == 0:
-            start = time.perf_counter()
-            mean = held_out(net, app, device)
-            eval_seconds += time.perf_counter() - start
-            seconds = time.perf_counter() - clock - eval_seconds  # training time only
-            evals.append({"episode": episodes_done, "train_seconds": seconds, "return": mean})
-            if logger:
-                logger.scalar("eval/return", mean, episodes_done * T)
-            bar.set_postfix(eval=f"{mean:.1f}")
-    bar.close()
-    train_seconds = time.perf_counter() - clock - eval_seconds
-    updates = episodes_done * T * algo.replay // B
-    state = {
-        "config": asdict(app),
-        "git": git_revision(),
-        "model": net.state_dict(),
-        "optimizer": optimizer.state_dict(),
-        "episode": episodes_done,
-        "update": updates,
-        "history": history,
-    }
-    checkpoint.save(run_dir / checkpoint.CHECKPOINT_DIR / checkpoint.FINAL, state)
-    write_json(run_dir / "train_returns.json", {"returns": history, "evals": evals})
-    return net, summary_of(
-        history, evals, episodes_done, updates, B, T, train_seconds, eval_seconds
+            logger.scalar("losses/imitation", last["loss"], step)
+        return True
+
+    def on_stop(signum: int) -> None:
+        raise Stopped(
+            f"stopped at episode {progress.episodes}: a DAgger run is not resumable (its "
+            "replay buffer is not saved): start it anew",
+            signum,
+        )
+
+    ((net, summary),) = loop(
+        [learner],
+        None,
+        progress,
+        collect,
+        lambda *_: {},  # the gradient steps were taken during the collection
+        bar,
+        evaluations=EveryBatches(cfg.eval_every, B) if cfg.eval_every else None,
+        checkpoints=Every(10**18),  # only the final one: not resumable
+        on_stop=on_stop,
+        lr_at=lambda _: algo.lr,  # constant
     )
-
-
-def summary_of(history, evals, episodes, updates, B, T, train_seconds, eval_seconds) -> dict:
-    """The run's summary, with the keys every learner's eval.json has (onpolicy.finish's)."""
-    return {
-        "episodes_trained": episodes,
-        "updates": updates,
-        "num_envs": B,
-        "n_steps": T,  # whole episodes a collection
-        "learners_in_batch": 1,
-        "train_seconds": train_seconds,
-        "eval_seconds_during_training": eval_seconds,
-        "samples_per_second": episodes * T / train_seconds if train_seconds else 0.0,
-        "last100_mean": float(np.mean(history[-100:])),
-        "last100_std": float(np.std(history[-100:])),
-        "notebook_window_mean": notebook_window_mean(history),
-        "evals": evals,
-    }
+    # in DAgger's units: gradient steps, whole episodes a collection, env steps a second
+    summary["updates"] = progress.episodes * T * algo.replay // B
+    summary["n_steps"] = T
+    seconds = summary["train_seconds"]
+    summary["samples_per_second"] = progress.episodes * T / seconds if seconds else 0.0
+    return net, summary

@@ -1,10 +1,9 @@
 """The on-policy loop shared by A2C and PPO: S learners that differ in their seed only, one
-lock-step env of S·num_envs rows. Reads top to bottom: `train_many` → `loop` (the loop every
-on-policy learner runs; the staggered trainer, staggered.py, runs it too with its own
-collection) → `collect_rollout` (n_steps of every env, each learner sampling on its rows) →
-the learner's `update_fn` (A2C's or PPO's) → the learning-rate schedule → at episode
-boundaries held-out evaluations and checkpoints (`at_boundary`) → `finish`. Checkpoints and
-resuming: `resuming.py`."""
+lock-step env of S·num_envs rows. Reads top to bottom: `train_many` → `loop` (the one loop;
+staggered.py and imitation.py run it with their own collection) → `collect_rollout` (n_steps
+of every env, each learner sampling on its rows) → the learner's `update_fn` (A2C's or PPO's)
+→ the learning-rate schedule → at episode boundaries held-out evaluations and checkpoints
+(`at_boundary`) → `finish`. Checkpoints and resuming: `resuming.py`."""
 
 from __future__ import annotations
 
@@ -226,30 +225,34 @@ def train_many(
 
 def loop(
     learners: list[Learner],
-    rollout: Rollout,
+    rollout: Rollout | None,
     progress: Progress,
     collect: Callable[[], bool],
-    update_fn: Callable[[Learner, Rollout, Path, Progress], dict],
+    update_fn: Callable[[Learner, Any, Path, Progress], dict],
     bar,
     *,
     evaluations: Every | None,
     checkpoints: Every,
     on_stop: Callable[[int], None],
     max_updates: int | None = None,
+    lr_at: Callable[[int], float] | None = None,
 ) -> list[tuple[ActorCritic, dict[str, Any]]]:
     """The loop every on-policy learner runs, whatever fills its rollout: set the learning
     rate, `collect()` (n_steps of every env into `rollout`; True at an episode boundary),
     each learner's `update_fn`, the progress and the one-line estimate, then at a boundary the
     held-out evaluations and checkpoints (`at_boundary`). SIGINT/SIGTERM stop it after the
     update through `on_stop(signum)` (the lock-step batch saves its env state there). Runs
-    until `train.episodes` episodes have ended (or `max_updates`); → `finish`'s summaries."""
+    until `train.episodes` episodes have ended (or `max_updates`); → `finish`'s summaries.
+    DAgger's `collect` is whole episodes with their gradient steps; no `rollout`; `lr_at` its
+    constant rate (episodes → lr)."""
     cfg = learners[0].app.train
+    lr_at = lr_at or (lambda episodes: learning_rate(cfg, episodes))
     progress.start = clock = time.perf_counter()
     first_update = progress.updates
     said, update_start = False, clock
     with StopRequested() as stop:
         while progress.episodes < cfg.episodes and progress.updates != max_updates:
-            lr = learning_rate(cfg, progress.episodes)
+            lr = lr_at(progress.episodes)
             for learner in learners:
                 for group in learner.optimizer.param_groups:
                     group["lr"] = lr
@@ -259,14 +262,14 @@ def loop(
             stats = [update_fn(learner, rollout, learner.run_dir, progress) for learner in learners]
             progress.updates += 1
             progress.samples += progress.samples_per_update
-            rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
+            if rollout is not None:
+                rollout.obs[0].copy_(rollout.obs[cfg.n_steps])
             log_update(learners, stats, progress, lr, clock, bar)
             now = time.perf_counter()
             stop.update_seconds, update_start = now - update_start, now
             done = progress.updates - first_update
             if not said and (done >= ETA_UPDATES or now - clock >= ETA_SECONDS):
-                episode_length = learners[0].app.env.episode_length
-                say_estimate(cfg, episode_length, progress, now - clock, done)
+                say_estimate(cfg, learners[0].app.env, progress, now - clock, done)
                 said = True
             if boundary:
                 at_boundary(learners, progress, evaluations, checkpoints)
@@ -277,18 +280,18 @@ def loop(
     return finish(learners, progress)
 
 
-# The one-line estimate of the whole run comes after this many updates, or after this many
-# seconds of training if that is sooner (a ResNet on a CPU: after its first update).
-ETA_UPDATES = 20
-ETA_SECONDS = 10.0
+# The one-line estimate comes after this many updates or seconds, whichever is sooner.
+ETA_UPDATES, ETA_SECONDS = 20, 10.0
 
 
-def say_estimate(cfg, episode_length: int, progress: Progress, seconds: float, updates: int):
+def say_estimate(cfg, env_cfg, progress: Progress, seconds: float, updates: int):
     """One line, early in a run: how long the rest of `train.episodes` will take at the pace
     of its first `updates` updates (the progress bar's ETA needs whole episodes), in the
-    unit a person reads, and whether the machine is busy."""
+    unit a person reads, and whether the machine is busy. An update takes
+    `progress.samples_per_update` env steps of each drone row: that many / (T · D) episodes."""
     per_update = seconds / max(updates, 1)
-    left = (cfg.episodes - progress.episodes) / cfg.num_envs * episode_length / cfg.n_steps
+    steps = env_cfg.episode_length * env_cfg.num_agents  # an episode's samples
+    left = (cfg.episodes - progress.episodes) * steps / max(progress.samples_per_update, 1)
     say(
         f"estimate: {duration(left * per_update)} for the remaining "
         f"{cfg.episodes - progress.episodes:,} episodes ({left:,.0f} updates at "

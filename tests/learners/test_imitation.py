@@ -270,3 +270,32 @@ def test_a_replay_too_large_is_refused_before_the_run_dir_is_written(tmp_path):
     with pytest.raises(ConfigError, match="algo.batch_size"):
         train_run(app, tmp_path / "run")
     assert not (tmp_path / "run").exists()
+
+
+def test_evaluations_come_every_whole_number_of_batches():
+    # eval_every 250 with batches of 32 episodes: every 7 batches (224, 448, …), as always
+    every = imitation.EveryBatches(250, 32)
+    assert [e for e in range(32, 1000, 32) if every.due(e)] == [224, 448, 672, 896]
+    assert [e for e in range(8, 40, 8) if imitation.EveryBatches(4, 8).due(e)] == [8, 16, 24, 32]
+
+
+def test_dagger_runs_the_shared_loop_and_a_signal_stops_it_saying_it_cannot_resume(
+    tmp_path, monkeypatch
+):
+    import signal
+
+    from rl_mapping.learners import onpolicy
+    from rl_mapping.learners.learner import Stopped, StopRequested
+
+    class AlreadyRequested(StopRequested):
+        def __enter__(self):
+            self.requested, self.signum = True, signal.SIGTERM
+            return self
+
+    app = tiny_app(EnvConfig(size=6, episode_length=10), episodes=16, num_envs=8)
+    app.algo = DaggerConfig(beta_episodes=8)
+    _, summary = train(app, tmp_path / "whole")  # DAgger's units: gradient steps, episodes
+    assert summary["updates"] == 16 * 10 // 8 and summary["n_steps"] == 10
+    monkeypatch.setattr(onpolicy, "StopRequested", AlreadyRequested)
+    with pytest.raises(Stopped, match="stopped at episode 8: a DAgger run is not resumable"):
+        train(app, tmp_path / "stopped")
