@@ -7,9 +7,10 @@
 # moves elsewhere (a zero net: 414.6 on 200 validation maps against the sweep's 415.9) and
 # learns by reward alone where to leave it; the sweep runs every step beside the net and is
 # told the moves made. Otherwise the two-drone recipe (conf/experiment/ppo_drones2.yaml); the
-# critic alone learns for the first 20 updates. Its length keeps 3 seeds inside issue #53's
-# 5,400 s (two processes at a time on this 2-core CPU). Choices on the validation maps of
-# train.eval_seed; the test maps (eval.seed=0) only for the final row.
+# critic alone learns for the first 20 updates. Not run: the tuned team sweep is already above
+# the oracle sweep at its defaults (results/settings/README.md, round three). Its length is
+# untimed: the team sweep costs ~46 s a batch of 128 episodes beside the net, so 3,072 episodes
+# may take ~2,000 s a seed, over issue #53's 1,800 s a seed; time a pilot before any full run.
 #   python train.py +experiment=ppo_drones2_prior seed=0
 defaults:
   - ppo_drones2

@@ -6,9 +6,11 @@
 # agent starts as the frontier with a few % of its moves elsewhere and learns by reward alone
 # where to leave it; the frontier runs every step beside the net and is told the move made.
 # Otherwise the round-two maze recipe (conf/experiment/ppo_maze_v2.yaml); the critic alone
-# learns for the first 20 updates. Its length keeps 3 seeds inside issue #53's 5,400 s (two
-# processes at a time on this 2-core CPU). Choices on the validation maps of train.eval_seed;
-# the test maps (eval.seed=0) only for the final row.
+# learns for the first 20 updates. Its length (3,072 episodes: the frontier beside the net
+# costs ~24 s a batch of 128 episodes) was timed by its κ = 3 pilot: 896 s beside another run,
+# so 3 seeds fit issue #53's 5,400 s. Piloted at κ = 3 only (research/prior_trial.py; not
+# adopted). Choices on the validation maps of train.eval_seed; the test maps (eval.seed=0) only
+# for the final row.
 #   python train.py +experiment=ppo_maze_prior seed=0
 defaults:
   - ppo_maze_v2
@@ -20,4 +22,4 @@ algo:
   prior_options: {distance_cost: 0.02}
   warmup_updates: 20
 train:
-  episodes: 5120
+  episodes: 3072

@@ -9,7 +9,8 @@
 # round-two range recipe (conf/experiment/ppo_range_v2.yaml); the critic alone learns for the
 # first 20 updates (a fresh critic's advantages would push the policy off the planner at
 # random). Its length (5,120 episodes) was set from a 256-episode timing run before any full run,
-# to keep 3 seeds inside issue #53's 5,400 s (two processes at a time on this 2-core CPU).
+# to keep 3 seeds inside issue #53's 5,400 s: its pilot took 935 s beside another run. Piloted
+# (κ 5 and 3, research/prior_trial.py), not adopted.
 # Choices on the validation maps of train.eval_seed; the test maps (eval.seed=0) only for
 # the final row.
 #   python train.py +experiment=ppo_range_prior seed=0
