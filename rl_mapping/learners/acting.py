@@ -7,9 +7,11 @@ import torch
 import torch.nn.functional as F
 
 from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.learners.nets import ActorCritic
 from rl_mapping.policies.baselines import sample
 from rl_mapping.policies.horizon import Horizon
+from rl_mapping.policies.registry import make_policy
 
 
 def act(
@@ -59,9 +61,6 @@ def with_prior(logits: torch.Tensor, suggestion: torch.Tensor, weight: float) ->
 def prior_planner(algo):
     """A fresh planner of `algo.prior` (PPOConfig) with its `algo.prior_options`; the
     PolicyConfig refuses an option the planner does not read, naming it."""
-    from rl_mapping.eval_config import PolicyConfig
-    from rl_mapping.policies.registry import make_policy
-
     try:
         cfg = PolicyConfig(algo.prior, **dict(algo.prior_options))
     except TypeError as err:  # an unknown option

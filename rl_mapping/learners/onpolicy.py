@@ -82,7 +82,7 @@ def collect_rollout(
     with torch.no_grad():
         for t in range(cfg.n_steps):
             noise = env.action_noise()
-            if prior is not None and rollout.suggestions is not None:
+            if rollout.suggestions is not None:  # the planner prior's move (algo.prior)
                 rollout.suggestions[t] = prior(env)
             for learner in learners:
                 rows = learner.rows

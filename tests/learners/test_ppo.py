@@ -88,15 +88,16 @@ def test_ppo_loss_at_ratio_one_is_the_policy_gradient_loss():
 def test_ppo_trains_checkpoints_and_resumes_exactly(tmp_path):
     _, straight = train_many([ppo_app()], [tmp_path / "a"], update_fn=update)[0]
     assert straight["episodes_trained"] == 32
-    train_many(
-        [replace(ppo_app(), train=replace(ppo_app().train, episodes=16))],
-        [tmp_path / "b"],
-        update_fn=update,
-    )
-    app = ppo_app()
-    train_many(
-        [replace(app, train=replace(app.train, resume=True))], [tmp_path / "b"], update_fn=update
-    )
+    assert_half_then_resumed_is_straight(ppo_app(), tmp_path)
+
+
+def assert_half_then_resumed_is_straight(app: TrainApp, tmp_path) -> None:
+    """`app` trained half its episodes in tmp_path/b, then resumed to the end, gives the
+    weights of tmp_path/a (the same app trained straight through) bit for bit."""
+    half = replace(app, train=replace(app.train, episodes=app.train.episodes // 2))
+    train_many([half], [tmp_path / "b"], update_fn=update)
+    resumed = replace(app, train=replace(app.train, resume=True))
+    train_many([resumed], [tmp_path / "b"], update_fn=update)
     a = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
     b = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
     for key, value in a["model"].items():
@@ -160,15 +161,7 @@ def test_a_prior_run_keeps_the_planners_moves_trains_and_resumes_exactly(tmp_pat
     app = ppo_app(prior="frontier", prior_weight=3.0)
     net, summary = train_many([app], [tmp_path / "a"], update_fn=update)[0]
     assert summary["episodes_trained"] == 32 and net.planner_prior.prior == "frontier"
-    half = replace(app, train=replace(app.train, episodes=16))
-    train_many([half], [tmp_path / "b"], update_fn=update)
-    train_many(
-        [replace(app, train=replace(app.train, resume=True))], [tmp_path / "b"], update_fn=update
-    )
-    a = checkpoint.load(tmp_path / "a" / "checkpoints" / "final.pt")
-    b = checkpoint.load(tmp_path / "b" / "checkpoints" / "final.pt")
-    for key, value in a["model"].items():
-        assert torch.equal(value, b["model"][key]), key
+    assert_half_then_resumed_is_straight(app, tmp_path)
     loaded, _, _ = load_agent(str(tmp_path / "a"), app.env, "cpu")
     assert loaded.planner_prior.prior_weight == 3.0  # evaluate.py acts with the prior
 
