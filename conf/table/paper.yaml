@@ -18,3 +18,10 @@ budgets:
     mlp: {episodes: 16, eval_episodes: 20, num_envs: 8}
     cnn: {episodes: 16, eval_episodes: 20, num_envs: 8}
     resnet: {episodes: 0, eval_episodes: 0, note: smoke}
+# The paper's Table 1 as printed (SPEC.md): mean and std of each approach's return, nats.
+printed:
+  resnet: [254.87, 47.26]
+  cnn: [201.20, 47.25]
+  mlp: [184.61, 75.75]
+  myopic: [251.07, 29.2]
+  random: [92.19, 23.84]

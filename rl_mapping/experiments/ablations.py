@@ -20,10 +20,10 @@ from typing import Any
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments.tables import train_seconds
 from rl_mapping.hardware import resolve_device
+from rl_mapping.pages import Column, figure, markdown_table, publish, table_meta
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.run.cache import baseline_run, batch_runs
 from rl_mapping.run.recipes import recipe, table
-from rl_mapping.runinfo import provenance, write_json
 
 SPEC = table("ablations")  # conf/table/ablations.yaml: the base recipe and its variants
 BASE = SPEC["base"]
@@ -63,6 +63,17 @@ def finding(row: dict, base: dict) -> str:
     return "within the seed spread"
 
 
+COLUMNS = (
+    Column("Variant", lambda r, ctx: r["variant"], "---"),
+    Column("change", lambda r, ctx: r["change"], "---"),
+    Column("mean over seeds ± std", lambda r, ctx: f"{r['seed_mean']:.1f} ± {r['seed_std']:.1f}"),
+    Column("seed means", lambda r, ctx: ", ".join(f"{m:.1f}" for m in r["seed_means"]), "---"),
+    Column("Δ vs base", lambda r, ctx: "–" if r["variant"] == "base" else f"{r['vs_base']:+.1f}"),
+    Column("updates", lambda r, ctx: f"{r['updates']:,}"),
+    Column("finding", lambda r, ctx: finding(r, ctx["base"]), "---"),
+)
+
+
 def train_minutes(rows: list[dict]) -> float:
     """Training wall-clock of every variant's batch, in minutes."""
     return sum(r.get("train_seconds", 0.0) for r in rows) / 60
@@ -78,16 +89,8 @@ def table_markdown(table: dict) -> str:
         f"`make ablations`: training {train_minutes(rows):.0f} min in all (each variant's "
         "seeds in one batch, the staggered ones one after another; cached runs are reused).",
         "",
-        "| Variant | change | mean over seeds ± std | seed means | Δ vs base | updates | finding |",
-        "|---|---|---:|---|---:|---:|---|",
+        *markdown_table(COLUMNS, rows, {"base": base}),
     ]
-    for r in rows:
-        seeds = ", ".join(f"{m:.1f}" for m in r["seed_means"])
-        delta = "–" if r["variant"] == "base" else f"{r['vs_base']:+.1f}"
-        lines.append(
-            f"| {r['variant']} | {r['change']} | {r['seed_mean']:.1f} ± {r['seed_std']:.1f} | "
-            f"{seeds} | {delta} | {r['updates']:,} | {finding(r, base)} |"
-        )
     best = max(rows, key=lambda r: r["seed_mean"])
     lines += [
         "",
@@ -99,25 +102,17 @@ def table_markdown(table: dict) -> str:
 
 
 def plot(rows: list[dict], myopic: float, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(8, 3.8))
-    for i, r in enumerate(rows):
-        ax.scatter([i] * len(r["seed_means"]), r["seed_means"], color="C0", s=18, zorder=3)
-        ax.errorbar(i, r["seed_mean"], yerr=r["seed_std"], fmt="_", color="k", ms=18, capsize=4)
-    ax.axhline(rows[0]["seed_mean"], color="C0", lw=0.8, ls="--", label="base (mean of seeds)")
-    ax.axhline(myopic, color="k", lw=0.8, ls=":", label="myopic")
-    ax.set_xticks(range(len(rows)), [r["variant"] for r in rows], rotation=25, fontsize=8)
-    ax.set_ylabel("held-out return (nats)")
-    ax.set_title("A2C ablations: each dot a training seed (1000 held-out maps), bar ± std")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with figure(path, figsize=(8, 3.8)) as (fig, ax):
+        for i, r in enumerate(rows):
+            ax.scatter([i] * len(r["seed_means"]), r["seed_means"], color="C0", s=18, zorder=3)
+            ax.errorbar(i, r["seed_mean"], yerr=r["seed_std"], fmt="_", color="k", ms=18, capsize=4)
+        ax.axhline(rows[0]["seed_mean"], color="C0", lw=0.8, ls="--", label="base (mean of seeds)")
+        ax.axhline(myopic, color="k", lw=0.8, ls=":", label="myopic")
+        ax.set_xticks(range(len(rows)), [r["variant"] for r in rows], rotation=25, fontsize=8)
+        ax.set_ylabel("held-out return (nats)")
+        ax.set_title("A2C ablations: each dot a training seed (1000 held-out maps), bar ± std")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
 
 
 def main() -> None:
@@ -143,21 +138,14 @@ def main() -> None:
         rows.append(variant_row(name, runs, rows[0]["seed_mean"] if rows else None))
     maps = rows[0]["maps"]
     myopic = baseline_run("myopic", device, Path(args.root), maps)["mean"]
-    meta = {
-        "episodes": args.episodes,
-        "seeds": args.seeds,
-        "maps": maps,
-        **provenance(device),
-        "base": asdict(variant_app("base", args.episodes, 0, device)),
-        "myopic": myopic,
-        "wall_seconds": time.perf_counter() - start,
-    }
+    base = asdict(variant_app("base", args.episodes, 0, device))
+    meta = table_meta(
+        device, start, episodes=args.episodes, seeds=args.seeds, maps=maps, base=base, myopic=myopic
+    )
     out = Path(args.out)
     table = {"meta": meta, "rows": rows}
-    write_json(out / "ablations.json", table)
-    (out / "ablations.md").write_text(table_markdown(table))
     plot(rows, myopic, out / "ablations.png")
-    print(table_markdown(table))
+    publish(out, table, table_markdown(table), "ablations")
 
 
 if __name__ == "__main__":

@@ -69,15 +69,16 @@ from rl_mapping.experiments.study import (
     best_planner,
     evaluate_command,
     planner_row,
-    rows_markdown,
 )
+from rl_mapping.experiments.tables import rows_markdown
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.pages import draw_levels, figure, publish, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import keep_run_records, ship
-from rl_mapping.runinfo import provenance, write_json
+from rl_mapping.runinfo import write_json
 
 STUDY = Study(
     recipe="dart",
@@ -209,18 +210,6 @@ def main(args, device: str) -> None:
         rows.append(
             planner_row(STUDY, name, policy, EnvConfig(), device, Path(args.root), VALIDATION_SEED)
         )
-    meta = {
-        "profile": "beyond",
-        "trained": bool(args.train),
-        "maps": 1000,
-        "test_seed": TEST_SEED,
-        "validation_seed": VALIDATION_SEED,
-        "seeds": args.seeds,
-        **provenance(device),
-        "bound": upper_bound(EnvConfig()),
-        "train_seconds": rows[0]["train_seconds"],
-        "recipe": "python train.py +experiment=dart (conf/experiment/dart.yaml)",
-    }
     for name, row_runs in (("dart", runs), ("dagger", dagger)):
         keep_run_records(row_runs, out / "runs" / name)
     for size, folder in ENSEMBLE_FOLDERS.items():
@@ -248,13 +237,23 @@ def main(args, device: str) -> None:
     net, _, _ = load_agent(best["run_dir"], RECIPE.env, device)
     frames = episode_frames(search_policy(net, TIMED), device, env_cfg=RECIPE.env)  # the first row
     save_gif(frames[::2], out / "rollout.gif")
-    meta["wall_seconds"] = time.perf_counter() - start
-    meta["search_gain"] = {name: search_gain(rows, name) for name in SEARCHES}
+    meta = table_meta(
+        device,
+        start,
+        profile="beyond",
+        trained=bool(args.train),
+        maps=1000,
+        test_seed=TEST_SEED,
+        validation_seed=VALIDATION_SEED,
+        seeds=args.seeds,
+        bound=upper_bound(EnvConfig()),
+        train_seconds=rows[0]["train_seconds"],
+        recipe="python train.py +experiment=dart (conf/experiment/dart.yaml)",
+        search_gain={name: search_gain(rows, name) for name in SEARCHES},
+    )
     table = {"meta": meta, "rows": rows}
-    write_json(out / "table.json", table)
-    (out / "table.md").write_text(table_markdown(table))
     (out / "summary.md").write_text(summary_markdown(table))
-    print(table_markdown(table))
+    publish(out, table, table_markdown(table))
 
 
 ALONE = "dart_ensemble"  # the ensembles that both search rows search with
@@ -375,33 +374,23 @@ def summary_markdown(table: dict) -> str:
 def plot_beyond_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
     """Each student's 200-map held-out curve against training wall-clock and episodes, with
     the ensemble's 1000-map mean (red) and every planner's (black) as levels (PROFILE=beyond)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
-    for i, run in enumerate(runs):
-        evals = run["evals"]
-        for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
-            x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
-            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
-    planners = [r for r in rows if r["signal"] == "hand-made" and "mean" in r]
-    for r, style in zip(planners, styles, strict=False):
+    with figure(path, figsize=(10, 4), ncols=2, sharey=True) as (fig, axes):
+        for i, run in enumerate(runs):
+            evals = run["evals"]
+            for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
+                x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
+                ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+        draw_levels(axes, [r for r in rows if r["signal"] == "hand-made" and "mean" in r])
+        for r in rows:
+            if r["approach"] == "dart_ensemble":
+                for ax in axes:
+                    ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
+        axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
+        axes[1].set_xlabel("training episodes")
+        axes[0].set_ylabel("held-out return (200 maps, nats)")
+        axes[1].legend(fontsize=6, loc="lower right")
+        fig.suptitle(
+            "DART students (carry-on sweep, egocentric net): held-out return during training"
+        )
         for ax in axes:
-            ax.axhline(r["mean"], color="k", ls=style, lw=0.8, label=r["label"])
-    for r in rows:
-        if r["approach"] == "dart_ensemble":
-            for ax in axes:
-                ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
-    axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
-    axes[1].set_xlabel("training episodes")
-    axes[0].set_ylabel("held-out return (200 maps, nats)")
-    axes[1].legend(fontsize=6, loc="lower right")
-    fig.suptitle("DART students (carry-on sweep, egocentric net): held-out return during training")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+            ax.grid(alpha=0.3)

@@ -42,19 +42,19 @@ from rl_mapping.experiments.study import (
     planner_row,
     plot_curves,
     recipe_rows,
-    rows_markdown,
     shipped_runs,
     validation_result,
     whole_curve,
     world,
 )
+from rl_mapping.experiments.tables import rows_markdown
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.pages import figure, publish, table_meta
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import learned_tables, recipe, table
 from rl_mapping.run.shipping import keep_run_records, ship
-from rl_mapping.runinfo import provenance, write_json
 
 TABLES = learned_tables()  # the specs this runner reads: conf/table/{rl,settings}.yaml, …
 KEPT = ("eval.json", "eval_test*.json", "eval_validation*.json", "train_returns.json")
@@ -196,27 +196,27 @@ def main(name: str, args, device: str, overrides: tuple[str, ...] = (), maps: in
             name, setting, args, device, overrides, maps
         )
         rows += setting_rows
-    meta = {
-        "profile": name,
-        "trained": bool(args.train),
-        "maps": maps,
-        "test_seed": TEST_SEED,
-        "validation_seed": next(iter(settings.values()))["validation_seed"],
-        "seeds": args.seeds,
-        "planner_validation_maps": min(maps, spec.get("planner_validation_maps", maps)),
-        **provenance(device),
-        "settings": settings,
-        "train_seconds": sum(s["train_seconds"] for s in settings.values()),
-    }
     if spec.get("ceiling"):
         from rl_mapping.policies.bound import upper_bound
 
-        meta["bound"] = upper_bound(EnvConfig())
-    meta["wall_seconds"] = time.perf_counter() - start
+        settings_meta = {"settings": settings, "bound": upper_bound(EnvConfig())}
+    else:
+        settings_meta = {"settings": settings}
+    meta = table_meta(
+        device,
+        start,
+        profile=name,
+        trained=bool(args.train),
+        maps=maps,
+        test_seed=TEST_SEED,
+        validation_seed=next(iter(settings.values()))["validation_seed"],
+        seeds=args.seeds,
+        planner_validation_maps=min(maps, spec.get("planner_validation_maps", maps)),
+        train_seconds=sum(s["train_seconds"] for s in settings.values()),
+        **settings_meta,
+    )
     table_json = {"meta": meta, "rows": rows}
-    write_json(out / "table.json", table_json)
-    (out / "table.md").write_text(table_markdown(table_json))
-    print(table_markdown(table_json))
+    publish(out, table_json, table_markdown(table_json))
 
 
 def table_markdown(table: dict) -> str:
@@ -403,28 +403,20 @@ def time_to_line(study: Study, row: dict) -> str:
 def plot_end_game(removed: dict[str, list[float]], path: Path, planner: str, maps: int, seed: int):
     """Entropy removed by step t, the agent and the best planner on the same maps (top), and
     the agent minus the planner (bottom: where it gains and where it gives back)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     (name, agent_removed), (_, hand_removed) = removed.items()
     agent, hand = np.asarray(agent_removed), np.asarray(hand_removed)
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    top.plot(agent, color="C3", label=f"learned ({name})")
-    top.plot(hand, color="k", label=planner)
-    top.set_ylabel("entropy removed by step t (nats)")
-    top.legend(fontsize=7, loc="lower right")
-    bottom.plot(agent - hand, color="C3")
-    bottom.axhline(0, color="k", lw=0.8)
-    bottom.set_ylabel("learned − planner (nats)")
-    bottom.set_xlabel("step t")
-    top.set_title(f"End game on {maps} validation maps (eval.seed {seed})", fontsize=9)
-    for ax in (top, bottom):
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with figure(path, figsize=(7, 6), nrows=2, sharex=True) as (fig, (top, bottom)):
+        top.plot(agent, color="C3", label=f"learned ({name})")
+        top.plot(hand, color="k", label=planner)
+        top.set_ylabel("entropy removed by step t (nats)")
+        top.legend(fontsize=7, loc="lower right")
+        bottom.plot(agent - hand, color="C3")
+        bottom.axhline(0, color="k", lw=0.8)
+        bottom.set_ylabel("learned − planner (nats)")
+        bottom.set_xlabel("step t")
+        top.set_title(f"End game on {maps} validation maps (eval.seed {seed})", fontsize=9)
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
 
 
 def headlines(name: str, settings: list[str] | tuple[str, ...] = ()) -> list[str]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -22,11 +23,12 @@ from rl_mapping.experiments.tables import LABELS
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.pages import Column, figure, markdown_table, publish, table_meta
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import PLANNERS as TUNABLE
 from rl_mapping.run.planners import planners_for
-from rl_mapping.runinfo import REPO, provenance, read_json, short_revision, write_json
+from rl_mapping.runinfo import REPO, read_json, short_revision, write_json
 
 RESULTS = REPO / "results"
 SENSOR_ENVS = {
@@ -146,21 +148,19 @@ def table_markdown(table: dict) -> str:
         f"of the shared belief (nats). {learned} {meta['device']}, git "
         f"{short_revision(meta['git'])}, {meta['date']}.",
         "",
-        "| Approach | " + " | ".join(f"D = {d}" for d in counts) + " |",
-        "|---|" + "---:|" * len(counts),
     ]
+    returns, coverage = [], []  # a row: its label, then one cell a D
     for name, cells in table["rows"].items():
-        text = [f"{c['mean']:.2f} ± {c['std']:.2f}" if c else "–" for c in cells]
-        lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+        label = LABELS.get(name, name)
+        mean = [f"{c['mean']:.2f} ± {c['std']:.2f}" if c else "–" for c in cells]
+        returns.append({"cells": [label, *mean]})
         if cells and all(c and "last100" in c for c in cells):
-            text = [f"{c['last100'][0]:.2f} ± {c['last100'][1]:.2f}" for c in cells]
-            label = f"{LABELS.get(name, name)}, last 100 training episodes"
-            lines.append(f"| {label} | " + " | ".join(text) + " |")
-    lines += ["", "| Approach | " + " | ".join(f"coverage D = {d}" for d in counts) + " |"]
-    lines.append("|---|" + "---:|" * len(counts))
-    for name, cells in table["rows"].items():
-        text = [f"{c['coverage']:.3f}" if c else "–" for c in cells]
-        lines.append(f"| {LABELS.get(name, name)} | " + " | ".join(text) + " |")
+            last100 = [f"{c['last100'][0]:.2f} ± {c['last100'][1]:.2f}" for c in cells]
+            returns.append({"cells": [f"{label}, last 100 training episodes", *last100]})
+        covered = [f"{c['coverage']:.3f}" if c else "–" for c in cells]
+        coverage.append({"cells": [label, *covered]})
+    lines += markdown_table(by_count("D = {d}", counts), returns)
+    lines += ["", *markdown_table(by_count("coverage D = {d}", counts), coverage)]
     snapshots = table.get("snapshots") or {}
     if snapshots:
         lines += [
@@ -178,30 +178,31 @@ def table_markdown(table: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def by_count(header: str, counts: list[int]) -> list[Column]:
+    """The columns of a table of cells by D (a row: its label, then one cell a D)."""
+
+    def cell(i: int) -> Callable[[dict, dict], str]:
+        return lambda r, ctx: r["cells"][i]
+
+    by_d = [Column(header.format(d=d), cell(i + 1)) for i, d in enumerate(counts)]
+    return [Column("Approach", cell(0), "---"), *by_d]
+
+
 def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: Path, title: str):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     styles = {"mlp": "-", "myopic": "--", "sweep_carry_on": "-.", "random": ":"}  # the rest: table
-    fig, ax = plt.subplots(figsize=(9.5, 4.2))
-    for name, per_count in curves.items():
-        if name not in styles:
-            continue
-        for i, (d, curve) in enumerate(zip(counts, per_count, strict=True)):
-            if curve is None:
+    with figure(path, dpi=120, figsize=(9.5, 4.2)) as (fig, ax):
+        for name, per_count in curves.items():
+            if name not in styles:
                 continue
-            ax.plot(curve, ls=styles[name], color=f"C{i}", lw=1.4,
-                    label=f"{LABELS.get(name, name)}, D = {d}")  # fmt: skip
-    ax.set_xlabel("step (per drone)")
-    ax.set_ylabel("mean belief entropy (nats)")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+            for i, (d, curve) in enumerate(zip(counts, per_count, strict=True)):
+                if curve is not None:
+                    ax.plot(curve, ls=styles[name], color=f"C{i}", lw=1.4,
+                            label=f"{LABELS.get(name, name)}, D = {d}")  # fmt: skip
+        ax.set_xlabel("step (per drone)")
+        ax.set_ylabel("mean belief entropy (nats)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
 
 
 def run_counts(args, names: list[str], kept: dict | None, device: str, root: Path, base):
@@ -306,42 +307,51 @@ def main() -> None:
         else f"Range sensor ({base.sensor_range} cells, {base.sensor_fov:.0f}° field of view, "
         "turning by 30°, occluded by buildings)."
     )
-    meta = {
-        # a record that kept its rows from an earlier one names that one
-        "learned_from": (
-            kept["meta"].get("learned_from")
-            or {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
-            if kept
-            else None
-        ),
-        "planners_from": (
-            kept["meta"].get("planners_from")
-            or {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
-            if kept and args.keep_planners
-            else None
-        ),
-        "planner_options": {
-            str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
-            for d in args.agents
+    meta = table_meta(
+        device,
+        start,
+        **{
+            # a record that kept its rows from an earlier one names that one
+            "learned_from": (
+                kept["meta"].get("learned_from")
+                or {
+                    "file": args.keep_learned,
+                    "git": kept["meta"]["git"],
+                    "date": kept["meta"]["date"],
+                }
+                if kept
+                else None
+            ),
+            "planners_from": (
+                kept["meta"].get("planners_from")
+                or {
+                    "file": args.keep_learned,
+                    "git": kept["meta"]["git"],
+                    "date": kept["meta"]["date"],
+                }
+                if kept and args.keep_planners
+                else None
+            ),
+            "planner_options": {
+                str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
+                for d in args.agents
+            },
+            "sensor": args.sensor,
+            "sensor_note": sensor_note,
+            "agents": args.agents,
+            "maps": args.maps,
+            "snapshot_maps": args.snapshot_maps,
+            "steps": base.episode_length,
+            "episodes": kept["meta"]["episodes"] if kept else args.episodes,
+            "num_envs": kept["meta"]["num_envs"] if kept else args.num_envs,
+            "train_seconds": train_seconds,
         },
-        "sensor": args.sensor,
-        "sensor_note": sensor_note,
-        "agents": args.agents,
-        "maps": args.maps,
-        "snapshot_maps": args.snapshot_maps,
-        "steps": base.episode_length,
-        "episodes": kept["meta"]["episodes"] if kept else args.episodes,
-        "num_envs": kept["meta"]["num_envs"] if kept else args.num_envs,
-        "train_seconds": train_seconds,
-        **provenance(device),
-        "wall_seconds": time.perf_counter() - start,
-    }
+    )
     table = {"meta": meta, "rows": rows, "snapshots": snapshots}
-    write_json(out / f"multiagent{suffix}.json", {**table, "entropy_curves": curves})
-    (out / f"multiagent{suffix}.md").write_text(table_markdown(table))
     title = f"Shared belief entropy with D drones ({args.sensor} sensor)"
     plot(curves, args.agents, out / f"multiagent{suffix}.png", title)
-    print(table_markdown(table))
+    page = table_markdown(table)
+    publish(out, {**table, "entropy_curves": curves}, page, f"multiagent{suffix}")
 
 
 if __name__ == "__main__":

@@ -25,6 +25,7 @@ from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.pages import figure, publish, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
@@ -33,7 +34,7 @@ from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.shipping import ship, shipped_runs
 from rl_mapping.run.verify import RETURNS_FILE
-from rl_mapping.runinfo import provenance, write_json
+from rl_mapping.runinfo import write_json
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
 BASELINE_NAMES = (  # Table 1's planner rows: keys of planners.PLANNERS, at the paper's tuning
@@ -213,80 +214,52 @@ def gaussian_smooth(y: np.ndarray, sigma: float) -> np.ndarray:
 
 
 def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    for arch, arch_runs in runs.items():
-        for i, run in enumerate(arch_runs):
-            returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
-            y = np.asarray(returns["returns"], dtype=float)
-            label = LABELS[arch] if i == 0 else None
+    with figure(path, dpi=120, figsize=(7, 4.2)) as (fig, ax):
+        for arch, arch_runs in runs.items():
             color = {"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch]
-            ax.plot(
-                np.arange(1, len(y) + 1),
-                gaussian_smooth(y, 50),
-                label=label,
-                color=color,
-                alpha=0.9,
-            )
-            evals = run.get("evals") or []  # the held-out curve (train.eval_every), if recorded
-            ax.plot(
-                [e["episode"] for e in evals],
-                [e["return"] for e in evals],
-                "o",
-                color=color,
-                ms=3.5,
-                mec="k",
-                mew=0.4,
-                label=f"{LABELS[arch]}, held-out evaluations" if evals and i == 0 else None,
-            )
-    for name, style in (("myopic", "--"), ("random", ":")):
-        ax.axhline(
-            baselines[name]["mean"],
-            color="k",
-            ls=style,
-            lw=1,
-            label=f"{LABELS[name]} (held-out mean)",
-        )
-    ax.set_xlabel("training episode")
-    ax.set_ylabel("episode return (entropy drop, nats)")
-    ax.set_title("Training returns (smoothed, σ = 50 episodes); dots: held-out evaluations")
-    ax.legend(loc="lower right", fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+            for i, run in enumerate(arch_runs):
+                returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
+                y = np.asarray(returns["returns"], dtype=float)
+                label = LABELS[arch] if i == 0 else None
+                ax.plot(
+                    np.arange(1, len(y) + 1),
+                    gaussian_smooth(y, 50),
+                    label=label,
+                    color=color,
+                    alpha=0.9,
+                )
+                evals = run.get("evals") or []  # the held-out curve (train.eval_every), if any
+                held_out = f"{LABELS[arch]}, held-out evaluations" if evals and i == 0 else None
+                x, y_eval = [e["episode"] for e in evals], [e["return"] for e in evals]
+                ax.plot(x, y_eval, "o", color=color, ms=3.5, mec="k", mew=0.4, label=held_out)
+        for name, style in (("myopic", "--"), ("random", ":")):
+            mean, label = baselines[name]["mean"], f"{LABELS[name]} (held-out mean)"
+            ax.axhline(mean, color="k", ls=style, lw=1, label=label)
+        ax.set_xlabel("training episode")
+        ax.set_ylabel("episode return (entropy drop, nats)")
+        ax.set_title("Training returns (smoothed, σ = 50 episodes); dots: held-out evaluations")
+        ax.legend(loc="lower right", fontsize=8)
+        ax.grid(alpha=0.3)
 
 
 def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    img = frames[step]
-    half = (img.shape[1] - 10) // 2
-    fig, axes = plt.subplots(1, 2, figsize=(8, 4.2))
-    axes[0].imshow(img[:, :half])
-    axes[0].set_title("true map (buildings gray, drone pink)")
-    axes[1].imshow(img[:, -half:])
-    axes[1].set_title(f"belief after {step} steps")
-    for ax in axes:
-        ax.set_xticks([])
-        ax.set_yticks([])
-    # the belief's colours: probability p drawn as green = p (black: known free)
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import LinearSegmentedColormap
 
-    greens = LinearSegmentedColormap.from_list("belief", [(0, 0, 0), (0, 1, 0)])
-    bar = fig.colorbar(ScalarMappable(cmap=greens), ax=axes[1], fraction=0.046, pad=0.04)
-    bar.set_label("occupancy probability (0.5: unknown)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    img = frames[step]
+    half = (img.shape[1] - 10) // 2
+    with figure(path, figsize=(8, 4.2), ncols=2) as (fig, axes):
+        axes[0].imshow(img[:, :half])
+        axes[0].set_title("true map (buildings gray, drone pink)")
+        axes[1].imshow(img[:, -half:])
+        axes[1].set_title(f"belief after {step} steps")
+        for ax in axes:
+            ax.set_xticks([])
+            ax.set_yticks([])
+        # the belief's colours: probability p drawn as green = p (black: known free)
+        greens = LinearSegmentedColormap.from_list("belief", [(0, 0, 0), (0, 1, 0)])
+        bar = fig.colorbar(ScalarMappable(cmap=greens), ax=axes[1], fraction=0.046, pad=0.04)
+        bar.set_label("occupancy probability (0.5: unknown)")
 
 
 def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool) -> str:
@@ -329,30 +302,26 @@ def main(args, device: str) -> None:
     runs, rows = arch_rows(args, device, root)
     rows += [baseline_row(name, baselines[name], policies[name]) for name in BASELINE_NAMES]
     best, sentence = verdict(rows, baselines["myopic"])
-    meta = {
-        "profile": args.profile,
-        "seeds": args.seeds,
-        "trained": bool(args.train),
-        **provenance(device),
-        "wall_seconds": 0.0,
-        "maps": maps,
-        "bound": upper_bound(EnvConfig()),
-        "train_minutes": sum(train_seconds(rs) for rs in runs.values()) / 60,
-        "train_minutes_by_arch": {arch: train_seconds(rs) / 60 for arch, rs in runs.items()},
-    }
-    meta["rollout_policy"] = draw(runs, baselines, best, device, out, bool(args.train))
+    rollout_policy = draw(runs, baselines, best, device, out, bool(args.train))
     if args.maze:
         maze = maze_table(runs, device, root, 20 if args.profile == "smoke" else 1000)
-        write_json(out / "maze_table.json", maze)
-        (out / "maze_table.md").write_text(table_markdown(maze))
-        print(table_markdown(maze))
+        publish(out, maze, table_markdown(maze), "maze_table")
     if args.ship:
         for arch, arch_runs in runs.items():
             ship(arch_runs, arch)
-    meta["wall_seconds"] = time.perf_counter() - start
+    meta = table_meta(
+        device,
+        start,
+        profile=args.profile,
+        seeds=args.seeds,
+        trained=bool(args.train),
+        maps=maps,
+        bound=upper_bound(EnvConfig()),
+        train_minutes=sum(train_seconds(rs) for rs in runs.values()) / 60,
+        train_minutes_by_arch={arch: train_seconds(rs) / 60 for arch, rs in runs.items()},
+        rollout_policy=rollout_policy,
+    )
     table = {"meta": meta, "rows": rows, "verdict": sentence}
-    write_json(out / "table.json", table)
-    (out / "table.md").write_text(table_markdown(table))
     # each planner's per-map returns: what `make verify` compares a fresh evaluation with
     planner_returns = {
         name: {
@@ -363,5 +332,5 @@ def main(args, device: str) -> None:
         for name in BASELINE_NAMES
     }
     write_json(out / RETURNS_FILE, {"seed": 0, "maps": maps, "returns": planner_returns})
-    print(table_markdown(table))
+    publish(out, table, table_markdown(table))
     print(f"wrote {out}/" + ("" if args.publish else " (PUBLISH=1 rewrites results/ instead)"))

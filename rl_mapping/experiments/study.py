@@ -23,6 +23,7 @@ from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.pages import draw_levels, figure
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
 from rl_mapping.run.cache import baseline_run
 from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
@@ -360,35 +361,6 @@ def best_planner(rows: list[dict]) -> dict:
     )
 
 
-def rows_markdown(rows: list[dict]) -> list[str]:
-    """The table's header and one line per row (a planner that cannot run says why)."""
-    lines = [
-        "| Approach | signal | test: mean ± std | 95% CI | 10th pct | across seeds (min–max) | "
-        "validation mean | coverage | s a map | training s |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
-    ]
-    for r in rows:
-        if "cannot_run" in r:
-            lines.append(f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||||")
-            continue
-        seeds = (
-            f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
-            if r.get("seed_means")
-            else "–"
-        )
-        valid = f"{r['validation_mean']:.2f}" if r.get("validation_mean") is not None else "–"
-        train = f"{r['train_seconds']:.0f}" if r.get("train_seconds") else "–"
-        label = r["label"] + (" **(selected on validation)**" if r.get("selected") else "")
-        coverage = f"{r['coverage']:.3f}" if r.get("coverage") is not None else "–"
-        cost = seconds_per_map(r)
-        lines.append(
-            f"| {label} | {r['signal']} | {r['mean']:.2f} ± {r['std']:.2f} | "
-            f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f} | {r['p10']:.1f} | {seeds} | {valid} | "
-            f"{coverage} | {'–' if cost is None else f'{cost:.3f}'} | {train} |"
-        )
-    return lines
-
-
 def tuned_note(name: str, policy: PolicyConfig) -> str:
     """ " [distance_cost=0.02]": the options a row runs that differ from its planner's
     defaults (planners.PLANNERS), i.e. those its setting's validation grid chose."""
@@ -397,36 +369,18 @@ def tuned_note(name: str, policy: PolicyConfig) -> str:
     return " [" + ", ".join(f"{k}={v}" for k, v in changed.items()) + "]" if changed else ""
 
 
-def seconds_per_map(row: dict) -> float | None:
-    """A row's evaluation seconds a test map (a learned row's: over its seeds' evaluations,
-    each seed counted)."""
-    if row.get("seconds") is None or not row.get("maps"):
-        return None
-    return row["seconds"] / (row["maps"] * row.get("seeds", 1))
-
-
 def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) -> None:
     """Each seed's validation curve against training wall-clock, with the planners'
     validation means as levels."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for i, run in enumerate(runs):
-        evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
-        x = [e["train_seconds"] / 60 for e in evals]
-        ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-    styles = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)))
-    levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
-    for row, style in zip(levels, styles, strict=False):
-        ax.axhline(row["validation_mean"], color="k", ls=style, lw=0.8, label=row["label"])
-    ax.set_xlabel("training wall-clock (min, evaluations excluded)")
-    ax.set_ylabel("validation return (nats)")
-    ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=5.5, loc="lower right")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    with figure(path, figsize=(7, 4)) as (fig, ax):
+        for i, run in enumerate(runs):
+            evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
+            x = [e["train_seconds"] / 60 for e in evals]
+            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
+        levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
+        draw_levels([ax], levels, "validation_mean")
+        ax.set_xlabel("training wall-clock (min, evaluations excluded)")
+        ax.set_ylabel("validation return (nats)")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=5.5, loc="lower right")
+        ax.grid(alpha=0.3)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections import defaultdict
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -17,19 +18,16 @@ from typing import Any
 import numpy as np
 
 from rl_mapping.config import EnvConfig
+from rl_mapping.pages import Column, fmt, markdown_table
 from rl_mapping.policies.evaluation import pooled, summarize
 from rl_mapping.policies.registry import ORACLES
 from rl_mapping.run.recipes import table
 from rl_mapping.run.runs import time_to
 from rl_mapping.runinfo import short_revision, write_json
 
-# The paper's Table 1 (SPEC.md).
-PAPER = {
-    "resnet": (254.87, 47.26),
-    "cnn": (201.20, 47.25),
-    "mlp": (184.61, 75.75),
-    "myopic": (251.07, 29.2),
-    "random": (92.19, 23.84),
+# The paper's Table 1 (SPEC.md): (mean, std) by approach, conf/table/paper.yaml.
+PAPER: dict[str, tuple[float, float]] = {
+    k: (float(m), float(sd)) for k, (m, sd) in table("paper")["printed"].items()
 }
 LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
 
@@ -118,8 +116,48 @@ def notebook_window(runs: list[dict]) -> float | None:
     return float(np.mean([float(m) for m in means if m is not None]))
 
 
-def fmt(x: float | None, digits: int = 2) -> str:
-    return "–" if x is None or x != x else f"{x:.{digits}f}"
+def seconds_per_map(row: dict) -> float | None:
+    """A row's evaluation seconds a test map (a learned row's: over its seeds' evaluations,
+    each seed counted)."""
+    if row.get("seconds") is None or not row.get("maps"):
+        return None
+    return row["seconds"] / (row["maps"] * row.get("seeds", 1))
+
+
+def _seed_spread(r: dict, ctx: dict) -> str:
+    if not r.get("seed_means"):
+        return "–"
+    return f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
+
+
+# The learned-against-planners tables' columns (rl, settings, beyond).
+LEARNED_COLUMNS = (
+    Column(
+        "Approach",
+        lambda r, ctx: r["label"] + (" **(selected on validation)**" if r.get("selected") else ""),
+        "---",
+    ),
+    Column("signal", lambda r, ctx: r["signal"], "---"),
+    Column("test: mean ± std", lambda r, ctx: f"{r['mean']:.2f} ± {r['std']:.2f}"),
+    Column("95% CI", lambda r, ctx: f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}"),
+    Column("10th pct", lambda r, ctx: f"{r['p10']:.1f}"),
+    Column("across seeds (min–max)", _seed_spread),
+    Column("validation mean", lambda r, ctx: fmt(r.get("validation_mean"))),
+    Column("coverage", lambda r, ctx: fmt(r.get("coverage"), 3)),
+    Column("s a map", lambda r, ctx: fmt(seconds_per_map(r), 3)),
+    Column("training s", lambda r, ctx: training_seconds(r)),
+)
+
+
+def rows_markdown(rows: list[dict]) -> list[str]:
+    """A learned-against-planners table's rows (a planner that cannot run says why)."""
+
+    def cannot_run(r: dict) -> str | None:
+        if "cannot_run" not in r:
+            return None
+        return f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||||"
+
+    return markdown_table(LEARNED_COLUMNS, rows, line=cannot_run)
 
 
 def by_arch_minutes(meta: dict) -> str:
@@ -127,6 +165,70 @@ def by_arch_minutes(meta: dict) -> str:
     by_arch = meta.get("train_minutes_by_arch") or {}
     parts = [f"{LABELS.get(a, a)} {m:.0f} min" for a, m in by_arch.items() if m > 0]
     return ": " + ", ".join(parts) if parts else ""
+
+
+def paper_figure(row: dict) -> tuple[float, float] | None:
+    """The paper's (mean, std) of a row's approach, beside a run of the paper's env only."""
+    return PAPER.get(row["approach"]) if row.get("paper_env", True) else None
+
+
+def unless_not_run(cell: Callable[[dict, dict], str]) -> Callable[[dict, dict], str]:
+    return lambda r, ctx: "" if r.get("not_run") else cell(r, ctx)
+
+
+def _paper_diff(r: dict, ctx: dict) -> str:
+    paper = paper_figure(r)
+    return f"{r['mean'] - paper[0]:+.2f}" if paper else "–"
+
+
+def _paper(r: dict, ctx: dict) -> str:
+    paper = paper_figure(r)
+    return f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–"
+
+
+def _across_seeds(r: dict, ctx: dict) -> str:
+    return (
+        f"{r['seed_mean']:.2f} ± {r['seed_std']:.2f} ({r['seeds']} seeds)" if "seeds" in r else ""
+    )
+
+
+TABLE1_COLUMNS = {  # Table 1's page (and any runs' page: `main` below)
+    "approach": Column("Approach", lambda r, ctx: label_of(r), "---"),
+    "mean": Column(
+        "Ours: mean ± std",
+        lambda r, ctx: "not run" if r.get("not_run") else f"{r['mean']:.2f} ± {r['std']:.2f}",
+    ),
+    "ci95": Column(
+        "95% CI", unless_not_run(lambda r, ctx: f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}")
+    ),
+    "maps": Column("maps", unless_not_run(lambda r, ctx: str(r["maps"]))),
+    "seeds": Column("across seeds", unless_not_run(_across_seeds)),
+    "last100": Column(
+        "last 100 training eps", unless_not_run(lambda r, ctx: fmt(r.get("last100_mean")))
+    ),
+    "paper": Column("Paper", _paper),
+    "diff": Column("Ours − paper", unless_not_run(_paper_diff)),
+    "budget": Column(
+        "Budget", lambda r, ctx: r["note"] if r.get("not_run") else r.get("budget", ""), "---"
+    ),
+}
+TABLE1_DETAIL = (  # its second table
+    Column("Approach", lambda r, ctx: label_of(r), "---"),
+    Column("coverage (cells read)", lambda r, ctx: f"{r['coverage']:.3f}"),
+    Column("map accuracy (most likely = true)", lambda r, ctx: f"{r['map_accuracy']:.3f}"),
+    Column("below the oracle", lambda r, ctx: fmt(below(ctx["oracle"], r))),
+    Column("below the bound", lambda r, ctx: fmt(below(ctx["bound"], r))),
+    Column("evaluation s", lambda r, ctx: f"{r['seconds']:.1f}"),
+    Column("training s", lambda r, ctx: training_seconds(r)),
+)
+
+
+def training_seconds(row: dict) -> str:
+    return f"{row['train_seconds']:.0f}" if row.get("train_seconds") else "–"
+
+
+def below(level: float | None, row: dict) -> float | None:
+    return None if level is None else level - row["mean"]
 
 
 def table_markdown(table: dict, detail: bool = True) -> str:
@@ -144,48 +246,8 @@ def table_markdown(table: dict, detail: bool = True) -> str:
         "learned agents sample from π."
     )
     multi = any(r.get("seeds", 1) > 1 for r in rows)
-    head = [
-        header,
-        "",
-        "| Approach | Ours: mean ± std | 95% CI | maps | "
-        + ("across seeds | " if multi else "")
-        + "last 100 training eps | Paper | Ours − paper | Budget |",
-        "|---|---:|---:|---:|" + ("---:|" if multi else "") + "---:|---:|---:|---|",
-    ]
-    for r in rows:
-        # The paper's figure only means something beside a run of the paper's env.
-        paper = PAPER.get(r["approach"]) if r.get("paper_env", True) else None
-        if r.get("not_run"):
-            cells = [
-                label_of(r),
-                "not run",
-                "",
-                "",
-                *([""] if multi else []),
-                "",
-                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
-                "",
-                r["note"],
-            ]
-        else:
-            diff = r["mean"] - paper[0] if paper else None
-            seeds = (
-                [f"{r['seed_mean']:.2f} ± {r['seed_std']:.2f} ({r['seeds']} seeds)"]
-                if multi and "seeds" in r
-                else ([""] if multi else [])
-            )
-            cells = [
-                label_of(r),
-                f"{r['mean']:.2f} ± {r['std']:.2f}",
-                f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}",
-                str(r["maps"]),
-                *seeds,
-                fmt(r.get("last100_mean")),
-                f"{paper[0]:.2f} ± {paper[1]:.2f}" if paper else "–",
-                f"{diff:+.2f}" if diff is not None else "–",
-                r.get("budget", ""),
-            ]
-        head.append("| " + " | ".join(cells) + " |")
+    columns = [c for name, c in TABLE1_COLUMNS.items() if multi or name != "seeds"]
+    head = [header, "", *markdown_table(columns, rows)]
     verdict = table.get("verdict")
     if verdict:
         head += ["", verdict]
@@ -208,21 +270,7 @@ def detail_markdown(rows: list[dict], meta: dict) -> list[str]:
     detail = [r for r in rows if "coverage" in r]
     oracle = next((r["mean"] for r in rows if r["approach"] in ORACLES), None)
     if detail:
-        head += [
-            "",
-            "| Approach | coverage (cells read) | map accuracy (most likely = true) | "
-            "below the oracle | below the bound | evaluation s | training s |",
-            "|---|---:|---:|---:|---:|---:|---:|",
-        ]
-        for r in detail:
-            train_s = r.get("train_seconds")
-            head.append(
-                f"| {label_of(r)} | {r['coverage']:.3f} | "
-                f"{r['map_accuracy']:.3f} | "
-                f"{fmt(oracle - r['mean'] if oracle is not None else None)} | "
-                f"{fmt(bound - r['mean'] if bound is not None else None)} | "
-                f"{r['seconds']:.1f} | {f'{train_s:.0f}' if train_s else '–'} |"
-            )
+        head += ["", *markdown_table(TABLE1_DETAIL, detail, {"oracle": oracle, "bound": bound})]
     if bound is not None:
         head += [
             "",

@@ -17,6 +17,7 @@ from typing import Any
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
+from rl_mapping.pages import Column, markdown_table
 from rl_mapping.run.planners import RECORDS, setting_env, spec
 from rl_mapping.runinfo import provenance, read_json, write_json
 
@@ -97,18 +98,23 @@ def markdown(records: Path = RECORDS) -> str:
                 "",
                 f"**{key}** ({base})",
                 "",
-                "| options | mean ± std | ± sem | coverage | s a map |",
-                "|---|---:|---:|---:|---:|",
+                *markdown_table(GRID_COLUMNS, planner["points"], planner),
             ]
-            for p in planner["points"]:
-                opts = ", ".join(f"{k}={v}" for k, v in p["options"].items())
-                if p["options"] == planner["chosen"]["options"]:
-                    opts = f"**{opts}**"
-                lines.append(
-                    f"| {opts} | {p['mean']:.2f} ± {p['std']:.2f} | {p['sem']:.2f} | "
-                    f"{p['coverage']:.3f} | {p['seconds_per_map']:.3f} |"
-                )
     return "\n".join(lines) + "\n"
+
+
+def _options(point: dict, planner: dict) -> str:
+    text = ", ".join(f"{k}={v}" for k, v in point["options"].items())
+    return f"**{text}**" if point["options"] == planner["chosen"]["options"] else text
+
+
+GRID_COLUMNS = (  # a planner's grid: one row a point, the chosen one in bold
+    Column("options", _options, "---"),
+    Column("mean ± std", lambda p, ctx: f"{p['mean']:.2f} ± {p['std']:.2f}"),
+    Column("± sem", lambda p, ctx: f"{p['sem']:.2f}"),
+    Column("coverage", lambda p, ctx: f"{p['coverage']:.3f}"),
+    Column("s a map", lambda p, ctx: f"{p['seconds_per_map']:.3f}"),
+)
 
 
 def main(argv: list[str] | None = None) -> None:
