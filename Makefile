@@ -12,6 +12,9 @@ EPISODES ?= 4000
 # TORCH=cuda: PyPI's torch wheel (on Linux it bundles CUDA; several GB) instead of the CPU
 # build that requirements.txt's exact pin finds (back to CPU: rm -rf .venv; make install).
 TORCH   ?= cpu
+# The tests compile the package and pytest rewrites their asserts: cached under .venv/ (also
+# where PYTHONDONTWRITEBYTECODE is set), so a run after the first skips both (~5 s a worker).
+CACHED  := PYTHONDONTWRITEBYTECODE= PYTHONPYCACHEPREFIX=$(CURDIR)/.venv/pycache
 
 .PHONY: install test test-all research-test lint bench-recipe format bench tune verify reproduce-table train-paper train-rl train-settings ablations multiagent clean
 
@@ -32,13 +35,13 @@ endif
 install: .venv/.torch-$(TORCH)
 
 test: install      # the edit-test loop: everything but the tests marked slow (~1 min)
-	OMP_NUM_THREADS=1 $(PY) -m pytest -m "not slow" -n auto  # a process a core, one thread each
+	$(CACHED) OMP_NUM_THREADS=1 $(PY) -m pytest -m "not slow" -n auto  # a process a core, one thread each
 
 test-all: install  # the full suite, as CI runs it (~7 min; the 15 slowest tests named at the end)
-	OMP_NUM_THREADS=1 $(PY) -m pytest -n auto --durations=15  # 10.6 min on one process
+	$(CACHED) OMP_NUM_THREADS=1 $(PY) -m pytest -n auto --durations=15  # 10.6 min on one process
 
 research-test: install  # the trials' own tests (research/README.md), outside make test and CI
-	OMP_NUM_THREADS=1 $(PY) -m pytest research/tests -n auto
+	$(CACHED) OMP_NUM_THREADS=1 $(PY) -m pytest research/tests -n auto
 
 lint: install
 	$(PY) -m ruff check .

@@ -282,8 +282,17 @@ def one_thread():
 REWARD_RECIPES = {study.recipe: study.committed / "runs" for study in studies("rl")["paper"]}
 
 
-@pytest.mark.parametrize("name", sorted(REWARD_RECIPES))
-@pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
+HEADLINE = studies("rl")["paper"][0].recipe  # the fast suite's; test-all checks every one
+
+
+@pytest.mark.parametrize(
+    ("name", "seed"),
+    [
+        pytest.param(r, n, marks=() if (r, n) == (HEADLINE, 0) else pytest.mark.slow)
+        for r in sorted(REWARD_RECIPES)
+        for n in (0, 1, 2)
+    ],
+)
 def test_shipped_reward_agents_reproduce_their_test_and_validation_maps(name, seed, one_thread):
     """models/<recipe>/seed<s> (PROFILE=rl) gives, map for map, the returns recorded when
     its row was made: the first 20 test maps (eval.seed 0) and validation maps."""
@@ -333,12 +342,13 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_range_v2": ("range", "range/ppo_range_v2/runs"),
     "ppo_drones2": ("drones2", "drones2/ppo_drones2/runs"),
 }
+SETTING_HEADLINES = {of[0].recipe for of in studies("settings").values()}  # the fast suite's
 
 
 @pytest.mark.parametrize(
     ("name", "seed"),
     [
-        pytest.param(r, n, marks=() if n == 0 else pytest.mark.slow)
+        pytest.param(r, n, marks=() if n == 0 and r in SETTING_HEADLINES else pytest.mark.slow)
         for r in SETTING_RECIPES
         for n in (0, 1, 2)
     ],

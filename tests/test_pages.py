@@ -1,0 +1,64 @@
+"""pages.py: the one renderer (columns, markdown tables, figures) and every table's tail."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from rl_mapping.pages import Column, figure, fmt, markdown_table, publish, table_meta
+
+RESULTS = Path(__file__).resolve().parent.parent / "results"
+
+
+def test_a_markdown_table_worked_by_hand():
+    columns = [
+        Column("Approach", lambda r, ctx: r["name"], "---"),
+        Column("mean", lambda r, ctx: f"{r['mean'] - ctx['shift']:.1f}"),
+    ]
+    rows = [{"name": "a", "mean": 2.25}, {"name": "b", "mean": 1.0, "own": "| b | – |"}]
+    lines = markdown_table(columns, rows, {"shift": 1.0}, line=lambda r: r.get("own"))
+    assert lines == ["| Approach | mean |", "|---|---:|", "| a | 1.2 |", "| b | – |"]
+    assert fmt(None) == fmt(float("nan")) == "–" and fmt(1 / 3, 3) == "0.333"
+
+
+def test_publish_writes_the_rows_and_the_page_and_meta_says_where_and_when(tmp_path, capsys):
+    meta = table_meta("cpu", 0.0, profile="x", maps=3)
+    assert list(meta)[:2] == ["profile", "maps"] and {"git", "device", "date"} <= set(meta)
+    assert meta["wall_seconds"] > 0
+    publish(tmp_path, {"meta": meta, "rows": []}, "page\n", "t")
+    assert json.loads((tmp_path / "t.json").read_text())["meta"]["profile"] == "x"
+    assert (tmp_path / "t.md").read_text() == "page\n" and capsys.readouterr().out == "page\n\n"
+
+
+def test_a_figure_is_saved_when_its_block_ends_and_closed_if_it_fails(tmp_path):
+    import matplotlib.pyplot as plt
+
+    with figure(tmp_path / "a.png", figsize=(2, 2)) as (_, ax):
+        ax.plot([0, 1])
+    assert (tmp_path / "a.png").stat().st_size > 0
+    with pytest.raises(KeyError), figure(tmp_path / "b.png") as (_, ax):
+        raise KeyError("a bad row")
+    assert not (tmp_path / "b.png").exists() and not plt.get_fignums()
+
+
+# Every committed page that the current code renders from its JSON (results/quick/ and
+# multiagent_range come from earlier code, whose row names meant other planners: not re-made).
+PAGES = {
+    "table.md": ("rl_mapping.experiments.tables", "table.json"),
+    "maze_table.md": ("rl_mapping.experiments.tables", "maze_table.json"),
+    "rl/table.md": ("rl_mapping.experiments.learned", "rl/table.json"),
+    "settings/table.md": ("rl_mapping.experiments.learned", "settings/table.json"),
+    "multiagent.md": ("rl_mapping.experiments.multiagent", "multiagent.json"),
+    "ablations.md": ("rl_mapping.experiments.ablations", "ablations.json"),
+}
+
+
+@pytest.mark.parametrize("page", sorted(PAGES))
+def test_every_committed_page_is_its_table_rendered(page):
+    """No figure on a committed page is typed by hand, and the renderer has not drifted from
+    the pages it made (results/beyond's: tests/run/test_shipping.py)."""
+    import importlib
+
+    module, record = PAGES[page]
+    table = json.loads((RESULTS / record).read_text())
+    assert importlib.import_module(module).table_markdown(table) == (RESULTS / page).read_text()
