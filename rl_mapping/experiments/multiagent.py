@@ -28,32 +28,15 @@ from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import PLANNERS as TUNABLE
 from rl_mapping.run.planners import planners_for
+from rl_mapping.run.recipes import table
 from rl_mapping.runinfo import REPO, read_json, short_revision, write_json
 
 RESULTS = REPO / "results"
-SENSOR_ENVS = {
-    "local": EnvConfig(),  # the paper's env
-    "range": EnvConfig(sensor="range", num_actions=6),  # 5 cells, 90°, turning by 30°
-}
-
-
-# The planners of the table, by row key (planners.PLANNERS; those that plan for one drone or one
-# sensor say so by not running: they are left out), tuned per D where a grid exists.
-PLANNERS = (
-    "sweep_carry_on",
-    "frontier",
-    "frontier_nearest",
-    "myopic",
-    "infogain",
-    "frontier_classic",
-    "random",
-)
-SETTING_OF = {1: "paper", 2: "drones2", 4: "drones4"}  # conf/table/tuning.yaml
-
-
-# The round-two rows (PPO from reward alone, 3 seeds, chosen on validation maps) of the tables
-# that have a setting with D drones: each D's cell is that table's selected learned row.
-ROUND_TWO = {1: ("rl", "paper"), 2: ("settings", "drones2")}
+SPEC = table("multiagent")  # conf/table/multiagent.yaml: its sensors, planners, settings
+SENSOR_ENVS = {name: EnvConfig(**env) for name, env in SPEC["sensors"].items()}
+PLANNERS: tuple[str, ...] = tuple(SPEC["planners"])
+SETTING_OF: dict[int, str] = SPEC["setting_of"]
+ROUND_TWO: dict[int, tuple[str, str]] = {d: (t, s) for d, (t, s) in SPEC["round_two"].items()}
 
 
 def round_two_cells(agents: list[int], results: Path = RESULTS) -> list[dict | None]:

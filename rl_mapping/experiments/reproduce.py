@@ -37,18 +37,8 @@ from rl_mapping.run.verify import RETURNS_FILE
 from rl_mapping.runinfo import write_json
 
 TABLE_ARCHS = ("resnet", "cnn", "mlp")  # Table 1's learned rows, in its order
-BASELINE_NAMES = (  # Table 1's planner rows: keys of planners.PLANNERS, at the paper's tuning
-    "oracle_sweep",
-    "sweep_carry_on",
-    "sweep",
-    "horizon4",
-    "horizon",
-    "frontier",
-    "frontier_classic",
-    "myopic",
-    "infogain",
-    "random",
-)
+# Table 1's planner rows (keys of planners.PLANNERS, at the paper's tuning): conf/table/paper.yaml.
+BASELINE_NAMES: tuple[str, ...] = tuple(table("paper")["planners"])
 
 
 @dataclass(frozen=True)
