@@ -101,12 +101,18 @@ def adopted(app: TrainApp, train_runs_root: Path = TRAIN_RUNS) -> tuple[dict, Pa
     return None
 
 
-def batch_runs(apps: list[TrainApp], root: Path, name: str) -> list[dict]:
+def batch_runs(
+    apps: list[TrainApp], root: Path, name: str, train_runs_root: Path = TRAIN_RUNS
+) -> list[dict]:
     """Runs that differ in their seed only, in `root/<name>-seed<s>-<hash>`: finished ones
-    reused, the others trained in one batch (`onpolicy.train_many`, each learner bit for bit its
-    lone run; DAgger and staggered runs one after another)."""
+    reused (or a finished `python train.py` run of the same config: `adopted`), the others
+    trained in one batch (`onpolicy.train_many`, each learner bit for bit its lone run; DAgger
+    and staggered runs one after another)."""
     dirs = [root / f"{name}-seed{a.seed}-{config_hash(run_key(a))}" for a in apps]
     results: list[dict | None] = [finished(d) for d in dirs]
+    for i, app in enumerate(apps):
+        if results[i] is None and not checkpoint.candidates(dirs[i]):
+            results[i], dirs[i] = adopted(app, train_runs_root) or (None, dirs[i])
     todo = [i for i, r in enumerate(results) if r is None]
     if todo:
         resume = any(checkpoint.candidates(dirs[i]) for i in todo)

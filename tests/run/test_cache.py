@@ -43,3 +43,9 @@ def test_a_train_py_run_of_the_same_config_is_the_tables_run(tmp_path, monkeypat
     for other in (replace(app, seed=4), replace(app, train=replace(app.train, episodes=24))):
         cache.app_run(other, tmp_path / "cache", "mine", train_runs_root=tmp_path / "train")
     assert len(trained) == 2
+    # Table 1's seeds, trained in one batch, adopt it too; the other seed is trained
+    batched: list[list] = []
+    monkeypatch.setattr(cache, "train_runs", lambda apps, dirs: batched.append(dirs) or [{}])
+    runs = cache.batch_runs([app, replace(app, seed=4)], tmp_path / "b", "mlp", tmp_path / "train")
+    assert runs[0]["run_dir"] == str(theirs) and runs[0]["mean"] == found["mean"]
+    assert len(batched) == 1 and [d.name.split("-")[1] for d in batched[0]] == ["seed4"]
