@@ -55,12 +55,6 @@ def check_key(key: str, schema: type, algo: str | None = None) -> None:
         kind = typing.get_type_hints(kind)[part]
 
 
-def schema_has_algo(schema: type) -> bool:
-    return dataclasses.is_dataclass(schema) and "algo" in {
-        f.name for f in dataclasses.fields(schema)
-    }
-
-
 def check_overrides(argv: list[str], schema: type, conf: Path = CONF) -> None:
     """Every `key=value` of `argv` names a key of `schema`, and every `group=option` (also
     `+experiment=<name>`) an option in conf/<group>/; Hydra's flags and `hydra.*` keys pass.
