@@ -290,31 +290,20 @@ def main() -> None:
         else f"Range sensor ({base.sensor_range} cells, {base.sensor_fov:.0f}° field of view, "
         "turning by 30°, occluded by buildings)."
     )
+    # a record that kept its rows from an earlier one names that one
+    origin = (
+        {"file": args.keep_learned, "git": kept["meta"]["git"], "date": kept["meta"]["date"]}
+        if kept
+        else None
+    )
     meta = table_meta(
         device,
         start,
         **{
-            # a record that kept its rows from an earlier one names that one
-            "learned_from": (
-                kept["meta"].get("learned_from")
-                or {
-                    "file": args.keep_learned,
-                    "git": kept["meta"]["git"],
-                    "date": kept["meta"]["date"],
-                }
-                if kept
-                else None
-            ),
-            "planners_from": (
-                kept["meta"].get("planners_from")
-                or {
-                    "file": args.keep_learned,
-                    "git": kept["meta"]["git"],
-                    "date": kept["meta"]["date"],
-                }
-                if kept and args.keep_planners
-                else None
-            ),
+            "learned_from": kept["meta"].get("learned_from") or origin if kept else None,
+            "planners_from": kept["meta"].get("planners_from") or origin
+            if kept and args.keep_planners
+            else None,
             "planner_options": {
                 str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
                 for d in args.agents
