@@ -192,3 +192,14 @@ def test_the_round_two_cells_are_the_selected_learned_rows_of_each_settings_tabl
     assert one is None and four is None  # no rl table here; no setting with 4 drones
     assert two["approach"] == "ppo_drones2_t0.6" and two["mean"] == 400.0
     assert two["table"] == "results/settings/table.json"
+
+
+def test_the_committed_page_holds_the_round_two_rows_its_tables_select_now():
+    """results/multiagent.json's round-two cells are re-read from the rl and settings tables:
+    one of them made again after the page (a carry-on, a new recipe) shows here as a stale cell
+    (re-draw: multiagent --episodes 0 --keep-learned results/multiagent.json --keep-planners)."""
+    from rl_mapping.experiments.multiagent import round_two_cells
+    from rl_mapping.runinfo import REPO, read_json
+
+    record = read_json(REPO / "results" / "multiagent.json")
+    assert record["rows"]["ppo_round_two"] == round_two_cells(record["meta"]["agents"])
