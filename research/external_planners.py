@@ -1,4 +1,4 @@
-"""A planner that is not the project's, beside the learned maze row: Trémaux's depth-first
+"""A planner that is not the project's, beside the learned rows: Trémaux's depth-first
 maze exploration (Trémaux, in Lucas 1882; Even, *Graph Algorithms*, 2011, §3.1), written from
 its textbook statement as a user's policy file (`evaluate.py policy=python
 policy.target=research/external_planners.py:Tremaux`), none of the project's planner machinery
@@ -13,16 +13,18 @@ p ≤ ½; higher: a wall only once the readings agree); `order`: which free neig
 textbook's fixed order ("fixed": down, up, right, left) or the one with the most unsettled
 cells around it ("unread"). Both are chosen on the validation maps (a logged grid).
 
-`python -m research.external_planners --maps 200` compares, on the maze setting's validation
-maps (eval.seed 1) and on a map set no choice used (eval.seed 20261221, 300 maps), Trémaux
-(each order), the project's frontier at its tuned options and the selected learned maze row
-(its shipped agents, acting as the row acts): results/settings/maze/external_planners.json.
+`python -m research.external_planners --maps 200` chooses its options per setting (mazes, the
+range sensor, two drones, the paper's) on 200 validation maps (eval.seed 1, a logged grid)
+and runs the choice on the maps of each setting's fresh-maps record (maps no choice used,
+rl_mapping.experiments.claims --fresh-maps), beside that record's selected learned row and best
+planners: results/external_planners.json and .md.
 """
 
 from __future__ import annotations
 
 import argparse
 
+import numpy as np
 import torch
 
 from rl_mapping.policies.baselines import at_targets, bfs, first_best
@@ -97,68 +99,102 @@ class Tremaux:
         return torch.where(torch.isfinite(to_go).any(1), move, -1)
 
 
-def compare(maps: int, fresh_maps: int, fresh_seed: int, device: str = "cpu") -> dict:
-    """Trémaux (each order) and the maze table's frontier and selected learned row on the
-    validation maps, then the order chosen there beside them on the fresh maps."""
-    from rl_mapping.eval_config import PolicyConfig
-    from rl_mapping.experiments.study import acting, acting_policy, world
-    from rl_mapping.learners.loading import load_agent
-    from rl_mapping.policies.evaluation import evaluate, pooled
-    from rl_mapping.policies.registry import make_policy
+# Each setting → (the table whose selected learned row it compares with, the fresh-maps record
+# of that table: its learned row and best planners on maps no choice used, made by
+# `python -m rl_mapping.experiments.claims --fresh-maps SEED --table NAME`).
+SETTINGS = {
+    "maze": ("settings", "fresh_maps_20261221.json"),
+    "range": ("settings", "fresh_maps_20261221.json"),
+    "drones2": ("settings", "fresh_maps_20261221.json"),
+    "paper": ("rl", "fresh_maps_20261222.json"),
+}
+
+
+def compare(setting: str, maps: int, device: str = "cpu") -> dict:
+    """Trémaux's grid (order × wall_at) on `maps` validation maps of `setting`, then the
+    point chosen there on the maps of the setting's fresh-maps record, beside that record's
+    rows (the selected learned row, the best planners), each on the same maps."""
+    from rl_mapping.experiments.study import acting, world
+    from rl_mapping.policies.evaluation import evaluate, summarize
     from rl_mapping.run.recipes import recipe
-    from rl_mapping.runinfo import REPO, provenance, read_json
+    from rl_mapping.runinfo import REPO, read_json
 
-    rows = read_json(REPO / "results" / "settings" / "table.json")["rows"]
-    learned = next(r for r in rows if r["setting"] == "maze" and r.get("selected"))
-    frontier = next(r for r in rows if r["setting"] == "maze" and r["approach"] == "frontier")
-    name = learned["approach"].removesuffix(acting(learned["temperature"])["suffix"])
-    env = recipe(name).env
-    validation_seed = recipe(name).train.eval_seed
+    table, record = SETTINGS[setting]
+    fresh = read_json(REPO / "results" / table / record)
+    rows = fresh["settings"][setting]["rows"]
+    learned = rows[0]  # the record's first row: the setting's selected learned row
+    selected = next(
+        r
+        for r in read_json(REPO / "results" / table / "table.json")["rows"]
+        if r.get("setting", "paper") == setting and r.get("selected")
+    )
+    if selected["approach"] != learned["approach"]:
+        raise SystemExit(f"{record} is of {learned['approach']}, not {selected['approach']}")
+    app = recipe(learned["approach"].removesuffix(acting(selected["temperature"])["suffix"]))
+    env = world(app.env)
 
-    def run(policy, on_env, n: int, seed: int, desc: str) -> dict:
-        result = evaluate(policy, on_env, n, seed, device=device, progress=True, desc=desc)
-        return {k: v for k, v in result.items() if k not in ("entropy_curve",)}
+    def run(policy: Tremaux, n: int, seed: int, desc: str) -> dict:
+        return evaluate(policy, env, n, seed, device=device, progress=True, desc=desc)
 
-    def agents(n: int, seed: int) -> dict:
-        results = []
-        for s in range(learned["seeds"]):
-            net, _, _ = load_agent(str(REPO / "models" / name / f"seed{s}"), env, device)
-            policy = acting_policy(net, learned["temperature"])
-            results.append(run(policy, env, n, seed, f"{name} seed {s}"))
-        return {k: v for k, v in pooled(results).items() if k != "returns"}
-
-    config = PolicyConfig(**frontier["policy_config"])
-    planners = {"frontier": lambda: make_policy(config.name, config)}
-    grid = {f"tremaux order={o} wall_at={w:g}": (o, w) for o in ("fixed", "unread") for w in GRID}
+    grid = {f"order={o} wall_at={w:g}": (o, w) for o in ("fixed", "unread") for w in GRID}
     scores = {
-        k: run(Tremaux(*v), world(env), maps, validation_seed, k)["mean"] for k, v in grid.items()
+        k: run(Tremaux(*v), maps, app.train.eval_seed, f"{setting}: tremaux {k}")["mean"]
+        for k, v in grid.items()
     }
     chosen = max(scores, key=lambda k: scores[k])
-    out: dict = {
-        "validation": {"eval_seed": validation_seed, "maps": maps, "grid": scores, "chosen": chosen}
-    }
-    fresh = {k: run(m(), world(env), fresh_maps, fresh_seed, k) for k, m in planners.items()}
-    fresh[chosen] = run(Tremaux(*grid[chosen]), world(env), fresh_maps, fresh_seed, chosen)
-    fresh[learned["approach"]] = agents(fresh_maps, fresh_seed)
-    out["fresh"] = {
-        "eval_seed": fresh_seed,
-        "maps": fresh_maps,
-        "rows": {
-            k: {"mean": v["mean"], "ci95": v["ci95"], "coverage": v.get("coverage")}
-            for k, v in fresh.items()
+    mine = run(Tremaux(*grid[chosen]), fresh["maps"], fresh["eval_seed"], f"{setting}: {chosen}")
+    tremaux = {"approach": f"tremaux ({chosen})", "signal": "hand-made, outside the project"}
+    tremaux |= summarize(np.asarray(mine["returns"])) | {"coverage": mine["coverage"]}
+    return {
+        "validation": {"eval_seed": app.train.eval_seed, "maps": maps, "grid": scores},
+        "chosen": chosen,
+        "fresh": {
+            "eval_seed": fresh["eval_seed"],
+            "maps": fresh["maps"],
+            "record": f"results/{table}/{record}",
+            "rows": sorted([tremaux, *rows], key=lambda r: -r["mean"]),
         },
     }
-    return {**out, **provenance(device)}
+
+
+def page(record: dict) -> str:
+    """results/external_planners.md: each setting's fresh-maps rows, Trémaux's among them."""
+    from rl_mapping.pages import Column, markdown_table
+
+    columns = (
+        Column("approach", lambda r, ctx: r["approach"], "---"),
+        Column("signal", lambda r, ctx: r["signal"], "---"),
+        Column("mean", lambda r, ctx: f"{r['mean']:.2f}"),
+        Column("95% CI", lambda r, ctx: f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}"),
+    )
+    lines = [
+        "Trémaux's depth-first exploration (research/external_planners.py, a planner from outside "
+        "the project), its order and wall threshold chosen on each setting's validation maps, on "
+        "the maps of the setting's fresh-maps record beside that record's rows "
+        f"(`python -m research.external_planners`; {record['device']}, git "
+        f"{record['git'][:12]}, {record['date']}).",
+    ]
+    for setting, entry in record["settings"].items():
+        fresh = entry["fresh"]
+        grid = ", ".join(f"{k} {v:.1f}" for k, v in entry["validation"]["grid"].items())
+        lines += [
+            "",
+            f"**{setting}** ({fresh['maps']} maps of eval.seed {fresh['eval_seed']}, "
+            f"{fresh['record']}; validation grid on {entry['validation']['maps']} maps: {grid})",
+            "",
+            *markdown_table(columns, fresh["rows"]),
+        ]
+    return "\n".join(lines) + "\n"
 
 
 if __name__ == "__main__":
-    from rl_mapping.runinfo import REPO, write_json
+    from rl_mapping.runinfo import REPO, provenance, write_json
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--maps", type=int, default=200, help="validation maps a Trémaux order")
-    parser.add_argument("--fresh-maps", type=int, default=300)
-    parser.add_argument("--fresh-seed", type=int, default=20261221)
+    parser.add_argument("--maps", type=int, default=200, help="validation maps a grid point")
+    parser.add_argument("--settings", nargs="*", default=list(SETTINGS), choices=list(SETTINGS))
     cli = parser.parse_args()
-    record = compare(cli.maps, cli.fresh_maps, cli.fresh_seed)
-    write_json(REPO / "results" / "settings" / "maze" / "external_planners.json", record)
-    print(record)
+    record = {"settings": {s: compare(s, cli.maps) for s in cli.settings}, **provenance("cpu")}
+    write_json(REPO / "results" / "external_planners.json", record)
+    (REPO / "results" / "external_planners.md").write_text(page(record))
+    print(page(record))
