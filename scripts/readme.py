@@ -33,6 +33,7 @@ BLOCKS = {
         "maze-table": "results/maze_table.md",
         "multiagent": "results/multiagent.md",
         "multiagent-range": "results/multiagent_range.md",
+        "external-planners": "results/external_planners.md",
     },
 }
 

@@ -38,3 +38,21 @@ def test_the_textbook_threshold_takes_one_noisy_reading_for_a_wall():
 def test_a_bad_order_is_refused_naming_the_allowed_ones():
     with pytest.raises(ValueError, match="order='dfs' is not allowed: 'fixed' or 'unread'"):
         Tremaux("dfs")
+
+
+def test_the_committed_comparison_chose_on_validation_and_kept_the_records_rows():
+    """results/external_planners.json: each setting's Trémaux options are its validation grid's
+    best, and beside it stand its fresh-maps record's rows as recorded (none run again)."""
+    from research.external_planners import SETTINGS, page
+    from rl_mapping.runinfo import REPO, read_json
+
+    record = read_json(REPO / "results" / "external_planners.json")
+    assert list(record["settings"]) == list(SETTINGS)
+    for setting, entry in record["settings"].items():
+        grid = entry["validation"]["grid"]
+        assert entry["chosen"] == max(grid, key=grid.get) and entry["validation"]["eval_seed"] == 1
+        table, file = SETTINGS[setting]
+        theirs = read_json(REPO / "results" / table / file)["settings"][setting]["rows"]
+        mine = [r for r in entry["fresh"]["rows"] if not r["approach"].startswith("tremaux")]
+        assert sorted(r["mean"] for r in mine) == sorted(r["mean"] for r in theirs)
+    assert page(record) == (REPO / "results" / "external_planners.md").read_text()
