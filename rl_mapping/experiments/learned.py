@@ -429,11 +429,17 @@ def headlines(name: str, settings: list[str] | tuple[str, ...] = ()) -> list[str
     return [of[s][0].recipe for s in settings or of]
 
 
-if __name__ == "__main__":
+def cli(argv: list[str] | None = None) -> None:
+    """`python -m rl_mapping.experiments.learned --headlines TABLE [SETTING…]`: what `make
+    train-rl` / `make train-settings` train, one name a headline."""
     import argparse
 
     parser = argparse.ArgumentParser(description="each setting's headline recipe of a table")
     parser.add_argument("--headlines", choices=TABLES, required=True)
     parser.add_argument("settings", nargs="*", help="some of the table's settings (default all)")
-    cli = parser.parse_args()
-    print(" ".join(headlines(cli.headlines, cli.settings)))
+    args = parser.parse_args(argv)
+    print(" ".join(headlines(args.headlines, args.settings)))
+
+
+if __name__ == "__main__":
+    cli()

@@ -3,8 +3,6 @@ recipe is its experiment file, every row's figures its runs' own on two map sets
 and a planner that cannot run in a setting says why in its row."""
 
 import json
-import subprocess
-import sys
 from argparse import Namespace
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -70,14 +68,13 @@ def test_each_spec_is_settings_of_recipes_with_their_records_folders():
     assert maze.marks == {} and maze.setting == "maze"
 
 
-def test_the_headlines_are_what_train_rl_and_train_settings_train():
+def test_the_headlines_are_what_train_rl_and_train_settings_train(capsys):
     assert learned.headlines("rl") == [learned.studies("rl")["paper"][0].recipe]
     assert learned.headlines("settings", ["drones2"]) == ["ppo_drones2"]
     with pytest.raises(SystemExit, match=r"\['moon'\] are not in settings: one of"):
         learned.headlines("settings", ["moon"])
-    cmd = [sys.executable, "-m", "rl_mapping.experiments.learned", "--headlines", "settings"]
-    out = subprocess.run([*cmd, "maze", "range"], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["ppo_maze_v2", "ppo_range_v2"]  # the Makefile's command
+    learned.cli(["--headlines", "settings", "maze", "range"])  # the Makefile's command
+    assert capsys.readouterr().out.split() == ["ppo_maze_v2", "ppo_range_v2"]
 
 
 def test_marks_are_the_settings_own_planners_unless_the_spec_gives_them():

@@ -3,6 +3,7 @@ prior in the planners and several drones' assigned targets, on cases worked by h
 
 import math
 
+import pytest
 import torch
 
 from rl_mapping.config import EnvConfig
@@ -95,6 +96,7 @@ def test_the_range_sweep_turns_to_its_lane_heading_then_runs_the_lane():
     assert env.heading.item() == 9 and env.pose.tolist() == [[0, 3]]
 
 
+@pytest.mark.slow  # whole episodes on several maps: a planner's standing, not its mechanics
 def test_the_range_sweep_gains_on_the_frontier_and_the_oracle_on_both():
     from rl_mapping.policies.evaluation import evaluate
 
@@ -156,6 +158,7 @@ def test_two_drones_split_the_lanes_into_bands_nearest_first():
     assert set(cells.flatten().tolist()) <= pattern_cells
 
 
+@pytest.mark.slow  # whole episodes on several maps: a planner's standing, not its mechanics
 def test_a_team_sweep_beats_its_drones_alone():
     from rl_mapping.policies.evaluation import evaluate
 
