@@ -37,3 +37,6 @@ temperatures: [0.6]
 # The planners' validation maps are levels on the curves and time-to marks, not choices: 200
 # of them keep their cost (every planner, two settings, two map sets) within reach.
 planner_validation_maps: 200
+# The page's columns (rl_mapping.experiments.tables.LEARNED_COLUMNS, approach and signal first;
+# all of them when this key is absent).
+columns: [approach, signal, test, ci95, p10, seeds, validation, coverage, seconds, train_seconds]

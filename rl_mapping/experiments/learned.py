@@ -54,6 +54,7 @@ from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import learned_tables, recipe, table
+from rl_mapping.run.recipes import table as spec_of  # where a parameter is named `table`
 from rl_mapping.run.shipping import keep_run_records, ship
 
 TABLES = learned_tables()  # the specs this runner reads: conf/table/{rl,settings}.yaml, …
@@ -191,6 +192,7 @@ def main(name: str, args, device: str, overrides: tuple[str, ...] = (), maps: in
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     spec, rows, settings = table(name), [], {}
+    rows_markdown([], spec.get("columns"))  # a bad `columns:` refused before any work
     for setting in spec["settings"]:
         setting_rows, settings[setting] = setting_table(
             name, setting, args, device, overrides, maps
@@ -241,7 +243,7 @@ def table_markdown(table: dict) -> str:
             "",
             f"### {name}: {setting['description']}",
             "",
-            *rows_markdown(rows),
+            *rows_markdown(rows, spec_of(meta["profile"]).get("columns")),
             "",
             f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f}; "
             f"the learned agent is {learned['mean'] - hand['mean']:+.2f} from it "

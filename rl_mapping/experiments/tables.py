@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections import defaultdict
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -130,34 +130,46 @@ def _seed_spread(r: dict, ctx: dict) -> str:
     return f"{np.mean(r['seed_means']):.2f} ({r['seed_range'][0]:.1f}–{r['seed_range'][1]:.1f})"
 
 
-# The learned-against-planners tables' columns (rl, settings, beyond).
-LEARNED_COLUMNS = (
-    Column(
+# The learned-against-planners tables' columns (rl, settings, beyond), by the name a table's
+# spec may list them under (`columns:` in conf/table/<name>.yaml; all of them by default).
+LEARNED_COLUMNS = {
+    "approach": Column(
         "Approach",
         lambda r, ctx: r["label"] + (" **(selected on validation)**" if r.get("selected") else ""),
         "---",
     ),
-    Column("signal", lambda r, ctx: r["signal"], "---"),
-    Column("test: mean ± std", lambda r, ctx: f"{r['mean']:.2f} ± {r['std']:.2f}"),
-    Column("95% CI", lambda r, ctx: f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}"),
-    Column("10th pct", lambda r, ctx: f"{r['p10']:.1f}"),
-    Column("across seeds (min–max)", _seed_spread),
-    Column("validation mean", lambda r, ctx: fmt(r.get("validation_mean"))),
-    Column("coverage", lambda r, ctx: fmt(r.get("coverage"), 3)),
-    Column("s a map", lambda r, ctx: fmt(seconds_per_map(r), 3)),
-    Column("training s", lambda r, ctx: training_seconds(r)),
-)
+    "signal": Column("signal", lambda r, ctx: r["signal"], "---"),
+    "test": Column("test: mean ± std", lambda r, ctx: f"{r['mean']:.2f} ± {r['std']:.2f}"),
+    "ci95": Column("95% CI", lambda r, ctx: f"{r['ci95'][0]:.1f}–{r['ci95'][1]:.1f}"),
+    "p10": Column("10th pct", lambda r, ctx: f"{r['p10']:.1f}"),
+    "seeds": Column("across seeds (min–max)", _seed_spread),
+    "validation": Column("validation mean", lambda r, ctx: fmt(r.get("validation_mean"))),
+    "coverage": Column("coverage", lambda r, ctx: fmt(r.get("coverage"), 3)),
+    "seconds": Column("s a map", lambda r, ctx: fmt(seconds_per_map(r), 3)),
+    "train_seconds": Column("training s", lambda r, ctx: training_seconds(r)),
+}
+FIRST = ("approach", "signal")  # every such table's first two: a row that cannot run says why
 
 
-def rows_markdown(rows: list[dict]) -> list[str]:
-    """A learned-against-planners table's rows (a planner that cannot run says why)."""
+def rows_markdown(rows: list[dict], columns: Sequence[str] | None = None) -> list[str]:
+    """A learned-against-planners table's rows in `columns` (names of LEARNED_COLUMNS, the
+    first two `FIRST`; None: all), a planner that cannot run saying why in its own line."""
+    names = list(columns or LEARNED_COLUMNS)
+    unknown = [n for n in names if n not in LEARNED_COLUMNS]
+    if unknown or tuple(names[:2]) != FIRST:
+        raise ValueError(
+            f"columns {names} are not allowed: {list(FIRST)} first, then any of "
+            f"{list(LEARNED_COLUMNS)[2:]}"
+        )
 
     def cannot_run(r: dict) -> str | None:
         if "cannot_run" not in r:
             return None
-        return f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |||||||"
+        return f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |" + "|" * (
+            len(names) - 4
+        )
 
-    return markdown_table(LEARNED_COLUMNS, rows, line=cannot_run)
+    return markdown_table([LEARNED_COLUMNS[n] for n in names], rows, line=cannot_run)
 
 
 def by_arch_minutes(meta: dict) -> str:

@@ -27,3 +27,24 @@ def test_report_groups_by_training_seed_and_labels_what_differs():
     assert two[0]["seeds"] == 2 and two[0]["seed_std"] == 5.0
     drones = rows([checkpoint_eval(0, 0, 100.0, num_agents=2)])
     assert drones[0]["approach"] == "mlp (sampled) (num_agents=2)"  # no LABELS entry: as is
+
+
+def test_a_tables_spec_chooses_its_learned_columns_and_a_bad_one_is_refused():
+    import pytest
+
+    from rl_mapping.experiments.tables import rows_markdown
+
+    rows = [
+        {"label": "agent", "signal": "reward", "mean": 1.5, "std": 0.25, "p10": 1.0},
+        {"label": "sweep", "signal": "hand-made", "cannot_run": "local sensor only"},
+    ]
+    lines = rows_markdown(rows, ["approach", "signal", "test", "p10"])
+    assert lines == [
+        "| Approach | signal | test: mean ± std | 10th pct |",
+        "|---|---|---:|---:|",
+        "| agent | reward | 1.50 ± 0.25 | 1.0 |",
+        "| sweep | hand-made | cannot run: local sensor only |",
+    ]
+    assert rows_markdown(rows[1:])[-1].endswith("cannot run: local sensor only |||||||")
+    with pytest.raises(ValueError, match=r"\['approach', 'signal'\] first, then any of"):
+        rows_markdown(rows, ["approach", "signal", "tset"])
