@@ -22,9 +22,11 @@ def test_a_markdown_table_worked_by_hand():
 
 
 def test_publish_writes_the_rows_and_the_page_and_meta_says_where_and_when(tmp_path, capsys):
-    meta = table_meta("cpu", 0.0, profile="x", maps=3)
+    import time
+
+    meta = table_meta("cpu", time.perf_counter() - 5.0, profile="x", maps=3)
     assert list(meta)[:2] == ["profile", "maps"] and {"git", "device", "date"} <= set(meta)
-    assert meta["wall_seconds"] > 0
+    assert 5.0 <= meta["wall_seconds"] < 60.0  # counted from the start it was given
     publish(tmp_path, {"meta": meta, "rows": []}, "page\n", "t")
     assert json.loads((tmp_path / "t.json").read_text())["meta"]["profile"] == "x"
     assert (tmp_path / "t.md").read_text() == "page\n" and capsys.readouterr().out == "page\n\n"

@@ -54,7 +54,6 @@ from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import learned_tables, recipe, table
-from rl_mapping.run.recipes import table as spec_of  # where a parameter is named `table`
 from rl_mapping.run.shipping import keep_run_records, ship
 
 TABLES = learned_tables()  # the specs this runner reads: conf/table/{rl,settings}.yaml, …
@@ -221,10 +220,10 @@ def main(name: str, args, device: str, overrides: tuple[str, ...] = (), maps: in
     publish(out, table_json, table_markdown(table_json))
 
 
-def table_markdown(table: dict) -> str:
+def table_markdown(record: dict) -> str:
     """The table's page: how it was made, then each setting's rows, its best planner and the
     learned agent's gap to it, its time to score and how to reproduce a seed."""
-    meta = table["meta"]
+    meta = record["meta"]
     lines = [
         f"Test maps: {meta['maps']} per setting (eval.seed {meta['test_seed']} of that "
         "setting: Table 1's on the paper's); every choice made on the validation maps "
@@ -236,14 +235,14 @@ def table_markdown(table: dict) -> str:
         f"{'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
     ]
     for name, setting in meta["settings"].items():
-        rows = [r for r in table["rows"] if r["setting"] == name]
+        rows = [r for r in record["rows"] if r["setting"] == name]
         learned, hand = rows[0], best_planner(rows)
         ceiling = f" Ceiling {meta['bound']:.2f} nats." if "bound" in meta else ""
         lines += [
             "",
             f"### {name}: {setting['description']}",
             "",
-            *rows_markdown(rows, spec_of(meta["profile"]).get("columns")),
+            *rows_markdown(rows, table(meta["profile"]).get("columns")),
             "",
             f"Best hand-made policy without the true map: {hand['label']} {hand['mean']:.2f}; "
             f"the learned agent is {learned['mean'] - hand['mean']:+.2f} from it "
