@@ -14,7 +14,7 @@ and its paired gap to the carry-on sweep.
     python -m research.search_trial record --row dart_ensemble_timed_search --ensemble E SEED …
         a search row's records of ensemble E on the maps of each eval seed (1: validation,
         0: test, 12345: a set no choice used), as `make reproduce-table PROFILE=beyond` makes
-        and reuses them (beyond_runs.search_result)
+        and reuses them (beyond.row_result)
 """
 
 from __future__ import annotations
@@ -30,15 +30,15 @@ import torch
 
 from rl_mapping.config import EnvConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments import beyond_runs
-from rl_mapping.experiments.beyond_runs import COMMITTED, RECIPE, ROWS, VALIDATION_SEED, records_of
+from rl_mapping.experiments import beyond
+from rl_mapping.experiments.beyond import COMMITTED, RECIPE, ROWS, VALIDATION_SEED, records_of
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.runinfo import write_json
 
-WEIGHTS = {name: row["weights"] for name, row in ROWS.items() if "weights" in row}
+WEIGHTS = {name: row["agents"] for name, row in ROWS.items() if "agents" in row}
 OUTSIDE_SEED = 12345
 MAP_SETS = {
     0: "eval.json",
@@ -86,7 +86,8 @@ def record(row: str, ensemble: int, seeds: list[int]) -> None:
     run = {"config": {"seed": ensemble, "members": members}, "run_dir": folder}
     for seed in seeds:
         start = time.perf_counter()
-        result = beyond_runs.search_result(run, seed, "cpu", row)
+        result = beyond.row_result(row, run, seed, "cpu")
+        assert result is not None  # an ensemble's: always evaluated or read
         print(
             f"{row} ensemble {ensemble} on eval.seed {seed}: {result['mean']:.2f} "
             f"({time.perf_counter() - start:.0f} s)",
@@ -132,9 +133,7 @@ def main() -> None:
     p = sub.add_parser("paired")
     p.add_argument("--row", default="dart_ensemble_search", choices=rows)
     r = sub.add_parser("record")
-    r.add_argument(
-        "--row", default="dart_ensemble_timed_search", choices=sorted(beyond_runs.SEARCHES)
-    )
+    r.add_argument("--row", default="dart_ensemble_timed_search", choices=sorted(beyond.SEARCHES))
     r.add_argument("--ensemble", type=int, default=0)
     r.add_argument("seeds", type=int, nargs="+", help="eval seeds")
     o = sub.add_parser("outside")

@@ -26,7 +26,7 @@ from torch import nn
 
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.env.seeding import eval_episode
-from rl_mapping.experiments.beyond_runs import RECIPE, VALIDATION_SEED
+from rl_mapping.experiments.beyond import RECIPE, VALIDATION_SEED
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import load_agent
 from rl_mapping.policies.evaluation import evaluate

@@ -178,6 +178,41 @@ class PolicyConfig:
                 )
 
 
+# An agent's search settings in evaluate.py's order; the timing options (after the first)
+# name a search only where it sets them, so records named by the first three keep their name.
+SEARCH_KEYS = (
+    "search_weight",
+    "search_weight_final",
+    "horizon",
+    "distance_cost",
+    "pull",
+    "truncate",
+)
+
+
+def search_settings(cfg: PolicyConfig) -> dict[str, object]:
+    """The settings that name an agent's search in its records: the weight, the horizon and
+    the distance cost, and any timing option `cfg` sets away from its default."""
+    default = PolicyConfig()
+    always = ("search_weight", "horizon", "distance_cost")
+    return {
+        k: getattr(cfg, k)
+        for k in SEARCH_KEYS
+        if k in always or getattr(cfg, k) != getattr(default, k)
+    }
+
+
+def search_overrides(cfg: PolicyConfig) -> str:
+    """evaluate.py's overrides of `cfg`'s search, e.g. policy.search_weight=2 policy.horizon=4 …"""
+
+    def text(value: object) -> str:
+        if isinstance(value, bool):
+            return str(value).lower()
+        return f"{value:g}" if isinstance(value, float) else str(value)
+
+    return " ".join(f"policy.{k}={text(v)}" for k, v in search_settings(cfg).items())
+
+
 @dataclass
 class EvalConfig:
     episodes: int = 1_000  # held-out maps

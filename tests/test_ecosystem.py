@@ -36,7 +36,7 @@ def test_basic_launcher_sweep_and_report(tmp_path):
         [
             sys.executable,
             "-m",
-            "rl_mapping.experiments.tables",
+            "rl_mapping.run.report",
             str(sweep),
             "--json",
             str(tmp_path / "r.json"),

@@ -38,13 +38,11 @@ from rl_mapping.experiments.study import (
     acting,
     acting_policy,
     best_planner,
-    inherited_seconds,
     planner_row,
     plot_curves,
     recipe_rows,
     shipped_runs,
     validation_result,
-    whole_curve,
     world,
 )
 from rl_mapping.experiments.tables import rows_markdown
@@ -52,6 +50,7 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.pages import figure, publish, table_meta
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
+from rl_mapping.run.lineage import inherited_seconds, whole_curve
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import learned_tables, recipe, table
 from rl_mapping.run.shipping import keep_run_records, ship
@@ -70,7 +69,7 @@ def folder_of(name: str, setting: str) -> Path:
 def studies(name: str) -> dict[str, tuple[Study, ...]]:
     """Table `name`'s settings, each its recipes as studies (the first heads it), each keeping
     its runs' records in <folder_of>/<records>/runs/ (`records`: the recipe's name unless its
-    entry says)."""
+    entry says) and trying the table's sampling temperatures (or its entry's own)."""
     spec = table(name)
     return {
         setting: tuple(
@@ -80,7 +79,7 @@ def studies(name: str) -> dict[str, tuple[Study, ...]]:
                 committed=(folder_of(name, setting) / the.get("records", recipe_name)).resolve(),
                 planners=planners_for(setting),
                 marks=dict(entry.get("marks", {})),
-                temperatures=tuple(spec.get("temperatures", ())),
+                temperatures=tuple(the.get("temperatures", spec.get("temperatures", ()))),
                 setting=setting,
             )
             for recipe_name, the in entry["recipes"].items()

@@ -26,6 +26,7 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.pages import draw_levels, figure
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
 from rl_mapping.run.cache import baseline_run
+from rl_mapping.run.lineage import inherited_seconds, whole_curve
 from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import table
@@ -200,53 +201,6 @@ def labelled(label: str, app: TrainApp) -> str:
         return label
     mark = ours if label.endswith(ours) else ""
     return f"{label.removesuffix(ours)}, its last {n} saves averaged{mark}"
-
-
-def carried_from(run: dict) -> dict | None:
-    """The record (eval.json) of the weights `run` started from (`algo.init`, a run dir),
-    None when it started from nothing: a carried-on recipe counts its start's training."""
-    init = (run.get("config") or {}).get("algo", {}).get("init")
-    if not init:
-        return None
-    record = (REPO / init if not Path(init).is_absolute() else Path(init)) / "eval.json"
-    if not record.is_file():
-        raise SystemExit(f"{record} is missing: the seconds of the weights this run started from")
-    return json.loads(record.read_text())
-
-
-def lineage(run: dict) -> list[dict]:
-    """The records of the weights `run` started from, nearest first: a recipe carried on
-    twice has two (each start's record names its own `algo.init`)."""
-    starts, start = [], carried_from(run)
-    while start is not None:
-        starts.append(start)
-        start = carried_from(start)
-    return starts
-
-
-def inherited_seconds(run: dict) -> float:
-    """The training seconds of every weight `run` started from (0 when from nothing)."""
-    return float(sum(start["train_seconds"] for start in lineage(run)))
-
-
-def whole_curve(run: dict, with_start: bool = False) -> list[dict]:
-    """`run`'s validation curve counted from nothing: a carried-on run's episodes and
-    training seconds shifted by those of the weights it started from (`with_start`: those
-    starts' own curves first, each shifted by its own starts)."""
-    curve, episodes, seconds = [], 0, 0.0
-    for record in [*lineage(run)[::-1], run]:
-        if with_start or record is run:
-            curve += [
-                {
-                    **e,
-                    "episode": e["episode"] + episodes,
-                    "train_seconds": e["train_seconds"] + seconds,
-                }
-                for e in record.get("evals") or []
-            ]
-        episodes += record.get("episodes_trained", 0)
-        seconds += record.get("train_seconds", 0.0)
-    return curve
 
 
 def recipe_row(

@@ -218,14 +218,17 @@ def test_a_new_learned_table_is_one_yaml_file(tmp_path, monkeypatch):
     from rl_mapping.run import recipes
 
     (tmp_path / "table").mkdir()
-    mine = {"settings": {"paper": {"description": "d", "recipes": {"ppo_reward": {"label": "l"}}}}}
+    own = {"ppo_reward": {"label": "l"}, "ppo_reward_v2": {"label": "m", "temperatures": [0.3]}}
+    mine = {"settings": {"paper": {"description": "d", "recipes": own}}, "temperatures": [0.6]}
     (tmp_path / "table" / "mine.yaml").write_text(json.dumps(mine))  # JSON is YAML
     (tmp_path / "table" / "grids.yaml").write_text(json.dumps({"settings": {"paper": {}}}))
     monkeypatch.setattr(recipes, "CONF", tmp_path)
     recipes.table.cache_clear()
     try:
         assert recipes.learned_tables() == ["mine"]
-        assert [s.recipe for s in learned.studies("mine")["paper"]] == ["ppo_reward"]
+        studies = learned.studies("mine")["paper"]
+        assert [s.recipe for s in studies] == ["ppo_reward", "ppo_reward_v2"]
+        assert [s.temperatures for s in studies] == [(0.6,), (0.3,)]  # the table's, or its own
     finally:
         recipes.table.cache_clear()
     assert learned.TABLES == ["rl", "settings"]

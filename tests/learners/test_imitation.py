@@ -95,11 +95,11 @@ def test_dagger_config_errors_name_the_key():
 
 @pytest.mark.slow
 def test_the_beyond_recipe_beats_random_in_a_small_env(tmp_path):
-    """The recipe (rl_mapping.experiments.beyond_runs.RECIPE: DART with the carry-on sweep at the
+    """The recipe (rl_mapping.experiments.beyond.RECIPE: DART with the carry-on sweep at the
     controls, three channels more than the paper's) on an 8×8 map."""
     from dataclasses import replace
 
-    from rl_mapping.experiments.beyond_runs import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     env = replace(RECIPE.env, size=8, episode_length=30)
     app = tiny_app(env, episodes=96, num_envs=16)
@@ -200,17 +200,18 @@ def test_expert_iteration_starts_from_its_init_and_labels_with_the_searching_tea
 def test_the_expert_iteration_recipe_pairs_each_student_with_its_own_ensemble():
     """conf/experiment/dart_search.yaml: student s starts from models/dart/seed<s> and learns
     from ensemble s // 5 searching as the beyond table's first row does."""
-    from rl_mapping.experiments.beyond_runs import SEARCH
+    from rl_mapping.experiments.beyond import PLAIN_ROW, SEARCHES
     from rl_mapping.run.recipes import recipe
 
     for seed, ensemble in ((0, 0), (4, 0), (5, 1), (14, 2)):
         algo = recipe("dart_search", f"seed={seed}").algo
         assert algo.init == f"models/dart/seed{seed}"
         assert algo.teacher_path == f"models/dart_ensemble/seed{ensemble}"
+    search = SEARCHES[PLAIN_ROW]
     assert (algo.teacher_search_weight, algo.teacher_horizon, algo.teacher_distance_cost) == (
-        SEARCH.search_weight,
-        SEARCH.horizon,
-        SEARCH.distance_cost,
+        search.search_weight,
+        search.horizon,
+        search.distance_cost,
     )
 
 

@@ -44,7 +44,7 @@ def test_the_ensemble_averages_its_members_logits_and_values():
 
 
 def test_an_ensemble_dir_loads_its_members_and_one_member_acts_as_itself(tmp_path):
-    from rl_mapping.experiments.beyond_runs import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     member = MODELS / "dart" / "seed0"
     write_ensemble(tmp_path / "one", [member])
@@ -63,7 +63,7 @@ def test_an_ensemble_dir_loads_its_members_and_one_member_acts_as_itself(tmp_pat
 
 
 def test_bad_ensembles_are_refused_naming_the_file_or_the_difference(tmp_path):
-    from rl_mapping.experiments.beyond_runs import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
 
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "ensemble.json").write_text('{"members": []}')
@@ -86,7 +86,7 @@ def test_fine_tuning_from_an_ensemble_is_refused(tmp_path):
     from types import SimpleNamespace
 
     from rl_mapping.config import PPOConfig
-    from rl_mapping.experiments.beyond_runs import RECIPE
+    from rl_mapping.experiments.beyond import RECIPE
     from rl_mapping.learners.resuming import start_from
 
     folder = write_ensemble(tmp_path / "ens", [MODELS / "dart" / "seed0"]).parent
