@@ -59,7 +59,9 @@ def trial(name: str, kappa: float | None, episodes: int | None, seed: int, maps:
         rows[how]["minus_planner"] = paired(result["returns"], planner["returns"])
         print(f"{name} κ={app.algo.prior_weight} {how}: {result['mean']:.2f} "
               f"({rows[how]['minus_planner']['mean']:+.2f} against the planner)")  # fmt: skip
-    folder = f"pilot_k{kappa:g}" if kappa is not None else "pilot"
+    folder = "pilot" + (f"_k{kappa:g}" if kappa is not None else "")
+    if episodes and episodes != recipe(name).train.episodes:  # a longer pilot keeps its own
+        folder += f"_e{episodes}"
     keep = REPO / "results" / "settings" / SETTING_OF[name] / name / folder / f"seed{seed}"
     keep.mkdir(parents=True, exist_ok=True)
     for file in KEPT:
