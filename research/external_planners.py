@@ -114,8 +114,9 @@ def compare(setting: str, maps: int, device: str = "cpu") -> dict:
     """Trémaux's grid (order × wall_at) on `maps` validation maps of `setting`, then the
     point chosen there on the maps of the setting's fresh-maps record, beside that record's
     rows (the selected learned row, the best planners), each on the same maps."""
-    from rl_mapping.experiments.study import acting, world
+    from rl_mapping.experiments.study import acting
     from rl_mapping.policies.evaluation import evaluate, summarize
+    from rl_mapping.run.planners import world
     from rl_mapping.run.recipes import recipe
     from rl_mapping.runinfo import REPO, read_json
 
@@ -180,7 +181,13 @@ def page(record: dict) -> str:
         lines += [
             "",
             f"**{setting}** ({fresh['maps']} maps of eval.seed {fresh['eval_seed']}, "
-            f"{fresh['record']}; validation grid on {entry['validation']['maps']} maps: {grid})",
+            f"{fresh['record']}; validation grid on {entry['validation']['maps']} maps: {grid}"
+            + (
+                f"; made at git {entry['made']['git'][:12]}, {entry['made']['date']}"
+                if "made" in entry
+                else ""
+            )
+            + ")",
             "",
             *markdown_table(columns, fresh["rows"]),
         ]
@@ -188,13 +195,18 @@ def page(record: dict) -> str:
 
 
 if __name__ == "__main__":
-    from rl_mapping.runinfo import REPO, provenance, write_json
+    from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", type=int, default=200, help="validation maps a grid point")
     parser.add_argument("--settings", nargs="*", default=list(SETTINGS), choices=list(SETTINGS))
     cli = parser.parse_args()
-    record = {"settings": {s: compare(s, cli.maps) for s in cli.settings}, **provenance("cpu")}
-    write_json(REPO / "results" / "external_planners.json", record)
+    file = REPO / "results" / "external_planners.json"
+    kept = read_json(file)["settings"] if file.is_file() else {}  # the settings not re-run
+    made = {k: v for k, v in provenance("cpu").items() if k in ("git", "date")}
+    fresh = {s: {**compare(s, cli.maps), "made": made} for s in cli.settings}
+    settings = {s: fresh.get(s) or kept[s] for s in SETTINGS if s in fresh or s in kept}
+    record = {"settings": settings, **provenance("cpu")}
+    write_json(file, record)
     (REPO / "results" / "external_planners.md").write_text(page(record))
     print(page(record))

@@ -32,7 +32,6 @@ from rl_mapping.experiments.study import (
     TEST_SEED,
     Study,
     best_planner,
-    evaluate_command,
     planner_row,
 )
 from rl_mapping.experiments.tables import rows_markdown
@@ -42,6 +41,7 @@ from rl_mapping.pages import draw_levels, figure, publish, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.run.cache import app_run
+from rl_mapping.run.cli import evaluate_command
 from rl_mapping.run.lineage import inherited_seconds
 from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.runs import time_to

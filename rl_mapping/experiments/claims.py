@@ -155,6 +155,7 @@ def fresh_maps(
     from rl_mapping.learners.loading import load_agent
     from rl_mapping.policies.evaluation import evaluate, pooled
     from rl_mapping.policies.registry import make_policy
+    from rl_mapping.run.planners import world
     from rl_mapping.run.recipes import recipe
 
     rows = read_json(RESULTS / name / "table.json")["rows"]
@@ -183,7 +184,7 @@ def fresh_maps(
             desc = f"{row['approach']} (maps of seed {seed})"
             result = evaluate(
                 make_policy(config.name, config),
-                study.world(env),
+                world(env),
                 maps,
                 seed,
                 device=device,

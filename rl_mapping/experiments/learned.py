@@ -43,7 +43,6 @@ from rl_mapping.experiments.study import (
     recipe_rows,
     shipped_runs,
     validation_result,
-    world,
 )
 from rl_mapping.experiments.tables import rows_markdown
 from rl_mapping.learners.loading import load_agent
@@ -51,7 +50,7 @@ from rl_mapping.pages import figure, publish, table_meta
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
-from rl_mapping.run.planners import planners_for
+from rl_mapping.run.planners import planners_for, world
 from rl_mapping.run.recipes import learned_tables, recipe, table
 from rl_mapping.run.shipping import keep_run_records, ship
 

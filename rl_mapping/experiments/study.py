@@ -12,13 +12,12 @@ from the runs' own records.
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rl_mapping.compose import override
 from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.learners.acting import agent_policy
@@ -26,9 +25,10 @@ from rl_mapping.learners.loading import load_agent
 from rl_mapping.pages import draw_levels, figure
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
 from rl_mapping.run.cache import baseline_run
+from rl_mapping.run.cli import evaluate_command
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
 from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
-from rl_mapping.run.planners import planners_for
+from rl_mapping.run.planners import planners_for, world
 from rl_mapping.run.recipes import table
 from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import SHIPPED
@@ -59,14 +59,6 @@ class Study:
     setting: str = "paper"
 
 
-def env_overrides(env: EnvConfig) -> list[str]:
-    """The `env.<key>=<value>` overrides that make the paper's env into `env`."""
-    default = asdict(EnvConfig())
-    return [
-        override(f"env.{key}", value) for key, value in asdict(env).items() if default[key] != value
-    ]
-
-
 def acting(temperature: float) -> dict[str, str]:
     """How an agent acts at `temperature` (1: sampling from π, 0: greedy): the name, the
     suffix of its cached records and its row, and its evaluate.py override."""
@@ -79,29 +71,6 @@ def acting(temperature: float) -> dict[str, str]:
         "suffix": f"_t{temperature:g}",
         "override": f"policy.temperature={temperature:g}",
     }
-
-
-def evaluate_command(folder: str, env: EnvConfig, *, temperature: float = 1.0) -> str:
-    """The evaluate.py command line that reproduces a shipped agent's row (`temperature`: 1
-    samples from π, 0 is greedy)."""
-    parts = ["python evaluate.py policy=checkpoint", f"policy.path={folder}", *env_overrides(env)]
-    return " ".join(p for p in (*parts, acting(temperature)["override"]) if p)
-
-
-def world(env: EnvConfig) -> EnvConfig:
-    """`env` without the learned agent's extra observation channels and form: the planners'
-    env (they read the belief, not observations), so their cached evaluations are shared
-    across recipes."""
-    default = EnvConfig()
-    return replace(
-        env,
-        time_channel=False,
-        bump_channel=False,
-        visited_channel=False,
-        coord_channels=False,
-        observation=default.observation,
-        levels=default.levels,
-    )
 
 
 def tenth(returns: np.ndarray) -> float:

@@ -1,6 +1,7 @@
 """What train.py and evaluate.py do around Hydra: command-line overrides checked before Hydra
 composes them (one line naming a misspelt key or group option, with the allowed ones), the
-run dir of a refused run removed, and the run dir named at the end."""
+run dir of a refused run removed, and the run dir named at the end; and the evaluate.py
+command line that reproduces a shipped agent's row (`evaluate_command`)."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from rl_mapping.config import ALGOS, ConfigError
+from rl_mapping.compose import override
+from rl_mapping.config import ALGOS, ConfigError, EnvConfig
 from rl_mapping.runinfo import REPO, say
 
 CONF = REPO / "conf"
@@ -186,3 +188,24 @@ def refuse_early(argv: list[str], schema: type) -> None:
     with refusals():
         check_overrides(argv, schema)
         check_disk(argv)
+
+
+def env_overrides(env: EnvConfig) -> list[str]:
+    """The `env.<key>=<value>` overrides that make the paper's env into `env`."""
+    default = dataclasses.asdict(EnvConfig())
+    return [
+        override(f"env.{key}", value)
+        for key, value in dataclasses.asdict(env).items()
+        if default[key] != value
+    ]
+
+
+def evaluate_command(folder: str, env: EnvConfig, *, temperature: float = 1.0) -> str:
+    """The evaluate.py command line that reproduces a shipped agent's row (`temperature`: 1
+    samples from π, 0 is greedy)."""
+    parts = ["python evaluate.py policy=checkpoint", f"policy.path={folder}", *env_overrides(env)]
+    if temperature == 0:
+        parts.append("policy.greedy=true")
+    elif temperature != 1:
+        parts.append(f"policy.temperature={temperature:g}")
+    return " ".join(parts)

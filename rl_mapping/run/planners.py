@@ -1,11 +1,13 @@
 """The planners a table runs: every hand-made policy at its defaults (`PLANNERS`, by row key),
 and a key tuned for a setting at the point its grid chose on validation maps
 (results/tuning/<setting>.json, written by `make tune`: rl_mapping.run.tuning, whose
-spec is conf/table/tuning.yaml)."""
+spec is conf/table/tuning.yaml); and the env they run in (`world`: a learned recipe's env
+without its observation channels, so every recipe of a setting shares its planners' runs)."""
 
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -69,3 +71,19 @@ def planners_for(
         key: tuned(setting, key, records) if key in grids else PLANNERS[key]
         for key in (keys or tuple(PLANNERS))
     }
+
+
+def world(env: EnvConfig) -> EnvConfig:
+    """`env` without the learned agent's extra observation channels and form: the planners'
+    env (they read the belief, not observations), so their cached evaluations are shared
+    across recipes."""
+    default = EnvConfig()
+    return replace(
+        env,
+        time_channel=False,
+        bump_channel=False,
+        visited_channel=False,
+        coord_channels=False,
+        observation=default.observation,
+        levels=default.levels,
+    )

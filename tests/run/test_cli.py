@@ -7,8 +7,8 @@ import sys
 
 import pytest
 
-from rl_mapping.config import ConfigError, TrainApp
-from rl_mapping.run.cli import check_overrides, remove_if_empty
+from rl_mapping.config import ConfigError, EnvConfig, TrainApp
+from rl_mapping.run.cli import check_overrides, evaluate_command, remove_if_empty
 from rl_mapping.runinfo import run_lock
 from tests.helpers import ROOT, TINY
 
@@ -176,3 +176,15 @@ def test_train_py_refuses_a_misspelt_key_in_one_line_and_leaves_no_run_dir(tmp_p
     proc = run("train.py", "algo=ppo", "algo.init=", f"hydra.run.dir={run_dir}")
     one_line_refusal(proc, "algo.init")
     assert not run_dir.exists()
+
+
+def test_evaluate_command_names_every_changed_env_key():
+    env = EnvConfig(time_channel=True, bump_channel=True)
+    cmd = evaluate_command("models/x/seed0", env, temperature=0.0)
+    assert cmd == (
+        "python evaluate.py policy=checkpoint policy.path=models/x/seed0 "
+        "env.time_channel=true env.bump_channel=true policy.greedy=true"
+    )
+    cooled = evaluate_command("models/x/seed0", env, temperature=0.6)
+    assert cooled.endswith("env.bump_channel=true policy.temperature=0.6")
+    assert evaluate_command("models/x/seed0", env) == cmd.removesuffix(" policy.greedy=true")
