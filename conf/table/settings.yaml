@@ -12,6 +12,12 @@ settings:
     # reproduced by the tests); their rows are in results/settings/README.md, not re-run here
     # (27 evaluations of 1000 maps a setting).
     recipes:
+      ppo_maze_prior_k3:
+        label: "PPO from reward with the frontier as a prior (residual policy learning, κ = 3,
+          5,120 episodes), otherwise the maze's round two (ours)"
+        # how it acts: π, greedy or T = 0.3, the temperature its pilot's validation maps chose
+        # (research/prior_trial.py: T = 0.3 +2.87, T = 0.6 +0.97 against the frontier)
+        temperatures: [0.3]
       ppo_maze_v2:
         label: "PPO from reward alone on Prim's mazes, round two: the limit terminal, γ 0.999,
           60-step rollouts, egocentric net over 15×15 at 1, 3 and 7 cells (ours)"
@@ -32,7 +38,8 @@ settings:
     description: "two drones (`env.num_agents=2`) sharing one belief, the paper's prior and
       local sensor, each taking 300 steps; the team return is the shared belief's entropy drop"
 # Sampling temperatures tried on the validation maps beside π itself and greedy
-# (policy.temperature), as the rl table does; only the best is read on the test maps.
+# (policy.temperature), as the rl table does; only the best is read on the test maps. A
+# recipe's entry may name its own (`temperatures:`).
 temperatures: [0.6]
 # The planners' validation maps are levels on the curves and time-to marks, not choices: 200
 # of them keep their cost (every planner, two settings, two map sets) within reach.

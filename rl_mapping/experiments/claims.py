@@ -174,7 +174,7 @@ def fresh_maps(
             results.append(
                 evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
             )
-        fresh = [{"approach": learned["approach"], "signal": "reward", **pooled(results)}]
+        fresh = [{"approach": learned["approach"], "signal": learned["signal"], **pooled(results)}]
         hand = sorted(
             (r for r in here if hand_made(r) and "oracle" not in r["approach"]),
             key=lambda r: -r["mean"],

@@ -63,9 +63,10 @@ def test_each_spec_is_settings_of_recipes_with_their_records_folders():
     assert head.committed == (learned.RESULTS / "rl" / head.recipe).resolve()
     assert first.recipe == "ppo_reward" and first.committed == (learned.RESULTS / "rl").resolve()
     assert head.marks == {"myopic": 251.15, "frontier": 317.06, "sweep_carry_on": 336.53}
-    maze = settings["maze"][0]
-    assert maze.committed == (learned.RESULTS / "settings" / "maze" / "ppo_maze_v2").resolve()
+    maze, older = settings["maze"][:2]
+    assert maze.committed == (learned.RESULTS / "settings" / "maze" / maze.recipe).resolve()
     assert maze.marks == {} and maze.setting == "maze"
+    assert maze.temperatures == (0.3,) and older.temperatures == (0.6,)  # its own, the table's
 
 
 def test_the_headlines_are_what_train_rl_and_train_settings_train(capsys):
@@ -74,7 +75,7 @@ def test_the_headlines_are_what_train_rl_and_train_settings_train(capsys):
     with pytest.raises(SystemExit, match=r"\['moon'\] are not in settings: one of"):
         learned.headlines("settings", ["moon"])
     learned.cli(["--headlines", "settings", "maze", "range"])  # the Makefile's command
-    assert capsys.readouterr().out.split() == ["ppo_maze_v2", "ppo_range_v2"]
+    assert capsys.readouterr().out.split() == ["ppo_maze_prior_k3", "ppo_range_v2"]
 
 
 def test_marks_are_the_settings_own_planners_unless_the_spec_gives_them():
@@ -92,7 +93,8 @@ def test_marks_are_the_settings_own_planners_unless_the_spec_gives_them():
 
 def test_each_setting_round_two_recipe_is_the_round_two_recipe_moved_into_its_setting():
     """ppo_maze_v2 / ppo_range_v2 / ppo_drones2 are conf/experiment/ppo_reward_v2.yaml with the
-    setting's env (and its own length); each heads its setting."""
+    setting's env (and its own length); each heads its setting but the maze, where its planner-
+    prior recipe (below) does."""
     base = recipe("ppo_reward_v2")
     maze, ranged, team = recipe("ppo_maze_v2"), recipe("ppo_range_v2"), recipe("ppo_drones2")
     assert maze.env == replace(base.env, map="prims")
@@ -101,6 +103,14 @@ def test_each_setting_round_two_recipe_is_the_round_two_recipe_moved_into_its_se
     for app in (maze, ranged, team):
         assert app.algo == base.algo and app.arch == base.arch
         assert replace(app.train, episodes=base.train.episodes) == base.train
+
+
+def test_the_maze_headline_is_its_pilot_made_a_recipe():
+    """conf/experiment/ppo_maze_prior_k3.yaml is the pilot research/prior_trial.py trained
+    (ppo_maze_prior at κ = 3 for 5,120 episodes), so its seed 0 is that pilot's run."""
+    pilot = recipe("ppo_maze_prior", "algo.prior_weight=3", "train.episodes=5120")
+    assert recipe("ppo_maze_prior_k3") == pilot
+    assert pilot.algo.prior == "frontier" and pilot.env.map == "prims"
 
 
 def only(spec_name: str, recipes: dict, monkeypatch) -> None:
@@ -174,9 +184,10 @@ def test_settings_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
     by = {(r["setting"], r["approach"]): r for r in table_json["rows"]}
     assert "env.sensor=local" in by["range", "infogain"]["cannot_run"]
     assert "mean" in by["maze", "sweep"] and "mean" in by["range", "sweep"]  # the fan sweep
-    for name, (head,) in learned.studies("settings").items():
+    for name, (head, *_) in learned.studies("settings").items():
         rows = [r for r in table_json["rows"] if r["setting"] == name]
-        assert rows[0]["selected"] and rows[0]["signal"] == "reward" and rows[0]["maps"] == 4
+        assert rows[0]["selected"] and rows[0]["maps"] == 4
+        assert rows[0]["signal"] == ("reward+prior" if name == "maze" else "reward")
         assert rows[0]["selected_on"] == table_json["meta"]["validation_seed"] != 0
         for figure in (f"learning_curves_{name}.png", f"rollout_{name}.gif", f"levers_{name}.md"):
             assert (tmp_path / "r" / figure).stat().st_size > 0
