@@ -202,7 +202,11 @@ if __name__ == "__main__":
     parser.add_argument("--settings", nargs="*", default=list(SETTINGS), choices=list(SETTINGS))
     cli = parser.parse_args()
     file = REPO / "results" / "external_planners.json"
-    kept = read_json(file)["settings"] if file.is_file() else {}  # the settings not re-run
+    old = read_json(file) if file.is_file() else {"settings": {}}
+    # the settings not re-run keep their record, dated as it was (its own date, else the file's)
+    kept = {
+        s: {"made": {k: old[k] for k in ("git", "date")}, **e} for s, e in old["settings"].items()
+    }
     made = {k: v for k, v in provenance("cpu").items() if k in ("git", "date")}
     fresh = {s: {**compare(s, cli.maps), "made": made} for s in cli.settings}
     settings = {s: fresh.get(s) or kept[s] for s in SETTINGS if s in fresh or s in kept}

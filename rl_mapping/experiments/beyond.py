@@ -137,13 +137,13 @@ def trained_students(args, device: str, root: Path) -> list[dict]:
     """TRAIN=1: the recipe's ENSEMBLE × SEEDS students (finished runs reused from `root`), and
     each of the spec's ensembles of them written as root/<ensemble>-seed<e>/."""
     students = [
-        app_run(replace(RECIPE, seed=s, device=device), root, f"dart-seed{s}")
+        app_run(replace(RECIPE, seed=s, device=device), root, f"{SPEC['recipe']}-seed{s}")
         for s in range(ENSEMBLE * args.seeds)
     ]
     for size in ENSEMBLES.values():
         for e in range(args.seeds):
             members = [Path(m["run_dir"]) for m in students[e * size : (e + 1) * size]]
-            write_ensemble(root / f"dart-ensemble{size}-seed{e}", members)
+            write_ensemble(root / f"{SPEC['recipe']}-ensemble{size}-seed{e}", members)
     return students
 
 
@@ -156,12 +156,9 @@ def agents_of(name: str, args, device: str, root: Path, students: list[dict]) ->
     agents, seeds = row["agents"], range(args.seeds)
     if args.train and agents == SPEC["recipe"]:
         return students[: args.seeds]
-    if args.train and agents in ENSEMBLES:
-        size = ENSEMBLES[agents]
-        return [
-            ensemble_run(root / f"dart-ensemble{size}-seed{e}", e, device, shipped=False)
-            for e in seeds
-        ]
+    if args.train and agents in ENSEMBLES:  # as trained_students wrote them
+        folder = f"{SPEC['recipe']}-ensemble{ENSEMBLES[agents]}-seed"
+        return [ensemble_run(root / f"{folder}{e}", e, device, shipped=False) for e in seeds]
     folders = [SHIPPED / agents / f"seed{s}" for s in seeds]
     missing = [str(f) for f in folders if not f.is_dir()]
     if missing:
@@ -185,14 +182,13 @@ def row_result(name: str, run: dict, seed: int, device: str, greedy: bool = Fals
     search = search_settings(SEARCHES[name]) if name in SEARCHES else None
     if seed == TEST_SEED and not greedy and search is None:
         return run
-    folder = COMMITTED / "runs" / records_of(name) / f"seed{run['config']['seed']}"
-    names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
-    path = folder / names.get(seed, f"eval_seed{seed}.json")
-    path, keep = (
-        (Path(run["run_dir"]) / "eval_greedy.json", not run.get("shipped"))
-        if greedy
-        else (path, True)
-    )
+    keep = not (greedy and run.get("shipped"))  # a shipped agent's greedy row: anew each time
+    if greedy:
+        path = Path(run["run_dir"]) / "eval_greedy.json"
+    else:
+        names = {TEST_SEED: "eval.json", VALIDATION_SEED: "eval_validation.json"}
+        path = COMMITTED / "runs" / records_of(name) / f"seed{run['config']['seed']}"
+        path = path / names.get(seed, f"eval_seed{seed}.json")
     members = run["config"].get("members")
     if path.is_file() and keep:
         cached = json.loads(path.read_text())

@@ -238,3 +238,28 @@ def test_the_beyond_pages_are_their_table():
     assert beyond.table_markdown(table) == (root / "table.md").read_text()
     assert beyond.summary_markdown(table) == (root / "summary.md").read_text()
     assert table["rows"][0]["evaluate"] in beyond.summary_markdown(table)
+
+
+def test_train_1_puts_the_recipes_students_together_as_the_specs_ensembles(tmp_path, monkeypatch):
+    """TRAIN=1: the recipe's ENSEMBLE × SEEDS students (their runs from the cache), each of the
+    spec's ensembles written from students eK … eK + K − 1 and read back as that row's seeds;
+    the students' row is the first SEEDS of them."""
+    from types import SimpleNamespace
+
+    from rl_mapping.run.shipping import SHIPPED
+
+    def fake_run(app, root, name):  # the shipped students stand in for the cache's runs
+        return {"run_dir": str(SHIPPED / "dart" / f"seed{app.seed}"), "config": {"seed": app.seed}}
+
+    monkeypatch.setattr(beyond, "app_run", fake_run)
+    monkeypatch.setattr(beyond, "evaluate", lambda *a, **k: {"mean": 1.0, "returns": [1.0]})
+    args = SimpleNamespace(train=1, seeds=2)
+    students = beyond.trained_students(args, "cpu", tmp_path)
+    assert [s["config"]["seed"] for s in students] == list(range(2 * beyond.ENSEMBLE))
+    assert beyond.agents_of("dart", args, "cpu", tmp_path, students) == students[:2]
+    for name, size in beyond.ENSEMBLES.items():
+        runs = beyond.agents_of(name, args, "cpu", tmp_path, students)
+        assert [r["config"]["members"] for r in runs] == [
+            list(range(e * size, (e + 1) * size)) for e in range(2)
+        ]
+        assert not any(r["shipped"] for r in runs)
