@@ -16,7 +16,7 @@ cells around it ("unread"). Both are chosen on the validation maps (a logged gri
 `python -m research.external_planners --maps 200` chooses its options per setting (mazes, the
 range sensor, two drones, the paper's) on 200 validation maps (eval.seed 1, a logged grid)
 and runs the choice on the maps of each setting's fresh-maps record (maps no choice used,
-rl_mapping.experiments.claims --fresh-maps), beside that record's selected learned row and best
+rl_mapping.run.claims --fresh-maps), beside that record's selected learned row and best
 planners: results/external_planners.json and .md.
 """
 
@@ -101,7 +101,7 @@ class Tremaux:
 
 # Each setting → (the table whose selected learned row it compares with, the fresh-maps record
 # of that table: its learned row and best planners on maps no choice used, made by
-# `python -m rl_mapping.experiments.claims --fresh-maps SEED --table NAME`).
+# `python -m rl_mapping.run.claims --fresh-maps SEED --table NAME`).
 SETTINGS = {
     "maze": ("settings", "fresh_maps_20261221.json"),
     "range": ("settings", "fresh_maps_20261221.json"),
@@ -114,7 +114,7 @@ def compare(setting: str, maps: int, device: str = "cpu") -> dict:
     """Trémaux's grid (order × wall_at) on `maps` validation maps of `setting`, then the
     point chosen there on the maps of the setting's fresh-maps record, beside that record's
     rows (the selected learned row, the best planners), each on the same maps."""
-    from rl_mapping.experiments.study import acting
+    from rl_mapping.learners.acting import acting_options
     from rl_mapping.policies.evaluation import evaluate, summarize
     from rl_mapping.run.planners import world
     from rl_mapping.run.recipes import recipe
@@ -131,7 +131,9 @@ def compare(setting: str, maps: int, device: str = "cpu") -> dict:
     )
     if selected["approach"] != learned["approach"]:
         raise SystemExit(f"{record} is of {learned['approach']}, not {selected['approach']}")
-    app = recipe(learned["approach"].removesuffix(acting(selected["temperature"])["suffix"]))
+    app = recipe(
+        learned["approach"].removesuffix(acting_options(selected["temperature"])["suffix"])
+    )
     env = world(app.env)
 
     def run(policy: Tremaux, n: int, seed: int, desc: str) -> dict:

@@ -1,13 +1,12 @@
 """The one renderer and metadata helper of every page the project writes (the tables of
 rl_mapping.experiments, the planners' tuning grids): columns as data, a markdown table of
-rows, the figure every plot is drawn in, and a table's tail (its JSON, its page, its
-provenance)."""
+rows, and a table's tail (its JSON, its page, its provenance). Their figures:
+rl_mapping.figures."""
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -59,31 +58,3 @@ def table_meta(device: str, start: float, **fields: Any) -> dict[str, Any]:
     """Every table's metadata: its own `fields`, then where and when it was made (git, device,
     date: runinfo.provenance) and the command's wall time since `start` (perf_counter)."""
     return {**fields, **provenance(device), "wall_seconds": time.perf_counter() - start}
-
-
-@contextmanager
-def figure(path: Path, dpi: int = 110, **subplots: Any) -> Iterator[tuple[Any, Any]]:
-    """(fig, axes) of plt.subplots(**subplots), drawn off-screen; laid out and saved to
-    `path` when the block ends."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(**subplots)
-    try:
-        yield fig, axes
-        fig.tight_layout()
-        fig.savefig(path, dpi=dpi)
-    finally:
-        plt.close(fig)
-
-
-STYLES = ("-", "--", "-.", ":", (0, (1, 3)), (0, (5, 5)), (0, (3, 1, 1, 1)), "-")
-
-
-def draw_levels(axes: Sequence[Any], rows: list[dict], key: str = "mean") -> None:
-    """Each row's `key` as a black level on every one of `axes`, a line style a row."""
-    for row, style in zip(rows, STYLES, strict=False):
-        for ax in axes:
-            ax.axhline(row[key], color="k", ls=style, lw=0.8, label=row["label"])

@@ -1,11 +1,11 @@
-"""pages.py: the one renderer (columns, markdown tables, figures) and every table's tail."""
+"""pages.py: the one renderer (columns, markdown tables) and every table's tail."""
 
 import json
 from pathlib import Path
 
 import pytest
 
-from rl_mapping.pages import Column, figure, fmt, markdown_table, publish, table_meta
+from rl_mapping.pages import Column, fmt, markdown_table, publish, table_meta
 
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 
@@ -30,17 +30,6 @@ def test_publish_writes_the_rows_and_the_page_and_meta_says_where_and_when(tmp_p
     publish(tmp_path, {"meta": meta, "rows": []}, "page\n", "t")
     assert json.loads((tmp_path / "t.json").read_text())["meta"]["profile"] == "x"
     assert (tmp_path / "t.md").read_text() == "page\n" and capsys.readouterr().out == "page\n\n"
-
-
-def test_a_figure_is_saved_when_its_block_ends_and_closed_if_it_fails(tmp_path):
-    import matplotlib.pyplot as plt
-
-    with figure(tmp_path / "a.png", figsize=(2, 2)) as (_, ax):
-        ax.plot([0, 1])
-    assert (tmp_path / "a.png").stat().st_size > 0
-    with pytest.raises(KeyError), figure(tmp_path / "b.png") as (_, ax):
-        raise KeyError("a bad row")
-    assert not (tmp_path / "b.png").exists() and not plt.get_fignums()
 
 
 # Every committed page that the current code renders from its JSON (results/quick/ and

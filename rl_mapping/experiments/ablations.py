@@ -19,8 +19,9 @@ from typing import Any
 
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments.tables import train_seconds
+from rl_mapping.figures import plot_ablations
 from rl_mapping.hardware import resolve_device
-from rl_mapping.pages import Column, figure, markdown_table, publish, table_meta
+from rl_mapping.pages import Column, markdown_table, publish, table_meta
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.run.cache import baseline_run, batch_runs
 from rl_mapping.run.recipes import recipe, table
@@ -101,20 +102,6 @@ def table_markdown(table: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plot(rows: list[dict], myopic: float, path: Path) -> None:
-    with figure(path, figsize=(8, 3.8)) as (fig, ax):
-        for i, r in enumerate(rows):
-            ax.scatter([i] * len(r["seed_means"]), r["seed_means"], color="C0", s=18, zorder=3)
-            ax.errorbar(i, r["seed_mean"], yerr=r["seed_std"], fmt="_", color="k", ms=18, capsize=4)
-        ax.axhline(rows[0]["seed_mean"], color="C0", lw=0.8, ls="--", label="base (mean of seeds)")
-        ax.axhline(myopic, color="k", lw=0.8, ls=":", label="myopic")
-        ax.set_xticks(range(len(rows)), [r["variant"] for r in rows], rotation=25, fontsize=8)
-        ax.set_ylabel("held-out return (nats)")
-        ax.set_title("A2C ablations: each dot a training seed (1000 held-out maps), bar ± std")
-        ax.legend(fontsize=7)
-        ax.grid(alpha=0.3)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--episodes", type=int, default=1000)
@@ -144,7 +131,7 @@ def main() -> None:
     )
     out = Path(args.out)
     table = {"meta": meta, "rows": rows}
-    plot(rows, myopic, out / "ablations.png")
+    plot_ablations(rows, myopic, out / "ablations.png")
     publish(out, table, table_markdown(table), "ablations")
 
 

@@ -31,18 +31,19 @@ from rl_mapping.experiments.study import (
     RESULTS,
     TEST_SEED,
     Study,
-    best_planner,
     planner_row,
 )
 from rl_mapping.experiments.tables import rows_markdown
+from rl_mapping.figures import plot_beyond_curves
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
-from rl_mapping.pages import draw_levels, figure, publish, table_meta
+from rl_mapping.pages import publish, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.run.cache import app_run
 from rl_mapping.run.cli import evaluate_command
 from rl_mapping.run.lineage import inherited_seconds
+from rl_mapping.run.planners import best_planner
 from rl_mapping.run.recipes import recipe, table
 from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import SHIPPED, keep_run_records, ship, shipped_run
@@ -419,28 +420,3 @@ def summary_markdown(table: dict) -> str:
         f"Reproduce a seed of the first row from its shipped weights: `{timed['evaluate']}` "
         "(add eval.seed=… for maps of your own).\n"
     )
-
-
-def plot_beyond_curves(runs: list[dict], rows: list[dict], path: Path) -> None:
-    """Each student's 200-map held-out curve against training wall-clock and episodes, with
-    the ensemble's 1000-map mean (red) and every planner's (black) as levels (PROFILE=beyond)."""
-    with figure(path, figsize=(10, 4), ncols=2, sharey=True) as (fig, axes):
-        for i, run in enumerate(runs):
-            evals = run["evals"]
-            for ax, key in zip(axes, ("train_seconds", "episode"), strict=True):
-                x = [e[key] / (60 if key == "train_seconds" else 1) for e in evals]
-                ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-        draw_levels(axes, [r for r in rows if r["signal"] == "hand-made" and "mean" in r])
-        for r in rows:
-            if r["approach"] == "dart_ensemble":
-                for ax in axes:
-                    ax.axhline(r["mean"], color="C3", lw=1.5, label=r["label"] + ", 1000 maps")
-        axes[0].set_xlabel("training wall-clock (min, evaluations excluded)")
-        axes[1].set_xlabel("training episodes")
-        axes[0].set_ylabel("held-out return (200 maps, nats)")
-        axes[1].legend(fontsize=6, loc="lower right")
-        fig.suptitle(
-            "DART students (carry-on sweep, egocentric net): held-out return during training"
-        )
-        for ax in axes:
-            ax.grid(alpha=0.3)

@@ -35,22 +35,20 @@ from rl_mapping.experiments.study import (
     RESULTS,
     TEST_SEED,
     Study,
-    acting,
-    acting_policy,
-    best_planner,
     planner_row,
-    plot_curves,
     recipe_rows,
     shipped_runs,
     validation_result,
 )
 from rl_mapping.experiments.tables import rows_markdown
+from rl_mapping.figures import plot_end_game, plot_validation_curves
+from rl_mapping.learners.acting import acting_options, acting_policy
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.pages import figure, publish, table_meta
+from rl_mapping.pages import publish, table_meta
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
-from rl_mapping.run.planners import planners_for, world
+from rl_mapping.run.planners import best_planner, planners_for, world
 from rl_mapping.run.recipes import learned_tables, recipe, table
 from rl_mapping.run.shipping import keep_run_records, ship
 
@@ -144,7 +142,8 @@ def setting_table(
     if getattr(args, "ship", 0):
         ship(runs, head.recipe)
     title = f"{head.recipe} ({setting}): return on validation maps during training"
-    plot_curves(runs, planners, out / f"learning_curves{suffix}.png", title)
+    curves = [whole_curve(run, with_start=True) for run in runs]  # a carried-on run: whole
+    plot_validation_curves(curves, planners, out / f"learning_curves{suffix}.png", title)
     rollout(head, runs, rows[0], planners, app.env, device, out / f"rollout{suffix}.gif")
     meta = {
         "recipe": f"python train.py +experiment={head.recipe}",
@@ -382,7 +381,7 @@ def acting_line(row: dict) -> list[str]:
     )
     return [
         f"- how the agent acts (`policy.greedy`, `policy.temperature`), {row['maps']} "
-        f"validation maps, seeds: {means}; chosen: {acting(row['temperature'])['mode']}"
+        f"validation maps, seeds: {means}; chosen: {acting_options(row['temperature'])['mode']}"
     ]
 
 
@@ -397,25 +396,6 @@ def time_to_line(study: Study, row: dict) -> str:
         )
         + "."
     )
-
-
-def plot_end_game(removed: dict[str, list[float]], path: Path, planner: str, maps: int, seed: int):
-    """Entropy removed by step t, the agent and the best planner on the same maps (top), and
-    the agent minus the planner (bottom: where it gains and where it gives back)."""
-    (name, agent_removed), (_, hand_removed) = removed.items()
-    agent, hand = np.asarray(agent_removed), np.asarray(hand_removed)
-    with figure(path, figsize=(7, 6), nrows=2, sharex=True) as (fig, (top, bottom)):
-        top.plot(agent, color="C3", label=f"learned ({name})")
-        top.plot(hand, color="k", label=planner)
-        top.set_ylabel("entropy removed by step t (nats)")
-        top.legend(fontsize=7, loc="lower right")
-        bottom.plot(agent - hand, color="C3")
-        bottom.axhline(0, color="k", lw=0.8)
-        bottom.set_ylabel("learned − planner (nats)")
-        bottom.set_xlabel("step t")
-        top.set_title(f"End game on {maps} validation maps (eval.seed {seed})", fontsize=9)
-        for ax in (top, bottom):
-            ax.grid(alpha=0.3)
 
 
 def headlines(name: str, settings: list[str] | tuple[str, ...] = ()) -> list[str]:

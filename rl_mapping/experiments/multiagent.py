@@ -19,16 +19,16 @@ from pathlib import Path
 from rl_mapping import checkpoint
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.tables import LABELS
+from rl_mapping.figures import plot_team_entropy
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.pages import Column, figure, markdown_table, publish, table_meta
+from rl_mapping.pages import Column, markdown_table, publish, table_meta
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import PLANNERS as TUNABLE
 from rl_mapping.run.planners import planners_for
-from rl_mapping.run.recipes import table
+from rl_mapping.run.recipes import LABELS, table
 from rl_mapping.runinfo import REPO, read_json, short_revision, write_json
 
 RESULTS = REPO / "results"
@@ -171,23 +171,6 @@ def by_count(header: str, counts: list[int]) -> list[Column]:
     return [Column("Approach", cell(0), "---"), *by_d]
 
 
-def plot(curves: dict[str, list[list[float] | None]], counts: list[int], path: Path, title: str):
-    styles = {"mlp": "-", "myopic": "--", "sweep_carry_on": "-.", "random": ":"}  # the rest: table
-    with figure(path, dpi=120, figsize=(9.5, 4.2)) as (fig, ax):
-        for name, per_count in curves.items():
-            if name not in styles:
-                continue
-            for i, (d, curve) in enumerate(zip(counts, per_count, strict=True)):
-                if curve is not None:
-                    ax.plot(curve, ls=styles[name], color=f"C{i}", lw=1.4,
-                            label=f"{LABELS.get(name, name)}, D = {d}")  # fmt: skip
-        ax.set_xlabel("step (per drone)")
-        ax.set_ylabel("mean belief entropy (nats)")
-        ax.set_title(title)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-
-
 def run_counts(args, names: list[str], kept: dict | None, device: str, root: Path, base):
     """Every approach for each D of `args.agents`: → (rows, entropy curves, the MLPs'
     training seconds, their checkpoints' returns by D), an earlier record's MLP rows
@@ -321,7 +304,7 @@ def main() -> None:
     )
     table = {"meta": meta, "rows": rows, "snapshots": snapshots}
     title = f"Shared belief entropy with D drones ({args.sensor} sensor)"
-    plot(curves, args.agents, out / f"multiagent{suffix}.png", title)
+    plot_team_entropy(curves, args.agents, out / f"multiagent{suffix}.png", title, LABELS)
     page = table_markdown(table)
     publish(out, {**table, "entropy_curves": curves}, page, f"multiagent{suffix}")
 

@@ -17,21 +17,20 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from rl_mapping.config import ArchConfig, EnvConfig, TrainApp, TrainConfig
 from rl_mapping.env.render import episode_frames, save_gif
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.experiments.tables import LABELS, arch_row, table_markdown, train_seconds
+from rl_mapping.experiments.tables import arch_row, table_markdown, train_seconds
+from rl_mapping.figures import plot_environment, plot_learning_curves
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.pages import figure, publish, table_meta
+from rl_mapping.pages import publish, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import baseline_run, batch_runs
 from rl_mapping.run.planners import planners_for
-from rl_mapping.run.recipes import recipe, table
+from rl_mapping.run.recipes import LABELS, recipe, table
 from rl_mapping.run.shipping import ship, shipped_runs
 from rl_mapping.run.verify import RETURNS_FILE
 from rl_mapping.runinfo import write_json
@@ -190,73 +189,11 @@ def verdict(rows: list[dict], myopic: dict) -> tuple[dict | None, str | None]:
     )
 
 
-def gaussian_smooth(y: np.ndarray, sigma: float) -> np.ndarray:
-    """Gaussian-kernel smoothing (as the paper's Figure 3), renormalised at the edges."""
-    if len(y) == 0:
-        return y
-    radius = int(3 * sigma)
-    x = np.arange(-radius, radius + 1)
-    kernel = np.exp(-0.5 * (x / sigma) ** 2)
-    window = slice(radius, radius + len(y))  # "full" convolution, centred back onto y
-    num = np.convolve(y, kernel)[window]
-    den = np.convolve(np.ones_like(y), kernel)[window]
-    return num / den
-
-
-def plot_learning_curves(runs: dict[str, list[dict]], baselines: dict, path: Path) -> None:
-    with figure(path, dpi=120, figsize=(7, 4.2)) as (fig, ax):
-        for arch, arch_runs in runs.items():
-            color = {"resnet": "C0", "cnn": "C1", "mlp": "C2"}[arch]
-            for i, run in enumerate(arch_runs):
-                returns = json.loads((Path(run["run_dir"]) / "train_returns.json").read_text())
-                y = np.asarray(returns["returns"], dtype=float)
-                label = LABELS[arch] if i == 0 else None
-                ax.plot(
-                    np.arange(1, len(y) + 1),
-                    gaussian_smooth(y, 50),
-                    label=label,
-                    color=color,
-                    alpha=0.9,
-                )
-                evals = run.get("evals") or []  # the held-out curve (train.eval_every), if any
-                held_out = f"{LABELS[arch]}, held-out evaluations" if evals and i == 0 else None
-                x, y_eval = [e["episode"] for e in evals], [e["return"] for e in evals]
-                ax.plot(x, y_eval, "o", color=color, ms=3.5, mec="k", mew=0.4, label=held_out)
-        for name, style in (("myopic", "--"), ("random", ":")):
-            mean, label = baselines[name]["mean"], f"{LABELS[name]} (held-out mean)"
-            ax.axhline(mean, color="k", ls=style, lw=1, label=label)
-        ax.set_xlabel("training episode")
-        ax.set_ylabel("episode return (entropy drop, nats)")
-        ax.set_title("Training returns (smoothed, σ = 50 episodes); dots: held-out evaluations")
-        ax.legend(loc="lower right", fontsize=8)
-        ax.grid(alpha=0.3)
-
-
-def plot_environment(frames: list[np.ndarray], step: int, path: Path) -> None:
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import LinearSegmentedColormap
-
-    img = frames[step]
-    half = (img.shape[1] - 10) // 2
-    with figure(path, figsize=(8, 4.2), ncols=2) as (fig, axes):
-        axes[0].imshow(img[:, :half])
-        axes[0].set_title("true map (buildings gray, drone pink)")
-        axes[1].imshow(img[:, -half:])
-        axes[1].set_title(f"belief after {step} steps")
-        for ax in axes:
-            ax.set_xticks([])
-            ax.set_yticks([])
-        # the belief's colours: probability p drawn as green = p (black: known free)
-        greens = LinearSegmentedColormap.from_list("belief", [(0, 0, 0), (0, 1, 0)])
-        bar = fig.colorbar(ScalarMappable(cmap=greens), ax=axes[1], fraction=0.046, pad=0.04)
-        bar.set_label("occupancy probability (0.5: unknown)")
-
-
 def draw(runs, baselines, best: dict | None, device: str, out: Path, train: bool) -> str:
     """learning_curves.png (trained runs), environment.png and rollout.gif of the best learned
     agent (myopic if none). → who the rollout shows."""
     if runs and train:
-        plot_learning_curves(runs, baselines, out / "learning_curves.png")
+        plot_learning_curves(runs, baselines, out / "learning_curves.png", LABELS)
     if best:
         net, _, _ = load_agent(best["run_dirs"][0], EnvConfig(), device)
         policy, who = agent_policy(net), LABELS[best["approach"]]

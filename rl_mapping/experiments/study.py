@@ -20,16 +20,15 @@ import numpy as np
 
 from rl_mapping.config import EnvConfig, TrainApp
 from rl_mapping.eval_config import PolicyConfig
-from rl_mapping.learners.acting import agent_policy
+from rl_mapping.learners.acting import acting_options, acting_policy
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.pages import draw_levels, figure
 from rl_mapping.policies.evaluation import evaluate, pooled, summarize
 from rl_mapping.run.cache import baseline_run
 from rl_mapping.run.cli import evaluate_command
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
 from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
 from rl_mapping.run.planners import planners_for, world
-from rl_mapping.run.recipes import table
+from rl_mapping.run.recipes import LABELS, table
 from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import SHIPPED
 from rl_mapping.runinfo import REPO, write_json
@@ -40,7 +39,6 @@ TEST_SEED = 0  # the test maps (Table 1's on the paper's prior)
 PAPER_MARKS: dict[str, float] = table("rl")["settings"]["paper"]["marks"]
 MAPS = 1000
 RESULTS = REPO / "results"
-LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
 # Every hand-made policy, compared on both map sets (one that cannot run in a setting says why
 # in its row), at the paper env's tuned settings (results/tuning/paper.json).
 PLANNERS = planners_for("paper")
@@ -59,20 +57,6 @@ class Study:
     setting: str = "paper"
 
 
-def acting(temperature: float) -> dict[str, str]:
-    """How an agent acts at `temperature` (1: sampling from π, 0: greedy): the name, the
-    suffix of its cached records and its row, and its evaluate.py override."""
-    if temperature == 1:
-        return {"mode": "sampled", "suffix": "", "override": ""}
-    if temperature == 0:
-        return {"mode": "greedy", "suffix": "_greedy", "override": "policy.greedy=true"}
-    return {
-        "mode": f"sampled at T={temperature:g}",
-        "suffix": f"_t{temperature:g}",
-        "override": f"policy.temperature={temperature:g}",
-    }
-
-
 def tenth(returns: np.ndarray) -> float:
     return float(np.percentile(returns, 10))
 
@@ -88,16 +72,10 @@ def _agent_eval(
 ) -> dict:
     net, _, _ = load_agent(run["run_dir"], env, device)
     which = "test" if seed == TEST_SEED else "validation"
-    mode = acting(temperature)["mode"]
+    mode = acting_options(temperature)["mode"]
     desc = f"{study.recipe} seed {run['config']['seed']} ({mode}, {which} maps)"
     policy = acting_policy(net, temperature)
     return evaluate(policy, env, maps, seed, device=device, progress=True, desc=desc)
-
-
-def acting_policy(net, temperature: float):
-    """`net` as a policy acting at `temperature` (1: sampling from π, 0: greedy)."""
-    greedy = temperature == 0
-    return agent_policy(net, greedy=greedy, temperature=1.0 if greedy else temperature)
 
 
 def test_result(
@@ -105,7 +83,7 @@ def test_result(
 ) -> dict:
     """`run`'s final weights acting at `temperature` on `maps` test maps; cached in a trained
     run's dir (a shipped agent is evaluated anew each time: that is what TRAIN=0 checks)."""
-    path = Path(run["run_dir"]) / f"eval_test{acting(temperature)['suffix']}.json"
+    path = Path(run["run_dir"]) / f"eval_test{acting_options(temperature)['suffix']}.json"
     if path.is_file() and not run.get("shipped"):
         cached = json.loads(path.read_text())
         if cached["episodes"] == maps:
@@ -123,7 +101,7 @@ def validation_result(
     on `maps` validation maps (`seed`), where how it acts is chosen. Cached in a trained
     run's dir and kept with the table's records (<committed>/runs/), which a shipped agent
     reads."""
-    name = f"eval_validation{acting(temperature)['suffix']}.json"
+    name = f"eval_validation{acting_options(temperature)['suffix']}.json"
     path = Path(run["run_dir"]) / name
     if run.get("shipped"):
         path = study.committed / "runs" / f"seed{run['config']['seed']}" / name
@@ -159,7 +137,7 @@ def recipe_rows(
         rows.append(recipe_row(study, runs, tests, options[t], app, t))
     best = max(rows, key=lambda r: r["validation_mean"])
     best["selected"] = True
-    best["acting_validation"] = {acting(t)["mode"]: means for t, means in options.items()}
+    best["acting_validation"] = {acting_options(t)["mode"]: means for t, means in options.items()}
     return [best, *(r for r in rows if r is not best)]
 
 
@@ -183,7 +161,7 @@ def recipe_row(
     """A recipe's row: test maps pooled over the seeds (and each seed's mean), the
     validation maps beside them (`validation`: each seed's mean), the training time and time
     to score."""
-    folder, how = f"models/{study.recipe}/seed0", acting(temperature)
+    folder, how = f"models/{study.recipe}/seed0", acting_options(temperature)
     return {
         "approach": study.recipe + how["suffix"],
         "label": labelled(study.label, app) + ("" if temperature == 1 else f" — {how['mode']}"),
@@ -272,38 +250,9 @@ def shipped_runs(study: Study, seeds: int) -> list[dict]:
     return runs
 
 
-def best_planner(rows: list[dict]) -> dict:
-    """The best hand-made row that ran without the true map."""
-    return max(
-        (
-            r
-            for r in rows
-            if r["signal"] == "hand-made" and "oracle" not in r["approach"] and "mean" in r
-        ),
-        key=lambda r: r["mean"],
-    )
-
-
 def tuned_note(name: str, policy: PolicyConfig) -> str:
     """ " [distance_cost=0.02]": the options a row runs that differ from its planner's
     defaults (planners.PLANNERS), i.e. those its setting's validation grid chose."""
     base = asdict(PLANNERS_AT_DEFAULTS.get(name, PolicyConfig(name=policy.name)))
     changed = {k: v for k, v in asdict(policy).items() if base.get(k) != v}
     return " [" + ", ".join(f"{k}={v}" for k, v in changed.items()) + "]" if changed else ""
-
-
-def plot_curves(runs: list[dict], planners: list[dict], path: Path, title: str) -> None:
-    """Each seed's validation curve against training wall-clock, with the planners'
-    validation means as levels."""
-    with figure(path, figsize=(7, 4)) as (fig, ax):
-        for i, run in enumerate(runs):
-            evals = whole_curve(run, with_start=True)  # a carried-on run from its start's
-            x = [e["train_seconds"] / 60 for e in evals]
-            ax.plot(x, [e["return"] for e in evals], "o-", color=f"C{i}", label=f"seed {i}")
-        levels = [p for p in planners if p["approach"] != "random" and "validation_mean" in p]
-        draw_levels([ax], levels, "validation_mean")
-        ax.set_xlabel("training wall-clock (min, evaluations excluded)")
-        ax.set_ylabel("validation return (nats)")
-        ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=5.5, loc="lower right")
-        ax.grid(alpha=0.3)

@@ -11,7 +11,7 @@ import numpy as np
 from rl_mapping.pages import Column, fmt, markdown_table
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.policies.registry import ORACLES
-from rl_mapping.run.recipes import table
+from rl_mapping.run.recipes import LABELS, label_of, table
 from rl_mapping.run.runs import time_to
 from rl_mapping.runinfo import short_revision
 
@@ -19,13 +19,6 @@ from rl_mapping.runinfo import short_revision
 PAPER: dict[str, tuple[float, float]] = {
     k: (float(m), float(sd)) for k, (m, sd) in table("paper")["printed"].items()
 }
-LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
-
-
-def label_of(row: dict) -> str:
-    """A row's label: its own (a planner's, with the options its tuning chose), else the
-    approach's."""
-    return row.get("label") or LABELS.get(row["approach"], row["approach"])
 
 
 # Held-out returns Table 1's agents are timed to (its myopic and first-rule frontier rows).

@@ -174,3 +174,23 @@ class Searched:
             actions = sample(torch.softmax(logits, dim=1), env.action_noise())
         self.planner.bumps.record(env, actions)
         return actions
+
+
+def acting_options(temperature: float) -> dict[str, str]:
+    """How an agent acts at `temperature` (1: sampling from π, 0: greedy): the name, the
+    suffix of its cached records and its row, and its evaluate.py override."""
+    if temperature == 1:
+        return {"mode": "sampled", "suffix": "", "override": ""}
+    if temperature == 0:
+        return {"mode": "greedy", "suffix": "_greedy", "override": "policy.greedy=true"}
+    return {
+        "mode": f"sampled at T={temperature:g}",
+        "suffix": f"_t{temperature:g}",
+        "override": f"policy.temperature={temperature:g}",
+    }
+
+
+def acting_policy(net, temperature: float):
+    """`net` as a policy acting at `temperature` (1: sampling from π, 0: greedy)."""
+    greedy = temperature == 0
+    return agent_policy(net, greedy=greedy, temperature=1.0 if greedy else temperature)

@@ -87,3 +87,15 @@ def world(env: EnvConfig) -> EnvConfig:
         observation=default.observation,
         levels=default.levels,
     )
+
+
+def best_planner(rows: list[dict]) -> dict:
+    """The best hand-made row that ran without the true map."""
+    return max(
+        (
+            r
+            for r in rows
+            if r["signal"] == "hand-made" and "oracle" not in r["approach"] and "mean" in r
+        ),
+        key=lambda r: r["mean"],
+    )

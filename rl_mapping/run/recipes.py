@@ -70,3 +70,12 @@ def composed(name: str, overrides: tuple[str, ...] = ()) -> dict:
     container = OmegaConf.to_container(OmegaConf.create(_compose(name, tuple(overrides))))
     assert isinstance(container, dict)
     return container
+
+
+LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml: the rows' labels
+
+
+def label_of(row: dict) -> str:
+    """A row's label: its own (a planner's, with the options its tuning chose), else the
+    approach's."""
+    return row.get("label") or LABELS.get(row["approach"], row["approach"])

@@ -18,10 +18,9 @@ import numpy as np
 from rl_mapping.config import EnvConfig
 from rl_mapping.pages import Column, fmt, markdown_table
 from rl_mapping.policies.evaluation import summarize
-from rl_mapping.run.recipes import table
+from rl_mapping.run.recipes import LABELS
 from rl_mapping.runinfo import write_json
 
-LABELS: dict[str, str] = table("labels")["labels"]  # conf/table/labels.yaml
 # Keys that do not change what a run measures (seeds are what a group spreads over).
 IGNORED = {
     ("seed",),

@@ -9,6 +9,7 @@ import pytest
 
 from rl_mapping.eval_config import search_overrides, search_settings
 from rl_mapping.experiments import beyond
+from rl_mapping.figures import plot_beyond_curves
 from rl_mapping.run.recipes import recipe
 from rl_mapping.runinfo import REPO
 
@@ -148,7 +149,7 @@ def test_beyond_curves_draw_from_the_committed_records(tmp_path):
     first = [beyond.TIMED_ROW, beyond.PLAIN_ROW, beyond.ALONE]
     assert [r["approach"] for r in rows[:4]] == [*first, "dart_search_ensemble"]
     assert all(r["evals"] for r in runs)
-    beyond.plot_beyond_curves(runs, rows, tmp_path / "curves.png")
+    plot_beyond_curves(runs, rows, tmp_path / "curves.png")
     assert (tmp_path / "curves.png").stat().st_size > 10_000
 
 

@@ -1,10 +1,10 @@
-"""rl_mapping/experiments/claims.py: the comparisons are the tables' own numbers."""
+"""rl_mapping/run/claims.py: the comparisons are the tables' own numbers."""
 
 import json
 
 import pytest
 
-from rl_mapping.experiments import claims
+from rl_mapping.run import claims
 
 
 def row(name, mean, lo, hi, signal="hand-made"):
@@ -32,7 +32,7 @@ def test_fresh_maps_rerun_the_selected_row_and_the_best_planners_on_a_new_map_se
     """The rl table's selected row (its shipped seeds, acting as the row acts) and its best
     planner re-run on maps of a seed nothing was chosen on, each on the same maps, with the
     verdict; the record lands where it is told."""
-    from rl_mapping.experiments.claims import fresh_maps
+    from rl_mapping.run.claims import fresh_maps
 
     record = fresh_maps("rl", seed=424242, maps=3, planners=1, out_dir=tmp_path)
     (paper,) = record["settings"].values()
@@ -48,7 +48,7 @@ def test_a_multiagent_cell_read_from_another_table_is_never_its_best_planner(tmp
     claims are those tables' own; here they are neither learned nor a planner."""
     import json
 
-    from rl_mapping.experiments.claims import multiagent_claims
+    from rl_mapping.run.claims import multiagent_claims
 
     def cell(mean, **extra):
         return {"mean": mean, "std": 1.0, "ci95": [mean - 1, mean + 1], **extra}
