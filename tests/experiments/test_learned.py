@@ -243,3 +243,15 @@ def test_a_new_learned_table_is_one_yaml_file(tmp_path, monkeypatch):
     finally:
         recipes.table.cache_clear()
     assert learned.TABLES == ["rl", "settings"]
+
+
+def test_a_table_whose_rows_were_re_made_since_says_which_when_and_why():
+    """A setting's rows re-made after the table (the others kept as made) name themselves in
+    the page's first paragraph, with the commit and date they were re-made at."""
+    record = json.loads((Path(learned.RESULTS) / "settings" / "table.json").read_text())
+    meta = {k: v for k, v in record["meta"].items() if k != "remade"}
+    plain = learned.table_markdown({**record, "meta": meta}).splitlines()[0]
+    assert "Re-made since" not in plain
+    remade = {"rows": "the maze rows", "why": "timed alone", "git": "0123456789abcdef", "date": "d"}
+    first = learned.table_markdown({**record, "meta": {**meta, "remade": remade}}).splitlines()[0]
+    assert first == plain + " Re-made since: the maze rows (timed alone; git 0123456789ab, d)."
