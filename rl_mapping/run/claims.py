@@ -146,13 +146,15 @@ def fresh_maps(
     planners: int = 3,
     device: str = "cpu",
     out_dir: Path | None = None,
+    only: tuple[str, ...] = (),
 ) -> dict:
     """The committed table `name` (rl, settings) re-run on map set `seed`, one the project
     never chose anything on: each setting's selected learned row (its shipped agents, acting
     as the row acts) beside its `planners` best hand-made rows that do not read the true map
     (their tuned configs), each on the same `maps` maps, with the verdict by 95% CIs. Writes
     results/<name>/fresh_maps_<seed>.json (or into `out_dir`):
-    `python -m rl_mapping.run.claims --fresh-maps SEED --table NAME`."""
+    `python -m rl_mapping.run.claims --fresh-maps SEED --table NAME`. `only`: re-run these
+    settings, the others kept from the record there, each with the git and date it was made."""
     from rl_mapping.eval_config import PolicyConfig
     from rl_mapping.learners.loading import load_agent
     from rl_mapping.policies.evaluation import evaluate, pooled
@@ -161,7 +163,20 @@ def fresh_maps(
 
     rows = read_json(RESULTS / name / "table.json")["rows"]
     out: dict[str, Any] = {"table": name, "eval_seed": seed, "maps": maps, "settings": {}}
-    for setting in dict.fromkeys(r.get("setting", "paper") for r in rows):
+    path = (out_dir or RESULTS / name) / f"fresh_maps_{seed}.json"
+    settings = list(dict.fromkeys(r.get("setting", "paper") for r in rows))
+    if unknown := sorted(set(only) - set(settings)):
+        raise SystemExit(f"--settings {unknown}: not in the {name} table; one of {settings}")
+    earlier = read_json(path) if only else {}
+    if only and earlier.get("maps") != maps:
+        raise SystemExit(
+            f"--settings keeps the rest of {path}: it needs --maps {earlier.get('maps')}"
+        )
+    for setting in settings:
+        if only and setting not in only:  # kept as made
+            made = {k: earlier[k] for k in ("git", "date")}
+            out["settings"][setting] = {"made": made, **earlier["settings"][setting]}
+            continue
         here = [r for r in ran(rows) if r.get("setting", "paper") == setting]
         learned = next(r for r in here if r.get("selected"))
         suffix = acting_options(learned["temperature"])["suffix"]
@@ -201,7 +216,7 @@ def fresh_maps(
         }
         print(out["settings"][setting]["verdict"], flush=True)
     out.update(provenance(device))
-    write_json((out_dir or RESULTS / name) / f"fresh_maps_{seed}.json", out)
+    write_json(path, out)
     return out
 
 
@@ -212,9 +227,10 @@ if __name__ == "__main__":
     parser.add_argument("--fresh-maps", type=int, default=None, metavar="SEED")
     parser.add_argument("--table", default="rl", choices=("rl", "settings"))
     parser.add_argument("--maps", type=int, default=1000)
+    parser.add_argument("--settings", nargs="+", default=(), help="with --fresh-maps: only these")
     args = parser.parse_args()
     if args.fresh_maps is not None:
-        fresh_maps(args.table, args.fresh_maps, args.maps)
+        fresh_maps(args.table, args.fresh_maps, args.maps, only=tuple(args.settings))
         raise SystemExit(0)
     (RESULTS / "claims.md").write_text(markdown())
     (RESULTS / "claims_short.md").write_text(short())

@@ -43,6 +43,37 @@ def test_fresh_maps_rerun_the_selected_row_and_the_best_planners_on_a_new_map_se
     assert json.loads((tmp_path / "fresh_maps_424242.json").read_text())["eval_seed"] == 424242
 
 
+def test_fresh_maps_of_some_settings_refuse_what_they_cannot_keep(tmp_path):
+    """--settings names settings of the table, and keeps the rest of a record of as many maps."""
+    from rl_mapping.run.claims import fresh_maps
+
+    with pytest.raises(SystemExit, match=r"\['moon'\]: not in the settings table"):
+        fresh_maps("settings", 7, maps=3, out_dir=tmp_path, only=("moon",))
+    (tmp_path / "fresh_maps_7.json").write_text(json.dumps({"maps": 300, "settings": {}}))
+    with pytest.raises(SystemExit, match="it needs --maps 300"):
+        fresh_maps("settings", 7, maps=3, out_dir=tmp_path, only=("maze",))
+
+
+@pytest.mark.slow
+def test_fresh_maps_of_one_setting_keep_the_others_as_made(tmp_path):
+    """Only the named setting re-runs; the others are the record's, with its git and date."""
+    from rl_mapping.run.claims import fresh_maps
+
+    kept = {"rows": [], "verdict": "as it was"}
+    earlier = {
+        "maps": 2,
+        "git": "abc",
+        "date": "then",
+        "settings": {"range": kept, "drones2": kept},
+    }
+    (tmp_path / "fresh_maps_7.json").write_text(json.dumps(earlier))
+    record = fresh_maps("settings", 7, maps=2, planners=1, out_dir=tmp_path, only=("maze",))
+    assert list(record["settings"]) == ["maze", "range", "drones2"]
+    assert record["settings"]["range"] == {"made": {"git": "abc", "date": "then"}, **kept}
+    assert "2 maps of seed 7" in record["settings"]["maze"]["verdict"]
+    assert "made" not in record["settings"]["maze"]
+
+
 def test_a_multiagent_cell_read_from_another_table_is_never_its_best_planner(tmp_path):
     """The round-two cells come from the rl and settings tables (they carry `table`): their
     claims are those tables' own; here they are neither learned nor a planner."""
