@@ -1,0 +1,117 @@
+"""A setting's headline rows of the settings table re-made from given runs of its headline
+recipe (conf/table/settings.yaml's first), by the table's own functions (study.recipe_rows,
+learned.rollout, ...); every other row, and the setting's planners and older recipes, kept from
+the committed table (their evaluations do not change: TRAIN=0 re-makes them the same).
+A run is a run dir, or `committed` for the seed's committed records and shipped weights.
+
+    python -m research.remake_setting SETTING WHY RUN_SEED0 RUN_SEED1 RUN_SEED2 [--out DIR]
+
+2026-12-24, written to re-make the maze rows when ppo_maze_prior_k3's seeds 1 and 2 were
+trained again to time them (results/settings/README.md, round five), at 035cbed:
+    python -m research.remake_setting maze "seeds 1 and 2 trained again, …" committed \
+        outputs/train/egocentric/seed1/<run> outputs/train/egocentric/seed2/<run>
+With `committed` for every seed it re-makes the committed rows from their own records
+(research/tests/test_remake_setting.py).
+"""
+
+import argparse
+import json
+import shutil
+from pathlib import Path
+
+from rl_mapping.compose import validate
+from rl_mapping.config import TrainApp
+from rl_mapping.experiments import learned
+from rl_mapping.experiments.study import recipe_rows
+from rl_mapping.figures import plot_validation_curves
+from rl_mapping.pages import publish
+from rl_mapping.run.cache import config_hash, run_key
+from rl_mapping.run.lineage import whole_curve
+from rl_mapping.run.recipes import recipe, table
+from rl_mapping.run.shipping import SHIPPED, keep_run_records, ship
+from rl_mapping.runinfo import REPO, provenance, read_json
+
+NAME, DEVICE, MAPS = "settings", "cpu", 1000
+RESULTS = REPO / "results" / NAME
+
+
+def committed_run(head, seed: int, scratch: Path) -> dict:
+    """A seed's run from what is committed: its records and its shipped weights."""
+    folder = scratch / head.recipe / f"seed{seed}"
+    if folder.exists():
+        shutil.rmtree(folder)
+    shutil.copytree(head.committed / "runs" / f"seed{seed}", folder)
+    shutil.copytree(SHIPPED / head.recipe / f"seed{seed}" / "checkpoints", folder / "checkpoints")
+    return {**json.loads((folder / "eval.json").read_text()), "run_dir": str(folder)}
+
+
+def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dict:
+    """The table with `SETTING`'s headline rows re-made from the runs `given` (seeds 0, 1, 2),
+    written to `OUT` (its pages and figures; new runs also shipped and their records kept)."""
+    spec, (head, *older) = table(NAME), learned.studies(NAME)[SETTING]
+    record = read_json(RESULTS / "table.json")
+    kept = [r for r in record["rows"] if r["setting"] == SETTING]
+    planners = [r for r in kept if r["signal"] == "hand-made"]
+    older_rows = [
+        r
+        for r in kept
+        if r["signal"] != "hand-made" and r["approach"].startswith(tuple(s.recipe for s in older))
+    ]
+    runs = [
+        committed_run(head, s, OUT / "remade_runs")
+        if run_dir == "committed"
+        else {**json.loads((Path(run_dir) / "eval.json").read_text()), "run_dir": run_dir}
+        for s, run_dir in enumerate(given)
+    ]
+    new = [run for run, run_dir in zip(runs, given, strict=True) if run_dir != "committed"]
+    assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
+    app = recipe(head.recipe, f"device={DEVICE}")
+    for run in runs:  # each the recipe's own run (the key the table's cache would give it)
+        want = recipe(head.recipe, f"seed={run['config']['seed']}")
+        assert config_hash(run_key(validate(run["config"], TrainApp))) == config_hash(run_key(want))
+    head = learned.with_marks(head, planners)
+    rows = recipe_rows(head, runs, app, DEVICE, MAPS)
+    keep_run_records(new, head.committed / "runs", learned.KEPT)
+    ship(new, head.recipe)
+    curves = [whole_curve(run, with_start=True) for run in runs]
+    title = f"{head.recipe} ({SETTING}): return on validation maps during training"
+    plot_validation_curves(curves, planners, OUT / f"learning_curves_{SETTING}.png", title)
+    learned.rollout(head, runs, rows[0], planners, app.env, DEVICE, OUT / f"rollout_{SETTING}.gif")
+    runs_of = {head.recipe: runs}
+    for study in older:
+        runs_of[study.recipe] = learned.recipe_runs(study, 0, 3, DEVICE, Path("outputs"))
+    levers = learned.folder_of(NAME, SETTING) / "levers"
+    base = runs_of.get(spec.get("levers_of") or head.recipe, runs)
+    tried = [
+        *learned.curve_lines(runs_of),
+        *learned.lever_lines(base, levers, spec.get("levers", {})),
+    ]
+    tried += learned.acting_line(rows[0])
+    text = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
+    (OUT / f"levers_{SETTING}.md").write_text(text + "\n")
+    meta = record["meta"]
+    setting_meta = meta["settings"][SETTING]
+    setting_meta["train_seconds"] = rows[0]["train_seconds"]
+    setting_meta["time_to_line"] = learned.time_to_line(head, rows[0])
+    meta["train_seconds"] = sum(s["train_seconds"] for s in meta["settings"].values())
+    meta["remade"] = {
+        "rows": f"the {SETTING} setting's {head.recipe} rows",
+        "why": why,
+        **provenance(DEVICE),
+    }
+    first = next(i for i, r in enumerate(record["rows"]) if r["setting"] == SETTING)
+    others = [r for r in record["rows"] if r["setting"] != SETTING]
+    record["rows"] = others[:first] + rows + older_rows + planners + others[first:]
+    publish(OUT, record, learned.table_markdown(record))
+    shutil.rmtree(OUT / "remade_runs", ignore_errors=True)
+    return record
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("setting")
+    parser.add_argument("why", help="why the rows were re-made (the page says it)")
+    parser.add_argument("runs", nargs=3, help="seeds 0, 1, 2: a run dir or `committed`")
+    parser.add_argument("--out", default=str(RESULTS))
+    args = parser.parse_args()
+    remake(args.setting, args.why, args.runs, Path(args.out))
