@@ -5,8 +5,8 @@ them and the baselines on the same held-out maps, and writes results/table.md, t
 learning_curves.png, environment.png and rollout.gif, all generated from the runs' JSON.
 Finished runs are reused (rl_mapping.run.cache): a run dir is named by a hash of its
 config and skipped when its eval.json exists; an interrupted run resumes from its last
-checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures
-here. The command line of every table is rl_mapping/experiments/__main__.py.
+checkpoint. The rows and the page are built in rl_mapping.experiments.tables, the figures in
+rl_mapping.figures. The command line of every table is rl_mapping/experiments/__main__.py.
 """
 
 from __future__ import annotations
