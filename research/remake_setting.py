@@ -23,11 +23,9 @@ from rl_mapping.compose import validate
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments import learned
 from rl_mapping.experiments.study import recipe_rows
-from rl_mapping.figures import plot_validation_curves
 from rl_mapping.pages import publish
 from rl_mapping.run.cache import config_hash, run_key
-from rl_mapping.run.lineage import whole_curve
-from rl_mapping.run.recipes import recipe, table
+from rl_mapping.run.recipes import recipe
 from rl_mapping.run.shipping import SHIPPED, keep_run_records, ship
 from rl_mapping.runinfo import REPO, provenance, read_json
 
@@ -48,7 +46,7 @@ def committed_run(head, seed: int, scratch: Path) -> dict:
 def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dict:
     """The table with `SETTING`'s headline rows re-made from the runs `given` (seeds 0, 1, 2),
     written to `OUT` (its pages and figures; new runs also shipped and their records kept)."""
-    spec, (head, *older) = table(NAME), learned.studies(NAME)[SETTING]
+    head, *older = learned.studies(NAME)[SETTING]
     record = read_json(RESULTS / "table.json")
     kept = [r for r in record["rows"] if r["setting"] == SETTING]
     planners = [r for r in kept if r["signal"] == "hand-made"]
@@ -73,22 +71,10 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dic
     rows = recipe_rows(head, runs, app, DEVICE, MAPS)
     keep_run_records(new, head.committed / "runs", learned.KEPT)
     ship(new, head.recipe)
-    curves = [whole_curve(run, with_start=True) for run in runs]
-    title = f"{head.recipe} ({SETTING}): return on validation maps during training"
-    plot_validation_curves(curves, planners, OUT / f"learning_curves_{SETTING}.png", title)
-    learned.rollout(head, runs, rows[0], planners, app.env, DEVICE, OUT / f"rollout_{SETTING}.gif")
     runs_of = {head.recipe: runs}
     for study in older:
         runs_of[study.recipe] = learned.recipe_runs(study, 0, 3, DEVICE, Path("outputs"))
-    levers = learned.folder_of(NAME, SETTING) / "levers"
-    base = runs_of.get(spec.get("levers_of") or head.recipe, runs)
-    tried = [
-        *learned.curve_lines(runs_of),
-        *learned.lever_lines(base, levers, spec.get("levers", {})),
-    ]
-    tried += learned.acting_line(rows[0])
-    text = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
-    (OUT / f"levers_{SETTING}.md").write_text(text + "\n")
+    learned.draw_setting(NAME, SETTING, head, runs_of, rows[0], planners, app.env, DEVICE, OUT)
     meta = record["meta"]
     setting_meta = meta["settings"][SETTING]
     setting_meta["train_seconds"] = rows[0]["train_seconds"]

@@ -120,7 +120,6 @@ def setting_table(
     planners') and its meta; writes its records, curves, GIF, levers.md and end game."""
     spec, (head, *older) = table(name), studies(name)[setting]
     out, root = Path(args.out), Path(args.root)
-    suffix = f"_{setting}" if len(spec["settings"]) > 1 else ""
     app = recipe(head.recipe, f"device={device}", *overrides)
     runs = recipe_runs(head, args.train, args.seeds, device, root / name, overrides)
     validation_maps = min(maps, spec.get("planner_validation_maps", maps))
@@ -141,10 +140,7 @@ def setting_table(
         keep_run_records(runs, out / head.committed.relative_to(RESULTS / name) / "runs", KEPT)
     if getattr(args, "ship", 0):
         ship(runs, head.recipe)
-    title = f"{head.recipe} ({setting}): return on validation maps during training"
-    curves = [whole_curve(run, with_start=True) for run in runs]  # a carried-on run: whole
-    plot_validation_curves(curves, planners, out / f"learning_curves{suffix}.png", title)
-    rollout(head, runs, rows[0], planners, app.env, device, out / f"rollout{suffix}.gif")
+    draw_setting(name, setting, head, runs_of, rows[0], planners, app.env, device, out)
     meta = {
         "recipe": f"python train.py +experiment={head.recipe}",
         "validation_seed": seed,
@@ -155,14 +151,36 @@ def setting_table(
     }
     if spec.get("end_game"):
         meta["end_game"] = end_game(head, runs, rows[0], planners, app, device, out, root, name)
+    return rows, meta
+
+
+def draw_setting(
+    name: str,
+    setting: str,
+    head: Study,
+    runs_of: dict[str, list[dict]],
+    selected: dict,
+    planners: list[dict],
+    env: EnvConfig,
+    device: str,
+    out: Path,
+) -> None:
+    """A setting's figures and levers page in `out` (named `_<setting>` when the table has
+    several): its headline's validation curves, the rollout GIF of the `selected` row and
+    levers.md (`runs_of`: each recipe's runs, the headline's first)."""
+    spec, runs = table(name), runs_of[head.recipe]
+    suffix = f"_{setting}" if len(spec["settings"]) > 1 else ""
+    title = f"{head.recipe} ({setting}): return on validation maps during training"
+    curves = [whole_curve(run, with_start=True) for run in runs]  # a carried-on run: whole
+    plot_validation_curves(curves, planners, out / f"learning_curves{suffix}.png", title)
+    rollout(head, runs, selected, planners, env, device, out / f"rollout{suffix}.gif")
     levers = folder_of(name, setting) / "levers"
     levers_of: str = spec.get("levers_of") or head.recipe  # the recipe the levers change
     base = runs_of.get(levers_of, runs)
     tried = [*curve_lines(runs_of), *lever_lines(base, levers, spec.get("levers", {}))]
-    tried += acting_line(rows[0])
+    tried += acting_line(selected)
     text = "Levers tried (validation maps, 100 a point):\n\n" + "\n".join(tried)
     (out / f"levers{suffix}.md").write_text(text + "\n")
-    return rows, meta
 
 
 def rollout(study: Study, runs, selected: dict, planners, env: EnvConfig, device: str, path):
