@@ -72,8 +72,17 @@ def test_each_table_figure_draws_from_a_record_worked_small(tmp_path):
     plot_team_entropy(team, [1, 2], tmp_path / "t.png", "D drones", LABELS)
     frames = [np.zeros((20, 50, 3), dtype=np.uint8)] * 3
     plot_environment(frames, 2, tmp_path / "env.png")
-    for name in ("v", "e", "a", "t", "env"):
-        assert (tmp_path / f"{name}.png").stat().st_size > 5_000, name
+    c0, c3 = (0x1F, 0x77, 0xB4), (0xD6, 0x27, 0x28)  # matplotlib's first and fourth colours
+    for name, colour in (("v", c0), ("e", c3), ("a", c0), ("t", c0), ("env", (0, 255, 0))):
+        assert drawn_in(tmp_path / f"{name}.png", colour), name  # the data, not empty axes
+
+
+def drawn_in(path, rgb, tolerance: int = 8) -> bool:
+    """Whether some pixel of the PNG at `path` is the colour `rgb` (0–255 each)."""
+    import matplotlib.image
+
+    pixels = (matplotlib.image.imread(path)[..., :3] * 255).astype(int)
+    return bool((np.abs(pixels - np.asarray(rgb)).max(-1) <= tolerance).any())
 
 
 def test_levels_are_one_black_line_a_row_in_its_own_style(tmp_path):
