@@ -29,7 +29,12 @@ from rl_mapping.run.cache import app_run
 from rl_mapping.run.recipes import recipe
 from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
-SETTING_OF = {"ppo_range_prior": "range", "ppo_maze_prior": "maze", "ppo_drones2_prior": "drones2"}
+SETTING_OF = {
+    "ppo_range_prior": "range",
+    "ppo_maze_prior": "maze",
+    "ppo_drones2_prior": "drones2",
+    "ppo_drones2_endgame": "drones2",
+}
 ACTING = {"pi": (False, 1.0), "greedy": (True, 1.0), "T0.6": (False, 0.6), "T0.3": (False, 0.3)}
 KEPT = ("eval.json", "train_returns.json")
 
@@ -72,6 +77,7 @@ def trial(name: str, kappa: float | None, episodes: int | None, seed: int, maps:
         "prior": app.algo.prior,
         "prior_options": dict(app.algo.prior_options),
         "prior_weight": app.algo.prior_weight,
+        "prior_weight_lanes": app.algo.prior_weight_lanes,
         "episodes": run["episodes_trained"],
         "train_seconds": run["train_seconds"],
         "validation_seed": validation,

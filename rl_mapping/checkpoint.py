@@ -18,6 +18,22 @@ import torch
 
 from rl_mapping.runinfo import atomic_write_bytes
 
+# Train keys a resumed run may change: how long it runs and what it records, never what
+# an update computes (a resumed run with another lr or γ would misreport its own history).
+RESUMABLE_CHANGES = {
+    "episodes",
+    "resume",
+    "progress",
+    "checkpoint_every",
+    "keep_checkpoints",
+    "average_last",
+    "image_every",
+    "eval_episodes",
+    "eval_every",
+    "eval_maps",
+    "eval_seed",
+}
+
 FORMAT = "rl-mapping/checkpoint-v1"
 CHECKPOINT_DIR = "checkpoints"
 FINAL = "final.pt"
@@ -173,7 +189,7 @@ def check_same_config(saved: dict, current: dict, path) -> None:
     env, arch, learner, seed and update settings must be equal (only RESUMABLE_CHANGES may
     differ). The saved config is completed with today's defaults (keys added since)."""
     from rl_mapping.compose import validate
-    from rl_mapping.config import RESUMABLE_CHANGES, ConfigError, TrainApp
+    from rl_mapping.config import ConfigError, TrainApp
 
     try:
         saved = asdict(validate(saved, TrainApp))

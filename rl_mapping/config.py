@@ -156,23 +156,6 @@ class ArchConfig:
         check_choice("arch.init", self.init, ("default", "orthogonal"))
 
 
-# Train keys a resumed run may change: how long it runs and what it records, never what
-# an update computes (a resumed run with another lr or γ would misreport its own history).
-RESUMABLE_CHANGES = {
-    "episodes",
-    "resume",
-    "progress",
-    "checkpoint_every",
-    "keep_checkpoints",
-    "average_last",
-    "image_every",
-    "eval_episodes",
-    "eval_every",
-    "eval_maps",
-    "eval_seed",
-}
-
-
 @dataclass
 class TrainConfig:
     """A2C hyper-parameters; defaults are the paper's Training Details."""
@@ -299,6 +282,9 @@ class PPOConfig(A2CConfig):
     prior: str | None = None
     prior_weight: float = 5.0
     prior_options: dict[str, Any] = field(default_factory=dict)
+    # κ while the sweep prior's drone is still on its lanes (acting.prior_weights): a large one
+    # holds the agent to them, so that it learns the end game alone; null: prior_weight always
+    prior_weight_lanes: float | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -309,6 +295,9 @@ class PPOConfig(A2CConfig):
         check(0 <= weight < math.inf, "algo.prior_weight", weight, "a finite number >= 0")
         why = "{} unless algo.prior names a planner"
         check(self.prior is not None or not options, "algo.prior_options", options, why)
+        lanes, why = self.prior_weight_lanes, "null, or with algo.prior=sweep a number >= 0"
+        ok = lanes is None or (self.prior == "sweep" and 0 <= lanes < math.inf)
+        check(ok, "algo.prior_weight_lanes", lanes, why)
         for key in ("epochs", "minibatches"):
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")

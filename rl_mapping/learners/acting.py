@@ -45,7 +45,8 @@ def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.
     with it (`Prioritised`)."""
     prior = getattr(net, "planner_prior", None)
     if prior is not None:
-        return Prioritised(net, prior_planner(prior), prior.prior_weight, greedy, temperature)
+        planner, lanes = prior_planner(prior), prior.prior_weight_lanes
+        return Prioritised(net, planner, prior.prior_weight, greedy, temperature, lanes)
 
     def policy(env: MappingEnv) -> torch.Tensor:
         return act(net, env.observe(), env.action_noise(), greedy, temperature)
@@ -53,9 +54,19 @@ def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.
     return policy
 
 
-def with_prior(logits: torch.Tensor, suggestion: torch.Tensor, weight: float) -> torch.Tensor:
-    """logits `[B, A]` + weight · onehot(suggestion `[B]`): the planner prior's policy logits."""
+def with_prior(logits: torch.Tensor, suggestion: torch.Tensor, weight) -> torch.Tensor:
+    """logits `[B, A]` + weight · onehot(suggestion `[B]`): the planner prior's policy logits;
+    `weight` κ, or one per row `[B]` (`prior_weights`)."""
+    weight = weight[:, None] if isinstance(weight, torch.Tensor) else weight
     return logits + weight * F.one_hot(suggestion, logits.shape[1]).to(logits.dtype)
+
+
+def prior_weights(planner, weight: float, lanes: float | None):
+    """κ of each row this step `[B]`: `lanes` (algo.prior_weight_lanes) where the sweep prior's
+    drone is still on its lanes (`Sweep.in_lanes`, set by its last move), `weight` after them,
+    so that the agent can be held to the sweep's lanes and learn its end game alone; without
+    `lanes`, the float `weight` for every row."""
+    return weight if lanes is None else torch.where(planner.in_lanes, lanes, weight)
 
 
 def prior_planner(algo):
@@ -70,12 +81,13 @@ def prior_planner(algo):
 
 class Prioritised:
     """A net acting with a planner prior (algo.prior; ours): on logits + κ · onehot(the
-    planner's move) (κ = algo.prior_weight), tempered or argmaxed like `agent_policy`. The
+    planner's move) (κ = algo.prior_weight; `lanes`, algo.prior_weight_lanes, where set, on
+    the sweep's lanes: `prior_weights`), tempered or argmaxed like `agent_policy`. The
     planner runs every step (its memory told the move made), so the agent is the planner
     where its logits are flat and leaves it where they say so."""
 
-    def __init__(self, net, planner, weight: float, greedy=False, temperature=1.0):
-        self.net, self.planner, self.weight = net, planner, weight
+    def __init__(self, net, planner, weight: float, greedy=False, temperature=1.0, lanes=None):
+        self.net, self.planner, self.weight, self.lanes = net, planner, weight, lanes
         self.greedy, self.temperature = greedy, temperature
 
     def reset(self, env: MappingEnv) -> None:
@@ -84,7 +96,8 @@ class Prioritised:
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         suggestion = self.planner(env)
-        logits = with_prior(self.net(env.observe())[0], suggestion, self.weight)
+        weight = prior_weights(self.planner, self.weight, self.lanes)
+        logits = with_prior(self.net(env.observe())[0], suggestion, weight)
         if self.greedy:
             actions = logits.argmax(1)
         else:

@@ -19,7 +19,7 @@ import torch
 from rl_mapping import checkpoint
 from rl_mapping.config import TrainApp
 from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.env.observation import observation_channels
+from rl_mapping.env.observation import observation_channels, observation_shape
 from rl_mapping.learners.nets import ActorCritic, build, with_planner_prior
 from rl_mapping.runinfo import duration, say
 
@@ -153,6 +153,7 @@ class Rollout:
     values: torch.Tensor | None = None  # `[n, R]` V(s_t) and log π(a_t|s_t) of the acting
     log_probs: torch.Tensor | None = None  # forwards (algo.rollout_values), else None
     suggestions: torch.Tensor | None = None  # `[n, R]` the planner prior's moves (algo.prior)
+    prior_weights: torch.Tensor | None = None  # `[n, R]` and their κ (acting.prior_weights)
 
     @classmethod
     def empty(
@@ -174,7 +175,21 @@ class Rollout:
             torch.empty(n, R, device=device) if values else None,
             torch.empty(n, R, device=device) if values else None,
             torch.empty(n, R, dtype=torch.long, device=device) if suggestions else None,
+            torch.empty(n, R, device=device) if suggestions else None,
         )
+
+
+def rollout_bytes(app: TrainApp, learners: int = 1) -> int:
+    """The rollout storage's bytes (`Rollout.empty`) for `learners` learners of `app`: float32
+    observations `[n+1, R, *obs]` (every channel and drone) and the int64 actions, float32
+    rewards, bool dones (with algo.rollout_values float32 V and log π; with a planner prior
+    its int64 moves and float32 κ) `[n, R]`."""
+    cfg = app.train
+    rows = learners * cfg.num_envs * app.env.num_agents
+    floats = math.prod(observation_shape(app.env))
+    kept = 8 if getattr(app.algo, "rollout_values", False) else 0  # float32 V and log π
+    kept += 12 if getattr(app.algo, "prior", None) is not None else 0  # moves and κ
+    return rows * ((cfg.n_steps + 1) * floats * 4 + cfg.n_steps * (13 + kept))
 
 
 def make_learner(app: TrainApp, run_dir: Path, rows: slice, device, logger=None) -> Learner:

@@ -26,7 +26,14 @@ from rl_mapping.env.maps import check_maps
 from rl_mapping.env.observation import observation_shape
 from rl_mapping.env.seeding import train_episode
 from rl_mapping.hardware import check_memory, resolve_device
-from rl_mapping.learners.acting import act, agent_policy, prior_planner, remember, with_prior
+from rl_mapping.learners.acting import (
+    act,
+    agent_policy,
+    prior_planner,
+    prior_weights,
+    remember,
+    with_prior,
+)
 from rl_mapping.learners.learner import (
     Every,
     Learner,
@@ -36,6 +43,7 @@ from rl_mapping.learners.learner import (
     learning_rate,
     make_learner,
     notebook_window_mean,
+    rollout_bytes,
 )
 from rl_mapping.learners.nets import ActorCritic
 from rl_mapping.learners.resuming import (
@@ -73,26 +81,28 @@ def collect_rollout(
     prior=None,
 ) -> None:
     """n_steps of every env, each learner acting on its rows by sampling from π (with a
-    planner prior, `prior`: π ∝ exp(logits + κ · onehot(its move)), its moves kept in
-    `rollout.suggestions`). At the end of an episode (every env ends together: lock-step) the
-    returns are recorded and the next batch starts."""
+    planner prior, `prior`: π ∝ exp(logits + κ · onehot(its move)), its moves and κ kept in
+    `rollout.suggestions` and `rollout.prior_weights`). At the end of an episode (every env
+    ends together: lock-step) the returns are recorded and the next batch starts."""
     cfg = learners[0].app.train
     obs = rollout.obs
-    weight = getattr(learners[0].app.algo, "prior_weight", 0.0)
+    algo = learners[0].app.algo
     with torch.no_grad():
         for t in range(cfg.n_steps):
             noise = env.action_noise()
-            if rollout.suggestions is not None:  # the planner prior's move (algo.prior)
+            if rollout.suggestions is not None:  # the planner prior's move (algo.prior), its κ
                 rollout.suggestions[t] = prior(env)
+                kappa = prior_weights(prior, algo.prior_weight, algo.prior_weight_lanes)
+                rollout.prior_weights[t] = kappa  # type: ignore[index]
             for learner in learners:
                 rows = learner.rows
                 forward = learner.forward
                 if rollout.suggestions is not None:
-                    suggestion = rollout.suggestions[t, rows]
+                    suggestion, w = rollout.suggestions[t, rows], rollout.prior_weights[t, rows]
 
-                    def forward(o, forward=learner.forward, s=suggestion):
+                    def forward(o, forward=learner.forward, s=suggestion, w=w):
                         logits, value = forward(o)
-                        return with_prior(logits, s, weight), value
+                        return with_prior(logits, s, w), value
 
                 if rollout.values is None:
                     rollout.actions[t, rows] = act(forward, obs[t, rows], noise[rows])
@@ -298,17 +308,6 @@ def say_estimate(cfg, env_cfg, progress: Progress, seconds: float, updates: int)
         f"{per_update * 1000:,.0f} ms, timed on the first {updates}){busy_note()}; "
         "train.episodes sets the budget"
     )
-
-
-def rollout_bytes(app: TrainApp, learners: int = 1) -> int:
-    """The rollout storage's bytes for `learners` learners of `app`: float32 observations
-    `[n+1, R, *obs]` (every channel and drone) and the int64 actions, float32 rewards, bool
-    dones (and with algo.rollout_values float32 V and log π) `[n, R]`."""
-    cfg = app.train
-    rows = learners * cfg.num_envs * app.env.num_agents
-    floats = math.prod(observation_shape(app.env))
-    kept = 8 if getattr(app.algo, "rollout_values", False) else 0  # float32 V and log π
-    return rows * ((cfg.n_steps + 1) * floats * 4 + cfg.n_steps * (13 + kept))
 
 
 def make_batch(apps: list[TrainApp], run_dirs: Sequence[str | Path], loggers: list | None):

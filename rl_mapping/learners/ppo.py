@@ -105,6 +105,7 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
     actions = rollout.actions[:, rows].flatten()
     prior = rollout.suggestions  # the planner prior's moves (algo.prior), else None
     suggestions = None if prior is None else prior[:, rows].flatten()
+    weights = None if prior is None else rollout.prior_weights[:, rows].flatten()  # their κ
     with torch.no_grad():
         if rollout.values is not None and rollout.log_probs is not None:  # the acting's own
             last = learner.forward(obs[n])[1]
@@ -115,7 +116,7 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
             values = values.view(n + 1, -1)
             logits = logits[: actions.numel()]
             if suggestions is not None:
-                logits = with_prior(logits, suggestions, algo.prior_weight)
+                logits = with_prior(logits, suggestions, weights)
             old_log_prob = Categorical(logits=logits).log_prob(actions)
     rewards = rollout.rewards[:, rows] * cfg.reward_scale
     advantages, returns = gae(
@@ -130,7 +131,7 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
             index = index.to(samples.device)
             logits, values = learner.forward(samples[index])
             if suggestions is not None:
-                logits = with_prior(logits, suggestions[index], algo.prior_weight)
+                logits = with_prior(logits, suggestions[index], weights[index])
             loss, stats = ppo_loss(
                 logits,
                 values,

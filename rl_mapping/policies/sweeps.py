@@ -330,7 +330,9 @@ class Sweep:
     ) -> torch.Tensor:
         """Along `dist` to the target where a lane cell is `left`, else frontier's nearest
         uncertain cell (looking around first with a sensor that turns); never into a trap;
-        a `turn` `[B]` (≥ 0) taken instead of the move; the move noted for the memory."""
+        a `turn` `[B]` (≥ 0) taken instead of the move; the move noted for the memory.
+        `in_lanes` keeps `left` (each row still on its lanes: a planner prior's phase)."""
+        self.in_lanes = left
         actions = towards(env, dist, per_row=True)
         if not bool(left.all()):
             if env.num_agents > 1:  # a team's done drones: the gain frontier's assigned targets

@@ -19,9 +19,9 @@ from rl_mapping.eval_config import EvalApp
 from rl_mapping.hardware import check_memory, resolve_device
 from rl_mapping.learners import a2c, imitation, ppo, staggered
 from rl_mapping.learners.acting import Searched, agent_policy
-from rl_mapping.learners.learner import NonFiniteError
+from rl_mapping.learners.learner import NonFiniteError, rollout_bytes
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.learners.onpolicy import rollout_bytes, train_many
+from rl_mapping.learners.onpolicy import train_many
 from rl_mapping.learners.resuming import init_weights, resume_state
 from rl_mapping.learners.tb import Logger
 from rl_mapping.policies.evaluation import evaluate, format_summary

@@ -14,6 +14,7 @@ from rl_mapping.learners.acting import (
     act,
     agent_policy,
     prior_planner,
+    prior_weights,
     with_prior,
 )
 from rl_mapping.learners.nets import build
@@ -115,6 +116,17 @@ def test_a_planner_prior_adds_its_weight_to_the_planners_move_as_worked_by_hand(
     assert suggested.tolist() == [[0.0, 1.0, 1.5], [2.0, 1.5, 0.0]]
 
 
+def test_prior_weights_hold_the_lanes_weight_where_the_sweep_is_on_its_lanes():
+    class OnLanes:  # a sweep's phase after its move: rows 0 and 2 still on their lanes
+        in_lanes = torch.tensor([True, False, True])
+
+    assert prior_weights(OnLanes, 3.0, None) == 3.0  # without the option: κ for every row
+    weights = prior_weights(OnLanes, 3.0, 40.0)
+    assert weights.tolist() == [40.0, 3.0, 40.0]
+    suggested = with_prior(torch.zeros(3, 4), torch.tensor([1, 2, 0]), weights)
+    assert suggested.tolist() == [[0, 40.0, 0, 0], [0, 0, 3.0, 0], [40.0, 0, 0, 0]]
+
+
 def flat_net(obs):
     """A net whose logits are 0 for every move: with a prior, the planner's policy."""
     return torch.zeros(len(obs), 4), torch.zeros(len(obs))
@@ -129,6 +141,26 @@ def test_flat_logits_with_a_prior_act_as_the_planner_bit_for_bit():
     assert evaluate(agent, env_cfg, episodes=6, seed=2)["returns"] == planner["returns"]
 
 
+def test_held_to_the_lanes_the_agent_moves_as_the_sweep_there_and_draws_after():
+    # κ 0 after the lanes, 1e3 on them: a flat net samples the sweep's move on every lane step
+    # (π of any other move e^−1000 = 0) and uniformly once the drone's lanes are done
+    env = MappingEnv(EnvConfig(size=6, episode_length=40), 4)
+    env.reset(seed=3)
+    agent = Prioritised(flat_net, prior_planner(PPOConfig(prior="sweep")), 0.0, lanes=1e3)
+    agent.reset(env)
+    twin = prior_planner(PPOConfig(prior="sweep"))  # the sweep told the agent's moves
+    twin.reset(env)
+    phases = []
+    for _ in range(40):
+        move, actions = twin(env), agent(env)
+        on = agent.planner.in_lanes
+        assert torch.equal(on, twin.in_lanes) and torch.equal(actions[on], move[on])
+        twin.bumps.record(env, actions)
+        phases.append(on.clone())
+        env.step(actions)
+    assert phases[0].all() and not phases[-1].any()  # 6×6 lanes end well inside 40 steps
+
+
 def test_a_net_trained_with_a_prior_acts_with_it():
     env_cfg = EnvConfig(size=8, episode_length=15)
     net = build(ArchConfig(name="mlp", hidden=16), env_cfg.window, env_cfg.num_actions)
@@ -136,6 +168,9 @@ def test_a_net_trained_with_a_prior_acts_with_it():
     net.planner_prior = PPOConfig(prior="sweep")
     policy = agent_policy(net, greedy=True)
     assert isinstance(policy, Prioritised) and policy.weight == 5.0 and policy.greedy
+    assert policy.lanes is None
+    net.planner_prior = PPOConfig(prior="sweep", prior_weight=2.0, prior_weight_lanes=30.0)
+    assert agent_policy(net).lanes == 30.0
 
 
 def test_prior_options_the_planner_does_not_read_name_the_key():

@@ -35,3 +35,22 @@ def test_nonfinite_loss_stops_training_and_keeps_the_last_good_checkpoint(tmp_pa
     path, state = checkpoint.load_latest(tmp_path)
     assert state["episode"] == 40 and not (tmp_path / "checkpoints" / "final.pt").exists()
     assert all(torch.isfinite(v).all() for v in state["model"].values())
+
+
+def test_the_rollout_estimate_is_the_rollout_storage_allocated():
+    from dataclasses import replace
+
+    from rl_mapping.config import EnvConfig, PPOConfig, TrainApp
+    from rl_mapping.env.mapping_env import MappingEnv
+    from rl_mapping.learners.learner import Rollout, rollout_bytes
+
+    channels = dict(time_channel=True, bump_channel=True, visited_channel=True, coord_channels=True)
+    env = EnvConfig(size=6, num_agents=2, **channels)
+    app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
+    for kept, prior in ((False, None), (True, None), (False, "sweep")):
+        ppo = replace(app, algo=PPOConfig(rollout_values=kept, prior=prior))
+        storage = Rollout.empty(  # two learners' rows
+            4, MappingEnv(env, 6, "cpu"), values=kept, suggestions=prior is not None
+        )
+        allocated = sum(t.nbytes for t in vars(storage).values() if t is not None)
+        assert rollout_bytes(ppo, learners=2) == allocated

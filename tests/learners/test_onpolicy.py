@@ -12,7 +12,6 @@ from rl_mapping.config import (
     ConfigError,
     EnvConfig,
     TrainApp,
-    TrainConfig,
 )
 from rl_mapping.env.mapping_env import MappingEnv
 from rl_mapping.learners import a2c, ppo
@@ -76,20 +75,6 @@ def test_odd_budgets_say_what_they_train_and_held_out_range_is_bounded(tmp_path,
     assert "training 12 episodes" in capsys.readouterr().out
     with pytest.raises(ConfigError, match="eval.episodes"):
         EvalConfig(episodes=2**31 + 1)
-
-
-def test_the_rollout_estimate_is_the_rollout_storage_allocated():
-    from rl_mapping.config import PPOConfig
-    from rl_mapping.learners.learner import Rollout
-    from rl_mapping.learners.onpolicy import rollout_bytes
-
-    env = EnvConfig(size=6, num_agents=2, **ALL_CHANNELS)
-    app = TrainApp(env=env, train=TrainConfig(num_envs=3, n_steps=4))
-    for kept in (False, True):
-        ppo = replace(app, algo=PPOConfig(rollout_values=kept))
-        storage = Rollout.empty(4, MappingEnv(env, 6, "cpu"), values=kept)  # two learners
-        allocated = sum(t.nbytes for t in vars(storage).values() if t is not None)
-        assert rollout_bytes(ppo, learners=2) == allocated
 
 
 def test_two_drones_train_one_shared_net_on_their_own_multiscale_views(tmp_path):

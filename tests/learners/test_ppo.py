@@ -152,6 +152,10 @@ def test_prior_config_errors_name_the_key():
         PPOConfig(prior="sweep", prior_weight=-1.0)
     with pytest.raises(ConfigError, match=r"algo\.prior_options"):
         PPOConfig(prior_options={"lane_spacing": 5})
+    with pytest.raises(ConfigError, match=r"algo\.prior_weight_lanes.*algo\.prior=sweep"):
+        PPOConfig(prior="frontier", prior_weight_lanes=20.0)
+    with pytest.raises(ConfigError, match=r"algo\.prior_weight_lanes"):
+        PPOConfig(prior="sweep", prior_weight_lanes=-1.0)
     app = ppo_app(prior="horizon")
     with pytest.raises(ConfigError, match=r"algo\.prior.*range"):
         replace(app, env=replace(app.env, sensor="range", num_actions=6))
@@ -164,6 +168,15 @@ def test_a_prior_run_keeps_the_planners_moves_trains_and_resumes_exactly(tmp_pat
     assert_half_then_resumed_is_straight(app, tmp_path)
     loaded, _, _ = load_agent(str(tmp_path / "a"), app.env, "cpu")
     assert loaded.planner_prior.prior_weight == 3.0  # evaluate.py acts with the prior
+
+
+def test_a_run_held_to_the_sweeps_lanes_keeps_each_steps_weight_and_resumes_exactly(tmp_path):
+    app = ppo_app(prior="sweep", prior_weight=3.0, prior_weight_lanes=30.0)
+    net, summary = train_many([app], [tmp_path / "a"], update_fn=update)[0]
+    assert summary["episodes_trained"] == 32
+    assert_half_then_resumed_is_straight(app, tmp_path)
+    loaded, _, _ = load_agent(str(tmp_path / "a"), app.env, "cpu")
+    assert loaded.planner_prior.prior_weight_lanes == 30.0  # evaluate.py acts as it trained
 
 
 def test_an_overwhelming_prior_trains_on_the_planners_own_episodes(tmp_path):
