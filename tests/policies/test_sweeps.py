@@ -165,3 +165,17 @@ def test_a_team_sweep_beats_its_drones_alone():
     team = evaluate(Sweep(carry_on=True), EnvConfig(num_agents=2), 8, seed=5, progress=False)
     nearest = evaluate(Frontier(utility="nearest"), EnvConfig(num_agents=2), 8, seed=5)
     assert team["mean"] > nearest["mean"] + 10  # ~416 against ~392 on 200 validation maps
+
+
+def test_in_lanes_says_which_drones_still_have_lane_cells_left():
+    # a 6×6 team sweep, one row per drone: every drone on its lanes at the start, none by the
+    # end (a 6×6 map's lanes take far fewer than 40 steps)
+    env = MappingEnv(EnvConfig(size=6, episode_length=40, num_agents=2), 3)
+    env.reset(seed=5)
+    sweep = Sweep(lane_spacing=2)
+    sweep.reset(env)
+    phases = []
+    for _ in range(40):
+        env.step(sweep(env))
+        phases.append(sweep.in_lanes.clone())
+    assert phases[0].shape == (6,) and phases[0].all() and not phases[-1].any()
