@@ -11,7 +11,10 @@
 # π over the whole episode but 0.75 held to the lanes: most of its sampling cost was on them.
 # 5,120 episodes a seed (the maze's): three inside issue #53's 5,400 s if a seed takes ≤ 1,800 s.
 # Rule set before the pilot (as for every prior pilot): adopted only if a way of acting beats the
-# sweep, paired on 200 validation maps, by more than its standard error.
+# sweep, paired on 200 validation maps, by more than its standard error. Piloted (seed 0, 1,283 s;
+# results/settings/drones2/prior_trial.json): T 0.3 +0.034 ± 0.026 (3 of 200 maps better),
+# greedy ±0 (the sweep's every move), T 0.6 −0.09 ± 0.23, π −1.47 ± 0.31. T 0.3 passes the
+# rule, by a hair: adopted; seeds 1 and 2 trained alone one after the other, as the pilot was.
 #   python -m research.prior_trial ppo_drones2_endgame     # the pilot (seed 0)
 #   python train.py +experiment=ppo_drones2_endgame seed=0
 defaults:
