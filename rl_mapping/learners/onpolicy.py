@@ -97,7 +97,7 @@ def collect_rollout(
             for learner in learners:
                 rows = learner.rows
                 forward = learner.forward
-                if rollout.suggestions is not None:
+                if rollout.suggestions is not None and rollout.prior_weights is not None:
                     suggestion, w = rollout.suggestions[t, rows], rollout.prior_weights[t, rows]
 
                     def forward(o, forward=learner.forward, s=suggestion, w=w):

@@ -103,9 +103,10 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
     n = cfg.n_steps
     obs = rollout.obs[:, rows]  # [n + 1, R, C, W, W]
     actions = rollout.actions[:, rows].flatten()
-    prior = rollout.suggestions  # the planner prior's moves (algo.prior), else None
-    suggestions = None if prior is None else prior[:, rows].flatten()
-    weights = None if prior is None else rollout.prior_weights[:, rows].flatten()  # their κ
+    prior, kappa = rollout.suggestions, rollout.prior_weights  # the planner prior's moves, κ
+    suggestions = weights = None
+    if prior is not None and kappa is not None:
+        suggestions, weights = prior[:, rows].flatten(), kappa[:, rows].flatten()
     with torch.no_grad():
         if rollout.values is not None and rollout.log_probs is not None:  # the acting's own
             last = learner.forward(obs[n])[1]
@@ -130,7 +131,7 @@ def update(learner: Learner, rollout: Rollout, run_dir, progress: Progress) -> d
         for index in torch.randperm(len(actions), generator=gen).chunk(algo.minibatches):
             index = index.to(samples.device)
             logits, values = learner.forward(samples[index])
-            if suggestions is not None:
+            if suggestions is not None and weights is not None:
                 logits = with_prior(logits, suggestions[index], weights[index])
             loss, stats = ppo_loss(
                 logits,

@@ -252,3 +252,35 @@ def test_shipped_setting_agents_reproduce_their_test_and_validation_maps(name, s
         result = evaluate(agent_policy(net), app.env, episodes=10, seed=map_seed, batch_size=10)
         recorded = json.loads((records / file).read_text())["returns"][:10]
         assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
+
+
+END_GAME_ACTINGS = {"eval.json": 1.0, "eval_validation_greedy.json": 0.0}
+END_GAME_ACTINGS["eval_validation_t0.3.json"] = 0.3  # the one the fast suite checks
+
+
+@pytest.mark.parametrize(
+    ("seed", "file"),
+    [
+        pytest.param(seed, file, marks=() if (seed, t) == (0, 0.3) else pytest.mark.slow)
+        for seed in (0, 1, 2)
+        for file, t in END_GAME_ACTINGS.items()
+    ],
+)
+def test_the_end_game_agents_reproduce_their_validation_maps(seed, file):
+    """models/ppo_drones2_endgame/seed<s> (issue #53, round six: trained and shipped, its
+    table rows not made yet) give, map for map, the validation returns its run recorded: the
+    first 10 maps from π (eval.json), greedy and at T = 0.3."""
+    import json
+
+    from rl_mapping.learners.acting import acting_policy
+    from rl_mapping.run.recipes import recipe
+
+    app = recipe("ppo_drones2_endgame", f"seed={seed}")
+    folder = MODELS / "ppo_drones2_endgame" / f"seed{seed}"
+    net, trained, _ = load_agent(str(folder), app.env, "cpu")
+    assert trained.algo == app.algo and trained.algo.prior_weight_lanes == 30.0
+    records = MODELS.parent / "results/settings/drones2/ppo_drones2_endgame/runs" / f"seed{seed}"
+    policy = acting_policy(net, END_GAME_ACTINGS[file])
+    result = evaluate(policy, app.env, episodes=10, seed=app.train.eval_seed, batch_size=10)
+    recorded = json.loads((records / file).read_text())["returns"][:10]
+    assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
