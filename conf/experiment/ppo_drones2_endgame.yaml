@@ -4,10 +4,10 @@
 # team sweep at lane_spacing 2, κ 3), but while a drone still has lane cells left its κ is 30
 # (algo.prior_weight_lanes: π of any other move ≤ e^−30), so each team flies the sweep's lanes
 # and learns by reward alone only where the sweep hands over to its gain frontier.
-# Why, measured before this recipe (200 validation maps, eval.seed 1; docs in
-# results/settings/README.md): the team sweep has both drones on their lanes until step ~200
-# and neither after ~240; the last 60 steps gain 8.7 nats of the 25.7 left at step 240, and
-# 16.6 nats stay (11.6 in free cells read once or twice). The prior pilot's agent lost 4.21 from
+# Why, measured before this recipe (100 validation maps, eval.seed 1; `python -m
+# research.sweep_end_game`): 80% of the team sweep's drones are on their lanes at step 200,
+# 1.5% at step 240; the last 60 steps gain 12.1 of the 28.7 nats left at step 240, and 16.6
+# nats stay (11.6 in free cells, 5.0 in buildings). The prior pilot's agent lost 4.21 from
 # π over the whole episode but 0.75 held to the lanes: most of its sampling cost was on them.
 # 5,120 episodes a seed (the maze's): three inside issue #53's 5,400 s if a seed takes ≤ 1,800 s.
 # Rule set before the pilot (as for every prior pilot): adopted only if a way of acting beats the
