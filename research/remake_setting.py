@@ -2,9 +2,14 @@
 recipe (conf/table/settings.yaml's first), by the table's own functions (study.recipe_rows,
 learned.rollout, ...); every other row, and the setting's planners and older recipes, kept from
 the committed table (their evaluations do not change: TRAIN=0 re-makes them the same).
-A run is a run dir, or `committed` for the seed's committed records and shipped weights.
+A run is a run dir, or `committed` for the seed's committed records and shipped weights (its
+records then gain the test-map returns they lack, eval_test*.json; none is overwritten).
 
     python -m research.remake_setting SETTING WHY RUN_SEED0 RUN_SEED1 RUN_SEED2 [--out DIR]
+        [--jobs 2]
+
+`--jobs N` evaluates the rows' test maps N processes at a time (one thread each) before the
+rows are made from them (the team sweep's evaluations take 10-13 minutes each here).
 
 2026-12-24, written to re-make the maze rows when ppo_maze_prior_k3's seeds 1 and 2 were
 trained again to time them (results/settings/README.md, round five), at 035cbed:
@@ -16,13 +21,17 @@ With `committed` for every seed it re-makes the committed rows from their own re
 
 import argparse
 import json
+import multiprocessing
 import shutil
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+import torch
 
 from rl_mapping.compose import validate
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments import learned
-from rl_mapping.experiments.study import recipe_rows
+from rl_mapping.experiments.study import acting_choices, recipe_rows, test_result
 from rl_mapping.pages import publish
 from rl_mapping.run.cache import config_hash, run_key
 from rl_mapping.run.recipes import recipe
@@ -43,17 +52,31 @@ def committed_run(head, seed: int, scratch: Path) -> dict:
     return {**json.loads((folder / "eval.json").read_text()), "run_dir": str(folder)}
 
 
-def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dict:
+def evaluate_tests(head, runs: list[dict], app: TrainApp, jobs: int) -> None:
+    """The test evaluations `recipe_rows` reads (π, greedy and the temperature validation
+    chose, each seed), `jobs` processes at a time, cached in each run's dir."""
+    _, shown = acting_choices(head, runs, app, DEVICE, MAPS)  # validation only: cached
+    work = [(head, run, app.env, DEVICE, t, MAPS) for t in shown for run in runs]
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(jobs, context, torch.set_num_threads, (1,)) as pool:
+        for result in pool.map(test_result, *zip(*work, strict=True)):
+            print(f"test maps: {result['mean']:.2f} over {result['episodes']}", flush=True)
+
+
+def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS, jobs: int = 1) -> dict:
     """The table with `SETTING`'s headline rows re-made from the runs `given` (seeds 0, 1, 2),
     written to `OUT` (its pages and figures; new runs also shipped and their records kept)."""
     head, *older = learned.studies(NAME)[SETTING]
     record = read_json(RESULTS / "table.json")
     kept = [r for r in record["rows"] if r["setting"] == SETTING]
     planners = [r for r in kept if r["signal"] == "hand-made"]
+    names = sorted((s.recipe for s in (head, *older)), key=len, reverse=True)
+
+    def recipe_of(row: dict) -> str | None:  # the longest name it starts with: ppo_x_y, not ppo_x
+        return next((n for n in names if row["approach"].startswith(n)), None)
+
     older_rows = [
-        r
-        for r in kept
-        if r["signal"] != "hand-made" and r["approach"].startswith(tuple(s.recipe for s in older))
+        r for r in kept if r["signal"] != "hand-made" and recipe_of(r) in {s.recipe for s in older}
     ]
     runs = [
         committed_run(head, s, OUT / "remade_runs")
@@ -68,8 +91,16 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dic
         want = recipe(head.recipe, f"seed={run['config']['seed']}")
         assert config_hash(run_key(validate(run["config"], TrainApp))) == config_hash(run_key(want))
     head = learned.with_marks(head, planners)
+    if jobs > 1:
+        evaluate_tests(head, runs, app, jobs)
     rows = recipe_rows(head, runs, app, DEVICE, MAPS)
     keep_run_records(new, head.committed / "runs", learned.KEPT)
+    for run, run_dir in zip(runs, given, strict=True):  # a committed run's records gain the
+        if run_dir == "committed":  # test returns it lacked (those it has stay as made)
+            kept_dir = head.committed / "runs" / f"seed{run['config']['seed']}"
+            for source in sorted(Path(run["run_dir"]).glob("eval_test*.json")):
+                if not (kept_dir / source.name).exists():
+                    shutil.copyfile(source, kept_dir / source.name)
     ship(new, head.recipe)
     runs_of = {head.recipe: runs}
     for study in older:
@@ -77,6 +108,8 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS) -> dic
     learned.draw_setting(NAME, SETTING, head, runs_of, rows[0], planners, app.env, DEVICE, OUT)
     meta = record["meta"]
     setting_meta = meta["settings"][SETTING]
+    setting_meta["recipe"] = f"python train.py +experiment={head.recipe}"  # as setting_table's
+    setting_meta["marks"] = head.marks
     setting_meta["train_seconds"] = rows[0]["train_seconds"]
     setting_meta["time_to_line"] = learned.time_to_line(head, rows[0])
     meta["train_seconds"] = sum(s["train_seconds"] for s in meta["settings"].values())
@@ -99,5 +132,6 @@ if __name__ == "__main__":
     parser.add_argument("why", help="why the rows were re-made (the page says it)")
     parser.add_argument("runs", nargs=3, help="seeds 0, 1, 2: a run dir or `committed`")
     parser.add_argument("--out", default=str(RESULTS))
+    parser.add_argument("--jobs", type=int, default=1, help="test evaluations at a time")
     args = parser.parse_args()
-    remake(args.setting, args.why, args.runs, Path(args.out))
+    remake(args.setting, args.why, args.runs, Path(args.out), args.jobs)

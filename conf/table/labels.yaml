@@ -5,7 +5,8 @@ labels:
   resnet: "ResNet"
   cnn: "CNN-MLP"
   mlp: "MLP"
-  ppo_round_two: "PPO from reward alone, round two (the rl and settings tables; ours)"
+  ppo_round_two: "PPO, round two: each D's row the one its table chose on validation maps (the
+    rl and settings tables; ours)"
   myopic: "Myopic"
   infogain: "Info gain (exact, ours)"
   frontier_classic: "Frontier, first rule (Yamauchi, ours)"

@@ -31,6 +31,13 @@ settings:
       occluded, turning by 30°) on the paper's prior, one drone"
   drones2:
     recipes:
+      ppo_drones2_endgame:
+        label: "PPO from reward with the team sweep as a prior, held to the sweep's lanes (κ 30
+          on them, κ 3 after: residual policy learning of the end game, 5,120 episodes),
+          otherwise the two-drone round two (ours)"
+        # its pilot's validation maps chose T = 0.3 (research/prior_trial.py: T = 0.3 +0.034,
+        # T = 0.6 −0.09 against the team sweep)
+        temperatures: [0.3]
       ppo_drones2:
         label: "PPO from reward alone, two drones sharing one belief and one policy, round two:
           the limit terminal, γ 0.999, 60-step rollouts, egocentric net over 15×15 at 1, 3 and

@@ -52,7 +52,7 @@ def round_two_cells(agents: list[int], results: Path = RESULTS) -> list[dict | N
             cells.append(None)
             continue
         row = next((r for r in learned if r.get("selected")), learned[0])
-        kept = ("mean", "std", "ci95", "coverage", "approach", "seeds", "maps")
+        kept = ("mean", "std", "ci95", "coverage", "approach", "signal", "seeds", "maps")
         cells.append({k: row[k] for k in kept} | {"table": f"results/{table}/table.json"})
     return cells
 
@@ -115,9 +115,13 @@ def table_markdown(table: dict) -> str:
     team = [c for c in table["rows"].get("ppo_round_two", []) if c]
     if team:
         learned += (
-            " Round two: PPO from reward alone (parameter sharing, each drone on its own view, "
-            "the others as a channel), each D's row the selected one of "
-            + ", ".join(f"{c['table']} ({c['seeds']} seeds, {c['maps']} maps)" for c in team)
+            " Round two: PPO (parameter sharing, each drone on its own view, the others as a "
+            "channel), each D's row the selected one of "
+            + ", ".join(
+                f"{c['table']} ({c['approach']}, signal {c.get('signal', 'reward')}, "
+                f"{c['seeds']} seeds, {c['maps']} maps)"
+                for c in team
+            )
             + ", where its training and choices are."
         )
     learned += (

@@ -122,6 +122,23 @@ def recipe_rows(
     the highest validation mean (the others are not read on the test maps). The row with the
     highest validation mean comes first, marked `selected` (the choice made on validation
     maps); it carries every option's validation seed means (`acting_validation`)."""
+    options, shown = acting_choices(study, runs, app, device, maps)
+    rows = []
+    for t in shown:
+        tests = [test_result(study, run, app.env, device, t, maps) for run in runs]
+        rows.append(recipe_row(study, runs, tests, options[t], app, t))
+    best = max(rows, key=lambda r: r["validation_mean"])
+    best["selected"] = True
+    best["acting_validation"] = {acting_options(t)["mode"]: means for t, means in options.items()}
+    return [best, *(r for r in rows if r is not best)]
+
+
+def acting_choices(
+    study: Study, runs: list[dict], app: TrainApp, device: str, maps: int = MAPS
+) -> tuple[dict[float, list[float]], list[float]]:
+    """Each way of acting's validation seed means ({temperature: means}, 1 = π, 0 = greedy)
+    and the temperatures read on the test maps: π, greedy and the best of
+    `study.temperatures` on validation."""
     seed = app.train.eval_seed
     options = {1.0: [r["mean"] for r in runs if r.get("eval_seed") == seed]}
     for t in (0.0, *study.temperatures):
@@ -131,14 +148,7 @@ def recipe_rows(
     shown = [1.0, 0.0]
     if study.temperatures:
         shown.append(max(study.temperatures, key=lambda t: float(np.mean(options[t]))))
-    rows = []
-    for t in shown:
-        tests = [test_result(study, run, app.env, device, t, maps) for run in runs]
-        rows.append(recipe_row(study, runs, tests, options[t], app, t))
-    best = max(rows, key=lambda r: r["validation_mean"])
-    best["selected"] = True
-    best["acting_validation"] = {acting_options(t)["mode"]: means for t, means in options.items()}
-    return [best, *(r for r in rows if r is not best)]
+    return options, shown
 
 
 def labelled(label: str, app: TrainApp) -> str:

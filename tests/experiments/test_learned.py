@@ -71,7 +71,7 @@ def test_each_spec_is_settings_of_recipes_with_their_records_folders():
 
 def test_the_headlines_are_what_train_rl_and_train_settings_train(capsys):
     assert learned.headlines("rl") == [learned.studies("rl")["paper"][0].recipe]
-    assert learned.headlines("settings", ["drones2"]) == ["ppo_drones2"]
+    assert learned.headlines("settings", ["drones2"]) == ["ppo_drones2_endgame"]
     with pytest.raises(SystemExit, match=r"\['moon'\] are not in settings: one of"):
         learned.headlines("settings", ["moon"])
     learned.cli(["--headlines", "settings", "maze", "range"])  # the Makefile's command
@@ -187,7 +187,7 @@ def test_settings_rows_per_setting_with_refusals_as_rows(tmp_path, monkeypatch):
     for name, (head, *_) in learned.studies("settings").items():
         rows = [r for r in table_json["rows"] if r["setting"] == name]
         assert rows[0]["selected"] and rows[0]["maps"] == 4
-        assert rows[0]["signal"] == ("reward+prior" if name == "maze" else "reward")
+        assert rows[0]["signal"] == ("reward+prior" if name in ("maze", "drones2") else "reward")
         assert rows[0]["selected_on"] == table_json["meta"]["validation_seed"] != 0
         for figure in (f"learning_curves_{name}.png", f"rollout_{name}.gif", f"levers_{name}.md"):
             assert (tmp_path / "r" / figure).stat().st_size > 0

@@ -224,6 +224,8 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_maze_v2": ("maze", "maze/ppo_maze_v2/runs"),
     "ppo_range_v2": ("range", "range/ppo_range_v2/runs"),
     "ppo_drones2": ("drones2", "drones2/ppo_drones2/runs"),
+    "ppo_maze_prior_k3": ("maze", "maze/ppo_maze_prior_k3/runs"),
+    "ppo_drones2_endgame": ("drones2", "drones2/ppo_drones2_endgame/runs"),
 }
 SETTING_HEADLINES = {of[0].recipe for of in studies("settings").values()}  # the fast suite's
 
@@ -267,9 +269,9 @@ END_GAME_ACTINGS["eval_validation_t0.3.json"] = 0.3  # the one the fast suite ch
     ],
 )
 def test_the_end_game_agents_reproduce_their_validation_maps(seed, file):
-    """models/ppo_drones2_endgame/seed<s> (issue #53, round six: trained and shipped, its
-    table rows not made yet) give, map for map, the validation returns its run recorded: the
-    first 10 maps from π (eval.json), greedy and at T = 0.3."""
+    """models/ppo_drones2_endgame/seed<s> (issue #53, round six: the drones2 headline) give,
+    map for map, the validation returns its run recorded, from which the table chose how it
+    acts: the first 10 maps from π (eval.json), greedy and at T = 0.3."""
     import json
 
     from rl_mapping.learners.acting import acting_policy
