@@ -52,11 +52,11 @@ def committed_run(head, seed: int, scratch: Path) -> dict:
     return {**json.loads((folder / "eval.json").read_text()), "run_dir": str(folder)}
 
 
-def evaluate_tests(head, runs: list[dict], app: TrainApp, jobs: int) -> None:
+def evaluate_tests(head, runs: list[dict], app: TrainApp, jobs: int, maps: int = MAPS) -> None:
     """The test evaluations `recipe_rows` reads (π, greedy and the temperature validation
     chose, each seed), `jobs` processes at a time, cached in each run's dir."""
-    _, shown = acting_choices(head, runs, app, DEVICE, MAPS)  # validation only: cached
-    work = [(head, run, app.env, DEVICE, t, MAPS) for t in shown for run in runs]
+    _, shown = acting_choices(head, runs, app, DEVICE, maps)  # validation only: cached
+    work = [(head, run, app.env, DEVICE, t, maps) for t in shown for run in runs]
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(jobs, context, torch.set_num_threads, (1,)) as pool:
         for result in pool.map(test_result, *zip(*work, strict=True)):

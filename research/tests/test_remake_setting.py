@@ -1,11 +1,16 @@
 """research/remake_setting.py: with every seed's committed records it re-makes the committed
-maze rows of the settings table, key for key (their evaluations read, nothing trained)."""
+maze rows of the settings table, key for key (their evaluations read, nothing trained); its
+test maps evaluated in parallel (--jobs) are those evaluated one at a time."""
 
 import json
+from pathlib import Path
 
 import pytest
 
-from research.remake_setting import RESULTS, remake
+from research.remake_setting import RESULTS, committed_run, evaluate_tests, remake
+from rl_mapping.experiments import learned
+from rl_mapping.experiments.study import test_result as on_test_maps
+from rl_mapping.run.recipes import recipe
 
 
 @pytest.mark.slow
@@ -20,3 +25,22 @@ def test_the_committed_maze_rows_are_re_made_from_their_own_records(tmp_path):
     assert record["meta"]["settings"] == committed["meta"]["settings"]
     assert (tmp_path / "levers_maze.md").read_text() == (RESULTS / "levers_maze.md").read_text()
     assert not (tmp_path / "remade_runs").exists()
+
+
+@pytest.mark.slow
+def test_the_test_maps_evaluated_two_at_a_time_are_those_one_at_a_time(tmp_path):
+    head = learned.studies("settings")["maze"][0]
+    runs = [committed_run(head, s, tmp_path / "runs") for s in range(3)]
+    app = recipe(head.recipe, "device=cpu")
+    evaluate_tests(head, runs, app, jobs=2, maps=3)  # each seed: π, greedy and T = 0.3
+    files = sorted((tmp_path / "runs").rglob("eval_test*.json"))
+    assert len(files) == 9
+    for file in files:
+        run = next(r for r in runs if Path(r["run_dir"]) == file.parent)
+        suffix = file.stem.removeprefix("eval_test")
+        named = {"": 1.0, "_greedy": 0.0}
+        temperature = named[suffix] if suffix in named else float(suffix.removeprefix("_t"))
+        parallel = json.loads(file.read_text())
+        file.unlink()  # uncached: evaluated here, in this process
+        serial = on_test_maps(head, run, app.env, "cpu", temperature, 3)
+        assert parallel["returns"] == pytest.approx(serial["returns"], abs=1e-4), file.name

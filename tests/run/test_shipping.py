@@ -228,6 +228,7 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_drones2_endgame": ("drones2", "drones2/ppo_drones2_endgame/runs"),
 }
 SETTING_HEADLINES = {of[0].recipe for of in studies("settings").values()}  # the fast suite's
+SETTING_HEADLINES -= {"ppo_drones2_endgame"}  # its seed 0 at T = 0.3 is fast below (a sweep a step)
 
 
 @pytest.mark.parametrize(
