@@ -228,7 +228,8 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_drones2_endgame": ("drones2", "drones2/ppo_drones2_endgame/runs"),
 }
 SETTING_HEADLINES = {of[0].recipe for of in studies("settings").values()}  # the fast suite's
-SETTING_HEADLINES -= {"ppo_drones2_endgame"}  # its seed 0 at T = 0.3 is fast below (a sweep a step)
+# a planner each step (~10 s): in test-all; the end game's seed 0 at T = 0.3 is fast below
+SETTING_HEADLINES -= {"ppo_drones2_endgame", "ppo_maze_prior_k3"}
 
 
 @pytest.mark.parametrize(

@@ -1,0 +1,72 @@
+"""Where the range sensor's tuned sweep spends its 300 steps (issue #53; results/settings/
+README.md, round six): on validation maps of the range setting (eval.seed 1), the carry-on fan
+sweep at its tuned lanes (5) run to the end, with the steps that turn, move or fail (and of
+those, the moves into a cell no reading had touched), how far along its lanes it gets, the
+cells no reading has touched, and the entropy left at the end in free cells and buildings:
+what a learned agent would have to do better than.
+
+    python -m research.range_sweep_steps            # 100 maps, as in the README
+2026-12-24, written after round six, to say where the range row's gap to its sweep can be.
+"""
+
+import argparse
+
+import torch
+
+from rl_mapping.config import EnvConfig
+from rl_mapping.env.mapping_env import MappingEnv
+from rl_mapping.env.seeding import eval_episode
+from rl_mapping.policies.sweeps import Sweep
+
+TURNS = (4, 5)  # the range env's turn actions (+30°, −30°): the drone stays where it is
+
+
+def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
+    """The carry-on fan sweep on `maps` validation maps → steps by kind (a map's mean), the
+    share of its lane cells passed, untouched cells, entropy left."""
+    cfg = EnvConfig(sensor="range", num_actions=6)
+    env = MappingEnv(cfg, num_envs=maps)
+    env.reset(seed=seed, episodes=[eval_episode(i) for i in range(maps)])
+    sweep = Sweep(carry_on=True, lane_spacing=lane_spacing)
+    sweep.reset(env)
+    turned = failed = blind = moved = torch.zeros(maps)
+    for _ in range(cfg.episode_length):
+        before = env.pose.clone()
+        actions = sweep(env)
+        aim = (before + env.moves[actions]).clamp(0, env.size - 1)  # the cell it moves into
+        unread = env.belief_logodds[torch.arange(maps), aim[:, 0], aim[:, 1]] == 0
+        env.step(actions)
+        turning = torch.isin(actions, torch.tensor(TURNS))
+        stayed = (env.pose == before).all(-1)
+        turned = turned + turning
+        failed = failed + (~turning & stayed)
+        blind = blind + (~turning & stayed & unread)
+        moved = moved + (~turning & ~stayed)
+    left = env.cell_entropy.flatten(1)
+    buildings = env.maps.flatten(1).bool()
+    untouched = (env.belief_logodds == 0).flatten(1)
+    return {
+        "steps_turning": float(turned.mean()),
+        "steps_moving": float(moved.mean()),
+        "steps_failed": float(failed.mean()),
+        "failed_into_unread_cells": float(blind.mean()),
+        "lane_cells_passed": float((sweep.next.float() / sweep.lane_cells.shape[1]).mean()),
+        "still_on_lanes_at_end": float(sweep.in_lanes.float().mean()),
+        "cells_untouched": float(untouched.sum(1).float().mean()),
+        "left_at_end": float(left.sum(1).mean()),
+        "left_in_untouched_cells": float((left * untouched).sum(1).mean()),
+        "left_in_free_cells": float((left * ~buildings).sum(1).mean()),
+        "left_in_buildings": float((left * buildings).sum(1).mean()),
+    }
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--maps", type=int, default=100)
+    args = parser.parse_args(argv)
+    for key, value in spent(args.maps).items():
+        print(key, round(value, 3))
+
+
+if __name__ == "__main__":
+    main()
