@@ -13,9 +13,8 @@ import argparse
 
 import torch
 
+from research.sweep_end_game import entropy_left, on_validation_maps
 from rl_mapping.config import EnvConfig
-from rl_mapping.env.mapping_env import MappingEnv
-from rl_mapping.env.seeding import eval_episode
 from rl_mapping.policies.sweeps import Sweep
 
 TURNS = (4, 5)  # the range env's turn actions (+30°, −30°): the drone stays where it is
@@ -25,10 +24,8 @@ def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
     """The carry-on fan sweep on `maps` validation maps → steps by kind (a map's mean), the
     share of its lane cells passed, untouched cells, entropy left."""
     cfg = EnvConfig(sensor="range", num_actions=6)
-    env = MappingEnv(cfg, num_envs=maps)
-    env.reset(seed=seed, episodes=[eval_episode(i) for i in range(maps)])
     sweep = Sweep(carry_on=True, lane_spacing=lane_spacing)
-    sweep.reset(env)
+    env = on_validation_maps(cfg, sweep, maps, seed)
     turned = failed = blind = moved = torch.zeros(maps)
     for _ in range(cfg.episode_length):
         before = env.pose.clone()
@@ -43,7 +40,6 @@ def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
         blind = blind + (~turning & stayed & unread)
         moved = moved + (~turning & ~stayed)
     left = env.cell_entropy.flatten(1)
-    buildings = env.maps.flatten(1).bool()
     untouched = (env.belief_logodds == 0).flatten(1)
     return {
         "steps_turning": float(turned.mean()),
@@ -53,10 +49,8 @@ def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
         "lane_cells_passed": float((sweep.next.float() / sweep.lane_cells.shape[1]).mean()),
         "still_on_lanes_at_end": float(sweep.in_lanes.float().mean()),
         "cells_untouched": float(untouched.sum(1).float().mean()),
-        "left_at_end": float(left.sum(1).mean()),
         "left_in_untouched_cells": float((left * untouched).sum(1).mean()),
-        "left_in_free_cells": float((left * ~buildings).sum(1).mean()),
-        "left_in_buildings": float((left * buildings).sum(1).mean()),
+        **entropy_left(env),
     }
 
 

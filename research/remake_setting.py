@@ -95,12 +95,9 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS, jobs: 
         evaluate_tests(head, runs, app, jobs)
     rows = recipe_rows(head, runs, app, DEVICE, MAPS)
     keep_run_records(new, head.committed / "runs", learned.KEPT)
-    for run, run_dir in zip(runs, given, strict=True):  # a committed run's records gain the
-        if run_dir == "committed":  # test returns it lacked (those it has stay as made)
-            kept_dir = head.committed / "runs" / f"seed{run['config']['seed']}"
-            for source in sorted(Path(run["run_dir"]).glob("eval_test*.json")):
-                if not (kept_dir / source.name).exists():
-                    shutil.copyfile(source, kept_dir / source.name)
+    committed = [run for run, run_dir in zip(runs, given, strict=True) if run_dir == "committed"]
+    # a committed run's records gain the test returns they lacked; those they have stay as made
+    keep_run_records(committed, head.committed / "runs", ("eval_test*.json",), overwrite=False)
     ship(new, head.recipe)
     runs_of = {head.recipe: runs}
     for study in older:

@@ -80,10 +80,11 @@ def keep_run_records(
     runs: list[dict],
     folder: Path,
     patterns: tuple[str, ...] = ("eval.json", "eval_greedy.json", "train_returns.json"),
+    overwrite: bool = True,
 ) -> None:
     """Copy each run's JSON records matching `patterns` (default: held-out returns, greedy
     returns, training curve) to `folder/seed<s>/`, committed with the table so that it can be
-    rebuilt without outputs/."""
+    rebuilt without outputs/ (`overwrite=False`: a record already there stays as made)."""
     import shutil
 
     for run in runs:
@@ -91,4 +92,5 @@ def keep_run_records(
         for pattern in patterns:
             for source in sorted(Path(run["run_dir"]).glob(pattern)):
                 (folder / f"seed{seed}").mkdir(parents=True, exist_ok=True)
-                shutil.copyfile(source, folder / f"seed{seed}" / source.name)
+                if overwrite or not (folder / f"seed{seed}" / source.name).exists():
+                    shutil.copyfile(source, folder / f"seed{seed}" / source.name)

@@ -1,4 +1,5 @@
-"""The trained agents shipped in models/ load and run (TRAIN=0 of make reproduce-table)."""
+"""The trained agents shipped in models/ load and run (TRAIN=0 of make reproduce-table); how
+runs' records are kept beside the tables (shipping.keep_run_records)."""
 
 from pathlib import Path
 
@@ -288,3 +289,21 @@ def test_the_end_game_agents_reproduce_their_validation_maps(seed, file):
     result = evaluate(policy, app.env, episodes=10, seed=app.train.eval_seed, batch_size=10)
     recorded = json.loads((records / file).read_text())["returns"][:10]
     assert result["returns"] == pytest.approx(recorded, abs=1e-4), file
+
+
+def test_kept_records_are_copied_and_with_overwrite_false_those_there_stay(tmp_path):
+    from rl_mapping.run.shipping import keep_run_records
+
+    run_dir, kept = tmp_path / "run", tmp_path / "kept"
+    run_dir.mkdir()
+    for name, text in (("eval_test.json", "new"), ("eval_test_t0.3.json", "new"), ("x.json", "")):
+        (run_dir / name).write_text(text)
+    (kept / "seed2").mkdir(parents=True)
+    (kept / "seed2" / "eval_test.json").write_text("as made")
+    run = {"config": {"seed": 2}, "run_dir": str(run_dir)}
+    keep_run_records([run], kept, ("eval_test*.json",), overwrite=False)
+    assert (kept / "seed2" / "eval_test.json").read_text() == "as made"
+    assert (kept / "seed2" / "eval_test_t0.3.json").read_text() == "new"
+    assert not (kept / "seed2" / "x.json").exists()
+    keep_run_records([run], kept, ("eval_test*.json",))  # the default replaces it
+    assert (kept / "seed2" / "eval_test.json").read_text() == "new"
