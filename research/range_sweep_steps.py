@@ -17,17 +17,20 @@ from research.sweep_end_game import entropy_left, on_validation_maps
 from rl_mapping.config import EnvConfig
 from rl_mapping.policies.sweeps import Sweep
 
+CHECKPOINTS = (100, 150, 200, 300)  # steps at which the gain so far and the phase are noted
 TURNS = (4, 5)  # the range env's turn actions (+30°, −30°): the drone stays where it is
 
 
 def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
     """The carry-on fan sweep on `maps` validation maps → steps by kind (a map's mean), the
-    share of its lane cells passed, untouched cells, entropy left."""
+    share of its lane cells passed, untouched cells, entropy left, the gain by some steps and
+    the share still on the first pass of lanes then."""
     cfg = EnvConfig(sensor="range", num_actions=6)
     sweep = Sweep(carry_on=True, lane_spacing=lane_spacing)
     env = on_validation_maps(cfg, sweep, maps, seed)
     turned = failed = blind = moved = torch.zeros(maps)
-    for _ in range(cfg.episode_length):
+    start, gained, on_first_pass = env.total_entropy(), {}, {}
+    for t in range(1, cfg.episode_length + 1):
         before = env.pose.clone()
         actions = sweep(env)
         aim = (before + env.moves[actions]).clamp(0, env.size - 1)  # the cell it moves into
@@ -39,6 +42,9 @@ def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
         failed = failed + (~turning & stayed)
         blind = blind + (~turning & stayed & unread)
         moved = moved + (~turning & ~stayed)
+        if t in CHECKPOINTS:
+            gained[t] = float((start - env.total_entropy()).mean())
+            on_first_pass[t] = float(sweep.in_first_pass.float().mean())
     left = env.cell_entropy.flatten(1)
     untouched = (env.belief_logodds == 0).flatten(1)
     return {
@@ -51,6 +57,8 @@ def spent(maps: int, seed: int = 1, lane_spacing: int = 5) -> dict:
         "cells_untouched": float(untouched.sum(1).float().mean()),
         "left_in_untouched_cells": float((left * untouched).sum(1).mean()),
         **entropy_left(env),
+        **{f"gained_by_step_{t}": g for t, g in gained.items()},
+        **{f"on_first_pass_at_step_{t}": share for t, share in on_first_pass.items()},
     }
 
 

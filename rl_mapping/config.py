@@ -17,6 +17,7 @@ from rl_mapping.names import (
     ARCH_NAMES,
     OBSERVATIONS,
     POLICY_NAMES,
+    PRIOR_HELD_ON,
     PRIOR_NAMES,
     SENSOR_NAMES,
     TURNING_SENSORS,
@@ -285,6 +286,9 @@ class PPOConfig(A2CConfig):
     # κ while the sweep prior's drone is still on its lanes (acting.prior_weights): a large one
     # holds the agent to them, so that it learns the end game alone; null: prior_weight always
     prior_weight_lanes: float | None = None
+    # where it holds: "lanes" (every lane cell), or "first_pass" (a fan sweep's first pass of
+    # lanes, facing the unswept side: the range sensor's; its way back is learned)
+    prior_held_on: str = "lanes"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -298,6 +302,8 @@ class PPOConfig(A2CConfig):
         lanes, why = self.prior_weight_lanes, "null, or with algo.prior=sweep a number >= 0"
         ok = lanes is None or (self.prior == "sweep" and 0 <= lanes < math.inf)
         check(ok, "algo.prior_weight_lanes", lanes, why)
+        held = self.prior_held_on
+        check(held in PRIOR_HELD_ON, "algo.prior_held_on", held, f"one of {PRIOR_HELD_ON}")
         for key in ("epochs", "minibatches"):
             value = getattr(self, key)
             check(value >= 1, f"algo.{key}", value, "an integer >= 1")

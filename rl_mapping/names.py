@@ -50,6 +50,9 @@ def check_registry(registry: str, keys, names: tuple[str, ...]) -> None:
 
 
 OBSERVATIONS = ("window", "multiscale")  # env.observation
+# algo.prior_held_on: the phases of a sweep prior where κ is algo.prior_weight_lanes
+# (Sweep.in_lanes, Sweep.in_first_pass)
+PRIOR_HELD_ON = ("lanes", "first_pass")
 
 
 def parse_levels(levels: str) -> tuple[tuple[int, int], ...]:

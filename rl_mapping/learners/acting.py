@@ -46,7 +46,8 @@ def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.
     prior = getattr(net, "planner_prior", None)
     if prior is not None:
         planner, lanes = prior_planner(prior), prior.prior_weight_lanes
-        return Prioritised(net, planner, prior.prior_weight, greedy, temperature, lanes)
+        held = getattr(prior, "prior_held_on", "lanes")  # a checkpoint's config before the key
+        return Prioritised(net, planner, prior.prior_weight, greedy, temperature, lanes, held)
 
     def policy(env: MappingEnv) -> torch.Tensor:
         return act(net, env.observe(), env.action_noise(), greedy, temperature)
@@ -61,12 +62,15 @@ def with_prior(logits: torch.Tensor, suggestion: torch.Tensor, weight) -> torch.
     return logits + weight * F.one_hot(suggestion, logits.shape[1]).to(logits.dtype)
 
 
-def prior_weights(planner, weight: float, lanes: float | None):
+def prior_weights(planner, weight: float, lanes: float | None, held_on: str = "lanes"):
     """κ of each row this step `[B]`: `lanes` (algo.prior_weight_lanes) where the sweep prior's
-    drone is still on its lanes (`Sweep.in_lanes`, set by its last move), `weight` after them,
-    so that the agent can be held to the sweep's lanes and learn its end game alone; without
-    `lanes`, the float `weight` for every row."""
-    return weight if lanes is None else torch.where(planner.in_lanes, lanes, weight)
+    drone is still on its lanes (`Sweep.in_lanes`, set by its last move; with `held_on`
+    "first_pass", algo.prior_held_on, on its first pass of lanes: `Sweep.in_first_pass`),
+    `weight` after them, so that the agent can be held to the sweep's lanes and learn its end
+    game alone; without `lanes`, the float `weight` for every row."""
+    if lanes is None:
+        return weight
+    return torch.where(getattr(planner, f"in_{held_on}"), lanes, weight)
 
 
 def prior_planner(algo):
@@ -86,9 +90,11 @@ class Prioritised:
     planner runs every step (its memory told the move made), so the agent is the planner
     where its logits are flat and leaves it where they say so."""
 
-    def __init__(self, net, planner, weight: float, greedy=False, temperature=1.0, lanes=None):
+    def __init__(
+        self, net, planner, weight: float, greedy=False, temperature=1.0, lanes=None, held="lanes"
+    ):
         self.net, self.planner, self.weight, self.lanes = net, planner, weight, lanes
-        self.greedy, self.temperature = greedy, temperature
+        self.greedy, self.temperature, self.held_on = greedy, temperature, held
 
     def reset(self, env: MappingEnv) -> None:
         if hasattr(self.planner, "reset"):
@@ -96,7 +102,7 @@ class Prioritised:
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         suggestion = self.planner(env)
-        weight = prior_weights(self.planner, self.weight, self.lanes)
+        weight = prior_weights(self.planner, self.weight, self.lanes, self.held_on)
         logits = with_prior(self.net(env.observe())[0], suggestion, weight)
         if self.greedy:
             actions = logits.argmax(1)

@@ -223,10 +223,12 @@ class Sweep:
             self.spacing = self.lane_spacing or env.sensor.reach + 1
             patterns, headings = fan_sweep_patterns(env.size, self.spacing)
             self.patterns, self.headings = patterns.to(env.device), headings.to(env.device)
+            self.first_pass_cells = len(fan_lanes(env.size, self.spacing)[0]) * env.size
         else:
             radius = env.sensor.radius  # type: ignore[attr-defined]
             self.spacing = self.lane_spacing or 2 * radius + 1
             self.patterns = sweep_lanes(env.size, radius, self.spacing).to(env.device)
+            self.first_pass_cells = self.patterns.shape[1]  # one pass: every lane
         if env.num_agents == 1:
             self.pattern = first_pattern(
                 self.patterns,
@@ -289,6 +291,7 @@ class Sweep:
             stuck = (left & ~reachable)[:, None]  # a lane cell it cannot reach: skipped for good
             at = target[:, None]
             self.unreachable.scatter_(1, at, self.unreachable.gather(1, at) | stuck)
+            self.in_first_pass = left & reachable
             return self.follow(env, dist, left & reachable, ok)
         lane_cells = self.lane_cells  # [B·D, M]
         order = torch.arange(lane_cells.shape[1], device=env.device)
@@ -312,6 +315,7 @@ class Sweep:
         reachable = torch.isfinite(dist[here])
         self.next = torch.where(left & ~reachable, self.next + 1, self.next)
         left = left & reachable
+        self.in_first_pass = left & (self.next < self.first_pass_cells)
         turn = None
         if self.headings is not None:  # face the lane's side before moving on
             at = self.next.clamp(max=lane_cells.shape[1] - 1)[:, None]
@@ -331,7 +335,8 @@ class Sweep:
         """Along `dist` to the target where a lane cell is `left`, else frontier's nearest
         uncertain cell (looking around first with a sensor that turns); never into a trap;
         a `turn` `[B]` (≥ 0) taken instead of the move; the move noted for the memory.
-        `in_lanes` keeps `left` (each row still on its lanes: a planner prior's phase)."""
+        `in_lanes` keeps `left` (each row still on its lanes: a planner prior's phase;
+        `in_first_pass`, set before, the same on a fan sweep's first pass of lanes only)."""
         self.in_lanes = left
         actions = towards(env, dist, per_row=True)
         if not bool(left.all()):

@@ -127,6 +127,15 @@ def test_prior_weights_hold_the_lanes_weight_where_the_sweep_is_on_its_lanes():
     assert suggested.tolist() == [[0, 40.0, 0, 0], [0, 0, 3.0, 0], [40.0, 0, 0, 0]]
 
 
+def test_prior_weights_held_on_the_first_pass_read_the_sweeps_first_pass():
+    class OnWayBack:  # rows 0 and 2 on their lanes, only row 0 still on the first pass
+        in_lanes = torch.tensor([True, False, True])
+        in_first_pass = torch.tensor([True, False, False])
+
+    assert prior_weights(OnWayBack, 3.0, 30.0, "first_pass").tolist() == [30.0, 3.0, 3.0]
+    assert prior_weights(OnWayBack, 3.0, 30.0, "lanes").tolist() == [30.0, 3.0, 30.0]
+
+
 def flat_net(obs):
     """A net whose logits are 0 for every move: with a prior, the planner's policy."""
     return torch.zeros(len(obs), 4), torch.zeros(len(obs))
@@ -170,7 +179,11 @@ def test_a_net_trained_with_a_prior_acts_with_it():
     assert isinstance(policy, Prioritised) and policy.weight == 5.0 and policy.greedy
     assert policy.lanes is None
     net.planner_prior = PPOConfig(prior="sweep", prior_weight=2.0, prior_weight_lanes=30.0)
-    assert agent_policy(net).lanes == 30.0
+    assert agent_policy(net).lanes == 30.0 and agent_policy(net).held_on == "lanes"
+    net.planner_prior = PPOConfig(
+        prior="sweep", prior_weight_lanes=30.0, prior_held_on="first_pass"
+    )
+    assert agent_policy(net).held_on == "first_pass"
 
 
 def test_prior_options_the_planner_does_not_read_name_the_key():

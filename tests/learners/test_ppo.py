@@ -156,6 +156,8 @@ def test_prior_config_errors_name_the_key():
         PPOConfig(prior="frontier", prior_weight_lanes=20.0)
     with pytest.raises(ConfigError, match=r"algo\.prior_weight_lanes"):
         PPOConfig(prior="sweep", prior_weight_lanes=-1.0)
+    with pytest.raises(ConfigError, match=r"algo\.prior_held_on='lane'.*first_pass"):
+        PPOConfig(prior="sweep", prior_weight_lanes=30.0, prior_held_on="lane")
     app = ppo_app(prior="horizon")
     with pytest.raises(ConfigError, match=r"algo\.prior.*range"):
         replace(app, env=replace(app.env, sensor="range", num_actions=6))

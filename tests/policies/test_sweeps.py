@@ -179,3 +179,34 @@ def test_in_lanes_says_which_drones_still_have_lane_cells_left():
         env.step(sweep(env))
         phases.append(sweep.in_lanes.clone())
     assert phases[0].shape == (6,) and phases[0].all() and not phases[-1].any()
+
+
+def test_in_first_pass_holds_on_a_fan_sweeps_first_pass_of_lanes_only():
+    # a 10×10 fan sweep at lanes 4: down on rows 0, 4, 8, back on 6, 2 (fan_lanes), so its
+    # first pass is the first 3 · 10 lane cells; on the way back it is on its lanes, not on
+    # its first pass; a lane-less drone is on neither
+    cfg = EnvConfig(size=10, episode_length=150, sensor="range", num_actions=6)
+    env = MappingEnv(cfg, 3)
+    env.reset(seed=4)
+    sweep = Sweep(carry_on=True, lane_spacing=4)
+    sweep.reset(env)
+    assert sweep.first_pass_cells == 30
+    first, lanes = [], []
+    for _ in range(cfg.episode_length):
+        env.step(sweep(env))
+        first.append(sweep.in_first_pass.clone())
+        lanes.append(sweep.in_lanes.clone())
+        assert torch.equal(sweep.in_first_pass, sweep.in_lanes & (sweep.next < 30))
+    first, lanes = torch.stack(first), torch.stack(lanes)
+    assert first[0].all() and (lanes & ~first).any() and not (first & ~lanes).any()
+    assert not first[-1].any()
+
+
+def test_a_local_sensors_sweep_has_one_pass_its_lanes():
+    env = MappingEnv(EnvConfig(size=6, episode_length=40), 2)
+    env.reset(seed=5)
+    sweep = Sweep()
+    sweep.reset(env)
+    for _ in range(40):
+        env.step(sweep(env))
+        assert torch.equal(sweep.in_first_pass, sweep.in_lanes)
