@@ -79,6 +79,7 @@ def trial(name: str, kappa: float | None, episodes: int | None, seed: int, maps:
         "prior_options": dict(app.algo.prior_options),
         "prior_weight": app.algo.prior_weight,
         "prior_weight_lanes": app.algo.prior_weight_lanes,
+        "prior_held_on": app.algo.prior_held_on,
         "episodes": run["episodes_trained"],
         "train_seconds": run["train_seconds"],
         "validation_seed": validation,
