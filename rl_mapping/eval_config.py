@@ -20,8 +20,8 @@ PULLS = ("nearest", "richest")
 SEARCH_OPTIONS = ("horizon", "distance_cost", "pull", "truncate")
 POLICY_OPTIONS: dict[str, tuple[str, ...]] = {
     "frontier": ("utility", "distance_cost", "claim_radius"),
-    "sweep": ("carry_on", "lane_spacing"),
-    "oracle_sweep": ("carry_on", "lane_spacing"),
+    "sweep": ("carry_on", "lane_spacing", "skip_nats"),
+    "oracle_sweep": ("carry_on", "lane_spacing", "skip_nats"),
     "horizon": SEARCH_OPTIONS,
     "checkpoint": ("path", "greedy", "temperature", "search_weight", "search_weight_final"),
     "python": ("target",),
@@ -74,6 +74,9 @@ class PolicyConfig:
     carry_on: bool = False  # sweeps: past lane cells a detour skipped (planners.Sweep)
     # sweeps: lanes this many cells apart (null: the sensor's, 2r + 1 local, reach + 1 range)
     lane_spacing: int | None = None
+    # sweeps: a lane cell whose view (what the sensor covers from it, blind to buildings)
+    # holds fewer nats than this is skipped (0: none; ours)
+    skip_nats: float = 0.0
     mistakes: float = 0.0  # hand-made policies: this share of moves made at random (policies)
 
     def __post_init__(self) -> None:
@@ -104,6 +107,8 @@ class PolicyConfig:
             spacing,
             "null, or an integer in [1, 64] with policy=sweep or oracle_sweep",
         )
+        skip, why = self.skip_nats, "a finite number >= 0"
+        check(0 <= skip < math.inf, "policy.skip_nats", skip, why)
         check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
         check(
             not self.carry_on or self.name in ("sweep", "oracle_sweep"),

@@ -18,6 +18,7 @@ from rl_mapping.eval_config import MAX_SEARCH_WEIGHT, EvalApp, PolicyConfig, opt
         (dict(name="checkpoint", path="x", distance_cost=0.3), "policy.distance_cost"),
         (dict(name="frontier", lane_spacing=4), "policy.lane_spacing"),
         (dict(name="random", claim_radius=3), "policy.claim_radius"),
+        (dict(name="frontier", skip_nats=2.0), "policy.skip_nats"),
     ],
 )
 def test_an_option_the_policy_never_reads_is_refused_naming_what_it_reads(options, key):
@@ -28,6 +29,9 @@ def test_an_option_the_policy_never_reads_is_refused_naming_what_it_reads(option
 def test_the_options_a_policy_reads_are_accepted():
     PolicyConfig(name="horizon", horizon=4, pull="richest", truncate=True, distance_cost=0.2)
     PolicyConfig(name="sweep", carry_on=True, lane_spacing=5, mistakes=0.1)
+    PolicyConfig(name="oracle_sweep", carry_on=True, skip_nats=2.0)
+    with pytest.raises(ConfigError, match=r"policy\.skip_nats=-1\.0 .*a finite number >= 0"):
+        PolicyConfig(name="sweep", skip_nats=-1.0)
     PolicyConfig(name="frontier", distance_cost=0.05, claim_radius=4)
     searched = PolicyConfig(name="checkpoint", path="x", search_weight=2.0, pull="richest")
     assert "pull" in options_read(searched) and "pull" not in options_read(

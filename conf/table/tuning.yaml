@@ -30,9 +30,9 @@ settings:
   range:  # the fan sensor (5 cells, 90°, occluded, turning by 30°)
     env: {sensor: range, num_actions: 6}
     planners:
-      sweep_carry_on:
+      sweep_carry_on:  # the setting's best planner: lane cells with little left in view skipped
         base: {name: sweep, carry_on: true}
-        grid: {lane_spacing: [4, 5, 6, 7]}
+        grid: {lane_spacing: [4, 5, 6, 7], skip_nats: [0.0, 1.0, 2.0, 3.0]}
       sweep:
         base: {name: sweep}
         grid: {lane_spacing: [4, 5, 6, 7]}

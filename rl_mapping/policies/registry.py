@@ -24,9 +24,11 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "random": lambda cfg: baselines.random,
     "frontier_classic": lambda cfg: baselines.frontier,
     "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost", "claim_radius")),
-    "sweep": lambda cfg: Sweep(**options(cfg, "carry_on", "lane_spacing")),
+    "sweep": lambda cfg: Sweep(**options(cfg, "carry_on", "lane_spacing", "skip_nats")),
     "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost", "pull", "truncate")),
-    "oracle_sweep": lambda cfg: Sweep(oracle=True, **options(cfg, "carry_on", "lane_spacing")),
+    "oracle_sweep": lambda cfg: Sweep(
+        oracle=True, **options(cfg, "carry_on", "lane_spacing", "skip_nats")
+    ),
     "sweep_replan": lambda cfg: Sweep(replan=True),
     "oracle_sweep_replan": lambda cfg: Sweep(oracle=True, replan=True),
 }

@@ -196,6 +196,11 @@ class Sweep:
     `lane_spacing` apart (None: its reach + 1) holding the heading that faces the unswept
     side, then back on the lanes between facing the other way; the drone turns the short way
     to a lane's heading before it moves on, and the fallback frontier looks around.
+
+    With `skip_nats` > 0 (ours), a lane cell whose view (`lane_view`: the cells the sensor
+    covers from it at the lane's heading, the cell itself included, blind to buildings) holds
+    fewer nats than that is not worth a visit: the way back on a fan sweep's lanes between, where
+    most of the ground is read, runs only where something is left to read.
     """
 
     def __init__(
@@ -204,8 +209,12 @@ class Sweep:
         carry_on: bool = False,
         replan: bool = False,
         lane_spacing: int | None = None,
+        skip_nats: float = 0.0,
     ):
+        if replan and skip_nats:
+            raise ValueError("policy sweep_replan: skip_nats is a lane pointer's option")
         self.oracle = oracle
+        self.skip_nats = skip_nats
         self.carry_on = carry_on
         self.replan = replan
         self.lane_spacing = lane_spacing
@@ -242,10 +251,33 @@ class Sweep:
                 self.lane_headings = self.headings[self.pattern]
         else:  # the lanes split between the drones (the local sensor's patterns)
             self.lane_cells = team_lanes(self.patterns, env.pose, env.size, env.num_agents)
+        if self.skip_nats:
+            self.view_index, self.view_valid = self.lane_views(env)
         self.next = torch.zeros(len(self.lane_cells), dtype=torch.long, device=env.device)
         self.unreachable = torch.zeros(
             env.num_envs, env.size**2, dtype=torch.bool, device=env.device
         )
+
+    def lane_views(self, env: MappingEnv) -> tuple[torch.Tensor, torch.Tensor]:
+        """Where each lane cell's view lies in the map padded by the sensor's reach: flat
+        indices `[B·D, M·K]` and which are real `[B·D, M, K]` (a fan's padding is not), for
+        the sensor's offsets at the heading the sweep holds there (the one window of a sensor
+        that does not turn)."""
+        sensor, N = env.sensor, env.size
+        reach, cells = sensor.reach, self.lane_cells
+        heading = self.lane_headings if self.headings is not None else torch.zeros_like(cells)
+        offsets = sensor.offsets.to(env.device)[heading]  # [B·D, M, K, 2]
+        rows = (cells // N)[..., None] + reach + offsets[..., 0]
+        cols = (cells % N)[..., None] + reach + offsets[..., 1]
+        return (rows * (N + 2 * reach) + cols).flatten(1), sensor.valid.to(env.device)[heading]
+
+    def lane_view(self, env: MappingEnv) -> torch.Tensor:
+        """The nats in each lane cell's view now (`lane_views`; off the map 0) `[B·D, M]`."""
+        reach = env.sensor.reach
+        entropy = env.rows_of(env.cell_entropy)  # [B·D, N, N]
+        padded = torch.nn.functional.pad(entropy, (reach,) * 4).flatten(1)
+        view = padded.gather(1, self.view_index).view(self.view_valid.shape)
+        return (view * self.view_valid).sum(-1)
 
     def replanned(self, env: MappingEnv, ok: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """The pattern whose remaining lane cells (not known free, passable, not found
@@ -307,6 +339,8 @@ class Sweep:
             & ok_rows.flatten(1).gather(1, lane_cells)
             & (order >= self.next[:, None])
         )
+        if self.skip_nats:
+            worth &= self.lane_view(env) >= self.skip_nats
         left = worth.any(1)
         self.next = torch.where(left, worth.to(torch.uint8).argmax(1), lane_cells.shape[1])
         target = lane_cells.gather(1, self.next.clamp(max=lane_cells.shape[1] - 1)[:, None])[:, 0]

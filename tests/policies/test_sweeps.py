@@ -210,3 +210,54 @@ def test_a_local_sensors_sweep_has_one_pass_its_lanes():
     for _ in range(40):
         env.step(sweep(env))
         assert torch.equal(sweep.in_first_pass, sweep.in_lanes)
+
+
+def slow_lane_view(env: MappingEnv, sweep: Sweep) -> torch.Tensor:
+    """The nats in each lane cell's view, cell by cell: the sensor's offsets at the lane's
+    heading, those on the map."""
+    sensor, N = env.sensor, env.size
+    entropy = env.cell_entropy
+    view = torch.zeros(sweep.lane_cells.shape)
+    for b in range(len(view)):
+        for m, cell in enumerate(sweep.lane_cells[b].tolist()):
+            h = int(sweep.lane_headings[b, m]) if sweep.headings is not None else 0
+            for k in range(sensor.offsets.shape[1]):
+                r, c = (
+                    cell // N + int(sensor.offsets[h, k, 0]),
+                    cell % N + int(sensor.offsets[h, k, 1]),
+                )
+                if sensor.valid[h, k] and 0 <= r < N and 0 <= c < N:
+                    view[b, m] += float(entropy[b, r, c])
+    return view
+
+
+@pytest.mark.parametrize("sensor", ["range", "local"])
+def test_a_lane_cells_view_sums_the_cells_its_sensor_covers_there(sensor):
+    turning = sensor == "range"
+    cfg = EnvConfig(size=9, episode_length=30, sensor=sensor, num_actions=6 if turning else 4)
+    env = MappingEnv(cfg, 2)
+    env.reset(seed=3)
+    sweep = Sweep(carry_on=True, lane_spacing=3, skip_nats=0.5)
+    sweep.reset(env)
+    for _ in range(12):  # a belief read in places, so the views differ
+        env.step(sweep(env))
+    assert torch.allclose(sweep.lane_view(env), slow_lane_view(env, sweep), atol=1e-5)
+
+
+def test_a_sweep_skips_the_lane_cells_with_too_little_in_view():
+    # nothing is worth 1e9 nats: no lane cell is worth a visit, so it hands over at once; at
+    # skip 0 it is the sweep, move for move
+    cfg = EnvConfig(size=9, episode_length=20, sensor="range", num_actions=6)
+    env = MappingEnv(cfg, 2)
+    env.reset(seed=3)
+    sweep = Sweep(carry_on=True, skip_nats=1e9)
+    sweep.reset(env)
+    sweep(env)
+    assert not sweep.in_lanes.any()
+    from rl_mapping.policies.evaluation import evaluate
+
+    plain = evaluate(Sweep(carry_on=True), cfg, 3, seed=2, progress=False)
+    at_zero = evaluate(Sweep(carry_on=True, skip_nats=0.0), cfg, 3, seed=2, progress=False)
+    assert at_zero["returns"] == plain["returns"]
+    with pytest.raises(ValueError, match="skip_nats"):
+        Sweep(replan=True, skip_nats=1.0)
