@@ -6,10 +6,12 @@ A run is a run dir, or `committed` for the seed's committed records and shipped 
 records then gain the test-map returns they lack, eval_test*.json; none is overwritten).
 
     python -m research.remake_setting SETTING WHY RUN_SEED0 RUN_SEED1 RUN_SEED2 [--out DIR]
-        [--jobs 2]
+        [--jobs 2] [--planners]
 
 `--jobs N` evaluates the rows' test maps N processes at a time (one thread each) before the
 rows are made from them (the team sweep's evaluations take 10-13 minutes each here).
+`--planners` re-makes the setting's planner rows too, each at its tuned point (after `make
+tune` chose a new one: round seven's range sweep, `policy.skip_nats`).
 
 2026-12-24, written to re-make the maze rows when ppo_maze_prior_k3's seeds 1 and 2 were
 trained again to time them (results/settings/README.md, round five), at 035cbed:
@@ -31,7 +33,7 @@ import torch
 from rl_mapping.compose import validate
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments import learned
-from rl_mapping.experiments.study import acting_choices, recipe_rows, test_result
+from rl_mapping.experiments.study import acting_choices, planner_row, recipe_rows, test_result
 from rl_mapping.pages import publish
 from rl_mapping.run.cache import config_hash, run_key
 from rl_mapping.run.recipes import recipe
@@ -63,9 +65,30 @@ def evaluate_tests(head, runs: list[dict], app: TrainApp, jobs: int, maps: int =
             print(f"test maps: {result['mean']:.2f} over {result['episodes']}", flush=True)
 
 
-def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS, jobs: int = 1) -> dict:
+def remade_planners(head, app: TrainApp, maps: int = MAPS, root: Path | None = None) -> list:
+    """The setting's planner rows made anew by the table's own `planner_row` on `maps` test
+    maps, each at the point its validation grid chose (results/tuning/<setting>.json), the
+    evaluations cached in `root` (default: where the table's and the tuning's are)."""
+    validation = min(maps, learned.table(NAME).get("planner_validation_maps", maps))
+    seed, root = app.train.eval_seed, root or REPO / "outputs" / "reproduce"
+    return [
+        planner_row(head, key, policy, app.env, DEVICE, root, seed, maps, validation)
+        for key, policy in head.planners.items()
+    ]
+
+
+def remake(
+    SETTING: str,
+    why: str,
+    given: list[str],
+    OUT: Path = RESULTS,
+    jobs: int = 1,
+    planners_too: bool = False,
+) -> dict:
     """The table with `SETTING`'s headline rows re-made from the runs `given` (seeds 0, 1, 2),
-    written to `OUT` (its pages and figures; new runs also shipped and their records kept)."""
+    written to `OUT` (its pages and figures; new runs also shipped and their records kept);
+    with `planners_too`, its planner rows too (`remade_planners`: a planner's tuned point
+    changed)."""
     head, *older = learned.studies(NAME)[SETTING]
     record = read_json(RESULTS / "table.json")
     kept = [r for r in record["rows"] if r["setting"] == SETTING]
@@ -87,6 +110,8 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS, jobs: 
     new = [run for run, run_dir in zip(runs, given, strict=True) if run_dir != "committed"]
     assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
     app = recipe(head.recipe, f"device={DEVICE}")
+    if planners_too:
+        planners = remade_planners(head, app)
     for run in runs:  # each the recipe's own run (the key the table's cache would give it)
         want = recipe(head.recipe, f"seed={run['config']['seed']}")
         assert config_hash(run_key(validate(run["config"], TrainApp))) == config_hash(run_key(want))
@@ -111,7 +136,8 @@ def remake(SETTING: str, why: str, given: list[str], OUT: Path = RESULTS, jobs: 
     setting_meta["time_to_line"] = learned.time_to_line(head, rows[0])
     meta["train_seconds"] = sum(s["train_seconds"] for s in meta["settings"].values())
     meta["remade"] = {
-        "rows": f"the {SETTING} setting's {head.recipe} rows",
+        "rows": f"the {SETTING} setting's {head.recipe} rows"
+        + (" and its planners' rows" if planners_too else ""),
         "why": why,
         **provenance(DEVICE),
     }
@@ -130,5 +156,6 @@ if __name__ == "__main__":
     parser.add_argument("runs", nargs=3, help="seeds 0, 1, 2: a run dir or `committed`")
     parser.add_argument("--out", default=str(RESULTS))
     parser.add_argument("--jobs", type=int, default=1, help="test evaluations at a time")
+    parser.add_argument("--planners", action="store_true", help="re-make the planner rows too")
     args = parser.parse_args()
-    remake(args.setting, args.why, args.runs, Path(args.out), args.jobs)
+    remake(args.setting, args.why, args.runs, Path(args.out), args.jobs, args.planners)

@@ -7,7 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from research.remake_setting import RESULTS, committed_run, evaluate_tests, remake
+from research.remake_setting import (
+    RESULTS,
+    committed_run,
+    evaluate_tests,
+    remade_planners,
+    remake,
+)
 from rl_mapping.experiments import learned
 from rl_mapping.experiments.study import test_result as on_test_maps
 from rl_mapping.run.recipes import recipe
@@ -44,3 +50,14 @@ def test_the_test_maps_evaluated_two_at_a_time_are_those_one_at_a_time(tmp_path)
         file.unlink()  # uncached: evaluated here, in this process
         serial = on_test_maps(head, run, app.env, "cpu", temperature, 3)
         assert parallel["returns"] == pytest.approx(serial["returns"], abs=1e-4), file.name
+
+
+def test_the_planners_re_made_are_the_tables_rows_in_its_order(tmp_path):
+    # on 2 maps: the same planners, labels (each its tuned point) and refusals as the table's
+    head, *_ = learned.studies("settings")["range"]
+    rows = remade_planners(head, recipe(head.recipe), maps=2, root=tmp_path)
+    committed = json.loads((RESULTS / "table.json").read_text())["rows"]
+    table = [r for r in committed if r["setting"] == "range" and r["signal"] == "hand-made"]
+    assert [r["approach"] for r in rows] == [r["approach"] for r in table]
+    assert [("cannot_run" in r) for r in rows] == [("cannot_run" in r) for r in table]
+    assert all(r["maps"] == 2 and r["validation_maps"] == 2 for r in rows if "mean" in r)
