@@ -135,12 +135,18 @@ def remake(
     setting_meta["train_seconds"] = rows[0]["train_seconds"]
     setting_meta["time_to_line"] = learned.time_to_line(head, rows[0])
     meta["train_seconds"] = sum(s["train_seconds"] for s in meta["settings"].values())
-    meta["remade"] = {
+    entry = {
+        "setting": SETTING,
         "rows": f"the {SETTING} setting's {head.recipe} rows"
         + (" and its planners' rows" if planners_too else ""),
         "why": why,
         **provenance(DEVICE),
     }
+    earlier = meta.get("remade", [])  # one a setting: a setting re-made again replaces its own
+    earlier = [earlier] if isinstance(earlier, dict) else earlier
+    # a record from before the key names its setting first: "the drones2 setting's …"
+    earlier = [{"setting": e["rows"].split()[1], **e} for e in earlier]
+    meta["remade"] = [e for e in earlier if e["setting"] != SETTING] + [entry]
     first = next(i for i, r in enumerate(record["rows"]) if r["setting"] == SETTING)
     others = [r for r in record["rows"] if r["setting"] != SETTING]
     record["rows"] = others[:first] + rows + older_rows + planners + others[first:]

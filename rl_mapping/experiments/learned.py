@@ -249,12 +249,12 @@ def table_markdown(record: dict) -> str:
         f"{meta['date']}; agents "
         f"{'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
     ]
-    if "remade" in meta:  # rows re-made since, the others kept as they were
-        remade = meta["remade"]
-        lines[0] += (
-            f" Re-made since: {remade['rows']} ({remade['why']}; git {remade['git'][:12]}, "
-            f"{remade['date']})."
+    if "remade" in meta:  # rows re-made since (one record, or one a setting), the rest as made
+        remade = meta["remade"] if isinstance(meta["remade"], list) else [meta["remade"]]
+        lines[0] += " Re-made since: " + "; ".join(
+            f"{r['rows']} ({r['why']}; git {r['git'][:12]}, {r['date']})" for r in remade
         )
+        lines[0] += "."
     for name, setting in meta["settings"].items():
         rows = [r for r in record["rows"] if r["setting"] == name]
         learned, hand = rows[0], best_planner(rows)

@@ -255,3 +255,9 @@ def test_a_table_whose_rows_were_re_made_since_says_which_when_and_why():
     remade = {"rows": "the maze rows", "why": "timed alone", "git": "0123456789abcdef", "date": "d"}
     first = learned.table_markdown({**record, "meta": {**meta, "remade": remade}}).splitlines()[0]
     assert first == plain + " Re-made since: the maze rows (timed alone; git 0123456789ab, d)."
+    later = {**remade, "rows": "the range planners", "why": "re-tuned"}
+    both = {**meta, "remade": [remade, later]}
+    first = learned.table_markdown({**record, "meta": both}).splitlines()[0]
+    assert first.endswith(
+        "(timed alone; git 0123456789ab, d); the range planners (re-tuned; git 0123456789ab, d)."
+    )
