@@ -87,12 +87,12 @@ def collect_rollout(
     cfg = learners[0].app.train
     obs = rollout.obs
     algo = learners[0].app.algo
-    held = algo.prior_weight_lanes, algo.prior_held_on  # κ on the held phase, and which
     with torch.no_grad():
         for t in range(cfg.n_steps):
             noise = env.action_noise()
             if rollout.suggestions is not None:  # the planner prior's move (algo.prior), its κ
                 rollout.suggestions[t] = prior(env)
+                held = algo.prior_weight_lanes, algo.prior_held_on  # κ there, and where
                 kappa = prior_weights(prior, algo.prior_weight, *held)
                 rollout.prior_weights[t] = kappa  # type: ignore[index]
             for learner in learners:
