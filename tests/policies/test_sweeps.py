@@ -181,18 +181,24 @@ def test_in_lanes_says_which_drones_still_have_lane_cells_left():
     assert phases[0].shape == (6,) and phases[0].all() and not phases[-1].any()
 
 
+def fan_sweep(size: int, length: int, envs: int, seed: int, **options) -> tuple:
+    """A range-sensor env of `envs` maps of `seed` and a sweep of `options` reset in it."""
+    cfg = EnvConfig(size=size, episode_length=length, sensor="range", num_actions=6)
+    env = MappingEnv(cfg, envs)
+    env.reset(seed=seed)
+    sweep = Sweep(**options)
+    sweep.reset(env)
+    return env, sweep
+
+
 def test_in_first_pass_holds_on_a_fan_sweeps_first_pass_of_lanes_only():
     # a 10×10 fan sweep at lanes 4: down on rows 0, 4, 8, back on 6, 2 (fan_lanes), so its
     # first pass is the first 3 · 10 lane cells; on the way back it is on its lanes, not on
     # its first pass; a lane-less drone is on neither
-    cfg = EnvConfig(size=10, episode_length=150, sensor="range", num_actions=6)
-    env = MappingEnv(cfg, 3)
-    env.reset(seed=4)
-    sweep = Sweep(carry_on=True, lane_spacing=4)
-    sweep.reset(env)
+    env, sweep = fan_sweep(10, 150, 3, 4, carry_on=True, lane_spacing=4)
     assert sweep.first_pass_cells == 30
     first, lanes = [], []
-    for _ in range(cfg.episode_length):
+    for _ in range(env.episode_length):
         env.step(sweep(env))
         first.append(sweep.in_first_pass.clone())
         lanes.append(sweep.in_lanes.clone())
@@ -247,11 +253,8 @@ def test_a_lane_cells_view_sums_the_cells_its_sensor_covers_there(sensor):
 def test_a_sweep_skips_the_lane_cells_with_too_little_in_view():
     # nothing is worth 1e9 nats: no lane cell is worth a visit, so it hands over at once; at
     # skip 0 it is the sweep, move for move
-    cfg = EnvConfig(size=9, episode_length=20, sensor="range", num_actions=6)
-    env = MappingEnv(cfg, 2)
-    env.reset(seed=3)
-    sweep = Sweep(carry_on=True, skip_nats=1e9)
-    sweep.reset(env)
+    env, sweep = fan_sweep(9, 20, 2, 3, carry_on=True, skip_nats=1e9)
+    cfg = env.cfg
     sweep(env)
     assert not sweep.in_lanes.any()
     from rl_mapping.policies.evaluation import evaluate
