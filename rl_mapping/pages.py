@@ -46,6 +46,16 @@ def markdown_table(
     return lines
 
 
+def remade_note(meta: dict) -> str:
+    """ " Re-made since: …" for a table some of whose rows were re-made after it (meta.remade:
+    one record, or a list; each with its rows, why, git and date), else ""."""
+    if "remade" not in meta:
+        return ""
+    remade = meta["remade"] if isinstance(meta["remade"], list) else [meta["remade"]]
+    said = "; ".join(f"{r['rows']} ({r['why']}; git {r['git'][:12]}, {r['date']})" for r in remade)
+    return f" Re-made since: {said}."
+
+
 def publish(out: Path, table: dict, page: str, stem: str = "table") -> None:
     """The one tail of every table's command: <stem>.json (the rows and their meta), <stem>.md
     (its page), and the page on stdout."""

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from rl_mapping.pages import Column, fmt, markdown_table, publish, table_meta
+from rl_mapping.pages import Column, fmt, markdown_table, publish, remade_note, table_meta
 
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 
@@ -53,3 +53,16 @@ def test_every_committed_page_is_its_table_rendered(page):
     module, record = PAGES[page]
     table = json.loads((RESULTS / record).read_text())
     assert importlib.import_module(module).table_markdown(table) == (RESULTS / page).read_text()
+
+
+def test_a_remade_note_names_each_re_make_in_turn():
+    one = {"rows": "the maze rows", "why": "timed alone", "git": "0123456789abcdef", "date": "d"}
+    two = {**one, "rows": "the sweep_carry_on planner row", "why": "re-tuned"}
+    assert remade_note({}) == ""
+    assert (
+        remade_note({"remade": one})
+        == " Re-made since: the maze rows (timed alone; git 0123456789ab, d)."
+    )
+    assert remade_note({"remade": [one, two]}).endswith(
+        "d); the sweep_carry_on planner row (re-tuned; git 0123456789ab, d)."
+    )

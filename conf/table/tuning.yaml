@@ -15,6 +15,9 @@ settings:
       frontier:
         base: {name: frontier}
         grid: {distance_cost: [0.05, 0.1, 0.2]}
+      sweep_carry_on:  # the setting's best planner: lane cells with little left in view skipped
+        base: {name: sweep, carry_on: true}
+        grid: {skip_nats: [0.0, 0.5, 1.0, 2.0, 3.0]}
   maze:  # Prim's mazes; planners read the maze family's lattice prior (maps.cell_prior)
     env: {map: prims}
     planners:

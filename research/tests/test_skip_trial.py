@@ -15,8 +15,8 @@ def test_the_pairing_by_hand():
 
 def test_each_sweep_is_the_one_its_table_runs():
     assert table_policy("drones2", SWEEPS["drones2"]).lane_spacing == 2  # tuned
-    paper = table_policy("paper", SWEEPS["paper"])  # untuned: its defaults
-    assert paper.carry_on and paper.lane_spacing is None and paper.skip_nats == 0
+    paper = table_policy("paper", SWEEPS["paper"])  # its lanes the defaults, its skip tuned
+    assert paper.carry_on and paper.lane_spacing is None and paper.skip_nats == 2.0
 
 
 def test_a_trial_point_keeps_its_mean_and_its_gap_to_skip_0():

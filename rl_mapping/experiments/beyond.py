@@ -37,7 +37,7 @@ from rl_mapping.experiments.tables import rows_markdown
 from rl_mapping.figures import plot_beyond_curves
 from rl_mapping.learners.acting import Searched, agent_policy
 from rl_mapping.learners.loading import ENSEMBLE_FILE, load_agent, write_ensemble
-from rl_mapping.pages import publish, table_meta
+from rl_mapping.pages import publish, remade_note, table_meta
 from rl_mapping.policies.bound import upper_bound
 from rl_mapping.policies.evaluation import evaluate, pooled
 from rl_mapping.run.cache import app_run
@@ -364,7 +364,7 @@ def table_markdown(table: dict) -> str:
     train_minutes = meta["train_seconds"] / 60
     fields = {**meta, "git": meta["git"][:12], "train_minutes": train_minutes, "trained": trained}
     lines = [
-        SPEC["header"].format(**fields),
+        SPEC["header"].format(**fields) + remade_note(meta),
         "",
         *rows_markdown(rows),
     ]

@@ -44,7 +44,7 @@ from rl_mapping.experiments.tables import rows_markdown
 from rl_mapping.figures import plot_end_game, plot_validation_curves
 from rl_mapping.learners.acting import acting_options, acting_policy
 from rl_mapping.learners.loading import load_agent
-from rl_mapping.pages import publish, table_meta
+from rl_mapping.pages import publish, remade_note, table_meta
 from rl_mapping.policies.registry import make_policy
 from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
@@ -249,12 +249,7 @@ def table_markdown(record: dict) -> str:
         f"{meta['date']}; agents "
         f"{'trained here' if meta['trained'] else 'shipped, evaluated anew'}.",
     ]
-    if "remade" in meta:  # rows re-made since (one record, or one a setting), the rest as made
-        remade = meta["remade"] if isinstance(meta["remade"], list) else [meta["remade"]]
-        lines[0] += " Re-made since: " + "; ".join(
-            f"{r['rows']} ({r['why']}; git {r['git'][:12]}, {r['date']})" for r in remade
-        )
-        lines[0] += "."
+    lines[0] += remade_note(meta)  # rows re-made since, the others kept as they were
     for name, setting in meta["settings"].items():
         rows = [r for r in record["rows"] if r["setting"] == name]
         learned, hand = rows[0], best_planner(rows)

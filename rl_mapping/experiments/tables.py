@@ -8,7 +8,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rl_mapping.pages import Column, fmt, markdown_table
+from rl_mapping.pages import Column, fmt, markdown_table, remade_note
 from rl_mapping.policies.evaluation import pooled
 from rl_mapping.policies.registry import ORACLES
 from rl_mapping.run.recipes import LABELS, label_of, table
@@ -242,7 +242,7 @@ def table_markdown(table: dict, detail: bool = True) -> str:
     )
     multi = any(r.get("seeds", 1) > 1 for r in rows)
     columns = [c for name, c in TABLE1_COLUMNS.items() if multi or name != "seeds"]
-    head = [header, "", *markdown_table(columns, rows)]
+    head = [header + remade_note(meta), "", *markdown_table(columns, rows)]
     verdict = table.get("verdict")
     if verdict:
         head += ["", verdict]
