@@ -50,7 +50,7 @@ def noted(meta: dict, name: str, why: str) -> dict:
 
 def table1(name: str, why: str, folder: Path) -> float:
     """Table 1: the row, the planners' per-map returns, the page."""
-    policy = planners_for("paper", [name])[name]
+    policy = planners_for("paper", (name,))[name]
     record = read_json(folder / "table.json")
     maps = record["meta"]["maps"]
     result = baseline_run(policy.name, DEVICE, ROOT, maps, policy=policy)
@@ -69,7 +69,7 @@ def table1(name: str, why: str, folder: Path) -> float:
 
 def studied(name: str, why: str, folder: Path, study, markdown) -> float:
     """The reward or beyond table: `study.planner_row` at the tuned point, the page."""
-    policy = planners_for("paper", [name])[name]
+    policy = planners_for("paper", (name,))[name]
     record = read_json(folder / "table.json")
     meta = record["meta"]
     validation = meta.get("planner_validation_maps", meta["maps"])
