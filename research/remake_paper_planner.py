@@ -23,7 +23,7 @@ from rl_mapping.experiments import beyond, learned
 from rl_mapping.experiments.reproduce import baseline_row
 from rl_mapping.experiments.study import planner_row
 from rl_mapping.experiments.tables import table_markdown as table1_markdown
-from rl_mapping.pages import publish
+from rl_mapping.pages import publish, remade_records
 from rl_mapping.run.cache import baseline_run
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.verify import RETURNS_FILE
@@ -42,10 +42,8 @@ def replaced(rows: list[dict], name: str, row: dict) -> list[dict]:
 
 def noted(meta: dict, name: str, why: str) -> dict:
     """The table's meta with the re-made row named (kept beside any earlier re-make)."""
-    earlier = meta.get("remade", [])
-    earlier = [earlier] if isinstance(earlier, dict) else earlier
     entry = {"rows": f"the {name} planner row", "why": why, **provenance(DEVICE)}
-    return {**meta, "remade": [*earlier, entry]}
+    return {**meta, "remade": [*remade_records(meta), entry]}
 
 
 def table1(name: str, why: str, folder: Path) -> float:

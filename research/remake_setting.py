@@ -34,7 +34,7 @@ from rl_mapping.compose import validate
 from rl_mapping.config import TrainApp
 from rl_mapping.experiments import learned
 from rl_mapping.experiments.study import acting_choices, planner_row, recipe_rows, test_result
-from rl_mapping.pages import publish
+from rl_mapping.pages import publish, remade_records
 from rl_mapping.run.cache import config_hash, run_key
 from rl_mapping.run.recipes import recipe
 from rl_mapping.run.shipping import SHIPPED, keep_run_records, ship
@@ -142,11 +142,9 @@ def remake(
         "why": why,
         **provenance(DEVICE),
     }
-    earlier = meta.get("remade", [])  # one a setting: a setting re-made again replaces its own
-    earlier = [earlier] if isinstance(earlier, dict) else earlier
-    # a record from before the key names its setting first: "the drones2 setting's …"
-    earlier = [{"setting": e["rows"].split()[1], **e} for e in earlier]
-    meta["remade"] = [e for e in earlier if e["setting"] != SETTING] + [entry]
+    # one a setting: a setting re-made again replaces its own record
+    earlier = [e for e in remade_records(meta) if e.get("setting") != SETTING]
+    meta["remade"] = [*earlier, entry]
     first = next(i for i, r in enumerate(record["rows"]) if r["setting"] == SETTING)
     others = [r for r in record["rows"] if r["setting"] != SETTING]
     record["rows"] = others[:first] + rows + older_rows + planners + others[first:]

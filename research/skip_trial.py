@@ -16,27 +16,19 @@ from dataclasses import replace
 
 import numpy as np
 
-from rl_mapping.config import ConfigError
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.registry import make_policy
-from rl_mapping.run.planners import RECORDS, setting_env, tuned
+from rl_mapping.run.planners import RECORDS, planners_for, setting_env
 from rl_mapping.runinfo import provenance, write_json
 
 SWEEPS = {"paper": "sweep_carry_on", "drones2": "sweep"}  # each setting's best planner
-DEFAULTS = {
-    "sweep_carry_on": PolicyConfig(name="sweep", carry_on=True),
-    "sweep": PolicyConfig("sweep"),
-}
 
 
 def table_policy(setting: str, key: str) -> PolicyConfig:
     """The options the setting's table runs its sweep at: tuned where its grid is, else the
-    defaults."""
-    try:
-        return tuned(setting, key)
-    except ConfigError:
-        return DEFAULTS[key]
+    defaults (`planners_for`)."""
+    return planners_for(setting, (key,))[key]
 
 
 def paired(ours: list[float], theirs: list[float]) -> dict:

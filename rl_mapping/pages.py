@@ -46,12 +46,19 @@ def markdown_table(
     return lines
 
 
+def remade_records(meta: dict) -> list[dict]:
+    """A table's re-make records (meta.remade: none, one record, or a list of them), each with
+    the rows it re-made, why, git and date: → a list, oldest first."""
+    remade = meta.get("remade", [])
+    return remade if isinstance(remade, list) else [remade]
+
+
 def remade_note(meta: dict) -> str:
-    """ " Re-made since: …" for a table some of whose rows were re-made after it (meta.remade:
-    one record, or a list; each with its rows, why, git and date), else ""."""
-    if "remade" not in meta:
+    """The page's "Re-made since: …" sentence (leading space) for a table some of whose rows
+    were re-made after it (`remade_records`), else ""."""
+    remade = remade_records(meta)
+    if not remade:
         return ""
-    remade = meta["remade"] if isinstance(meta["remade"], list) else [meta["remade"]]
     said = "; ".join(f"{r['rows']} ({r['why']}; git {r['git'][:12]}, {r['date']})" for r in remade)
     return f" Re-made since: {said}."
 

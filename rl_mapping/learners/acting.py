@@ -45,8 +45,7 @@ def agent_policy(net: ActorCritic, greedy: bool = False, temperature: float = 1.
     with it (`Prioritised`)."""
     prior = getattr(net, "planner_prior", None)
     if prior is not None:
-        planner, lanes = prior_planner(prior), prior.prior_weight_lanes
-        held = getattr(prior, "prior_held_on", "lanes")  # a checkpoint's config before the key
+        planner, lanes, held = prior_planner(prior), prior.prior_weight_lanes, prior.prior_held_on
         return Prioritised(net, planner, prior.prior_weight, greedy, temperature, lanes, held)
 
     def policy(env: MappingEnv) -> torch.Tensor:
