@@ -96,9 +96,10 @@ ablations: install  # the paper's A2C one change at a time, 3 seeds each (~1.5 h
 	$(PY) -m scripts.readme
 
 # EPISODES=0 KEEP=results/multiagent.json: the planners anew beside the MLP rows of that record
-# (KEEP_PLANNERS=1: its planner rows too, the page re-drawn with the tables' round-two rows)
+# (KEEP_PLANNERS=1: its planner rows too, the page re-drawn with the tables' round-two rows;
+# REMAKE="sweep_carry_on": those planner rows anew at their tuned options, the rest kept)
 multiagent: install
-	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES) $(if $(KEEP),--keep-learned $(KEEP)) $(if $(KEEP_PLANNERS),--keep-planners)
+	$(PY) -m rl_mapping.experiments.multiagent --sensor $(SENSOR) --episodes $(EPISODES) $(if $(KEEP),--keep-learned $(KEEP)) $(if $(KEEP_PLANNERS),--keep-planners) $(if $(REMAKE),--remake $(REMAKE))
 	$(PY) -m scripts.readme
 
 clean:

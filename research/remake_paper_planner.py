@@ -4,8 +4,10 @@ Table 1 (results/table.json, and its planners' per-map returns results/returns.j
 (results/beyond/, its summary.md). Each row is made by its table's own function (Table 1's
 `reproduce.baseline_row`, the others' `study.planner_row`) from the planner's config as the
 tables now run it (`planners_for("paper")`: results/tuning/paper.json), and each page by its
-table's own markdown; the learned rows, their marks (the issue's, conf/table/rl.yaml) and the
-figures are left as they were made.
+table's own markdown; the learned rows and their marks (the issue's, conf/table/rl.yaml) are
+left as they were made. Of the figures only the beyond table's learning curves draw the planners'
+levels: they are re-drawn from the committed students' curves (`beyond_curves`); Table 1's
+curves draw myopic and random only, and both GIFs show learned agents.
 
     python -m research.remake_paper_planner sweep_carry_on "why"
 2026-12-24, written when round seven's `policy.skip_nats` was tuned for the paper's carry-on
@@ -23,6 +25,7 @@ from rl_mapping.experiments import beyond, learned
 from rl_mapping.experiments.reproduce import baseline_row
 from rl_mapping.experiments.study import planner_row
 from rl_mapping.experiments.tables import table_markdown as table1_markdown
+from rl_mapping.figures import plot_beyond_curves
 from rl_mapping.pages import publish, remade_records
 from rl_mapping.run.cache import baseline_run
 from rl_mapping.run.planners import planners_for
@@ -80,6 +83,15 @@ def studied(name: str, why: str, folder: Path, study, markdown) -> float:
     return row["mean"]
 
 
+def beyond_curves(folder: Path) -> Path:
+    """The beyond table's learning curves re-drawn: its students' committed held-out curves
+    beside the table's rows as they now are (the planners' levels). → the figure's path."""
+    record = read_json(folder / "table.json")
+    students = beyond.recorded_runs(folder / "runs" / beyond.records_of(beyond.SPEC["recipe"]))
+    plot_beyond_curves(students, record["rows"], folder / "learning_curves.png")
+    return folder / "learning_curves.png"
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("planner", help="a planner key of the paper's tables, e.g. sweep_carry_on")
@@ -93,7 +105,7 @@ def main(argv=None) -> None:
     got = studied(name, why, RESULTS / "beyond", beyond.STUDY, beyond.table_markdown)
     record = read_json(RESULTS / "beyond" / "table.json")
     (RESULTS / "beyond" / "summary.md").write_text(beyond.summary_markdown(record))
-    print(f"results/beyond: {got:.2f}")
+    print(f"results/beyond: {got:.2f}; re-drawn {beyond_curves(RESULTS / 'beyond')}")
 
 
 if __name__ == "__main__":

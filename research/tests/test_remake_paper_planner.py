@@ -1,6 +1,8 @@
 """research/remake_paper_planner.py: a row replaced in its place, a missing one refused, and
 the re-make named beside any earlier one."""
 
+import shutil
+
 import pytest
 
 from research.remake_paper_planner import noted, replaced
@@ -21,3 +23,14 @@ def test_a_re_make_is_named_beside_the_earlier_ones():
         meta["remade"][0] == first and meta["remade"][1]["rows"] == "the sweep_carry_on planner row"
     )
     assert noted({}, "x", "y")["remade"][0]["why"] == "y"
+
+
+def test_the_beyond_curves_are_redrawn_from_the_committed_records(tmp_path):
+    from research.remake_paper_planner import RESULTS, beyond_curves
+    from rl_mapping.experiments import beyond
+
+    folder = beyond.records_of(beyond.SPEC["recipe"])
+    shutil.copyfile(RESULTS / "beyond" / "table.json", tmp_path / "table.json")
+    shutil.copytree(RESULTS / "beyond" / "runs" / folder, tmp_path / "runs" / folder)
+    path = beyond_curves(tmp_path)
+    assert path == tmp_path / "learning_curves.png" and path.read_bytes()[:4] == b"\x89PNG"

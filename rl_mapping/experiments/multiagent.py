@@ -29,7 +29,7 @@ from rl_mapping.run.cache import app_run, baseline_run
 from rl_mapping.run.planners import PLANNERS as TUNABLE
 from rl_mapping.run.planners import planners_for
 from rl_mapping.run.recipes import LABELS, table
-from rl_mapping.runinfo import REPO, read_json, short_revision, write_json
+from rl_mapping.runinfo import REPO, provenance, read_json, short_revision, write_json
 
 RESULTS = REPO / "results"
 SPEC = table("multiagent")  # conf/table/multiagent.yaml: its sensors, planners, settings
@@ -107,6 +107,12 @@ def table_markdown(table: dict) -> str:
             if kept
             else "the planners ran anew, each at the options its D's validation grid chose"
         )
+        for remake in meta.get("remade_planners", []):
+            rows = ", ".join(LABELS.get(n, n) for n in remake["rows"])
+            planners += (
+                f"; re-made at their tuned options since: {rows} (git "
+                f"{short_revision(remake['git'])}, {remake['date']})"
+            )
         learned += (
             f" The MLP rows (the paper-era comparison) are kept from {source['file']} (git "
             f"{short_revision(source['git'])}, {source['date']}), not re-run; {planners} "
@@ -187,7 +193,8 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
         env = replace(base, num_agents=d)
         planners = planners_at(d, args.sensor)
         for name in names:
-            if kept is not None and (name == "mlp" or args.keep_planners):  # as recorded
+            keep_planner = args.keep_planners and name not in args.remake
+            if kept is not None and (name == "mlp" or keep_planner):  # as recorded
                 i = kept["meta"]["agents"].index(d)
                 rows[name].append(kept["rows"][name][i])
                 curves[name].append(kept["entropy_curves"][name][i])
@@ -211,6 +218,13 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
                     Path(result["run_dir"]), env, args.snapshot_maps, device
                 )
     return rows, curves, train_seconds, snapshots
+
+
+def remade_planners(kept: dict | None, names: list[str], device: str) -> list[dict]:
+    """The kept record's list of planner re-makes, with this one's (`names`, where and when)
+    added when there is one."""
+    earlier = kept["meta"].get("remade_planners", []) if kept else []
+    return [*earlier, {"rows": names, **provenance(device)}] if names else earlier
 
 
 def parse_args() -> argparse.Namespace:
@@ -238,7 +252,17 @@ def parse_args() -> argparse.Namespace:
         help="with --keep-learned: the planner rows of that record too (a page re-drawn with the "
         "round-two rows of the committed tables, nothing evaluated)",
     )
+    parser.add_argument(
+        "--remake",
+        nargs="+",
+        default=[],
+        choices=PLANNERS,
+        help="with --keep-planners: these planner rows run anew at their tuned options (a "
+        "planner re-tuned since the record), every other row kept",
+    )
     args = parser.parse_args()
+    if args.remake and not args.keep_planners:
+        raise SystemExit("--remake needs --keep-planners (the rows it does not re-make are kept)")
     if args.keep_planners and not args.keep_learned:
         raise SystemExit("--keep-planners needs --keep-learned FILE (the record they come from)")
     if min(args.agents) < 1 or args.episodes < 0 or min(args.maps, args.snapshot_maps) < 1:
@@ -291,6 +315,7 @@ def main() -> None:
             "planners_from": kept["meta"].get("planners_from") or origin
             if kept and args.keep_planners
             else None,
+            "remade_planners": remade_planners(kept, args.remake, device),
             "planner_options": {
                 str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
                 for d in args.agents
