@@ -27,7 +27,7 @@ POLICY_NAMES = (  # policies.POLICIES
 # What hand-made policies need of the env (the others run with any sensor and drones); a
 # sweep splits its lanes between drones for the local sensor only (sweeps.team_lanes).
 ONE_DRONE = ("horizon", "sweep_replan", "oracle_sweep_replan")
-LOCAL_SENSOR = ("infogain", "horizon", "sweep_replan", "oracle_sweep_replan")
+LOCAL_SENSOR = ("infogain", "sweep_replan", "oracle_sweep_replan")
 
 
 def policy_env_problem(name: str, num_agents: int, sensor: str) -> str | None:

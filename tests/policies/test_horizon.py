@@ -57,27 +57,38 @@ def test_a_tiny_distance_cost_relaxes_at_most_n_squared_rounds():
     PolicyConfig(name="horizon", pull="richest", distance_cost=5e-324)  # accepted: it finishes
 
 
-def test_the_working_memory_estimate_matches_what_a_search_allocates():
-    """The peak of the bytes torch's allocator holds during one `scores` call at H = 5 on 200
-    envs (the profiler's per-op allocations summed in time order): 274 MB, estimated 276."""
+def peak_bytes(planner, env) -> int:
+    """The peak of the bytes torch's allocator holds during one `scores` call (the profiler's
+    per-op allocations summed in time order)."""
     from torch.profiler import ProfilerActivity, profile
 
-    from rl_mapping.env.mapping_env import MappingEnv
-
-    env = MappingEnv(EnvConfig(), 200)
-    env.reset(seed=0)
-    planner = Horizon(5)
-    planner.reset(env)
-    planner.bumps.update(env)
-    env.step(torch.zeros(200, dtype=torch.long))
     with profile(activities=[ProfilerActivity.CPU], profile_memory=True) as prof:
         planner.scores(env)
     live = peak = 0
     for event in sorted(prof.events(), key=lambda e: e.time_range.start):
         live += event.self_cpu_memory_usage
         peak = max(peak, live)
-    estimate = planner.working_bytes(EnvConfig(), 200)
+    return peak
+
+
+def test_the_working_memory_estimate_matches_what_a_search_allocates():
+    """The peak during one `scores` call at H = 5 on 200 envs: 256 MB, estimated 254; with the
+    range sensor's fan at H = 3 on 50 envs 46 MB, estimated 53."""
+    env = MappingEnv(EnvConfig(), 200)
+    env.reset(seed=0)
+    planner = Horizon(5)
+    planner.reset(env)
+    planner.bumps.update(env)
+    env.step(torch.zeros(200, dtype=torch.long))
+    peak, estimate = peak_bytes(planner, env), planner.working_bytes(EnvConfig(), 200)
     assert 0.9 * estimate < peak < 1.1 * estimate, (peak, estimate)
+    fan = EnvConfig(sensor="range", num_actions=6)
+    env = MappingEnv(fan, 50)
+    env.reset(seed=0)
+    planner = Horizon(3)
+    planner.reset(env)
+    peak, estimate = peak_bytes(planner, env), planner.working_bytes(fan, 50)
+    assert 0.8 * estimate < peak < 1.0 * estimate, (peak, estimate)  # a little over
 
 
 def test_the_richest_value_matches_a_slow_reference():
@@ -135,3 +146,77 @@ def test_the_richest_pull_without_a_cost_and_a_wrong_pull_are_named():
 def test_the_horizon_planner_takes_the_pull_and_truncation_from_the_config():
     planner = make_policy("horizon", PolicyConfig(name="horizon", pull="richest", truncate=True))
     assert (planner.pull, planner.truncate) == ("richest", True)
+
+
+def slow_fan_scores(env, planner) -> list[float]:
+    """Every sequence's score for env 0 by playing it cell by cell in Python on the most
+    likely map (the planner's passability): moves that fail stay put, turns change the
+    heading, each step reads the fan cells whose every cell between is passable; landed cells
+    drop all their entropy, a cell read k times `expected_drop(k)`, plus the richest pull's
+    value of the end cell."""
+    from rl_mapping.env import belief
+    from rl_mapping.env.mapping_env import MOVES, TURNS
+    from rl_mapping.policies.planners import expected_drop, passable
+
+    sensor, N = env.sensor, env.size
+    logodds = env.belief_logodds.double()[0]
+    ok = passable(logodds, planner.logit, planner.bumps.blocked[0])
+    entropy = belief.entropy_from_logodds(logodds)
+    pull = richest_value(entropy[None], ok[None], planner.worth_nats, planner.distance_cost, 5)
+    p_true = belief.logodds_to_prob(logodds + planner.logit)
+
+    def free(r, c):
+        return 0 <= r < N and 0 <= c < N and bool(ok[r, c])
+
+    scores = []
+    for sequence in planner.sequences.tolist():
+        (r, c), h = env.pose[0].tolist(), int(env.heading[0])
+        counts, landed, failures = {}, set(), 0
+        for a in sequence:
+            if a < 4:
+                target = (r + MOVES[a][0], c + MOVES[a][1])
+                if free(*target):
+                    r, c = target
+                else:
+                    failures += 1
+            h = (h + TURNS[a]) % 12
+            landed.add((r, c))
+            for k in range(sensor.offsets.shape[1]):
+                if not sensor.valid[h, k]:
+                    continue
+                (dr, dc), sight = sensor.offsets[h, k].tolist(), sensor.blockers[h, k].tolist()
+                if all(free(r + br, c + bc) for br, bc in sight):
+                    cell = (r + dr, c + dc)
+                    counts[cell] = counts.get(cell, 0) + 1
+        gain = 0.0
+        for cell in set(counts) | landed:
+            if not (0 <= cell[0] < N and 0 <= cell[1] < N):
+                continue  # off the map: known occupied, nothing to gain
+            lo, p = logodds[cell], p_true[cell]
+            if cell in landed:
+                gain += float(belief.entropy_from_logodds(lo))
+            else:
+                step, acc = sensor.logodds_step, sensor.accuracy
+                gain += float(expected_drop(lo, counts[cell], step, acc, p))
+        scores.append(gain - 1e3 * failures + float(pull[0, r, c]))
+    return scores
+
+
+def test_the_fan_horizon_scores_match_a_slow_reference():
+    """The range sensor's planner (6 actions, its fan occluded on the most likely map) on a
+    belief made by a few steps among buildings, a failed move remembered."""
+    cfg = EnvConfig(size=12, sensor="range", num_actions=6, episode_length=40)
+    env = MappingEnv(cfg, 1)
+    maps = torch.zeros(1, 12, 12, dtype=torch.bool)
+    maps[0, 3:5, 6:9] = maps[0, 7:10, 2:4] = maps[0, 6, 7] = True
+    env.reset(seed=0, maps=maps, poses=torch.tensor([[5, 5]]))
+    planner = Horizon(3, 0.3, pull="richest")
+    planner.reset(env)
+    for action in (4, 4, 0, 2, 5, 1, 1, 0, 2, 2):  # turns, moves, one into (4, 6)
+        planner.bumps.record(env, torch.tensor([action]))
+        env.step(torch.tensor([action]))
+        planner.bumps.update(env)
+    assert planner.bumps.blocked.any() and len(planner.sequences) == 6 * 5**2
+    want = slow_fan_scores(env, planner)
+    got = planner.scores(env)[0].tolist()
+    assert got == pytest.approx(want, rel=1e-9, abs=1e-9)
