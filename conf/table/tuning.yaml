@@ -42,6 +42,13 @@ settings:
       oracle_sweep:
         base: {name: oracle_sweep, carry_on: true}
         grid: {lane_spacing: [4, 5, 6]}
+      horizon:  # the fan's search: 6 actions, the fan read where its line of sight is free
+        base: {name: horizon}
+        grid: {pull: [nearest, richest], distance_cost: [0.05, 0.1, 0.2, 0.3]}
+    # planner rows this setting's tables do not run, each with why (the row says it)
+    not_run:
+      horizon4: "H = 4 with the fan's 6 actions scores 750 sequences a step, ~2.8 s a map on
+        2 cores (an hour for the test maps); H = 3, its row above, is tuned"
   drones2:  # two drones sharing one belief, the paper's prior and sensor
     env: {num_agents: 2}
     planners:

@@ -27,7 +27,7 @@ from rl_mapping.run.cache import baseline_run
 from rl_mapping.run.cli import evaluate_command
 from rl_mapping.run.lineage import inherited_seconds, whole_curve
 from rl_mapping.run.planners import PLANNERS as PLANNERS_AT_DEFAULTS
-from rl_mapping.run.planners import planners_for, world
+from rl_mapping.run.planners import not_run, planners_for, world
 from rl_mapping.run.recipes import LABELS, table
 from rl_mapping.run.runs import time_to
 from rl_mapping.run.shipping import SHIPPED
@@ -219,6 +219,9 @@ def planner_row(
         "signal": "hand-made",
         "eval_seed": TEST_SEED,
     }
+    why_not = not_run(study.setting).get(name)
+    if why_not is not None:  # left out by the setting's spec: the reason is the row
+        return {**row, "cannot_run": why_not, "left_out": True}
     env = world(env)
     try:
         test = baseline_run(policy.name, device, root, maps, env=env, policy=policy)

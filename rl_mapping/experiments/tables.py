@@ -148,7 +148,8 @@ def rows_markdown(rows: list[dict], columns: Sequence[str] | None = None) -> lis
     def cannot_run(r: dict) -> str | None:
         if "cannot_run" not in r:
             return None
-        return f"| {r['label']} | {r['signal']} | cannot run: {r['cannot_run']} |" + "|" * (
+        word = "not run here" if r.get("left_out") else "cannot run"  # by choice, or refused
+        return f"| {r['label']} | {r['signal']} | {word}: {r['cannot_run']} |" + "|" * (
             len(names) - 4
         )
 

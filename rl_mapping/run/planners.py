@@ -73,6 +73,13 @@ def planners_for(
     }
 
 
+def not_run(setting: str) -> dict[str, str]:
+    """The planner keys `setting`'s tables leave out, each with why (conf/table/tuning.yaml
+    `not_run`; none for a setting the spec does not name)."""
+    the = spec()["settings"].get(setting, {})
+    return {str(k): " ".join(str(v).split()) for k, v in (the.get("not_run") or {}).items()}
+
+
 def world(env: EnvConfig) -> EnvConfig:
     """`env` without the learned agent's extra observation channels and form: the planners'
     env (they read the belief, not observations), so their cached evaluations are shared

@@ -18,5 +18,9 @@ def test_a_tables_spec_chooses_its_learned_columns_and_a_bad_one_is_refused():
         "| sweep | hand-made | cannot run: local sensor only |",
     ]
     assert rows_markdown(rows[1:])[-1].endswith("cannot run: local sensor only |||||||")
+    left_out = {"label": "h4", "signal": "hand-made", "cannot_run": "too slow", "left_out": True}
+    assert rows_markdown([left_out], ["approach", "signal", "test"])[-1] == (
+        "| h4 | hand-made | not run here: too slow |"
+    )
     with pytest.raises(ValueError, match=r"\['approach', 'signal'\] first, then any of"):
         rows_markdown(rows, ["approach", "signal", "tset"])
