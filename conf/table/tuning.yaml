@@ -48,7 +48,7 @@ settings:
     # planner rows this setting's tables do not run, each with why (the row says it)
     not_run:
       horizon4: "H = 4 with the fan's 6 actions scores 750 sequences a step, ~2.8 s a map on
-        2 cores (an hour for the test maps); H = 3, its row above, is tuned"
+        2 cores (an hour for the test maps); the H = 3 search (the next row) is tuned"
   drones2:  # two drones sharing one belief, the paper's prior and sensor
     env: {num_agents: 2}
     planners:
