@@ -436,7 +436,7 @@ class TrainApp:
             problem = policy_env_problem(algo.prior, env.num_agents, env.sensor)
             check(problem is None, "algo.prior", algo.prior, f"a planner that runs here: {problem}")
             check(not train.stagger, "train.stagger", True, "false with algo.prior (lock-step)")
-        if isinstance(algo, DaggerConfig):  # a teacher's search is the local horizon's
+        if isinstance(algo, DaggerConfig):  # a teacher's search is the horizon planner's
             teacher = "horizon" if algo.teacher_search_weight > 0 else algo.teacher
             problem = policy_env_problem(teacher, env.num_agents, env.sensor)
             anywhere = [p for p in POLICY_NAMES if policy_env_problem(p, 2, "range") is None]

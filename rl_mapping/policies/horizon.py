@@ -161,8 +161,9 @@ class Horizon:
         self.logit = prior_logit(env.cfg, env.device)
         self.turning = env.turning
         sensor, H = env.sensor, self.horizon
-        # the richest pull's window radius; the patch spans every cell a sequence can read
-        self.pull_radius = sensor.reach if self.turning else sensor.radius  # type: ignore[attr-defined]
+        # the richest pull's window: the sensor's reach (the local window's radius, the fan's
+        # range on every side); the patch spans every cell a sequence can read
+        self.pull_radius = sensor.reach
         self.reach = reach = H + sensor.reach  # patch radius around the drone
         side = 2 * reach + 1
         self.num_actions = 6 if self.turning else 4
@@ -241,7 +242,8 @@ class Horizon:
         lo = self.patch(logodds, pose, torch.inf)  # [B, S²]
         ok_patch = self.patch(ok.to(torch.uint8), pose, 0).bool()
 
-        # Play every sequence: positions (and headings) [B, Q, H] as patch indices.
+        # Play every sequence: positions [B, Q, H] as patch indices (a fan's headings follow
+        # from the turns alone: `fan_counts`).
         B, (Q, H) = len(pose), self.sequences.shape
         at = torch.full((B, Q), self.centre, dtype=torch.long, device=env.device)
         positions = []
@@ -273,9 +275,7 @@ class Horizon:
         drops.append(belief.entropy_from_logodds(lo))
         gain = torch.stack(drops, 1).gather(1, counts.long())  # [B, Q, S²]
         terminal = pull.gather(1, pos[..., -1])
-        if self.turning:
-            return gain.sum(-1) - FAILED_MOVE_COST * failures + terminal
-        if self.pull == "nearest":  # each pull's order of sums: its records' bits
+        if self.pull == "nearest" and not self.turning:  # the order of sums its records have
             return gain.sum(-1) + terminal - FAILED_MOVE_COST * failures
         return gain.sum(-1) - FAILED_MOVE_COST * failures + terminal
 

@@ -158,7 +158,7 @@ def test_prior_config_errors_name_the_key():
         PPOConfig(prior="sweep", prior_weight_lanes=-1.0)
     with pytest.raises(ConfigError, match=r"algo\.prior_held_on='lane'.*first_pass"):
         PPOConfig(prior="sweep", prior_weight_lanes=30.0, prior_held_on="lane")
-    app = ppo_app(prior="horizon")
+    app = ppo_app(prior="infogain")  # the local window's (the horizon search plans the fan too)
     with pytest.raises(ConfigError, match=r"algo\.prior.*range"):
         replace(app, env=replace(app.env, sensor="range", num_actions=6))
 
