@@ -328,6 +328,7 @@ class DaggerConfig:
     # its labels kept, so that it shows how to recover from mistakes it still plans for
     teacher_noise: float = 0.0
     teacher_carry_on: bool = False  # a sweep teacher with policy.carry_on (planners.Sweep)
+    teacher_options: dict[str, Any] = field(default_factory=dict)  # a planner's other options
     # teacher=checkpoint (expert iteration): a trained agent or ensemble as the teacher, acting
     # as `evaluate.py policy=checkpoint` would with these search settings (weight 0: alone)
     teacher_path: str | None = None
@@ -361,6 +362,9 @@ class DaggerConfig:
         carry, sweeps = self.teacher_carry_on, ("sweep", "oracle_sweep")
         unless = "false unless algo.teacher is sweep or oracle_sweep"
         check(not carry or self.teacher in sweeps, "algo.teacher_carry_on", carry, unless)
+        options = dict(self.teacher_options)
+        why = "{} with algo.teacher=checkpoint (a planner's `policy` options)"
+        check(not (learned and options), "algo.teacher_options", options, why)
 
 
 # algo.name → its config class (conf/algo/<name>.yaml names its schema, <name>_schema)

@@ -163,8 +163,13 @@ def make_teacher(app: TrainApp, device: str):
     ensemble at `algo.teacher_path`, searching as `algo.teacher_search_weight` says, frozen."""
     algo = app.algo
     assert isinstance(algo, DaggerConfig)
-    if algo.teacher != "checkpoint":
-        return make_policy(algo.teacher, PolicyConfig(algo.teacher, carry_on=algo.teacher_carry_on))
+    if algo.teacher != "checkpoint":  # the PolicyConfig refuses an option it does not read
+        options = {"carry_on": algo.teacher_carry_on, **dict(algo.teacher_options)}
+        try:
+            cfg = PolicyConfig(algo.teacher, **options)
+        except TypeError as err:  # an unknown option
+            raise ValueError(f"algo.teacher_options: {err}") from None
+        return make_policy(algo.teacher, cfg)
     assert algo.teacher_path is not None  # DaggerConfig's check
     net, _, _ = load_agent(algo.teacher_path, app.env, device, key="algo.teacher_path")
     net.eval().requires_grad_(False)

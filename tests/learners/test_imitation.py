@@ -143,6 +143,22 @@ def test_teacher_carry_on_is_refused_for_a_teacher_without_a_pointer():
     assert DaggerConfig(teacher="sweep", teacher_carry_on=True).teacher_carry_on
 
 
+def test_a_planner_teachers_options_reach_it_and_a_wrong_one_is_named():
+    from rl_mapping.config import TrainApp
+    from rl_mapping.learners import imitation
+
+    env = EnvConfig(sensor="range", num_actions=6)
+    algo = DaggerConfig(teacher_carry_on=True, teacher_options={"lane_spacing": 5, "skip_nats": 2})
+    teacher = imitation.make_teacher(TrainApp(env=env, algo=algo), "cpu")
+    assert (teacher.carry_on, teacher.lane_spacing, teacher.skip_nats) == (True, 5, 2)
+    for wrong, key in (({"lane_gap": 5}, "algo.teacher_options"), ({"horizon": 2}, "horizon")):
+        bad = TrainApp(env=env, algo=DaggerConfig(teacher_options=wrong))
+        with pytest.raises((ValueError, ConfigError), match=key):
+            imitation.make_teacher(bad, "cpu")
+    with pytest.raises(ConfigError, match=r"algo\.teacher_options.*checkpoint"):
+        DaggerConfig(teacher="checkpoint", teacher_path="x", teacher_options={"horizon": 2})
+
+
 def test_a_learned_teacher_names_its_keys():
     with pytest.raises(ConfigError, match=r"algo\.teacher_path"):
         DaggerConfig(teacher="checkpoint")  # no path
