@@ -14,5 +14,7 @@ defaults:
 env:
   sensor: range
   num_actions: 6
+train:
+  eval_seed: 1  # its held-out curve on the validation maps (dart.yaml's, the beyond table's: 0)
 algo:
   teacher_options: {lane_spacing: 5, skip_nats: 2.0}
