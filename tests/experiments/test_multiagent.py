@@ -203,3 +203,20 @@ def test_the_committed_page_holds_the_round_two_rows_its_tables_select_now():
 
     record = read_json(REPO / "results" / "multiagent.json")
     assert record["rows"]["ppo_round_two"] == round_two_cells(record["meta"]["agents"])
+
+
+def test_the_committed_page_is_its_record_with_each_planner_re_make_named():
+    """results/multiagent.md is the record rendered; a planner re-made since the kept record
+    (--remake) is named with where and when, beside any earlier re-make."""
+    from rl_mapping.experiments.multiagent import remade_planners, table_markdown
+    from rl_mapping.runinfo import REPO, read_json
+
+    record = read_json(REPO / "results" / "multiagent.json")
+    page = table_markdown(record)
+    assert page == (REPO / "results" / "multiagent.md").read_text()
+    assert "re-made at their tuned options since: Sweep, carrying on past" in page
+    earlier = record["meta"]["remade_planners"]
+    assert remade_planners(record, [], "cpu") == earlier  # nothing re-made: the record's list
+    again = remade_planners(record, ["frontier"], "cpu")
+    assert again[:-1] == earlier and again[-1]["rows"] == ["frontier"] and "git" in again[-1]
+    assert remade_planners(None, [], "cpu") == []
