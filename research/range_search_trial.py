@@ -64,9 +64,8 @@ def trial(
 ) -> dict:
     """Every planner of PLANNERS and every (agent, β) on `maps` maps of eval seed `seed`."""
     configs = planners_for("range", PLANNERS)
-    planners = {}
+    planners, env = {}, setting_env("range")  # the planners read the belief only
     for key, policy in configs.items():
-        env = setting_env("range")  # the planners read the belief only
         got = evaluate(make_policy(policy.name, policy), env, maps, seed, progress=True, desc=key)
         planners[key] = {"options": asdict(policy), "mean": got["mean"], "returns": got["returns"]}
         print(f"{key}: {got['mean']:.2f}", flush=True)

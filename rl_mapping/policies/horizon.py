@@ -147,13 +147,13 @@ class Horizon:
         H = self.horizon
         if cfg.sensor == "local":
             r, K = cfg.sensor_radius, (2 * cfg.sensor_radius + 1) ** 2
-            side = 2 * (H + r) + 1
-            return batch * 4 * 3 ** (H - 1) * (20 * side * side + 12 * H * K)
+            side, Q = 2 * (H + r) + 1, len(move_sequences(H))
+            return batch * Q * (20 * side * side + 12 * H * K)
         K, L = fan_size(cfg)
-        side = 2 * (H + cfg.sensor_range) + 1
+        side, Q = 2 * (H + cfg.sensor_range) + 1, len(move_sequences(H, 6))
         states = (2 * H + 1) * (2 * H * H + 2 * H + 3) // 3  # |dr| + |dc| + |dh| ≤ H
         per_state = 9 * K * L + 13 * K + 4 * side * side
-        return batch * (6 * 5 ** (H - 1) * 20 * side * side + states * per_state)
+        return batch * (Q * 20 * side * side + states * per_state)
 
     def reset(self, env: MappingEnv) -> None:
         require_env(env, "horizon")
