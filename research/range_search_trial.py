@@ -3,9 +3,10 @@ the shipped range agents, models/ppo_range_v2/seed<s>, PPO from reward alone; `-
 dirs of your own, e.g. dart_range students) acting on its logits + β × the tuned receding-horizon
 search's score of each first action (`Searched`: the beyond table's hybrid; `--final`: β on a
 line from each weight at the first step to this at the last, as its timed search), paired map by
-map with the search alone and with the best sweep on the validation maps (eval.seed 1). The rule
-set before it ran: a hybrid has to beat the best planner there by more than its standard error
-before another seed is trained or a test map is read.
+map with the search alone, the best sweep and (round nine) the handover, the setting's best
+planner since, on the validation maps (eval.seed 1). The rule set before it ran: a hybrid has
+to beat the best planner there by more than its standard error before another seed is trained
+or a test map is read.
 
     python -m research.range_search_trial             # 100 maps, β 4, 8, 16
     python -m research.range_search_trial --agents outputs/train/…/<run> --weights 1 2 \\
@@ -31,7 +32,8 @@ from rl_mapping.run.planners import planners_for, setting_env
 from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
 SHIPPED = tuple(f"models/ppo_range_v2/seed{s}" for s in (0, 1, 2))  # PPO from reward alone
-PLANNERS = ("horizon", "sweep_carry_on")  # the fan's search, the setting's best sweep
+# the fan's search, the setting's best sweep, and (round nine) the sweep handing over to it
+PLANNERS = ("horizon", "sweep_carry_on", "handover")
 OUT = REPO / "results" / "settings" / "range" / "search_trial.json"
 
 
@@ -70,6 +72,7 @@ def trial(
         planners[key] = {"options": asdict(policy), "mean": got["mean"], "returns": got["returns"]}
         print(f"{key}: {got['mean']:.2f}", flush=True)
     search, sweep = planners["horizon"]["returns"], planners["sweep_carry_on"]["returns"]
+    handover = planners["handover"]["returns"]
     hybrids = []
     for agent in agents:
         for weight in weights:
@@ -82,12 +85,14 @@ def trial(
                 "mean": got["mean"],
                 "minus_search": paired(got["returns"], search),
                 "minus_sweep": paired(got["returns"], sweep),
+                "minus_handover": paired(got["returns"], handover),
             }
             hybrids.append(point)
             print(
                 f"{agent} β {weight}: {got['mean']:.2f} ("
                 f"{point['minus_search']['mean']:+.2f} ± {point['minus_search']['sem']:.2f} "
-                f"against the search, {point['minus_sweep']['mean']:+.2f} against the sweep)",
+                f"against the search, {point['minus_sweep']['mean']:+.2f} against the sweep, "
+                f"{point['minus_handover']['mean']:+.2f} against the handover)",
                 flush=True,
             )
     gap = paired(search, sweep)

@@ -7,7 +7,8 @@ tables now run it (`planners_for("paper")`: results/tuning/paper.json), and each
 table's own markdown; the learned rows and their marks (the issue's, conf/table/rl.yaml) are
 left as they were made. Of the figures only the beyond table's learning curves draw the planners'
 levels: they are re-drawn from the committed students' curves (`beyond_curves`); Table 1's
-curves draw myopic and random only, and both GIFs show learned agents.
+curves draw myopic and random only, and both GIFs show learned agents. A planner the tables
+did not have yet (in PLANNERS and their specs: round nine's handover) is added in its place.
 
     python -m research.remake_paper_planner sweep_carry_on "why"
 2026-12-24, written when round seven's `policy.skip_nats` was tuned for the paper's carry-on
@@ -28,7 +29,7 @@ from rl_mapping.experiments.tables import table_markdown as table1_markdown
 from rl_mapping.figures import plot_beyond_curves
 from rl_mapping.pages import publish, remade_records
 from rl_mapping.run.cache import baseline_run
-from rl_mapping.run.planners import planners_for
+from rl_mapping.run.planners import PLANNERS, planners_for
 from rl_mapping.run.verify import RETURNS_FILE
 from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
@@ -37,10 +38,15 @@ ROOT = REPO / "outputs" / "reproduce"  # the tables' evaluation cache
 
 
 def replaced(rows: list[dict], name: str, row: dict) -> list[dict]:
-    """`rows` with the row of approach `name` replaced by `row`, in its place."""
-    if not any(r["approach"] == name for r in rows):
-        raise SystemExit(f"no {name!r} row to re-make")
-    return [row if r["approach"] == name else r for r in rows]
+    """`rows` with the row of approach `name` replaced by `row`, in its place; a planner new to
+    the table goes before the first planner row that follows it in PLANNERS' order."""
+    if any(r["approach"] == name for r in rows):
+        return [row if r["approach"] == name else r for r in rows]
+    if name not in PLANNERS:
+        raise SystemExit(f"no {name!r} row to re-make, and it is not a planner of {list(PLANNERS)}")
+    later = list(PLANNERS)[list(PLANNERS).index(name) + 1 :]
+    at = next((i for i, r in enumerate(rows) if r["approach"] in later), len(rows))
+    return [*rows[:at], row, *rows[at:]]
 
 
 def noted(meta: dict, name: str, why: str) -> dict:

@@ -6,12 +6,14 @@ A run is a run dir, or `committed` for the seed's committed records and shipped 
 records then gain the test-map returns they lack, eval_test*.json; none is overwritten).
 
     python -m research.remake_setting SETTING WHY RUN_SEED0 RUN_SEED1 RUN_SEED2 [--out DIR]
-        [--jobs 2] [--planners]
+        [--jobs 2] [--planners | --planner KEY ...]
 
 `--jobs N` evaluates the rows' test maps N processes at a time (one thread each) before the
 rows are made from them (the team sweep's evaluations take 10-13 minutes each here).
 `--planners` re-makes the setting's planner rows too, each at its tuned point (after `make
-tune` chose a new one: round seven's range sweep, `policy.skip_nats`).
+tune` chose a new one: round seven's range sweep, `policy.skip_nats`); `--planner KEY`
+(repeatable) re-makes that row alone, the others kept (a planner new to the table: round
+nine's handover).
 
 2026-12-24, written to re-make the maze rows when ppo_maze_prior_k3's seeds 1 and 2 were
 trained again to time them (results/settings/README.md, round five), at 035cbed:
@@ -65,14 +67,29 @@ def evaluate_tests(head, runs: list[dict], app: TrainApp, jobs: int, maps: int =
             print(f"test maps: {result['mean']:.2f} over {result['episodes']}", flush=True)
 
 
-def remade_planners(head, app: TrainApp, maps: int = MAPS, root: Path | None = None) -> list:
+def remade_planners(
+    head,
+    app: TrainApp,
+    maps: int = MAPS,
+    root: Path | None = None,
+    only: tuple[str, ...] = (),
+    kept: tuple[dict, ...] = (),
+) -> list:
     """The setting's planner rows made anew by the table's own `planner_row` on `maps` test
     maps, each at the point its validation grid chose (results/tuning/<setting>.json), the
-    evaluations cached in `root` (default: where the table's and the tuning's are)."""
+    evaluations cached in `root` (default: where the table's and the tuning's are); with
+    `only`, those keys' rows alone, the others taken from `kept` (the committed rows; one
+    they lack is made too), all in the table's order."""
+    unknown = sorted(set(only) - set(head.planners))
+    if unknown:
+        raise SystemExit(f"--planner {unknown}: the table's planners are {list(head.planners)}")
     validation = min(maps, learned.table(NAME).get("planner_validation_maps", maps))
     seed, root = app.train.eval_seed, root or REPO / "outputs" / "reproduce"
+    committed = {r["approach"]: r for r in kept}
     return [
-        planner_row(head, key, policy, app.env, DEVICE, root, seed, maps, validation)
+        committed[key]
+        if only and key not in only and key in committed
+        else planner_row(head, key, policy, app.env, DEVICE, root, seed, maps, validation)
         for key, policy in head.planners.items()
     ]
 
@@ -84,11 +101,12 @@ def remake(
     OUT: Path = RESULTS,
     jobs: int = 1,
     planners_too: bool = False,
+    only: tuple[str, ...] = (),
 ) -> dict:
     """The table with `SETTING`'s headline rows re-made from the runs `given` (seeds 0, 1, 2),
     written to `OUT` (its pages and figures; new runs also shipped and their records kept);
     with `planners_too`, its planner rows too (`remade_planners`: a planner's tuned point
-    changed)."""
+    changed), or with `only` those planners' rows alone (a planner new to the table)."""
     head, *older = learned.studies(NAME)[SETTING]
     record = read_json(RESULTS / "table.json")
     kept = [r for r in record["rows"] if r["setting"] == SETTING]
@@ -110,8 +128,8 @@ def remake(
     new = [run for run, run_dir in zip(runs, given, strict=True) if run_dir != "committed"]
     assert [r["config"]["seed"] for r in runs] == [0, 1, 2]
     app = recipe(head.recipe, f"device={DEVICE}")
-    if planners_too:
-        planners = remade_planners(head, app)
+    if planners_too or only:
+        planners = remade_planners(head, app, only=only, kept=tuple(planners))
     for run in runs:  # each the recipe's own run (the key the table's cache would give it)
         want = recipe(head.recipe, f"seed={run['config']['seed']}")
         assert config_hash(run_key(validate(run["config"], TrainApp))) == config_hash(run_key(want))
@@ -138,7 +156,8 @@ def remake(
     entry = {
         "setting": SETTING,
         "rows": f"the {SETTING} setting's {head.recipe} rows"
-        + (" and its planners' rows" if planners_too else ""),
+        + (" and its planners' rows" if planners_too else "")
+        + (f" and its {', '.join(only)} rows" if only and not planners_too else ""),
         "why": why,
         **provenance(DEVICE),
     }
@@ -161,5 +180,9 @@ if __name__ == "__main__":
     parser.add_argument("--out", default=str(RESULTS))
     parser.add_argument("--jobs", type=int, default=1, help="test evaluations at a time")
     parser.add_argument("--planners", action="store_true", help="re-make the planner rows too")
+    parser.add_argument(
+        "--planner", action="append", default=[], help="re-make this planner's row alone"
+    )
     args = parser.parse_args()
-    remake(args.setting, args.why, args.runs, Path(args.out), args.jobs, args.planners)
+    only = tuple(args.planner)
+    remake(args.setting, args.why, args.runs, Path(args.out), args.jobs, args.planners, only)

@@ -18,11 +18,15 @@ PULLS = ("nearest", "richest")
 # The options of the `policy` group each policy reads (rl_mapping.policies.registry builds it
 # from them); one set away from its default on a policy that does not read it is refused.
 SEARCH_OPTIONS = ("horizon", "distance_cost", "pull", "truncate")
+SWEEP_OPTIONS = ("carry_on", "lane_spacing", "skip_nats")
+HANDOVER_OPTIONS = (*SWEEP_OPTIONS, *SEARCH_OPTIONS)  # the sweep's, then the search's
+LANE_POINTERS = ("sweep", "oracle_sweep", "handover")  # the sweeps that keep a lane pointer
 POLICY_OPTIONS: dict[str, tuple[str, ...]] = {
     "frontier": ("utility", "distance_cost", "claim_radius"),
-    "sweep": ("carry_on", "lane_spacing", "skip_nats"),
-    "oracle_sweep": ("carry_on", "lane_spacing", "skip_nats"),
+    "sweep": SWEEP_OPTIONS,
+    "oracle_sweep": SWEEP_OPTIONS,
     "horizon": SEARCH_OPTIONS,
+    "handover": HANDOVER_OPTIONS,
     "checkpoint": ("path", "greedy", "temperature", "search_weight", "search_weight_final"),
     "python": ("target",),
 }
@@ -102,19 +106,19 @@ class PolicyConfig:
         check(0 <= claim <= 64, "policy.claim_radius", claim, "an integer in [0, 64]")
         spacing = self.lane_spacing
         check(
-            spacing is None or (1 <= spacing <= 64 and self.name in ("sweep", "oracle_sweep")),
+            spacing is None or (1 <= spacing <= 64 and self.name in LANE_POINTERS),
             "policy.lane_spacing",
             spacing,
-            "null, or an integer in [1, 64] with policy=sweep or oracle_sweep",
+            f"null, or an integer in [1, 64] with policy={' or '.join(LANE_POINTERS)}",
         )
         skip, why = self.skip_nats, "a finite number >= 0"
         check(0 <= skip < math.inf, "policy.skip_nats", skip, why)
         check(0 <= self.mistakes <= 1, "policy.mistakes", self.mistakes, "a number in [0, 1]")
         check(
-            not self.carry_on or self.name in ("sweep", "oracle_sweep"),
+            not self.carry_on or self.name in LANE_POINTERS,
             "policy.carry_on",
             self.carry_on,
-            "false except with policy=sweep or oracle_sweep (replanning sweeps keep no pointer)",
+            f"false except with policy={' or '.join(LANE_POINTERS)} (a lane pointer's option)",
         )
         check(
             self.mistakes == 0 or self.name != "checkpoint",

@@ -18,6 +18,7 @@ POLICY_NAMES = (  # policies.POLICIES
     "frontier",
     "sweep",
     "horizon",
+    "handover",
     "oracle_sweep",
     "sweep_replan",
     "oracle_sweep_replan",
@@ -26,7 +27,7 @@ POLICY_NAMES = (  # policies.POLICIES
 
 # What hand-made policies need of the env (the others run with any sensor and drones); a
 # sweep splits its lanes between drones for the local sensor only (sweeps.team_lanes).
-ONE_DRONE = ("horizon", "sweep_replan", "oracle_sweep_replan")
+ONE_DRONE = ("horizon", "handover", "sweep_replan", "oracle_sweep_replan")
 LOCAL_SENSOR = ("infogain", "sweep_replan", "oracle_sweep_replan")
 
 

@@ -79,8 +79,8 @@ rows:
     recipe: dagger_ppo
     records: ppo
 # The planner rows (keys of run.planners.PLANNERS), at their defaults: the paper's tuning.
-planners: [oracle_sweep, sweep_carry_on, sweep, horizon4, horizon, frontier, frontier_classic,
-  myopic, random]
+planners: [oracle_sweep, sweep_carry_on, sweep, horizon4, horizon, handover, frontier,
+  frontier_classic, myopic, random]
 # The page's prose (str.format; rl_mapping.experiments.beyond fills it in from the table).
 # `header` opens table.md: the meta's keys, `git` its first 12 characters, `train_minutes`
 # the first row's training and `trained` whether it was trained here.

@@ -16,5 +16,6 @@ labels:
   sweep_carry_on: "Sweep, carrying on past the lane cells a detour skipped (ours)"
   horizon4: "Receding horizon H=4, richest-window pull, truncated at the end (ours)"
   horizon: "Receding horizon H=3 (ours)"
+  handover: "Sweep's first pass of lanes, then the receding-horizon search (ours)"
   oracle_sweep: "Oracle sweep (knows the true map)"
   random: "Random"

@@ -27,5 +27,5 @@ printed:
   random: [92.19, 23.84]
 # Table 1's planner rows, in its order (keys of rl_mapping.run.planners.PLANNERS), each at the
 # options the paper env's validation grid chose (conf/table/tuning.yaml).
-planners: [oracle_sweep, sweep_carry_on, sweep, horizon4, horizon, frontier, frontier_classic,
-  myopic, infogain, random]
+planners: [oracle_sweep, sweep_carry_on, sweep, horizon4, horizon, handover, frontier,
+  frontier_classic, myopic, infogain, random]

@@ -18,6 +18,10 @@ settings:
       sweep_carry_on:  # the setting's best planner: lane cells with little left in view skipped
         base: {name: sweep, carry_on: true}
         grid: {skip_nats: [0.0, 0.5, 1.0, 2.0, 3.0]}
+      handover:  # the sweep's lanes (its tuned skip), then the H=4 search as horizon4 runs it
+        base: {name: handover, carry_on: true, skip_nats: 2.0, horizon: 4, pull: richest,
+          truncate: true}
+        grid: {distance_cost: [0.1, 0.2, 0.3, 0.5]}  # 0.3 was the edge
   maze:  # Prim's mazes; planners read the maze family's lattice prior (maps.cell_prior)
     env: {map: prims}
     planners:
@@ -30,6 +34,9 @@ settings:
       horizon:
         base: {name: horizon}
         grid: {distance_cost: [0.05, 0.1, 0.3]}
+      handover:  # the sweep's lanes, then the search with the richest pull
+        base: {name: handover, carry_on: true, pull: richest}
+        grid: {lane_spacing: [3, 4], distance_cost: [0.1, 0.3, 0.6, 1.0]}  # 0.3 was the edge
   range:  # the fan sensor (5 cells, 90°, occluded, turning by 30°)
     env: {sensor: range, num_actions: 6}
     planners:
@@ -45,6 +52,9 @@ settings:
       horizon:  # the fan's search: 6 actions, the fan read where its line of sight is free
         base: {name: horizon}
         grid: {pull: [nearest, richest], distance_cost: [0.05, 0.1, 0.2, 0.3]}
+      handover:  # the sweep's first pass of lanes (its tuned skip), then the fan's search
+        base: {name: handover, carry_on: true, skip_nats: 2.0, pull: richest}
+        grid: {lane_spacing: [4, 5, 6], distance_cost: [0.05, 0.1, 0.2]}
     # planner rows this setting's tables do not run, each with why (the row says it)
     not_run:
       horizon4: "H = 4 with the fan's 6 actions scores 750 sequences a step, ~2.8 s a map on

@@ -26,3 +26,6 @@ def test_a_trial_keeps_each_hybrids_gap_to_the_search_and_the_sweep():
     assert point["mean"] - planners["sweep_carry_on"]["mean"] == pytest.approx(
         point["minus_sweep"]["mean"]
     )
+    assert point["mean"] - planners["handover"]["mean"] == pytest.approx(
+        point["minus_handover"]["mean"]
+    )

@@ -1,5 +1,5 @@
-"""research/remake_paper_planner.py: a row replaced in its place, a missing one refused, and
-the re-make named beside any earlier one."""
+"""research/remake_paper_planner.py: a row replaced in its place, a new planner added in its
+place, an unknown one refused, and the re-make named beside any earlier one."""
 
 import shutil
 
@@ -8,12 +8,17 @@ import pytest
 from research.remake_paper_planner import noted, replaced
 
 
-def test_a_row_is_replaced_in_its_place_and_a_missing_one_refused():
+def test_a_row_is_replaced_in_its_place_a_new_planner_added_and_a_stranger_refused():
     rows = [{"approach": "a", "mean": 1}, {"approach": "b", "mean": 2}]
     assert replaced(rows, "a", {"approach": "a", "mean": 3})[0]["mean"] == 3
     assert [r["approach"] for r in replaced(rows, "b", {"approach": "b"})] == ["a", "b"]
     with pytest.raises(SystemExit, match="'c'"):
         replaced(rows, "c", {"approach": "c"})
+    # a planner new to the table: before the first row of a planner after it in PLANNERS
+    table = [{"approach": k} for k in ("cnn", "sweep", "horizon", "frontier", "random")]
+    got = replaced(table, "handover", {"approach": "handover"})
+    order = ["cnn", "sweep", "horizon", "handover", "frontier", "random"]
+    assert [r["approach"] for r in got] == order
 
 
 def test_a_re_make_is_named_beside_the_earlier_ones():

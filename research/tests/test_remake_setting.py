@@ -61,3 +61,20 @@ def test_the_planners_re_made_are_the_tables_rows_in_its_order(tmp_path):
     assert [r["approach"] for r in rows] == [r["approach"] for r in table]
     assert [("cannot_run" in r) for r in rows] == [("cannot_run" in r) for r in table]
     assert all(r["maps"] == 2 and r["validation_maps"] == 2 for r in rows if "mean" in r)
+
+
+def test_one_planner_re_made_alone_keeps_the_others_rows(tmp_path):
+    head, *_ = learned.studies("settings")["range"]
+    committed = json.loads((RESULTS / "table.json").read_text())["rows"]
+    table = [r for r in committed if r["setting"] == "range" and r["signal"] == "hand-made"]
+    kept = tuple(r for r in table if r["approach"] != "random")
+    app = recipe(head.recipe)
+    rows = remade_planners(head, app, maps=2, root=tmp_path, only=("random",), kept=kept)
+    assert [r["approach"] for r in rows] == list(head.planners)  # the table's order
+    for row in rows:
+        if row["approach"] == "random":
+            assert row["maps"] == 2 and "mean" in row  # made anew on 2 maps
+        else:
+            assert row is next(r for r in kept if r["approach"] == row["approach"])
+    with pytest.raises(SystemExit, match="nobody"):
+        remade_planners(head, app, maps=2, root=tmp_path, only=("nobody",), kept=kept)

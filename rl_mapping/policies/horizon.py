@@ -317,12 +317,24 @@ class Horizon:
         best = best.scatter_reduce(1, first, scores, "amax")
         return (best - best.max(1, keepdim=True).values).clamp(min=SCORE_FLOOR).float()
 
-    def __call__(self, env: MappingEnv) -> torch.Tensor:
-        self.bumps.update(env)
+    def use_memory(self, bumps: Bumps) -> None:
+        """Plan with `bumps`, another planner's failed-move memory that it keeps up to date
+        (policies.handover: the sweep's, while the search waits for its turn)."""
+        self.bumps = bumps
+        for end in self.ends.values():
+            end.bumps = bumps
+
+    def plan(self, env: MappingEnv) -> torch.Tensor:
+        """The first action of each drone's best sequence `[B]` (never into a trap), from the
+        memory as it stands: `__call__` updates it first and notes the move after."""
         planner = self.active(env)
         best = first_best(planner.scores(env))
         actions = planner.sequences[best, 0]
         ok = passable(env.belief_logodds, self.logit, self.bumps.blocked)
-        actions = unless_trapped(env, actions, ok, self.bumps.blocked)
+        return unless_trapped(env, actions, ok, self.bumps.blocked)
+
+    def __call__(self, env: MappingEnv) -> torch.Tensor:
+        self.bumps.update(env)
+        actions = self.plan(env)
         self.bumps.record(env, actions)
         return actions

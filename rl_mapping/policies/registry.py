@@ -12,8 +12,10 @@ from typing import Any
 
 import torch
 
+from rl_mapping.eval_config import HANDOVER_OPTIONS
 from rl_mapping.names import POLICY_NAMES, check_registry
 from rl_mapping.policies import baselines
+from rl_mapping.policies.handover import Handover
 from rl_mapping.policies.horizon import Horizon
 from rl_mapping.policies.planners import Frontier
 from rl_mapping.policies.sweeps import Sweep
@@ -26,6 +28,7 @@ POLICIES: dict[str, Callable[[Any], baselines.Policy]] = {
     "frontier": lambda cfg: Frontier(**options(cfg, "utility", "distance_cost", "claim_radius")),
     "sweep": lambda cfg: Sweep(**options(cfg, "carry_on", "lane_spacing", "skip_nats")),
     "horizon": lambda cfg: Horizon(**options(cfg, "horizon", "distance_cost", "pull", "truncate")),
+    "handover": lambda cfg: Handover(**options(cfg, *HANDOVER_OPTIONS)),
     "oracle_sweep": lambda cfg: Sweep(
         oracle=True, **options(cfg, "carry_on", "lane_spacing", "skip_nats")
     ),

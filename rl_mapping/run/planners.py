@@ -26,6 +26,7 @@ PLANNERS = {
     "sweep": PolicyConfig(name="sweep"),
     "horizon4": PolicyConfig(name="horizon", horizon=4, pull="richest", truncate=True),
     "horizon": PolicyConfig(name="horizon"),
+    "handover": PolicyConfig(name="handover", carry_on=True, pull="richest"),
     "frontier": PolicyConfig(name="frontier"),
     "frontier_classic": PolicyConfig(name="frontier_classic"),
     "myopic": PolicyConfig(name="myopic"),
