@@ -54,8 +54,6 @@ class Handover:
         self.search.reset(env)
         self.search.use_memory(self.bumps)
         self.searching = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
-        self.in_first_pass = ~self.searching
-        self.in_lanes = self.in_first_pass
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         actions = self.sweep(env)  # updates the memory, and notes its own move
@@ -65,6 +63,11 @@ class Handover:
         if bool(self.searching.any()):
             actions = torch.where(self.searching, self.search.plan(env), actions)
             self.bumps.record(env, actions)
-        self.in_first_pass = ~self.searching
-        self.in_lanes = self.in_first_pass
         return actions
+
+    @property
+    def in_first_pass(self) -> torch.Tensor:
+        """`[B]` bool: the episodes the sweep still flies (a planner prior's phase)."""
+        return ~self.searching
+
+    in_lanes = in_first_pass  # algo.prior_held_on=lanes reads the same phase

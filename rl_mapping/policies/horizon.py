@@ -183,7 +183,7 @@ class Horizon:
         self.ends = {h: type(self)(h, 0.0) for h in range(1, H)} if self.truncate else {}
         for end in self.ends.values():
             end.reset(env)
-            end.bumps = self.bumps
+        self.use_memory(self.bumps)
 
     def reset_fan(self, sensor, side: int) -> None:
         """A turning sensor's tables. The fan by heading as patch offsets (`fan` `[12, K]`, its
