@@ -40,7 +40,7 @@ test: install      # the edit-test loop: everything but the tests marked slow (~
 test-all: install  # the full suite, as CI runs it (~7 min; the 15 slowest tests named at the end)
 	$(CACHED) OMP_NUM_THREADS=1 $(PY) -m pytest -n auto --durations=15  # 10.6 min on one process
 
-research-test: install  # the trials' own tests (research/README.md), outside make test and CI
+research-test: install  # the trials' own tests (research/README.md; ~2 min): in CI, not in make test
 	$(CACHED) OMP_NUM_THREADS=1 $(PY) -m pytest research/tests -n auto
 
 lint: install
