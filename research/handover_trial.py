@@ -1,7 +1,8 @@
 """Why the range table's handover planner (round nine): the carry-on sweep and the fan's search
 as the range table runs them, each map's better of the two, and the sweep handing over to the
-search at the end of its first pass of lanes (`policy=handover`) or only at the end of all its
-lanes (`in_lanes`), on the same validation maps (eval.seed 1), paired map by map with the sweep.
+search at the end of its first pass of lanes (`policy=handover`, at its H = 3 point: round
+ten's H = 4 came after) or only at the end of all its lanes (`in_lanes`), on the same
+validation maps (eval.seed 1), paired map by map with the sweep.
 
     python -m research.handover_trial     # 200 maps: results/settings/range/handover_trial.json
 2026-12-24, written when the search and the sweep tied on the range maps (round eight) and
@@ -14,12 +15,13 @@ import argparse
 from dataclasses import asdict
 
 from research.skip_trial import paired
-from rl_mapping.eval_config import HANDOVER_OPTIONS
+from rl_mapping.eval_config import HANDOVER_OPTIONS, PolicyConfig
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.policies.handover import Handover
 from rl_mapping.policies.registry import make_policy, options
-from rl_mapping.run.planners import planners_for, setting_env
-from rl_mapping.runinfo import REPO, provenance, write_json
+from rl_mapping.run.planners import RECORDS, planners_for, setting_env
+from rl_mapping.run.tuning import best_point
+from rl_mapping.runinfo import REPO, provenance, read_json, write_json
 
 OUT = REPO / "results" / "settings" / "range" / "handover_trial.json"
 
@@ -31,10 +33,20 @@ class AfterLanes(Handover):
     phase = "in_lanes"
 
 
+def h3_handover() -> PolicyConfig:
+    """The handover at the best point of its H = 3 grid (results/tuning/range.json): round
+    nine's choice, which this trial and research/handover_switch.py study (round ten's H = 4
+    points, tuned since, are not in it)."""
+    record = read_json(RECORDS / "range.json")["planners"]["handover"]
+    best = best_point([p for p in record["points"] if "horizon" not in p["options"]])
+    return PolicyConfig(**{**record["base"], **best["options"]})
+
+
 def trial(maps: int, seed: int = 1) -> dict:
-    """The sweep, the search and the handover at their tuned points (results/tuning/range.json),
-    and the handover after all the lanes at the handover's, on `maps` maps of eval seed `seed`."""
-    tuned = planners_for("range", ("sweep_carry_on", "horizon", "handover"))
+    """The sweep and the search at their tuned points (results/tuning/range.json), the handover
+    at its H = 3 one (`h3_handover`), and the handover after all the lanes at that point, on
+    `maps` maps of eval seed `seed`."""
+    tuned = {**planners_for("range", ("sweep_carry_on", "horizon")), "handover": h3_handover()}
     policies = {key: make_policy(cfg.name, cfg) for key, cfg in tuned.items()}
     policies["handover_after_lanes"] = AfterLanes(**options(tuned["handover"], *HANDOVER_OPTIONS))
     env, returns, means = setting_env("range"), {}, {}

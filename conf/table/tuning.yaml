@@ -54,7 +54,10 @@ settings:
         grid: {pull: [nearest, richest], distance_cost: [0.05, 0.1, 0.2, 0.3]}
       handover:  # the sweep's first pass of lanes (its tuned skip), then the fan's search
         base: {name: handover, carry_on: true, skip_nats: 2.0, pull: richest}
-        grid: {lane_spacing: [4, 5, 6], distance_cost: [0.05, 0.1, 0.2]}
+        # then the H = 4 search (4.6× the cost a map: research/handover_switch.py) at the
+        # lanes the H = 3 grid chose (its cost 0.2 was the edge; 0.3 added before choosing)
+        grid: [{lane_spacing: [4, 5, 6], distance_cost: [0.05, 0.1, 0.2]},
+          {lane_spacing: [5], horizon: [4], truncate: [true], distance_cost: [0.1, 0.2, 0.3]}]
     # planner rows this setting's tables do not run, each with why (the row says it)
     not_run:
       horizon4: "H = 4 with the fan's 6 actions scores 750 sequences a step, ~2.8 s a map on

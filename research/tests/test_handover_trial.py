@@ -3,7 +3,9 @@ better of sweep and search is never below either, and the late handover waits fo
 
 import pytest
 
-from research.handover_trial import AfterLanes, trial
+from research.handover_trial import AfterLanes, h3_handover, trial
+from rl_mapping.run.planners import RECORDS
+from rl_mapping.runinfo import read_json
 
 
 def test_a_trials_gaps_are_its_means_differences():
@@ -24,3 +26,16 @@ def test_a_trials_gaps_are_its_means_differences():
 
 def test_the_late_handover_reads_the_sweeps_lanes_phase():
     assert AfterLanes.phase == "in_lanes"
+
+
+def test_the_trials_handover_is_the_best_point_of_its_h3_grid():
+    """Round ten's H = 4 points (tuned after the trial) are not the trial's handover."""
+    handover = h3_handover()
+    points = read_json(RECORDS / "range.json")["planners"]["handover"]["points"]
+    h3 = [p for p in points if "horizon" not in p["options"]]
+    assert handover.horizon == 3 and not handover.truncate
+    best = max(h3, key=lambda p: p["mean"])["options"]
+    assert (handover.lane_spacing, handover.distance_cost) == (
+        best["lane_spacing"],
+        best["distance_cost"],
+    )

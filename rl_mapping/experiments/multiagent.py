@@ -23,6 +23,7 @@ from rl_mapping.figures import plot_team_entropy
 from rl_mapping.hardware import resolve_device
 from rl_mapping.learners.acting import agent_policy
 from rl_mapping.learners.loading import load_agent
+from rl_mapping.names import policy_env_problem
 from rl_mapping.pages import Column, markdown_table, publish, table_meta
 from rl_mapping.policies.evaluation import evaluate
 from rl_mapping.run.cache import app_run, baseline_run
@@ -193,6 +194,10 @@ def run_counts(args, names: list[str], kept: dict | None, device: str, root: Pat
         env = replace(base, num_agents=d)
         planners = planners_at(d, args.sensor)
         for name in names:
+            if name != "mlp" and policy_env_problem(planners[name].name, d, env.sensor):
+                rows[name].append(None)  # a planner for one drone: its cell says "–"
+                curves[name].append(None)
+                continue
             keep_planner = args.keep_planners and name not in args.remake
             if kept is not None and (name == "mlp" or keep_planner):  # as recorded
                 i = kept["meta"]["agents"].index(d)
@@ -317,7 +322,11 @@ def main() -> None:
             else None,
             "remade_planners": remade_planners(kept, args.remake, device),
             "planner_options": {
-                str(d): {n: asdict(p) for n, p in planners_at(d, args.sensor).items() if n in names}
+                str(d): {
+                    n: asdict(p)
+                    for n, p in planners_at(d, args.sensor).items()
+                    if n in names and not policy_env_problem(p.name, d, base.sensor)
+                }
                 for d in args.agents
             },
             "sensor": args.sensor,

@@ -22,9 +22,13 @@ from rl_mapping.run.planners import RECORDS, setting_env, spec
 from rl_mapping.runinfo import provenance, read_json, write_json
 
 
-def grid_points(grid: dict[str, list]) -> list[dict[str, Any]]:
+def grid_points(grid: dict[str, list] | list[dict[str, list]]) -> list[dict[str, Any]]:
     """Every combination of a grid's options, in the spec's order (the last key fastest):
-    {"a": [1, 2], "b": [3]} → [{"a": 1, "b": 3}, {"a": 2, "b": 3}]."""
+    {"a": [1, 2], "b": [3]} → [{"a": 1, "b": 3}, {"a": 2, "b": 3}]; a list of grids joins
+    their points in order (a costly option tried only around a point the first grid found):
+    [{"a": [1]}, {"a": [2], "b": [3]}] → [{"a": 1}, {"a": 2, "b": 3}]."""
+    if isinstance(grid, list):
+        return [point for part in grid for point in grid_points(part)]
     keys = list(grid)
     return [dict(zip(keys, values, strict=True)) for values in itertools.product(*grid.values())]
 

@@ -220,3 +220,15 @@ def test_the_committed_page_is_its_record_with_each_planner_re_make_named():
     again = remade_planners(record, ["frontier"], "cpu")
     assert again[:-1] == earlier and again[-1]["rows"] == ["frontier"] and "git" in again[-1]
     assert remade_planners(None, [], "cpu") == []
+
+
+def test_a_planner_for_one_drone_has_no_cell_where_there_are_more(tmp_path):
+    """The handover plans for one drone: with D = 2 its cell is None ("–"), not a run."""
+    from argparse import Namespace
+
+    from rl_mapping.experiments.multiagent import SENSOR_ENVS, run_counts
+
+    args = Namespace(agents=[2], sensor="local", keep_planners=False, remake=[], maps=1)
+    rows, curves, _, _ = run_counts(args, ["handover"], None, "cpu", tmp_path, SENSOR_ENVS["local"])
+    assert rows == {"handover": [None]} and curves == {"handover": [None]}
+    assert not any(tmp_path.iterdir())  # nothing ran

@@ -11,6 +11,11 @@ def test_grid_points_in_spec_order():
     assert len(tuning.grid_points({"x": [1, 2, 3], "y": [0, 1]})) == 6
 
 
+def test_a_list_of_grids_joins_their_points_in_order():
+    grids = [{"a": [1, 2]}, {"a": [3], "b": [4, 5]}]
+    assert tuning.grid_points(grids) == [{"a": 1}, {"a": 2}, {"a": 3, "b": 4}, {"a": 3, "b": 5}]
+
+
 def test_the_best_validation_mean_is_chosen_ties_to_the_first():
     points = [{"options": {"c": 1}, "mean": 3.0}, {"options": {"c": 2}, "mean": 5.0},
               {"options": {"c": 3}, "mean": 5.0}]  # fmt: skip
