@@ -78,7 +78,11 @@ def setting_pairs(setting: str, table: dict, root: Path) -> dict:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--settings", nargs="+", default=["maze", "range", "drones2"])
-    parser.add_argument("--root", default="outputs/reproduce/settings")
+    parser.add_argument(
+        "--root",
+        default="outputs/reproduce",
+        help="the evaluation cache the table and the tuning share",
+    )
     args = parser.parse_args(argv)
     table = read_json(RESULTS / "table.json")
     out = RESULTS / "paired_test.json"
