@@ -47,15 +47,9 @@ class Switched(Handover):
         super().__init__(**kwargs)
         self.not_before, self.by_step = not_before, by_step
 
-    def __call__(self, env):
-        actions = self.sweep(env)
+    def hands_over(self, env) -> torch.Tensor:
         t = env.state.t
-        over = ~self.sweep.in_first_pass & (t >= self.not_before)
-        self.searching = self.searching | over | (t >= self.by_step)
-        if bool(self.searching.any()):
-            actions = torch.where(self.searching, self.search.plan(env), actions)
-            self.bumps.record(env, actions)
-        return actions
+        return (super().hands_over(env) & (t >= self.not_before)) | (t >= self.by_step)
 
 
 def trial(maps: int, seed: int = 1, deeper: bool = True) -> dict:

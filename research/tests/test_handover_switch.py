@@ -1,4 +1,4 @@
-"""research/handover_switch.py: the handover's own rule is the plain handover map for map, a
+"""research/handover_switch.py: the handover's own rule scores what the plain handover does, a
 switch by step 0 searches from the first step, and each gap is its means' difference."""
 
 import pytest

@@ -57,13 +57,18 @@ class Handover:
 
     def __call__(self, env: MappingEnv) -> torch.Tensor:
         actions = self.sweep(env)  # updates the memory, and notes its own move
-        self.searching = self.searching | ~getattr(self.sweep, self.phase)
+        self.searching = self.searching | self.hands_over(env)
         # a host sync, in a planner (the env's step has none): skips the search while no
         # episode of the batch needs it
         if bool(self.searching.any()):
             actions = torch.where(self.searching, self.search.plan(env), actions)
             self.bumps.record(env, actions)
         return actions
+
+    def hands_over(self, env: MappingEnv) -> torch.Tensor:
+        """`[B]` bool: the episodes whose sweep has left its phase this step (a trial may hand
+        over at other times: research/handover_switch.py)."""
+        return ~getattr(self.sweep, self.phase)
 
     @property
     def in_first_pass(self) -> torch.Tensor:
