@@ -80,6 +80,9 @@ settings:
       sweep_carry_on:
         base: {name: sweep, carry_on: true}
         grid: {lane_spacing: [2, 3, 4]}
+      sweep:  # drones2's best planner: its lanes tuned here too
+        base: {name: sweep}
+        grid: {lane_spacing: [2, 3, 4]}
       frontier:
         base: {name: frontier}
         grid: {claim_radius: [0, 2, 4], distance_cost: [0.005, 0.01, 0.02, 0.05, 0.1, 0.2]}  # 0.02 was the edge

@@ -15,7 +15,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from rl_mapping.config import EnvConfig
+from rl_mapping.config import ConfigError, EnvConfig
 from rl_mapping.eval_config import PolicyConfig
 from rl_mapping.pages import Column, markdown_table
 from rl_mapping.run.planners import RECORDS, setting_env, spec
@@ -38,15 +38,42 @@ def best_point(points: list[dict[str, Any]]) -> dict[str, Any]:
     return max(points, key=lambda p: (p["mean"], -points.index(p)))
 
 
-def tune_setting(setting: str, device: str, root: Path, maps: int | None = None) -> dict:
+def tune_setting(
+    setting: str,
+    device: str,
+    root: Path,
+    maps: int | None = None,
+    only: tuple[str, ...] = (),
+    records: Path = RECORDS,
+) -> dict:
     """Run every grid point of `setting`'s planners on its validation maps (cached under
-    `root`, shared with the tables) → the record written to results/tuning/<setting>.json."""
+    `root`, shared with the tables) → the record written to results/tuning/<setting>.json.
+    With `only`, those planners' grids alone (a planner new to the spec); the others are
+    kept from the committed record, each marked with the git and date it was made."""
     from rl_mapping.run.cache import baseline_run
 
     the = spec()["settings"][setting]
     env, seed, maps = setting_env(setting), spec()["validation_seed"], maps or spec()["maps"]
+    if unknown := sorted(set(only) - set(the["planners"])):
+        raise ConfigError(f"--planner {unknown}: {setting}'s planners are {list(the['planners'])}")
+    earlier = read_json(records / f"{setting}.json") if only else {}
+    if only and earlier.get("maps") != maps:
+        raise ConfigError(
+            f"--planner keeps the rest of {setting}.json: it needs {earlier['maps']} maps"
+        )
+    kept = {k: earlier["planners"].get(k) for k in the["planners"] if only and k not in only}
+    for key, entry in kept.items():  # refused before anything runs
+        grid = grid_points(the["planners"][key]["grid"])
+        if entry is None or [p["options"] for p in entry["points"]] != grid:
+            raise ConfigError(
+                f"{setting}.json has not {key!r}'s grid to keep: name it in --planner"
+            )
     planners = {}
     for key, planner in the["planners"].items():
+        if key in kept:
+            made = {k: earlier[k] for k in ("git", "date")}
+            planners[key] = {"made": kept[key].get("made", made), **kept[key]}
+            continue
         points = []
         for options in grid_points(planner["grid"]):
             policy = PolicyConfig(**{**planner["base"], **options})
@@ -98,9 +125,11 @@ def markdown(records: Path = RECORDS) -> str:
         ]
         for key, planner in record["planners"].items():
             base = ", ".join(f"{k}={v}" for k, v in planner["base"].items())
+            made = planner.get("made")  # kept from an earlier run (--planner tuned others)
+            when = f"; made at git {made['git'][:12]}, {made['date']}" if made else ""
             lines += [
                 "",
-                f"**{key}** ({base})",
+                f"**{key}** ({base}{when})",
                 "",
                 *markdown_table(GRID_COLUMNS, planner["points"], planner),
             ]
@@ -127,13 +156,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--root", default="outputs/reproduce", help="the evaluation cache")
     parser.add_argument("--maps", type=int, default=None)
     parser.add_argument("--render", action="store_true", help="only rewrite README.md")
+    parser.add_argument(
+        "--planner", action="append", default=[], help="tune this one alone, keep the others"
+    )
     args = parser.parse_args(argv)
     if not args.render:
         for setting in args.setting or list(spec()["settings"]):
             setting_env(setting)  # refuse an unknown name before any work
             write_json(
                 RECORDS / f"{setting}.json",
-                tune_setting(setting, "cpu", Path(args.root), args.maps),
+                tune_setting(setting, "cpu", Path(args.root), args.maps, tuple(args.planner)),
             )
     (RECORDS / "README.md").write_text(markdown())
 
