@@ -11,6 +11,7 @@ from research.remake_setting import (
     RESULTS,
     committed_run,
     evaluate_tests,
+    placed,
     remade_planners,
     remake,
 )
@@ -63,6 +64,10 @@ def test_the_planners_re_made_are_the_tables_rows_in_its_order(tmp_path):
     assert all(r["maps"] == 2 and r["validation_maps"] == 2 for r in rows if "mean" in r)
 
 
+def kept_row(kept, key):
+    return next(r for r in kept if r["approach"] == key)
+
+
 def test_one_planner_re_made_alone_keeps_the_others_rows(tmp_path):
     head, *_ = learned.studies("settings")["range"]
     committed = json.loads((RESULTS / "table.json").read_text())["rows"]
@@ -76,5 +81,34 @@ def test_one_planner_re_made_alone_keeps_the_others_rows(tmp_path):
             assert row["maps"] == 2 and "mean" in row  # made anew on 2 maps
         else:
             assert row is next(r for r in kept if r["approach"] == row["approach"])
+    two_at_a_time = remade_planners(
+        head, app, maps=2, root=tmp_path / "pool", only=("random", "myopic"), kept=kept, jobs=2
+    )
+    assert [r["approach"] for r in two_at_a_time] == list(head.planners)
+    pooled = {r["approach"]: r for r in two_at_a_time}
+    assert pooled["random"]["mean"] == next(r for r in rows if r["approach"] == "random")["mean"]
+    assert pooled["myopic"]["maps"] == 2 and pooled["frontier"] is kept_row(kept, "frontier")
     with pytest.raises(SystemExit, match="nobody"):
         remade_planners(head, app, maps=2, root=tmp_path, only=("nobody",), kept=kept)
+
+
+def test_a_settings_rows_take_its_place_or_their_place_in_the_spec_order():
+    def rows(*settings):
+        return [{"setting": s, "i": i} for i, s in enumerate(settings)]
+
+    order = ["maze", "range", "drones2", "drones4"]
+    table = rows("maze", "maze", "range", "drones2")
+    made = [{"setting": "range", "i": "new"}]
+    got = placed(table, "range", made, order)  # its own place
+    assert [(r["setting"], r["i"]) for r in got] == [
+        ("maze", 0),
+        ("maze", 1),
+        ("range", "new"),
+        ("drones2", 3),
+    ]
+    new = [{"setting": "drones4", "i": "a"}, {"setting": "drones4", "i": "b"}]
+    assert placed(table, "drones4", new, order) == table + new  # last in the spec: the end
+    early = [{"setting": "range", "i": "r"}]
+    # a new setting before others of the spec: before the first row of a later one
+    got = placed(rows("maze", "drones2"), "range", early, order)
+    assert [r["setting"] for r in got] == ["maze", "range", "drones2"]
