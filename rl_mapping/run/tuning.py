@@ -66,7 +66,7 @@ def tune_setting(
         grid = grid_points(the["planners"][key]["grid"])
         if entry is None or [p["options"] for p in entry["points"]] != grid:
             raise ConfigError(
-                f"{setting}.json has not {key!r}'s grid to keep: name it in --planner"
+                f"{setting}.json has no grid of {key!r} to keep: name it in --planner"
             )
     planners = {}
     for key, planner in the["planners"].items():

@@ -62,7 +62,7 @@ def test_one_planner_tuned_alone_keeps_the_others_as_made(tmp_path, monkeypatch)
     other_grid = json.loads(json.dumps(committed))
     other_grid["planners"]["frontier"]["points"].pop()
     (records / f"{setting}.json").write_text(json.dumps({**other_grid, "maps": 2}))
-    with pytest.raises(ConfigError, match="has not 'frontier's grid to keep"):
+    with pytest.raises(ConfigError, match="has no grid of 'frontier' to keep"):
         tuning.tune_setting(setting, "cpu", tmp_path, 2, ("sweep",), records)
     (records / f"{setting}.json").write_text(json.dumps(record))
     assert "; made at git" in tuning.markdown(records)
