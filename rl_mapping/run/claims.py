@@ -139,6 +139,22 @@ def short() -> str:
     )
 
 
+def kept_record(path: Path, settings: list[str], only: tuple[str, ...], maps: int) -> dict:
+    """The fresh-maps record at `path` whose settings other than `only` a re-run of `only`
+    keeps as made, refused unless it holds every one of them on `maps` maps; {} without
+    `only` (every setting re-run)."""
+    if not only:
+        return {}
+    earlier = read_json(path)
+    if earlier.get("maps") != maps:
+        raise SystemExit(
+            f"--settings keeps the rest of {path}: it needs --maps {earlier.get('maps')}"
+        )
+    if missing := [s for s in settings if s not in only and s not in earlier["settings"]]:
+        raise SystemExit(f"--settings keeps the rest of {path}: it has no {missing}; name them too")
+    return earlier
+
+
 def fresh_maps(
     name: str,
     seed: int,
@@ -167,11 +183,7 @@ def fresh_maps(
     settings = list(dict.fromkeys(r.get("setting", "paper") for r in rows))
     if unknown := sorted(set(only) - set(settings)):
         raise SystemExit(f"--settings {unknown}: not in the {name} table; one of {settings}")
-    earlier = read_json(path) if only else {}
-    if only and earlier.get("maps") != maps:
-        raise SystemExit(
-            f"--settings keeps the rest of {path}: it needs --maps {earlier.get('maps')}"
-        )
+    earlier = kept_record(path, settings, only, maps)
     for setting in settings:
         if only and setting not in only:  # kept as made
             made = {k: earlier[k] for k in ("git", "date")}

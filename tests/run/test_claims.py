@@ -52,6 +52,8 @@ def test_fresh_maps_of_some_settings_refuse_what_they_cannot_keep(tmp_path):
     (tmp_path / "fresh_maps_7.json").write_text(json.dumps({"maps": 300, "settings": {}}))
     with pytest.raises(SystemExit, match="it needs --maps 300"):
         fresh_maps("settings", 7, maps=3, out_dir=tmp_path, only=("maze",))
+    with pytest.raises(SystemExit, match=r"it has no \['range', 'drones2', 'drones4'\]"):
+        fresh_maps("settings", 7, maps=300, out_dir=tmp_path, only=("maze",))
 
 
 @pytest.mark.slow
@@ -64,11 +66,11 @@ def test_fresh_maps_of_one_setting_keep_the_others_as_made(tmp_path):
         "maps": 2,
         "git": "abc",
         "date": "then",
-        "settings": {"range": kept, "drones2": kept},
+        "settings": {"range": kept, "drones2": kept, "drones4": kept},
     }
     (tmp_path / "fresh_maps_7.json").write_text(json.dumps(earlier))
     record = fresh_maps("settings", 7, maps=2, planners=1, out_dir=tmp_path, only=("maze",))
-    assert list(record["settings"]) == ["maze", "range", "drones2"]
+    assert list(record["settings"]) == ["maze", "range", "drones2", "drones4"]
     assert record["settings"]["range"] == {"made": {"git": "abc", "date": "then"}, **kept}
     assert "2 maps of seed 7" in record["settings"]["maze"]["verdict"]
     assert "made" not in record["settings"]["maze"]
