@@ -7,7 +7,7 @@ The agent's returns are its committed records (<setting>/<recipe>/runs/seed<s>/e
 options), evaluated on the same maps here (cached under --root, as the table caches it). No
 choice is made from it: the rows were chosen on validation maps before.
 
-    python -m research.paired_test                      # maze, range, drones2
+    python -m research.paired_test                      # maze, range, drones2, drones4
     python -m research.paired_test --settings drones2
 
 2026-12-24, written when the drones2 end-game row tied its sweep by +0.007 (results/settings/
@@ -77,7 +77,7 @@ def setting_pairs(setting: str, table: dict, root: Path) -> dict:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--settings", nargs="+", default=["maze", "range", "drones2"])
+    parser.add_argument("--settings", nargs="+", default=["maze", "range", "drones2", "drones4"])
     parser.add_argument(
         "--root",
         default="outputs/reproduce",

@@ -13,4 +13,4 @@ planners: [handover, sweep_carry_on, frontier, frontier_nearest, myopic, infogai
 setting_of: {1: paper, 2: drones2, 4: drones4}
 # D → the table and setting whose selected learned row (PPO from reward alone, round two, 3
 # seeds, chosen on validation maps) is its round-two cell.
-round_two: {1: [rl, paper], 2: [settings, drones2]}
+round_two: {1: [rl, paper], 2: [settings, drones2], 4: [settings, drones4]}

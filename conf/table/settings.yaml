@@ -44,6 +44,13 @@ settings:
           7 cells, the other drone as a channel (ours)"
     description: "two drones (`env.num_agents=2`) sharing one belief, the paper's prior and
       local sensor, each taking 300 steps; the team return is the shared belief's entropy drop"
+  drones4:
+    recipes:
+      ppo_drones4:
+        label: "PPO from reward alone, four drones sharing one belief and one policy: the
+          two-drone round two with env.num_agents=4, 4,096 episodes (ours)"
+    description: "four drones (`env.num_agents=4`) sharing one belief, the paper's prior and
+      local sensor, each taking 300 steps; the team return is the shared belief's entropy drop"
 # Sampling temperatures tried on the validation maps beside π itself and greedy
 # (policy.temperature), as the rl table does; only the best is read on the test maps. A
 # recipe's entry may name its own (`temperatures:`).

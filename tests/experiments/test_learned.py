@@ -58,7 +58,7 @@ def test_every_lever_changes_only_the_keys_it_names(lever):
 
 def test_each_spec_is_settings_of_recipes_with_their_records_folders():
     rl, settings = learned.studies("rl"), learned.studies("settings")
-    assert list(rl) == ["paper"] and list(settings) == ["maze", "range", "drones2"]
+    assert list(rl) == ["paper"] and list(settings) == ["maze", "range", "drones2", "drones4"]
     (head, *_, first) = rl["paper"]
     assert head.committed == (learned.RESULTS / "rl" / head.recipe).resolve()
     assert first.recipe == "ppo_reward" and first.committed == (learned.RESULTS / "rl").resolve()

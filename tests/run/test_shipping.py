@@ -227,6 +227,7 @@ SETTING_RECIPES = {  # the shipped ones: recipe → (setting, its records under 
     "ppo_drones2": ("drones2", "drones2/ppo_drones2/runs"),
     "ppo_maze_prior_k3": ("maze", "maze/ppo_maze_prior_k3/runs"),
     "ppo_drones2_endgame": ("drones2", "drones2/ppo_drones2_endgame/runs"),
+    "ppo_drones4": ("drones4", "drones4/ppo_drones4/runs"),
 }
 SETTING_HEADLINES = {of[0].recipe for of in studies("settings").values()}  # the fast suite's
 # a planner each step (~10 s): in test-all; the end game's seed 0 at T = 0.3 is fast below
