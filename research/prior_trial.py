@@ -35,6 +35,7 @@ SETTING_OF = {
     "ppo_drones2_prior": "drones2",
     "ppo_drones2_endgame": "drones2",
     "ppo_range_endgame": "range",
+    "ppo_drones4_prior": "drones4",
 }
 ACTING = {"pi": (False, 1.0), "greedy": (True, 1.0), "T0.6": (False, 0.6), "T0.3": (False, 0.3)}
 KEPT = ("eval.json", "train_returns.json")
